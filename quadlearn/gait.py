@@ -1,0 +1,155 @@
+"""The thesis's model-based controller (chapter 4.1): a single-step crawl gait with quadratic swing arcs.
+
+One leg swings at a time, front and back legs alternating in `SWING_ORDER` (our Fig. 4-2); each leg swings
+for a quarter of the gait cycle and stands for three quarters. In stance the foot slides straight back along
+the ground; in swing it follows a parabola from lift-off to touch-down whose apex is `lift_height` above the
+ground. Front feet land `fore_step` ahead of their neutral point and lift off `aft_step` behind it; rear feet
+use the two mirrored (land `aft_step` ahead, lift `fore_step` behind), so the walk is front-to-back symmetric.
+The body sways sideways away from the stepping side (`SWAY`), which keeps the crawl statically balanced.
+The ideal ground speed is 4/3 * (fore_step + aft_step) * speed. This module knows nothing of MuJoCo.
+"""
+
+from __future__ import annotations
+
+from dataclasses import astuple, dataclass, fields
+from typing import ClassVar
+
+import numpy as np
+
+from quadlearn.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
+
+# Swing order (our Fig. 4-2), the lateral-sequence crawl: left back, left front, right back, right front, so front
+# and back steps alternate and each side steps twice in a row while the body leans over the other side.
+SWING_ORDER = ("back_left", "front_left", "back_right", "front_right")
+SWING_FRACTION = 0.25  # the part of a cycle each leg spends in the air
+# The body sways sideways, sinusoidally at the cycle rate, this far [m] away from the side whose legs swing, so
+# its centre of mass stays inside the three standing feet (without it the robot tips onto the lifted foot).
+SWAY = 0.15
+# The sway leads the step pattern by this part of a cycle, so every foot lifts off with the body at the same lean.
+SWAY_LEAD = 0.125
+# The neutral foot point sits this far ahead of a front hip (behind a rear hip) [m] and `leg_width` to its side:
+# about where the splayed legs reach the ground at rest.
+NEUTRAL_REACH = 0.3
+UNITS = {"shoulder_height": "m", "speed": "Hz", "lift_height": "m", "fore_step": "m", "aft_step": "m",
+         "leg_width": "m"}
+
+_FRONT = np.array([leg.startswith("front") for leg in LEGS])
+_SIDE = np.sign(HIP_POSITIONS[:, 1])
+_FORE = np.sign(HIP_POSITIONS[:, 0])
+_SWING_SLOT = np.array([SWING_ORDER.index(leg) for leg in LEGS]) * SWING_FRACTION  # phase each leg lifts off
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """The six gait parameters in thesis order (Table 4.1), SI units; out-of-range values raise ValueError."""
+
+    shoulder_height: float  # hip height above the ground the feet stand on [m]
+    speed: float  # gait cycles per second [Hz]
+    lift_height: float  # apex of the swing arc above the ground [m]
+    fore_step: float  # front feet land this far ahead of their neutral point (rear feet lift off this far behind) [m]
+    aft_step: float  # front feet lift off this far behind their neutral point (rear feet land this far ahead) [m]
+    leg_width: float  # sideways distance of the feet from the hips [m]
+
+    LOWER: ClassVar[GaitParams]
+    UPPER: ClassVar[GaitParams]
+    EPSILON: ClassVar[GaitParams]
+
+    def __post_init__(self) -> None:
+        for field, low, high in zip(fields(self), _LOWER, _UPPER):
+            value = getattr(self, field.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise ValueError(  # noqa: TRY004 - one error type for every bad parameter, as the API promises
+                    f"{field.name} must be a number, got {value!r} of type {type(value).__name__}")
+            if not (low <= value <= high):  # also rejects NaN
+                raise ValueError(f"{field.name} = {value!r} is outside the allowed range [{low}, {high}] "
+                                 f"{UNITS[field.name]}")
+            object.__setattr__(self, field.name, float(value))
+
+    def to_array(self) -> np.ndarray:
+        """Return the parameters as a float array of shape (6,), thesis order."""
+        return np.array(astuple(self), dtype=float)
+
+    @classmethod
+    def from_array(cls, values) -> GaitParams:
+        """Return the GaitParams for an array of six values in thesis order."""
+        values = np.asarray(values, dtype=float)
+        if values.shape != (len(FIELDS),):
+            raise ValueError(f"expected {len(FIELDS)} values {FIELDS}, got an array of shape {values.shape}")
+        return cls(*values.tolist())
+
+    @classmethod
+    def initial(cls) -> GaitParams:
+        """Return the hand-tuned starting gait: it steps, walks 10 s under noise without falling, and is slow."""
+        return cls(*_INITIAL)
+
+    @property
+    def ideal_speed(self) -> float:
+        """Return the ground speed [m/s] the feet would give without slipping: 4/3 * stride * cycles per second."""
+        return (self.fore_step + self.aft_step) * self.speed / (1.0 - SWING_FRACTION)
+
+
+FIELDS = tuple(field.name for field in fields(GaitParams))
+# Bounds: the reachable, collision-free part of the workspace (checked by IK in the tests) [m, Hz].
+_LOWER = (0.50, 0.2, 0.02, 0.00, -0.05, 0.15)
+_UPPER = (0.70, 3.0, 0.20, 0.20, 0.20, 0.40)
+_INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
+# Table 4.1, ours: the smallest change per parameter that still moves the score measurably (notebook 04).
+_EPSILON = (0.01, 0.05, 0.01, 0.01, 0.01, 0.01)
+
+
+def _unchecked(values) -> GaitParams:
+    params = object.__new__(GaitParams)
+    for name, value in zip(FIELDS, values):
+        object.__setattr__(params, name, float(value))
+    return params
+
+
+GaitParams.LOWER, GaitParams.UPPER, GaitParams.EPSILON = map(_unchecked, (_LOWER, _UPPER, _EPSILON))
+
+
+def as_array(policies) -> np.ndarray:
+    """Return policies (GaitParams, a sequence of them, or an array (..., 6)) as a float array (P, 6)."""
+    if isinstance(policies, GaitParams):
+        policies = [policies]
+    rows = [p.to_array() if isinstance(p, GaitParams) else np.asarray(p, dtype=float) for p in policies]
+    array = np.asarray(rows, dtype=float).reshape(-1, len(FIELDS))
+    for row in array:
+        GaitParams.from_array(row)  # validates
+    return array
+
+
+def gait_cycles(params: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Return the gait cycles completed (P, T) by policies (P, 6) at times (T,) [s]; times before 0 count as 0."""
+    return params[:, FIELDS.index("speed"), None] * np.maximum(times, 0.0)[None, :]
+
+
+def _leg_phase(cycles: np.ndarray) -> np.ndarray:
+    """Return each leg's phase (..., 4) in [0, 1): 0 at lift-off, SWING_FRACTION at touch-down."""
+    return (np.asarray(cycles)[..., None] - _SWING_SLOT) % 1.0
+
+
+def in_swing(cycles: np.ndarray) -> np.ndarray:
+    """Return where each leg is in the air (..., 4) at gait-cycle positions `cycles` (...)."""
+    return _leg_phase(cycles) < SWING_FRACTION
+
+
+def foot_targets(params: np.ndarray, cycles: np.ndarray) -> np.ndarray:
+    """Return toe-centre targets (P, T, 4, 3) in the torso frame for policies (P, 6) at cycle positions (P or 1, T).
+
+    `cycles` counts gait cycles since the walk began (see `gait_cycles`). The torso is taken to be level with the
+    hips `shoulder_height` above the ground.
+    """
+    height, _, lift, fore, aft, width = (params[:, i, None, None] for i in range(len(FIELDS)))
+    cycles = np.atleast_2d(cycles)
+    phase = _leg_phase(cycles)
+    touchdown = np.where(_FRONT, fore, aft)
+    liftoff = -np.where(_FRONT, aft, fore)
+    swinging = phase < SWING_FRACTION
+    swing = phase / SWING_FRACTION
+    stance = (phase - SWING_FRACTION) / (1.0 - SWING_FRACTION)
+    along = np.where(swinging, liftoff + swing * (touchdown - liftoff), touchdown + stance * (liftoff - touchdown))
+    rise = np.where(swinging, 4.0 * lift * swing * (1.0 - swing), 0.0)
+    x = HIP_POSITIONS[:, 0] + _FORE * NEUTRAL_REACH + along
+    y = HIP_POSITIONS[:, 1] + _SIDE * width + SWAY * np.sin(2 * np.pi * (cycles[..., None] + SWAY_LEAD))
+    z = TOE_RADIUS - height + rise
+    return np.stack(np.broadcast_arrays(x, y, z), axis=-1)

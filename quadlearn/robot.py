@@ -1,0 +1,111 @@
+"""The dm_control quadruped as a MuJoCo model: construction, the upright start state, the fall test.
+
+This is the one module that knows the model's names and state layout; the rest of the package works on
+arrays. The model comes from `dm_control.suite.quadruped.make_model` (no walls, ball, terrain or
+rangefinders) with a larger floor, and its sensors replaced by the few that scoring and recording read.
+"""
+
+from __future__ import annotations
+
+import os
+
+# dm_control.suite picks an OpenGL backend on import; physics needs none. Set MUJOCO_GL (egl, osmesa, glfw)
+# before importing quadlearn to render.
+os.environ.setdefault("MUJOCO_GL", "disable")
+
+import mujoco
+import numpy as np
+from dm_control.suite import common, quadruped
+from lxml import etree
+
+from quadlearn.kinematics import LEGS, actuator_lengths, ankle_angle
+
+LEG_LENGTH = 0.704  # hip joint to toe centre at the zero pose [m]; speeds are also reported in leg lengths/s
+FLOOR_HALF_SIZE = 50.0  # [m]: planes collide everywhere, this only sets what a renderer draws
+# Fall test: a trial has fallen once the torso centre is lower than this [m] (it rests at about 0.45 m
+# on straight legs and its ellipsoid is 0.2 m tall, so a torso this low is lying on its legs or the floor) ...
+FALL_HEIGHT = 0.22
+# ... or once the torso's up axis tilts more than 60 degrees from vertical (z component below cos 60).
+FALL_UPRIGHT = 0.5
+LEG_JOINTS = ("yaw", "pitch", "knee", "ankle")
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS  # includes the actuators' filter states (`act`)
+
+# Sensor layout, in order: toe-centre positions (4 x 3), actuator forces (12), joint torques (4 legs x 4).
+_SENSORS = (
+    [("framepos", {"objtype": "site", "objname": f"toe_{leg}"}) for leg in LEGS]
+    + [("actuatorfrc", {"actuator": f"{kind}_{leg}"}) for leg in LEGS for kind in ("yaw", "lift", "extend")]
+    + [("jointactuatorfrc", {"joint": f"{joint}_{leg}"}) for leg in LEGS for joint in LEG_JOINTS]
+)
+TOE_SLICE, ACTUATOR_FORCE_SLICE, JOINT_TORQUE_SLICE = slice(0, 12), slice(12, 24), slice(24, 40)
+
+
+def model_xml(floor_half_size: float = FLOOR_HALF_SIZE) -> bytes:
+    """Return the quadruped's MJCF with a large floor and only the sensors this package reads."""
+    root = etree.fromstring(quadruped.make_model(floor_size=floor_half_size))
+    sensors = root.find("sensor")
+    for child in list(sensors):
+        sensors.remove(child)
+    for kind, attributes in _SENSORS:
+        etree.SubElement(sensors, kind, attributes)
+    return etree.tostring(root)
+
+
+def make_model(floor_half_size: float = FLOOR_HALF_SIZE) -> mujoco.MjModel:
+    """Return the compiled quadruped model."""
+    return mujoco.MjModel.from_xml_string(model_xml(floor_half_size), common.ASSETS)
+
+
+def activation_time_constant(model: mujoco.MjModel) -> float:
+    """Return the time constant [s] of the actuators' first-order activation filter."""
+    return float(model.actuator_dynprm[0, 0])
+
+
+def leg_joint_addresses(model: mujoco.MjModel) -> np.ndarray:
+    """Return qpos addresses (4, 4) of each leg's yaw, pitch, knee and ankle joints, legs in `LEGS` order."""
+    return np.array([[model.joint(f"{j}_{leg}").qposadr[0] for j in LEG_JOINTS] for leg in LEGS])
+
+
+def initial_states(model: mujoco.MjModel, joints: np.ndarray, height: np.ndarray) -> np.ndarray:
+    """Return full-physics states (P, nstate): torso level at `height` [m], legs at `joints` (P, 4, 3), at rest.
+
+    The actuators' filter states start at the lengths that hold this pose, so nothing jerks at t = 0.
+    """
+    data = mujoco.MjData(model)
+    addresses = leg_joint_addresses(model)
+    full = np.concatenate([joints, ankle_angle(joints)[..., None]], axis=-1)  # (P, 4, 4)
+    acts = actuator_lengths(joints)
+    states = np.empty((len(joints), mujoco.mj_stateSize(model, STATE_SPEC)))
+    for i in range(len(joints)):
+        mujoco.mj_resetData(model, data)
+        data.qpos[:3] = (0.0, 0.0, height[i])
+        data.qpos[addresses] = full[i]
+        data.act[:] = acts[i]
+        mujoco.mj_getState(model, data, states[i], STATE_SPEC)
+    return states
+
+
+def state_slices(model: mujoco.MjModel) -> dict[str, slice]:
+    """Return where time, qpos, qvel and act lie in a full-physics state vector."""
+    sizes = {"time": 1, "qpos": model.nq, "qvel": model.nv, "act": model.na}
+    slices, start = {}, 0
+    for name, size in sizes.items():
+        slices[name] = slice(start, start + size)
+        start += size
+    return slices
+
+
+def torso_up_z(quaternions: np.ndarray) -> np.ndarray:
+    """Return the world-z component of the torso's up axis for unit quaternions (..., 4) in w, x, y, z order."""
+    x, y = quaternions[..., 1], quaternions[..., 2]
+    return 1.0 - 2.0 * (x * x + y * y)
+
+
+def torso_heading(quaternions: np.ndarray) -> np.ndarray:
+    """Return the yaw [rad] of the torso's forward (x) axis projected on the ground, quaternions (..., 4)."""
+    w, x, y, z = np.moveaxis(quaternions, -1, 0)
+    return np.arctan2(2.0 * (x * y + w * z), 1.0 - 2.0 * (y * y + z * z))
+
+
+def has_fallen(torso_height: np.ndarray, up_z: np.ndarray) -> np.ndarray:
+    """Return where the torso is too low or too tilted to be walking (the fall test)."""
+    return (torso_height < FALL_HEIGHT) | (up_z < FALL_UPRIGHT)

@@ -1,0 +1,207 @@
+"""Batched ten-second trials (thesis section 4.3): gait -> joint targets -> controls + noise -> mujoco.rollout.
+
+All policies of a call are simulated by `mujoco.rollout` on a persistent thread pool with one MjData per core;
+no Python runs inside the physics loop. Each trial first holds the gait's first pose for `settle` seconds so the
+robot comes to rest on its feet, then walks for `duration` seconds, and is scored on that part alone.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import dataclass
+from typing import Self
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from quadlearn import robot
+from quadlearn.gait import as_array, foot_targets, gait_cycles
+from quadlearn.kinematics import IK_TOLERANCE, TOE_RADIUS, actuator_lengths, feedforward_controls, inverse_kinematics
+
+SETTLE = 0.5  # time the robot stands in the first pose before the scored trial starts [s]
+NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
+AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
+CYCLE_SAMPLES = 240  # IK samples per gait cycle; a multiple of 8 so every phase event lies on a sample
+MAX_BATCH = 64  # trials per rollout call: bounds the memory of the returned trajectories (~100 MB)
+_JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
+
+
+@dataclass(frozen=True)
+class Recording:
+    """Time series of recorded trials, from the end of settling; every array is (P, T, ...)."""
+
+    time: np.ndarray  # (T,) seconds since the scored trial began
+    torso_position: np.ndarray  # (P, T, 3) world frame [m]
+    torso_quaternion: np.ndarray  # (P, T, 4) w, x, y, z
+    joint_angles: np.ndarray  # (P, T, 4, 4) per leg (kinematics.LEGS) yaw, pitch, knee, ankle [rad]
+    actuator_force: np.ndarray  # (P, T, 12) per leg yaw, lift, extend [N m]
+    joint_torque: np.ndarray  # (P, T, 4, 4) actuator torque at each joint, as joint_angles [N m]
+    toe_position: np.ndarray  # (P, T, 4, 3) toe-centre positions, world frame [m]
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a batch of trials did; each field is an array with one entry per trial."""
+
+    distance: np.ndarray  # along the torso's initial heading, up to the fall if it fell [m]
+    speed_mm_s: np.ndarray  # distance / full duration [mm/s]: the thesis's score; a fall keeps what it made
+    leg_lengths_per_s: np.ndarray  # the same speed in leg lengths per second
+    fell: np.ndarray  # the fall test (robot.has_fallen) held at some step, or the simulation diverged
+    fall_time: np.ndarray  # seconds into the trial of the first fallen step; NaN if it did not fall
+    airborne_fraction: np.ndarray  # fraction of time with two or more feet off the ground
+    heading_drift: np.ndarray  # change of the torso's heading over the trial [deg], left positive
+    diverged: np.ndarray  # the integrator blew up (reported as a fall, with a warning)
+    ik_clipped: np.ndarray  # foot targets (cycle samples x legs) the legs could not reach exactly
+    recording: Recording | None = None
+
+    def __len__(self) -> int:
+        return len(self.distance)
+
+
+class Simulator:
+    """Runs batches of trials of the quadruped on every core: `run(policies, seeds)` -> Outcome."""
+
+    def __init__(self, duration: float = 10.0, noise: float = 0.03, settle: float = SETTLE,
+                 nthread: int | None = None, model: mujoco.MjModel | None = None):
+        if not np.isfinite(duration) or duration <= 0:
+            raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
+        if not np.isfinite(noise) or noise < 0:
+            raise ValueError(f"noise must be a non-negative fraction of the control range, got {noise!r}")
+        if not np.isfinite(settle) or settle < 0:
+            raise ValueError(f"settle must be a non-negative number of seconds, got {settle!r}")
+        self.duration, self.noise, self.settle = float(duration), float(noise), float(settle)
+        self.model = robot.make_model() if model is None else model
+        self.nthread = (os.cpu_count() or 1) if nthread is None else int(nthread)
+        self.timestep = float(self.model.opt.timestep)
+        self.settle_steps = round(self.settle / self.timestep)
+        self.nstep = self.settle_steps + round(self.duration / self.timestep)
+        self._ctrl_low, self._ctrl_high = self.model.actuator_ctrlrange.T
+        self._tau = robot.activation_time_constant(self.model)
+        self._slices = robot.state_slices(self.model)
+        self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
+        self._pool = rollout.Rollout(nthread=self.nthread)
+
+    def close(self) -> None:
+        """Stop the thread pool."""
+        self._pool.close()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    @property
+    def times(self) -> np.ndarray:
+        """Return the gait clock at every physics step [s]: negative while settling, 0 when the trial starts."""
+        return (np.arange(self.nstep) - self.settle_steps) * self.timestep
+
+    def plan(self, params: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return noise-free controls (P, nstep, 12), start states (P, nstate) and IK clip counts for policies (P, 6).
+
+        IK runs once per policy on CYCLE_SAMPLES phases of one gait cycle; each physics step interpolates the
+        actuator lengths linearly in phase (lift-off and touch-down fall on samples). The controls then
+        feed forward the activation filter (kinematics.feedforward_controls).
+        """
+        solution = inverse_kinematics(foot_targets(params, np.arange(CYCLE_SAMPLES) / CYCLE_SAMPLES))
+        lengths = actuator_lengths(solution.joints)  # (P, N, 12)
+        position = gait_cycles(params, self.times) * CYCLE_SAMPLES  # (P, nstep), in samples
+        below = np.floor(position)
+        weight = (position - below)[..., None]
+        below = below.astype(np.int64) % CYCLE_SAMPLES
+        rows = np.arange(len(params))[:, None]
+        path = lengths[rows, below] * (1.0 - weight) + lengths[rows, (below + 1) % CYCLE_SAMPLES] * weight
+        controls = feedforward_controls(path, self.timestep, self._tau)
+        starts = robot.initial_states(self.model, solution.joints[:, 0], params[:, 0])
+        clipped = np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2))
+        return controls, starts, clipped
+
+    def noise_for(self, seeds: np.ndarray) -> np.ndarray:
+        """Return the joint noise (P, nstep, 12) of each trial seed: Gaussian, sigma = noise x control range."""
+        periods = -(-self.nstep // NOISE_PERIOD_STEPS)
+        sigma = self.noise * (self._ctrl_high - self._ctrl_low)
+        draws = np.stack([np.random.default_rng(int(s)).standard_normal((periods, self.model.nu)) for s in seeds])
+        return np.repeat(draws * sigma, NOISE_PERIOD_STEPS, axis=1)[:, : self.nstep]
+
+    def run(self, policies, seeds, record: bool = False) -> Outcome:
+        """Simulate one trial per (policy, seed) pair and return their Outcome (with a Recording if asked)."""
+        params = as_array(policies)
+        seeds = _check_seeds(seeds, len(params))
+        parts = [self._run_batch(params[i : i + MAX_BATCH], seeds[i : i + MAX_BATCH], record)
+                 for i in range(0, len(params), MAX_BATCH)]
+        return _concatenate(parts)
+
+    def _run_batch(self, params: np.ndarray, seeds: np.ndarray, record: bool) -> Outcome:
+        controls, starts, clipped = self.plan(params)
+        if self.noise > 0:
+            controls += self.noise_for(seeds)
+        np.clip(controls, self._ctrl_low, self._ctrl_high, out=controls)
+        state, sensors = self._pool.rollout(self.model, self._datas, starts, controls)
+        return self._score(state, sensors, clipped, record)
+
+    def _score(self, state: np.ndarray, sensors: np.ndarray, clipped: np.ndarray, record: bool) -> Outcome:
+        qpos = state[:, max(self.settle_steps - 1, 0):, self._slices["qpos"]]  # from the trial's first state
+        position, quaternion = qpos[..., :3], qpos[..., 3:7]
+        toes = sensors[:, max(self.settle_steps - 1, 0):, robot.TOE_SLICE].reshape(*qpos.shape[:2], 4, 3)
+        steps = position.shape[1]
+        broken = ~np.isfinite(qpos).all(axis=-1)
+        broken[:, 1:] |= np.linalg.norm(np.diff(np.nan_to_num(position), axis=1), axis=-1) > _JUMP
+        diverged = broken.any(axis=1)
+        if diverged.any():
+            warnings.warn(f"{diverged.sum()} trial(s) diverged; they are scored as falls", RuntimeWarning,
+                          stacklevel=3)
+        fallen = robot.has_fallen(position[..., 2], robot.torso_up_z(quaternion)) | broken
+        fell = fallen.any(axis=1)
+        first = np.where(fell, fallen.argmax(axis=1), steps - 1)
+        last_good = np.where(broken[np.arange(len(first)), first], np.maximum(first - 1, 0), first)
+        heading0 = robot.torso_heading(quaternion[:, 0])
+        forward = np.stack([np.cos(heading0), np.sin(heading0)], axis=-1)
+        end = position[np.arange(len(first)), last_good, :2]
+        distance = np.einsum("ij,ij->i", end - position[:, 0, :2], forward)
+        airborne = (toes[..., 2] > TOE_RADIUS + AIR_GAP).sum(axis=-1) >= 2
+        within = np.arange(steps)[None, :] <= first[:, None]
+        heading_end = robot.torso_heading(quaternion[np.arange(len(first)), last_good])
+        drift = np.rad2deg((heading_end - heading0 + np.pi) % (2 * np.pi) - np.pi)
+        speed = distance / self.duration
+        return Outcome(
+            distance=distance, speed_mm_s=1000.0 * speed, leg_lengths_per_s=speed / robot.LEG_LENGTH, fell=fell,
+            fall_time=np.where(fell, first * self.timestep, np.nan),
+            airborne_fraction=(airborne & within).sum(axis=1) / within.sum(axis=1), heading_drift=drift,
+            diverged=diverged, ik_clipped=clipped,
+            recording=self._recording(state, sensors) if record else None)
+
+    def _recording(self, state: np.ndarray, sensors: np.ndarray) -> Recording:
+        start = max(self.settle_steps - 1, 0)
+        qpos = state[:, start:, self._slices["qpos"]]
+        sensors = sensors[:, start:]
+        shape = qpos.shape[:2]
+        return Recording(
+            time=np.arange(shape[1]) * self.timestep, torso_position=qpos[..., :3].copy(),
+            torso_quaternion=qpos[..., 3:7].copy(),
+            joint_angles=qpos[..., robot.leg_joint_addresses(self.model)],
+            actuator_force=sensors[..., robot.ACTUATOR_FORCE_SLICE].copy(),
+            joint_torque=sensors[..., robot.JOINT_TORQUE_SLICE].reshape(*shape, 4, 4),
+            toe_position=sensors[..., robot.TOE_SLICE].reshape(*shape, 4, 3))
+
+
+def _check_seeds(seeds, count: int) -> np.ndarray:
+    array = np.asarray(seeds)
+    if array.ndim != 1 or len(array) != count:
+        raise ValueError(f"seeds must give one integer per policy: {count} policies, got seeds of shape "
+                         f"{array.shape}")
+    if len(array) and (not np.issubdtype(array.dtype, np.integer) or (array < 0).any()):
+        raise ValueError(f"seeds must be non-negative integers, got {array.tolist()}")
+    return array
+
+
+def _concatenate(parts: list[Outcome]) -> Outcome:
+    fields = {name: np.concatenate([getattr(p, name) for p in parts]) for name in Outcome.__dataclass_fields__
+              if name != "recording"}
+    recordings = [p.recording for p in parts]
+    if recordings[0] is None:
+        return Outcome(**fields)
+    joined = {name: np.concatenate([getattr(r, name) for r in recordings])
+              for name in Recording.__dataclass_fields__ if name != "time"}
+    return Outcome(**fields, recording=Recording(time=recordings[0].time, **joined))

@@ -1,0 +1,75 @@
+import math
+
+import numpy as np
+import pytest
+
+from quadlearn import gait
+from quadlearn.gait import GaitParams
+
+
+def test_fields_are_in_thesis_order_and_round_trip():
+    assert gait.FIELDS == ("shoulder_height", "speed", "lift_height", "fore_step", "aft_step", "leg_width")
+    p = GaitParams.initial()
+    assert GaitParams.from_array(p.to_array()) == p
+
+
+@pytest.mark.parametrize("field, value", [("speed", 99.0), ("leg_width", -1.0), ("lift_height", math.nan),
+                                          ("fore_step", math.inf)])
+def test_out_of_bounds_or_nan_names_field_value_and_range(field, value):
+    values = GaitParams.initial().to_array()
+    values[gait.FIELDS.index(field)] = value
+    with pytest.raises(ValueError, match=rf"{field} = .*outside the allowed range \["):
+        GaitParams(*values.tolist())
+
+
+@pytest.mark.parametrize("value", ["0.5", None, [0.5], True])
+def test_wrong_type_is_rejected(value):
+    values = list(GaitParams.initial().to_array())
+    values[0] = value
+    with pytest.raises(ValueError, match="shoulder_height must be a number"):
+        GaitParams(*values)
+
+
+def test_from_array_rejects_the_wrong_length():
+    with pytest.raises(ValueError, match="expected 6 values"):
+        GaitParams.from_array([0.5] * 5)
+
+
+def test_initial_is_inside_bounds_and_epsilons_are_positive():
+    low, high = GaitParams.LOWER.to_array(), GaitParams.UPPER.to_array()
+    x = GaitParams.initial().to_array()
+    assert ((low < x) & (x < high)).all()
+    assert (GaitParams.EPSILON.to_array() > 0).all()
+
+
+def test_exactly_one_leg_swings_at_a_time_in_the_named_order():
+    cycles = np.arange(0, 2, 1 / 240)
+    swinging = gait.in_swing(cycles)
+    assert (swinging.sum(axis=-1) == 1).all()
+    order = [gait.SWING_ORDER.index(leg) for leg in gait.LEGS]
+    first_swing = [cycles[swinging[:, leg]].min() for leg in range(4)]
+    np.testing.assert_allclose(first_swing, np.array(order) * gait.SWING_FRACTION)
+
+
+def test_stance_feet_stay_on_the_ground_and_the_swing_apex_is_the_lift_height():
+    p = GaitParams.initial()
+    cycles = np.arange(240) / 240
+    targets = gait.foot_targets(p.to_array()[None], cycles)[0]
+    ground = gait.TOE_RADIUS - p.shoulder_height
+    swinging = gait.in_swing(cycles)
+    np.testing.assert_allclose(targets[..., 2][~swinging], ground)
+    np.testing.assert_allclose(targets[..., 2].max(axis=0) - ground, p.lift_height, rtol=1e-3)
+
+
+def test_stance_slides_the_foot_back_by_one_stride_and_rear_legs_mirror_the_front():
+    p = GaitParams.initial()
+    cycles = np.arange(240) / 240
+    x = gait.foot_targets(p.to_array()[None], cycles)[0, :, :, 0]
+    stride = p.fore_step + p.aft_step
+    np.testing.assert_allclose(np.ptp(x, axis=0), stride, rtol=1e-2)
+    front, back = gait.LEGS.index("front_left"), gait.LEGS.index("back_left")
+    neutral_front = gait.HIP_POSITIONS[front, 0] + gait.NEUTRAL_REACH
+    neutral_back = gait.HIP_POSITIONS[back, 0] - gait.NEUTRAL_REACH
+    assert x[:, front].max() == pytest.approx(neutral_front + p.fore_step, abs=1e-3)
+    assert x[:, back].max() == pytest.approx(neutral_back + p.aft_step, abs=1e-3)
+    assert x[:, back].min() == pytest.approx(neutral_back - p.fore_step, abs=1e-3)

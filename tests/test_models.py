@@ -1,0 +1,65 @@
+import numpy as np
+import pytest
+
+import quadlearn as ql
+from quadlearn.gait import GaitParams
+
+
+def neighbours():
+    base = GaitParams.initial().to_array()
+    return [base, base + GaitParams.EPSILON.to_array() * [1, 0, 0, 0, 0, 0]]
+
+
+def test_deterministic_model_is_a_fixed_function_of_its_seed(short_sim):
+    a = ql.DeterministicModel(short_sim, seed=7, scenarios=2).evaluate(neighbours())
+    b = ql.DeterministicModel(short_sim, seed=7, scenarios=2).evaluate(neighbours())
+    c = ql.DeterministicModel(short_sim, seed=8, scenarios=2).evaluate(neighbours())
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_deterministic_score_is_the_mean_over_its_scenarios(short_sim):
+    model = ql.DeterministicModel(short_sim, seed=1, scenarios=3)
+    score = model.evaluate([GaitParams.initial()])[0]
+    direct = short_sim.run([GaitParams.initial()] * 3, seeds=model.scenario_seeds).speed_mm_s.mean()
+    assert score == direct
+    assert model.trials_run == 3
+
+
+def test_memo_table_returns_the_stored_score_without_simulating(short_sim):
+    model = ql.DeterministicModel(short_sim, seed=0, scenarios=2)
+    first = model.evaluate(neighbours())
+    assert (model.trials_run, model.cache_hits) == (4, 0)
+
+    class Broken:
+        def run(self, *args, **kwargs):
+            raise AssertionError("the memo table should have answered")
+
+    model.sim = Broken()
+    again = model.evaluate(neighbours()[::-1] + neighbours())
+    assert np.array_equal(again, np.concatenate([first[::-1], first]))
+    assert (model.trials_run, model.cache_hits) == (4, 4)
+
+
+def test_duplicates_within_one_call_are_simulated_once(short_sim):
+    model = ql.DeterministicModel(short_sim, seed=0, scenarios=1)
+    scores = model.evaluate([GaitParams.initial()] * 3)
+    assert len(set(scores.tolist())) == 1
+    assert (model.trials_run, model.cache_hits) == (1, 2)
+
+
+def test_nondeterministic_model_draws_fresh_noise_but_repeats_from_its_seed(short_sim):
+    policies = [GaitParams.initial()] * 3
+    a = ql.NondeterministicModel(short_sim, seed=0)
+    first, second = a.evaluate(policies), a.evaluate(policies)
+    assert len(set(first.tolist())) == 3
+    assert not np.array_equal(first, second)
+    b = ql.NondeterministicModel(short_sim, seed=0)
+    assert np.array_equal(b.evaluate(policies), first)
+    assert a.trials_run == 6 and a.cache_hits == 0
+
+
+@pytest.mark.parametrize("scenarios", [0, -1, 1.5, True])
+def test_scenarios_must_be_a_positive_integer(short_sim, scenarios):
+    with pytest.raises(ValueError, match="scenarios must be a positive integer"):
+        ql.DeterministicModel(short_sim, scenarios=scenarios)

@@ -1,0 +1,129 @@
+import dataclasses
+
+import numpy as np
+import pytest
+
+import quadlearn as ql
+from quadlearn import gait, kinematics, trial
+from quadlearn.gait import GaitParams
+
+# Tall, fast, no fore step, feet barely lifted: on the edge of stability, it falls on some noise seeds.
+UNSTABLE = GaitParams(shoulder_height=0.7, speed=2.5, lift_height=0.02, fore_step=0.0, aft_step=-0.05, leg_width=0.25)
+
+
+def test_same_seed_gives_bit_identical_outcomes(short_sim):
+    policies = [GaitParams.initial(), dataclasses.replace(GaitParams.initial(), speed=1.5)]
+    a = short_sim.run(policies, seeds=[3, 4], record=True)
+    b = short_sim.run(policies, seeds=[3, 4], record=True)
+    for field in ("distance", "fell", "airborne_fraction", "heading_drift"):
+        assert np.array_equal(getattr(a, field), getattr(b, field))
+    assert np.array_equal(a.recording.joint_angles, b.recording.joint_angles)
+
+
+def test_different_noise_seeds_give_different_outcomes(short_sim):
+    out = short_sim.run([GaitParams.initial()] * 3, seeds=[0, 1, 2])
+    assert len(set(out.distance.tolist())) == 3
+
+
+def test_no_noise_makes_the_seed_irrelevant():
+    with ql.Simulator(duration=1.0, noise=0.0) as quiet:
+        out = quiet.run([GaitParams.initial()] * 2, seeds=[0, 1])
+    assert out.distance[0] == out.distance[1]
+
+
+def test_initial_gait_walks_ten_seconds_without_falling_and_steps_with_every_foot(sim):
+    p = GaitParams.initial()
+    out = sim.run([p] * 10, seeds=list(range(10)), record=True)
+    assert not out.fell.any()
+    assert (out.ik_clipped == 0).all()
+    speed = out.leg_lengths_per_s
+    assert (0.15 < speed).all() and (speed < 0.45).all()
+    rec = out.recording
+    cycles = gait.gait_cycles(p.to_array()[None], rec.time)[0]
+    lifted = rec.toe_position[..., 2] > kinematics.TOE_RADIUS + 0.01  # (P, T, 4)
+    for k in range(1, int(cycles[-1])):  # every whole cycle after the first
+        in_cycle = (cycles >= k) & (cycles < k + 1)
+        assert lifted[:, in_cycle].any(axis=1).all(), f"some foot stayed down in cycle {k}"
+
+
+def test_an_unstable_gait_is_detected_as_a_fall(sim):
+    seeds = list(range(6))
+    unstable = sim.run([UNSTABLE] * 6, seeds=seeds)
+    stable = sim.run([GaitParams.initial()] * 6, seeds=seeds)
+    assert unstable.fell.sum() >= 2
+    fall_times = unstable.fall_time[unstable.fell]
+    assert ((0 < fall_times) & (fall_times < sim.duration)).all()
+    assert np.isnan(unstable.fall_time[~unstable.fell]).all()
+    assert not stable.fell.any()
+    assert np.isfinite(unstable.speed_mm_s).all()
+
+
+def test_scores_are_consistent_in_every_unit(short_sim):
+    out = short_sim.run([GaitParams.initial()], seeds=[0])
+    assert out.speed_mm_s[0] == pytest.approx(1000 * out.distance[0] / short_sim.duration)
+    assert out.leg_lengths_per_s[0] == pytest.approx(out.distance[0] / short_sim.duration / ql.robot.LEG_LENGTH)
+
+
+def test_recording_has_every_series_with_matching_shapes(short_sim):
+    rec = short_sim.run([GaitParams.initial()] * 2, seeds=[0, 1], record=True).recording
+    steps = len(rec.time)
+    assert steps == short_sim.nstep - short_sim.settle_steps + 1
+    assert rec.torso_position.shape == (2, steps, 3)
+    assert rec.torso_quaternion.shape == (2, steps, 4)
+    assert rec.joint_angles.shape == (2, steps, 4, 4)
+    assert rec.actuator_force.shape == (2, steps, 12)
+    assert rec.joint_torque.shape == (2, steps, 4, 4)
+    assert rec.toe_position.shape == (2, steps, 4, 3)
+    assert np.abs(rec.joint_torque).max() > 1.0
+
+
+def test_interpolated_plan_follows_the_exact_gait_closely(short_sim):
+    params = np.array([GaitParams.initial().to_array(), UNSTABLE.to_array()])
+    controls, _, _ = short_sim.plan(params)
+    exact = kinematics.actuator_lengths(kinematics.inverse_kinematics(
+        gait.foot_targets(params, gait.gait_cycles(params, short_sim.times))).joints)
+    exact = kinematics.feedforward_controls(exact, short_sim.timestep, 0.1)
+    assert np.abs(controls - exact).max() < 0.05 * np.abs(exact).max()
+
+
+def test_a_diverging_simulation_is_a_fall_with_a_warning():
+    model = ql.robot.make_model()
+    model.opt.timestep = 0.2  # far too coarse for these contacts
+    with (ql.Simulator(duration=2.0, noise=0.0, settle=0.0, model=model) as coarse,
+          pytest.warns(RuntimeWarning, match="diverged")):
+        out = coarse.run([GaitParams.initial()], seeds=[0])
+    assert out.fell[0] and out.diverged[0]
+    assert np.isfinite(out.speed_mm_s).all()
+
+
+@pytest.mark.parametrize("kwargs, message", [({"duration": 0.0}, "duration must be a positive"),
+                                             ({"duration": -1.0}, "duration must be a positive"),
+                                             ({"noise": -0.01}, "noise must be a non-negative"),
+                                             ({"settle": -1.0}, "settle must be a non-negative")])
+def test_simulator_rejects_bad_settings(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        ql.Simulator(**kwargs)
+
+
+@pytest.mark.parametrize("seeds, message", [([0], "one integer per policy: 2 policies"),
+                                            ([0, 1, 2], "one integer per policy"),
+                                            ([0.5, 1.5], "non-negative integers"),
+                                            ([0, -1], "non-negative integers")])
+def test_run_rejects_seeds_that_do_not_match_the_policies(short_sim, seeds, message):
+    with pytest.raises(ValueError, match=message):
+        short_sim.run([GaitParams.initial()] * 2, seeds=seeds)
+
+
+def test_run_rejects_policies_out_of_bounds(short_sim):
+    bad = GaitParams.initial().to_array()
+    bad[1] = 50.0
+    with pytest.raises(ValueError, match="speed = 50.0 is outside"):
+        short_sim.run([bad], seeds=[0])
+
+
+def test_large_batches_are_split_but_give_the_same_result(short_sim, monkeypatch):
+    policies, seeds = [GaitParams.initial()] * 3, [5, 6, 7]
+    whole = short_sim.run(policies, seeds)
+    monkeypatch.setattr(trial, "MAX_BATCH", 2)
+    split = short_sim.run(policies, seeds)
+    assert np.array_equal(whole.distance, split.distance)
