@@ -1,0 +1,73 @@
+"""Writing a notebook's products (figures, tables, raw data) with a manifest that says how each was made.
+
+Each file written through `Artifacts` gets an entry in `<output_dir>/manifest.json`: the notebook, its
+parameters, the seeds, the git commit of the code (with "-dirty" when the tree had uncommitted changes), the
+time it was written and the seconds since the notebook started.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+import pandas as pd
+
+MANIFEST = "manifest.json"
+
+
+def code_version() -> str:
+    """Return the git commit of this checkout, suffixed "-dirty" if files differ from it, or "unknown"."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
+                                check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return commit + ("-dirty" if dirty else "")
+
+
+class Artifacts:
+    """Saves figures and tables under `output_dir` and records each in the manifest."""
+
+    def __init__(self, output_dir: str | Path, notebook: str, parameters: dict, seeds: list[int] | None = None):
+        self.output_dir = Path(output_dir)
+        self.output_dir.mkdir(parents=True, exist_ok=True)
+        self.notebook, self.parameters, self.seeds = notebook, parameters, seeds or []
+        self.commit = code_version()
+        self._started = time.perf_counter()
+
+    def figure(self, fig, name: str) -> Path:
+        """Save a matplotlib figure as `<name>.png` and return its path."""
+        path = self.output_dir / f"{name}.png"
+        fig.savefig(path, dpi=120, bbox_inches="tight")
+        return self._record(path)
+
+    def table(self, frame: pd.DataFrame, name: str, floatfmt: str = ".3g") -> Path:
+        """Save a table as `<name>.csv` and `<name>.md`; return the CSV's path."""
+        csv, markdown = self.output_dir / f"{name}.csv", self.output_dir / f"{name}.md"
+        frame.to_csv(csv, index=False)
+        markdown.write_text(frame.to_markdown(index=False, floatfmt=floatfmt) + "\n")
+        self._record(markdown)
+        return self._record(csv)
+
+    def data(self, obj, name: str) -> Path:
+        """Save JSON-serialisable raw data as `data/<name>.json` and return its path."""
+        path = self.output_dir / "data" / f"{name}.json"
+        path.parent.mkdir(exist_ok=True)
+        path.write_text(json.dumps(obj, indent=1))
+        return self._record(path)
+
+    def _record(self, path: Path) -> Path:
+        manifest_path = self.output_dir / MANIFEST
+        manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
+        manifest[path.relative_to(self.output_dir).as_posix()] = {
+            "notebook": self.notebook, "parameters": self.parameters, "seeds": self.seeds, "commit": self.commit,
+            "written": datetime.now(UTC).isoformat(timespec="seconds"),
+            "seconds_since_start": round(time.perf_counter() - self._started, 1)}
+        manifest_path.write_text(json.dumps(dict(sorted(manifest.items())), indent=1) + "\n")
+        return path

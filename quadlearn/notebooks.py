@@ -1,0 +1,63 @@
+"""The main job: run the numbered notebooks headless with papermill.
+
+    python -m quadlearn.notebooks                  # every notebook, full profile, products into figures/
+    python -m quadlearn.notebooks --profile quick  # small loops, products into a temporary folder
+    python -m quadlearn.notebooks 04_controller    # only the named notebooks
+
+Each notebook has a cell tagged `parameters` with `profile` and `output_dir`; the executed copies go to
+`build/notebooks/` (ignored by git). Only a full-profile run writes into `figures/`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import papermill
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOK_DIR = ROOT / "notebooks"
+FIGURES = ROOT / "figures"
+PROFILES = ("full", "quick")
+
+
+def notebook_paths(names: list[str] | None = None) -> list[Path]:
+    """Return the notebooks to run, in order: all of them, or those whose file stem is in `names`."""
+    paths = sorted(NOTEBOOK_DIR.glob("[0-9A-Z]*.ipynb"))
+    if names:
+        unknown = set(names) - {p.stem for p in paths}
+        if unknown:
+            raise ValueError(f"no notebook named {sorted(unknown)}; there are {[p.stem for p in paths]}")
+        paths = [p for p in paths if p.stem in names]
+    return paths
+
+
+def run_notebook(path: Path, output_dir: Path, profile: str = "full", executed_dir: Path | None = None) -> Path:
+    """Execute one notebook with papermill and return the path of the executed copy."""
+    if profile not in PROFILES:
+        raise ValueError(f"profile must be one of {PROFILES}, got {profile!r}")
+    executed_dir = Path(executed_dir or ROOT / "build" / "notebooks")
+    executed_dir.mkdir(parents=True, exist_ok=True)
+    executed = executed_dir / path.name
+    papermill.execute_notebook(str(path), str(executed), cwd=str(path.parent), kernel_name="python3",
+                               parameters={"profile": profile, "output_dir": str(Path(output_dir).resolve())},
+                               progress_bar=False)
+    return executed
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description="Run the quadlearn notebooks with papermill.")
+    parser.add_argument("names", nargs="*", help="notebook stems to run (default: all)")
+    parser.add_argument("--profile", choices=PROFILES, default="full")
+    args = parser.parse_args(argv)
+    output_dir = FIGURES if args.profile == "full" else Path(tempfile.mkdtemp(prefix="quadlearn-quick-"))
+    for path in notebook_paths(args.names):
+        start = time.perf_counter()
+        run_notebook(path, output_dir, args.profile)
+        print(f"{path.name}: {time.perf_counter() - start:.0f} s -> {output_dir}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

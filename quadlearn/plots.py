@@ -1,0 +1,76 @@
+"""Figure functions shared by the notebooks. Each draws on axes it is given and returns nothing."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.patches import Ellipse
+
+from quadlearn import gait
+from quadlearn.gait import GaitParams
+from quadlearn.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
+
+_CYCLE = np.arange(240) / 240
+_COLOURS = {"front_left": "tab:blue", "front_right": "tab:orange", "back_right": "tab:green",
+            "back_left": "tab:red"}
+
+
+def step_order(ax, cycles: float = 2.0) -> None:
+    """Draw when each leg swings (bars) over `cycles` gait cycles, numbered in swing order (our Fig. 4-2, left)."""
+    c = np.arange(0, cycles, 1 / 240)
+    swinging = gait.in_swing(c)
+    for row, leg in enumerate(gait.SWING_ORDER):
+        j = LEGS.index(leg)
+        starts = c[np.flatnonzero(np.diff(swinging[:, j].astype(int), prepend=0) == 1)]
+        ax.broken_barh([(s, gait.SWING_FRACTION) for s in starts], (row - 0.4, 0.8), color=_COLOURS[leg])
+        for s in starts:
+            ax.text(s + gait.SWING_FRACTION / 2, row, str(row + 1), ha="center", va="center", color="white")
+    ax.set_yticks(range(4), [leg.replace("_", " ") for leg in gait.SWING_ORDER])
+    ax.invert_yaxis()
+    ax.set_xlabel("gait cycles")
+    ax.set_title("swing phases (numbers: step order)")
+
+
+def foot_paths(ax_top, ax_side, params: GaitParams) -> None:
+    """Draw the four toe paths over one cycle in the torso frame: top view and side view (our Fig. 4-2, right)."""
+    targets = gait.foot_targets(params.to_array()[None], _CYCLE)[0]
+    ax_top.add_patch(Ellipse((0, 0), 0.6, 0.54, color="0.85"))
+    for j, leg in enumerate(LEGS):
+        colour = _COLOURS[leg]
+        ax_top.plot(targets[:, j, 0], targets[:, j, 1], color=colour, label=leg.replace("_", " "))
+        ax_top.plot(*HIP_POSITIONS[j, :2], "o", color=colour)
+        order = gait.SWING_ORDER.index(leg) + 1
+        ax_top.annotate(str(order), targets[:, j, :2].mean(axis=0), ha="center", va="center", fontsize=12)
+        ax_side.plot(targets[:, j, 0], targets[:, j, 2] + params.shoulder_height - TOE_RADIUS, color=colour)
+    ax_top.set_aspect("equal")
+    ax_top.set(xlabel="x forward [m]", ylabel="y left [m]", title="toe paths, top view (torso frame)")
+    ax_top.legend(fontsize=7, loc="center")
+    ax_side.set(xlabel="x forward [m]", ylabel="toe height above ground [m]", title="toe paths, side view")
+
+
+def leg_parameters(ax_side, ax_front, params: GaitParams) -> None:
+    """Draw the six parameters on the front-left leg: A-D in a side view, E in a front view (our Fig. 4-3)."""
+    j = LEGS.index("front_left")
+    targets = gait.foot_targets(params.to_array()[None], _CYCLE)[0, :, j]
+    hip = HIP_POSITIONS[j]
+    neutral_x = hip[0] + gait.NEUTRAL_REACH
+    ground = 0.0
+    height = params.shoulder_height
+    ax_side.plot(targets[:, 0], targets[:, 2] + height - TOE_RADIUS, color="tab:blue")
+    ax_side.plot([hip[0]], [height], "ko")
+    ax_side.axhline(ground, color="0.5")
+    ax_side.annotate("", (hip[0], ground), (hip[0], height), arrowprops={"arrowstyle": "<->"})
+    ax_side.text(hip[0] + 0.01, height / 2, "A shoulder height")
+    ax_side.annotate("", (neutral_x, ground), (neutral_x, params.lift_height), arrowprops={"arrowstyle": "<->"})
+    ax_side.text(neutral_x + 0.01, params.lift_height / 2, "B lift")
+    ax_side.annotate("", (neutral_x, -0.03), (neutral_x + params.fore_step, -0.03), arrowprops={"arrowstyle": "<->"})
+    ax_side.text(neutral_x + params.fore_step / 2, -0.06, "C fore", ha="center")
+    ax_side.annotate("", (neutral_x - params.aft_step, -0.03), (neutral_x, -0.03), arrowprops={"arrowstyle": "<->"})
+    ax_side.text(neutral_x - params.aft_step / 2, -0.06, "D aft", ha="center")
+    ax_side.set(xlabel="x forward [m]", ylabel="height [m]", ylim=(-0.1, height + 0.05),
+                title=f"side view (speed {params.speed:g} Hz)")
+    ax_front.plot(targets[:, 1], targets[:, 2] + height - TOE_RADIUS, color="tab:blue")
+    ax_front.plot([hip[1]], [height], "ko")
+    ax_front.axhline(ground, color="0.5")
+    ax_front.annotate("", (hip[1], -0.03), (hip[1] + params.leg_width, -0.03), arrowprops={"arrowstyle": "<->"})
+    ax_front.text(hip[1] + params.leg_width / 2, -0.07, "E leg width", ha="center")
+    ax_front.set(xlabel="y left [m]", ylim=(-0.1, height + 0.05), title="front view (sway included)")

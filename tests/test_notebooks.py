@@ -1,0 +1,33 @@
+"""Every notebook runs headless under the quick profile, writing into a temporary folder (one test each)."""
+
+import json
+
+import pytest
+
+from quadlearn import notebooks
+from quadlearn.artifacts import MANIFEST
+
+
+@pytest.mark.parametrize("path", notebooks.notebook_paths(), ids=lambda p: p.stem)
+def test_notebook_runs_under_the_quick_profile(path, tmp_path, monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    notebooks.run_notebook(path, tmp_path / "figures", profile="quick", executed_dir=tmp_path / "executed")
+    manifest = json.loads((tmp_path / "figures" / MANIFEST).read_text())
+    assert manifest, "the notebook wrote no artifact"
+    for name, entry in manifest.items():
+        assert (tmp_path / "figures" / name).is_file()
+        assert entry["notebook"] == path.stem and entry["parameters"]["profile"] == "quick"
+
+
+def test_every_committed_notebook_has_a_parameters_cell_and_no_outputs():
+    for path in notebooks.notebook_paths():
+        cells = json.loads(path.read_text())["cells"]
+        assert any("parameters" in c.get("metadata", {}).get("tags", []) for c in cells), path.name
+        assert not any(c.get("outputs") for c in cells if c["cell_type"] == "code"), path.name
+
+
+def test_unknown_notebook_names_and_profiles_are_rejected(tmp_path):
+    with pytest.raises(ValueError, match="no notebook named"):
+        notebooks.notebook_paths(["99_nothing"])
+    with pytest.raises(ValueError, match="profile must be one of"):
+        notebooks.run_notebook(notebooks.notebook_paths()[0], tmp_path, profile="medium")
