@@ -1,7 +1,20 @@
-"""quadlearn: policy search for quadruped locomotion (Jimenez, 2006) on the MuJoCo / dm_control quadruped."""
+"""quadlearn: policy search for quadruped locomotion (Jimenez, 2006) on the MuJoCo / dm_control quadruped.
 
-from quadlearn.gait import GaitParams
-from quadlearn.models import DeterministicModel, Model, NondeterministicModel
-from quadlearn.trial import Outcome, Recording, Simulator
+The public names below load on first use, so `quadlearn.mdp` (plain numpy) imports without MuJoCo.
+"""
 
-__all__ = ["DeterministicModel", "GaitParams", "Model", "NondeterministicModel", "Outcome", "Recording", "Simulator"]
+from importlib import import_module
+
+_PUBLIC = {
+    "GaitParams": "quadlearn.gait",
+    "Simulator": "quadlearn.trial", "Outcome": "quadlearn.trial", "Recording": "quadlearn.trial",
+    "Model": "quadlearn.models", "DeterministicModel": "quadlearn.models", "NondeterministicModel": "quadlearn.models",
+}
+__all__ = ["DeterministicModel", "GaitParams", "Model", "NondeterministicModel", "Outcome", "Recording",
+           "Simulator"]
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        return getattr(import_module(_PUBLIC[name]), name)
+    raise AttributeError(f"module 'quadlearn' has no attribute {name!r}")
