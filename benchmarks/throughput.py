@@ -3,13 +3,15 @@
     python benchmarks/throughput.py [--policies 64] [--repeats 3]
 
 Both sides simulate the same 64 distinct ten-second trials (same model, start states and noisy controls) on
-the same number of threads; the ratio says how much of the time goes to the physics rather than to quadlearn's
-Python (gait, IK, noise, scoring). The best of `repeats` timings is kept for each side.
+the same number of threads, timed in alternation; the ratio says how much of the time goes to the physics rather than to quadlearn's
+Python (gait, IK, noise, scoring). The best of `repeats` rounds is kept for each side.
 """
 
 from __future__ import annotations
 
 import argparse
+import cProfile
+import pstats
 import time
 
 import mujoco
@@ -29,48 +31,70 @@ def distinct_policies(count: int, seed: int = 0) -> np.ndarray:
     return ql.GaitParams.initial().to_array() + steps
 
 
-def best_time(function, repeats: int) -> float:
-    """Return the shortest wall time of `repeats` calls of `function`."""
-    times = []
+def round_times(functions: list, repeats: int) -> np.ndarray:
+    """Return wall times (repeats, len(functions)), calling the functions in turn in each round (interleaved).
+
+    Interleaving keeps a drift in the machine's speed (a shared host) from favouring one side.
+    """
+    times = np.zeros((repeats, len(functions)))
+    for r in range(repeats):
+        for k, function in enumerate(functions):
+            start = time.perf_counter()
+            function()
+            times[r, k] = time.perf_counter() - start
+    return times
+
+
+def bare_rollout(sim: ql.Simulator, policies: np.ndarray):
+    """Return a function that runs a bare mujoco.rollout of these policies' trials (same states, noisy controls)."""
+    seeds = np.repeat(ql.DeterministicModel(sim, seed=0, scenarios=1).scenario_seeds, len(policies))
+    controls, starts, _ = sim.plan(policies)
+    controls = np.clip(controls + sim.noise_for(seeds), *sim.model.actuator_ctrlrange.T)
+    datas = [mujoco.MjData(sim.model) for _ in range(sim.nthread)]
+    pool = rollout.Rollout(nthread=sim.nthread)
+    return lambda: pool.rollout(sim.model, datas, starts, controls)
+
+
+def rollout_share(function, repeats: int) -> float:
+    """Return the share of `function`'s wall time spent inside mujoco.rollout's C++ call (by cProfile)."""
+    profile = cProfile.Profile()
+    start = time.perf_counter()
     for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        profile.runcall(function)
+    wall = time.perf_counter() - start
+    stats = pstats.Stats(profile).stats
+    inside = sum(entry[2] for (_, _, name), entry in stats.items() if "mujoco._rollout.rollout" in name)
+    return inside / wall
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policies", type=int, default=64)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
 
     sim = ql.Simulator(duration=10.0, noise=0.03)
     policies = distinct_policies(args.policies)
-    scenario_seed = ql.DeterministicModel(sim, seed=0, scenarios=1).scenario_seeds
 
     def evaluate() -> None:
         model = ql.DeterministicModel(sim, seed=0, scenarios=1)  # empty memo table: every policy is simulated
         model.evaluate(policies)
         assert model.trials_run == len(policies) and model.cache_hits == 0
 
-    controls, starts, _ = sim.plan(policies)
-    controls = np.clip(controls + sim.noise_for(np.repeat(scenario_seed, len(policies))),
-                       *sim.model.actuator_ctrlrange.T)
-    datas = [mujoco.MjData(sim.model) for _ in range(sim.nthread)]
-    with rollout.Rollout(nthread=sim.nthread) as pool:
-        bare_time = best_time(lambda: pool.rollout(sim.model, datas, starts, controls), args.repeats)
-    evaluate_time = best_time(evaluate, args.repeats)
+    times = round_times([bare_rollout(sim, policies), evaluate], args.repeats)
+    bare_rate, evaluate_rate = len(policies) / times.min(axis=0)
+    ratios = times[:, 0] / times[:, 1]  # per round: the two measured side by side
+    share = rollout_share(evaluate, 2)
     sim.close()
 
-    trials = len(policies)
-    evaluate_rate, bare_rate = trials / evaluate_time, trials / bare_time
-    print(f"trials: {trials} distinct policies x 1 scenario, {sim.nstep} steps each "
+    print(f"trials: {len(policies)} distinct policies x 1 scenario, {sim.nstep} steps each "
           f"({sim.settle:.1f} s settle + {sim.duration:.0f} s trial at {sim.timestep * 1000:.0f} ms), "
-          f"{sim.nthread} threads, best of {args.repeats}")
+          f"{sim.nthread} threads, best of {args.repeats} interleaved rounds")
     print(f"bare mujoco.rollout:        {bare_rate:7.2f} trials/s  {bare_rate * sim.nstep:9.0f} steps/s")
     print(f"DeterministicModel.evaluate:{evaluate_rate:7.2f} trials/s  {evaluate_rate * sim.nstep:9.0f} steps/s")
-    print(f"ratio evaluate / bare:      {evaluate_rate / bare_rate:7.3f}  (target >= 0.9)")
+    print(f"ratio evaluate / bare:      {np.median(ratios):7.3f}  median of {args.repeats} rounds "
+          f"(range {ratios.min():.3f} to {ratios.max():.3f}; target >= 0.9)")
+    print(f"share of evaluate's wall time inside mujoco.rollout: {share:.3f} (the rest is quadlearn's Python)")
     print(f"thesis grid ({THESIS_GRID_TRIALS} trials) projected: {THESIS_GRID_TRIALS / evaluate_rate / 60:.1f} min")
 
 

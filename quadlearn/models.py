@@ -33,10 +33,11 @@ class DeterministicModel:
             raise ValueError(f"scenarios must be a positive integer, got {scenarios!r}")
         self.sim, self.seed = sim, seed
         self.scenario_seeds = np.random.default_rng(seed).integers(0, _SEED_BOUND, size=int(scenarios))
-        self.table: dict[tuple[float, ...], float] = {}
+        self.table: dict[tuple[float, ...], tuple[float, float]] = {}  # policy -> (score, fraction that fell)
         self.trials_run = 0  # ten-second simulations run
         self.cache_hits = 0  # policy scores answered from the memo table
         self.falls = 0  # simulated trials that fell
+        self.last_falls = np.zeros(0)  # per policy of the last evaluate call: the fraction of its trials that fell
 
     def evaluate(self, policies) -> np.ndarray:
         """Return each policy's score [mm/s], simulating only the policies the memo table does not hold."""
@@ -48,10 +49,23 @@ class DeterministicModel:
             m = len(self.scenario_seeds)
             outcome = self.sim.run(np.repeat(np.array(new), m, axis=0), np.tile(self.scenario_seeds, len(new)))
             scores = outcome.speed_mm_s.reshape(len(new), m).mean(axis=1)
-            self.table.update(zip(new, scores.tolist()))
+            fell = outcome.fell.reshape(len(new), m).mean(axis=1)
+            self.table.update(zip(new, zip(scores.tolist(), fell.tolist())))
             self.trials_run += len(new) * m
             self.falls += int(outcome.fell.sum())
-        return np.array([self.table[key] for key in keys])
+        entries = np.array([self.table[key] for key in keys]).reshape(-1, 2)
+        self.last_falls = entries[:, 1]
+        return entries[:, 0]
+
+    def get_state(self) -> dict:
+        """Return the memo table and counters as JSON-able data (for resuming a search)."""
+        return {"table": [[list(key), *entry] for key, entry in self.table.items()], "trials_run": self.trials_run,
+                "cache_hits": self.cache_hits, "falls": self.falls}
+
+    def set_state(self, state: dict) -> None:
+        """Restore what `get_state` returned."""
+        self.table = {tuple(key): (score, fell) for key, score, fell in state["table"]}
+        self.trials_run, self.cache_hits, self.falls = state["trials_run"], state["cache_hits"], state["falls"]
 
 
 class NondeterministicModel:
@@ -63,6 +77,7 @@ class NondeterministicModel:
         self.trials_run = 0
         self.cache_hits = 0  # always 0: nothing is remembered
         self.falls = 0
+        self.last_falls = np.zeros(0)  # per policy of the last evaluate call: 1.0 if its trial fell
 
     def evaluate(self, policies) -> np.ndarray:
         """Return one noisy score [mm/s] per policy, each from its own fresh noise."""
@@ -70,4 +85,14 @@ class NondeterministicModel:
         outcome = self.sim.run(params, self.rng.integers(0, _SEED_BOUND, size=len(params)))
         self.trials_run += len(params)
         self.falls += int(outcome.fell.sum())
+        self.last_falls = outcome.fell.astype(float)
         return outcome.speed_mm_s
+
+    def get_state(self) -> dict:
+        """Return the noise stream's position and the counters as JSON-able data (for resuming a search)."""
+        return {"rng": self.rng.bit_generator.state, "trials_run": self.trials_run, "falls": self.falls}
+
+    def set_state(self, state: dict) -> None:
+        """Restore what `get_state` returned."""
+        self.rng.bit_generator.state = state["rng"]
+        self.trials_run, self.falls = state["trials_run"], state["falls"]

@@ -63,3 +63,20 @@ def test_nondeterministic_model_draws_fresh_noise_but_repeats_from_its_seed(shor
 def test_scenarios_must_be_a_positive_integer(short_sim, scenarios):
     with pytest.raises(ValueError, match="scenarios must be a positive integer"):
         ql.DeterministicModel(short_sim, scenarios=scenarios)
+
+
+def test_models_report_which_policies_fell_and_the_memo_table_remembers_it(sim):
+    from test_trial import UNSTABLE
+    model = ql.DeterministicModel(sim, seed=0, scenarios=6)
+    model.evaluate([UNSTABLE, GaitParams.initial()])
+    fraction = model.last_falls[0]
+    assert 0 < fraction <= 1 and model.last_falls[1] == 0
+    model.evaluate([GaitParams.initial(), UNSTABLE])
+    assert model.last_falls.tolist() == [0.0, fraction] and model.trials_run == 12
+    restored = ql.DeterministicModel(sim, seed=0, scenarios=6)
+    restored.set_state(model.get_state())
+    restored.evaluate([UNSTABLE])
+    assert restored.last_falls.tolist() == [fraction] and restored.cache_hits == model.cache_hits + 1
+    ndet = ql.NondeterministicModel(sim, seed=0)
+    ndet.evaluate([UNSTABLE] * 6)
+    assert set(ndet.last_falls.tolist()) <= {0.0, 1.0} and ndet.falls == int(ndet.last_falls.sum())

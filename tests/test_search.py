@@ -1,0 +1,152 @@
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import quadlearn as ql
+from quadlearn.gait import GaitParams
+from quadlearn.search import SearchTrace, gradient_step, hill_climbing, policy_gradient
+
+EPS = GaitParams.EPSILON.to_array()
+START = GaitParams.initial().to_array()
+OPTIMUM = START + 4 * EPS * np.array([-1, 1, -1, -1, 1, 1])  # inside the bounds
+
+
+class Quadratic:
+    """A concave 6-D quadratic with its maximum at OPTIMUM (in units of epsilon), optionally noisy."""
+
+    def __init__(self, noise=0.0, seed=0):
+        self.noise, self.rng = noise, np.random.default_rng(seed)
+
+    def evaluate(self, policies):
+        x = np.asarray(policies, dtype=float)
+        return -(((x - OPTIMUM) / EPS) ** 2).sum(axis=1) + self.noise * self.rng.standard_normal(len(x))
+
+
+class Flat:
+    def evaluate(self, policies):
+        return np.zeros(len(policies))
+
+
+def test_hill_climbing_1_gets_within_two_epsilon_of_a_known_optimum():
+    assert ((GaitParams.LOWER.to_array() < OPTIMUM) & (OPTIMUM < GaitParams.UPPER.to_array())).all()
+    trace = hill_climbing(Quadratic(), START, iterations=60, seed=0)
+    assert (np.abs(trace.best_policy.to_array() - OPTIMUM) <= 2 * EPS + 1e-12).all()
+
+
+def test_hill_climbing_1_moves_even_when_every_perturbation_is_worse_but_version_2_stays():
+    class Peak:
+        def evaluate(self, policies):
+            return -(((np.asarray(policies) - START) / EPS) ** 2).sum(axis=1)
+
+    one = hill_climbing(Peak(), START, iterations=1, seed=0)
+    two = hill_climbing(Peak(), START, iterations=1, greedy=True, seed=0)
+    assert one.scores[1] < one.scores[0] and not np.array_equal(one.policies[1], START)
+    assert two.scores[1] == two.scores[0] and np.array_equal(two.policies[1], START)
+
+
+def test_gradient_step_matches_a_hand_computed_algorithm_3_step():
+    signs = np.array([[1, 0, -1], [1, 1, -1], [-1, 0, 1], [0, -1, 1]])
+    scores = np.array([10.0, 8.0, 2.0, 4.0])
+    eps, eta = np.array([0.1, 1.0, 0.01]), 2.0
+    # dim 0: +: (10+8)/2 = 9, 0: 4, -: 2 -> A0 = 9 - 2 = 7
+    # dim 1: +: 8, 0: (10+2)/2 = 6, -: 4 -> A1 = 8 - 4 = 4
+    # dim 2: +: (2+4)/2 = 3, 0: none, -: (10+8)/2 = 9 -> A2 = 3 - 9 = -6
+    raw = np.array([7.0, 4.0, -6.0])
+    np.testing.assert_allclose(gradient_step(scores, signs, eps, eta), raw / np.linalg.norm(raw) * eps * eta)
+
+
+def test_gradient_step_is_zero_where_no_change_beats_both_sides_and_overall_when_flat():
+    signs = np.array([[1, 1], [0, -1], [-1, 0]])
+    scores = np.array([1.0, 5.0, 2.0])  # dim 0: the 0 group (5) beats + (1) and - (2)
+    A = gradient_step(scores, signs, np.ones(2), 1.0)
+    assert A[0] == 0.0 and A[1] != 0.0
+    assert (gradient_step(np.zeros(3), signs, np.ones(2), 1.0) == 0).all()
+
+
+def test_policy_gradient_takes_exactly_the_hand_computed_step():
+    model = Quadratic()
+    trace = policy_gradient(model, START, iterations=1, repeats=1, seed=7)
+    signs = np.random.default_rng(7).integers(-1, 2, size=(10, 6))
+    candidates = np.clip(START + signs * EPS, GaitParams.LOWER.to_array(), GaitParams.UPPER.to_array())
+    expected = START + gradient_step(model.evaluate(candidates), signs, EPS, 2.0)
+    np.testing.assert_allclose(trace.policies[1], expected)
+
+
+def test_a_zero_gradient_leaves_the_policy_where_it_is():
+    trace = policy_gradient(Flat(), START, iterations=3, seed=0)
+    assert all(np.array_equal(p, START) for p in trace.policies)
+
+
+@pytest.mark.parametrize("search", [hill_climbing, policy_gradient])
+def test_greedy_versions_never_lower_the_current_score(search):
+    trace = search(Quadratic(noise=3.0, seed=1), START, iterations=40, greedy=True, seed=2)
+    assert (np.diff(trace.scores) >= 0).all()
+    assert trace.scores[-1] > trace.scores[0]
+
+
+@pytest.mark.parametrize("search", [hill_climbing, policy_gradient])
+def test_policies_stay_inside_the_bounds(search):
+    corner = GaitParams.UPPER.to_array()
+    trace = search(Quadratic(), corner, iterations=5, seed=0)
+    policies = np.array(trace.policies)
+    assert (policies <= GaitParams.UPPER.to_array()).all() and (policies >= GaitParams.LOWER.to_array()).all()
+
+
+def test_trial_counts_per_iteration_on_both_models(short_sim):
+    ndet = ql.NondeterministicModel(short_sim, seed=0)
+    hc = hill_climbing(ndet, START, iterations=2, seed=0)
+    assert hc.new_trials[1:] == [10, 10] and hc.measure_trials == [1, 0, 0]
+    pg = policy_gradient(ql.NondeterministicModel(short_sim, seed=0), START, iterations=2, seed=0)
+    assert pg.new_trials[1:] == [30, 30] and pg.memo_hits[1:] == [0, 0] and pg.measure_trials == [3, 3, 3]
+    det = ql.DeterministicModel(short_sim, seed=0)
+    pg_det = policy_gradient(det, START, iterations=2, seed=0)
+    for new, hits in zip(pg_det.new_trials[1:], pg_det.memo_hits[1:]):
+        assert new <= 10 and new + hits == 30
+    assert pg_det.new_trials[1] == 10 and pg_det.measure_trials == [1, 1, 1]
+
+
+def test_trace_round_trips_through_json():
+    trace = hill_climbing(Quadratic(), START, iterations=3, seed=0)
+    again = SearchTrace.from_json(trace.to_json())
+    assert again == trace
+    assert again.best_score == trace.best_score and again.best_policy == trace.best_policy
+    assert json.loads(trace.to_json())["algorithm"] == "hill_climbing_1"
+
+
+@pytest.mark.parametrize("make_model", [lambda sim: ql.NondeterministicModel(sim, seed=3),
+                                        lambda sim: ql.DeterministicModel(sim, seed=3)])
+def test_an_interrupted_search_resumes_to_the_uninterrupted_trace(short_sim, make_model):
+    whole = policy_gradient(make_model(short_sim), START, iterations=3, seed=5)
+    saved = []
+
+    def stop_after_one(trace, checkpoint):
+        saved.append(json.loads(json.dumps(checkpoint)))  # what a store would hold
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        policy_gradient(make_model(short_sim), START, iterations=3, seed=5, on_iteration=stop_after_one)
+    resumed = policy_gradient(make_model(short_sim), START, iterations=3, seed=5, resume=saved[-1])
+    assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])
+
+
+@pytest.mark.parametrize("kwargs, message", [({"iterations": 0}, "iterations must be a positive integer"),
+                                             ({"perturbations": -1}, "perturbations must be a positive integer"),
+                                             ({"eta": 0.0}, "eta must be a positive"),
+                                             ({"start": START * 10}, "must lie inside the bounds")])
+def test_bad_search_arguments_are_rejected(kwargs, message):
+    arguments = {"start": START, **kwargs}
+    search = policy_gradient if "eta" in kwargs else hill_climbing
+    with pytest.raises(ValueError, match=message):
+        search(Quadratic(), **arguments)
+
+
+def test_recorded_perturbations_reproduce_the_step_taken():
+    trace = policy_gradient(Quadratic(), START, iterations=2, repeats=1, seed=4)
+    for i in (1, 2):
+        signs, scores = np.array(trace.perturbation_signs[i]), np.array(trace.perturbation_scores[i])
+        assert signs.shape == (10, 6) and set(np.unique(signs)) <= {-1, 0, 1}
+        step = gradient_step(scores, signs, EPS, 2.0)
+        np.testing.assert_allclose(np.array(trace.policies[i]) - trace.policies[i - 1], step)
+    assert trace.perturbation_scores[0] == [] and trace.perturbation_falls[1] == [0.0] * 10
