@@ -242,3 +242,21 @@ def load_grid(store: str | Path) -> pd.DataFrame:
     columns = ["algorithm", "model", "seed", "iteration", "score", "best_score", "new_trials", "memo_hits",
                "measure_trials", "seconds", *FIELDS]
     return pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run a grid from the command line, e.g. chapter 5's: python -m quadlearn.experiments --store figures/data/grid"""
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Run (or resume) an experiment grid into a store folder.")
+    parser.add_argument("--store", required=True)
+    parser.add_argument("--algorithms", nargs="+", default=list(ALGORITHMS))
+    parser.add_argument("--models", nargs="+", default=list(MODELS))
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    parser.add_argument("--iterations", type=int, default=200)
+    args = parser.parse_args(argv)
+    run_grid(args.algorithms, args.models, args.seeds, args.iterations, args.store)
+
+
+if __name__ == "__main__":
+    main()
