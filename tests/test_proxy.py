@@ -1,0 +1,32 @@
+import numpy as np
+
+import quadlearn as ql
+from quadlearn import proxy, robot
+
+
+def test_the_proxy_changes_exactly_the_documented_physics():
+    base, changed = robot.make_model(), proxy.hardware_proxy_model()
+    toe = base.geom("toe_front_left").id
+    assert changed.geom_friction[toe, 0] == proxy.TOE_FRICTION != base.geom_friction[toe, 0]
+    torso = base.body("torso").id
+    assert changed.body_mass[torso] == base.body_mass[torso] * proxy.TORSO_MASS_FACTOR
+    np.testing.assert_allclose(changed.actuator_gainprm[:, 0], 0.8 * base.actuator_gainprm[:, 0])
+    np.testing.assert_allclose(changed.actuator_biasprm[:, 1], 0.8 * base.actuator_biasprm[:, 1])
+    assert (robot.activation_time_constant(changed), robot.activation_time_constant(base)) == (0.15, 0.1)
+    others = [i for i in range(base.ngeom) if i not in {base.geom(f"toe_{leg}").id for leg in
+                                                        ("front_left", "front_right", "back_right", "back_left")}]
+    np.testing.assert_array_equal(changed.geom_friction[others], base.geom_friction[others])
+
+
+def test_the_speed_cut_keeps_a_third_of_the_increase():
+    initial = ql.GaitParams.initial()
+    fast = ql.GaitParams(*initial.to_array()[:1], 2.5, *initial.to_array()[2:])
+    cut = proxy.proxy_speed(fast, initial)
+    assert cut.speed == initial.speed + (2.5 - initial.speed) / 3
+    assert cut.fore_step == fast.fore_step and cut.leg_width == fast.leg_width
+
+
+def test_the_initial_gait_walks_on_the_proxy():
+    with ql.Simulator(duration=3.0, noise=proxy.NOISE, model=proxy.hardware_proxy_model()) as sim:
+        out = sim.run([ql.GaitParams.initial()] * 2, seeds=[0, 1])
+    assert not out.fell.any() and (out.speed_mm_s > 0).all()
