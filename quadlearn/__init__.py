@@ -9,9 +9,11 @@ _PUBLIC = {
     "GaitParams": "quadlearn.gait",
     "Simulator": "quadlearn.trial", "Outcome": "quadlearn.trial", "Recording": "quadlearn.trial",
     "Model": "quadlearn.models", "DeterministicModel": "quadlearn.models", "NondeterministicModel": "quadlearn.models",
+    "hill_climbing": "quadlearn.search", "policy_gradient": "quadlearn.search", "SearchTrace": "quadlearn.search",
+    "run_grid": "quadlearn.experiments", "load_grid": "quadlearn.experiments",
 }
-__all__ = ["DeterministicModel", "GaitParams", "Model", "NondeterministicModel", "Outcome", "Recording",
-           "Simulator"]
+__all__ = ["DeterministicModel", "GaitParams", "Model", "NondeterministicModel", "Outcome", "Recording", "SearchTrace",
+           "Simulator", "hill_climbing", "load_grid", "policy_gradient", "run_grid"]
 
 
 def __getattr__(name: str):

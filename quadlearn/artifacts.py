@@ -62,10 +62,14 @@ class Artifacts:
         path.write_text(json.dumps(obj, indent=1))
         return self._record(path)
 
+    def record(self, path: str | Path) -> Path:
+        """Record a file written some other way (a playback page, a video) in the manifest; return its path."""
+        return self._record(Path(path))
+
     def _record(self, path: Path) -> Path:
         manifest_path = self.output_dir / MANIFEST
         manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
-        manifest[path.relative_to(self.output_dir).as_posix()] = {
+        manifest[path.resolve().relative_to(self.output_dir.resolve()).as_posix()] = {
             "notebook": self.notebook, "parameters": self.parameters, "seeds": self.seeds, "commit": self.commit,
             "written": datetime.now(UTC).isoformat(timespec="seconds"),
             "seconds_since_start": round(time.perf_counter() - self._started, 1)}

@@ -84,8 +84,16 @@ def open_store(store: str | Path, definition: dict) -> Path:
         write_atomically(path, json.dumps(definition, indent=1))
     with open(store / RUNS_FILE, "a") as runs:  # who wrote what: one line per run, resumed runs included
         runs.write(json.dumps({"started": datetime.now(UTC).isoformat(timespec="seconds"), "commit": code_version(),
-                               "command": " ".join(sys.argv)}) + "\n")
+                               "command": _command_line()}) + "\n")
     return store
+
+
+def _command_line() -> str:
+    """Return how this process was started, with the script named relative to the repository (no local paths)."""
+    script = Path(sys.argv[0]).resolve()
+    root = Path(__file__).resolve().parent.parent
+    name = script.relative_to(root).as_posix() if script.is_relative_to(root) else script.name
+    return " ".join(["python", name, *sys.argv[1:]])
 
 
 def write_atomically(path: Path, text: str) -> None:
@@ -242,6 +250,17 @@ def load_grid(store: str | Path) -> pd.DataFrame:
     columns = ["algorithm", "model", "seed", "iteration", "score", "best_score", "new_trials", "memo_hits",
                "measure_trials", "seconds", *FIELDS]
     return pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
+
+
+def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
+    """Return the policy with the highest held score in a `load_grid` table (optionally filtered, e.g.
+    algorithm="HC1", model="deterministic") and its row."""
+    for column, value in where.items():
+        table = table[table[column] == value]
+    if table.empty:
+        raise ValueError(f"no rows match {where}")
+    row = table.loc[table.score.idxmax()]
+    return GaitParams(*row[list(FIELDS)].astype(float).tolist()), row
 
 
 def main(argv: list[str] | None = None) -> None:

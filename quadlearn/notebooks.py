@@ -5,7 +5,8 @@
     python -m quadlearn.notebooks 04_controller    # only the named notebooks
 
 Each notebook has a cell tagged `parameters` with `profile` and `output_dir`; the executed copies go to
-`build/notebooks/` (ignored by git). Only a full-profile run writes into `figures/`.
+`build/notebooks/` (ignored by git). Only a full-profile run writes into `figures/`, and it then refreshes the
+result tables in README.md (`quadlearn.readme`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,12 @@ import tempfile
 import time
 from pathlib import Path
 
+import pandas as pd
 import papermill
+
+from quadlearn import readme
+from quadlearn.artifacts import Artifacts
+from quadlearn.experiments import load_grid
 
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOK_DIR = ROOT / "notebooks"
@@ -53,10 +59,28 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--profile", choices=PROFILES, default="full")
     args = parser.parse_args(argv)
     output_dir = FIGURES if args.profile == "full" else Path(tempfile.mkdtemp(prefix="quadlearn-quick-"))
+    seconds = {}
     for path in notebook_paths(args.names):
         start = time.perf_counter()
         run_notebook(path, output_dir, args.profile)
-        print(f"{path.name}: {time.perf_counter() - start:.0f} s -> {output_dir}", flush=True)
+        seconds[path.stem] = time.perf_counter() - start
+        print(f"{path.name}: {seconds[path.stem]:.0f} s -> {output_dir}", flush=True)
+    if args.profile == "full" and not args.names:
+        write_run_times(seconds)
+        readme.main()  # the README's result tables follow figures/
+
+
+def write_run_times(seconds: dict[str, float]) -> None:
+    """Record the main job's wall times per notebook, and the chapter-5 grid's own, in figures/run_times.*."""
+    rows = [{"what": f"notebook {name}", "wall time [min]": s / 60, "trials": ""} for name, s in seconds.items()]
+    rows.append({"what": "main job, all notebooks", "wall time [min]": sum(seconds.values()) / 60, "trials": ""})
+    grid = load_grid(FIGURES / "data" / "grid")
+    if len(grid):
+        last = grid.sort_values("iteration").groupby(["algorithm", "model", "seed"]).seconds.last()
+        rows.append({"what": "chapter-5 grid (python -m quadlearn.experiments), all runs batched together",
+                     "wall time [min]": last.max() / 60,
+                     "trials": int(grid.new_trials.sum() + grid.measure_trials.sum())})
+    Artifacts(FIGURES, "quadlearn.notebooks", {"profile": "full"}).table(pd.DataFrame(rows), "run_times")
 
 
 if __name__ == "__main__":

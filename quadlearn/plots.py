@@ -74,3 +74,13 @@ def leg_parameters(ax_side, ax_front, params: GaitParams) -> None:
     ax_front.annotate("", (hip[1], -0.03), (hip[1] + params.leg_width, -0.03), arrowprops={"arrowstyle": "<->"})
     ax_front.text(hip[1] + params.leg_width / 2, -0.07, "E leg width", ha="center")
     ax_front.set(xlabel="y left [m]", ylim=(-0.1, height + 0.05), title="front view (sway included)")
+
+
+def learning_curves(ax, grid, algorithm: str, model: str, colour: str, label: str) -> None:
+    """Draw the held score per iteration of every seed (thin) and their mean (bold) for one grid cell type."""
+    runs = grid[(grid.algorithm == algorithm) & (grid.model == model)]
+    for _, run in runs.groupby("seed"):
+        ax.plot(run.iteration, run.score, color=colour, lw=0.6, alpha=0.35)
+    mean = runs.groupby("iteration").score.mean()
+    ax.plot(mean.index, mean.to_numpy(), color=colour, lw=2.2, label=f"{label} (mean of {runs.seed.nunique()})")
+    ax.set(xlabel="iteration", ylabel="speed [mm/s]")

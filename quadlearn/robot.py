@@ -84,6 +84,15 @@ def initial_states(model: mujoco.MjModel, joints: np.ndarray, height: np.ndarray
     return states
 
 
+def set_pose(model: mujoco.MjModel, data: mujoco.MjData, torso_position: np.ndarray, torso_quaternion: np.ndarray,
+             joint_angles: np.ndarray) -> None:
+    """Put the robot in a recorded pose (torso position, w-x-y-z quaternion, leg joints (4, 4)) and run kinematics."""
+    data.qpos[:3] = torso_position
+    data.qpos[3:7] = torso_quaternion
+    data.qpos[leg_joint_addresses(model)] = joint_angles
+    mujoco.mj_kinematics(model, data)
+
+
 def state_slices(model: mujoco.MjModel) -> dict[str, slice]:
     """Return where time, qpos, qvel and act lie in a full-physics state vector."""
     sizes = {"time": 1, "qpos": model.nq, "qvel": model.nv, "act": model.na}

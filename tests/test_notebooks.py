@@ -31,3 +31,11 @@ def test_unknown_notebook_names_and_profiles_are_rejected(tmp_path):
         notebooks.notebook_paths(["99_nothing"])
     with pytest.raises(ValueError, match="profile must be one of"):
         notebooks.run_notebook(notebooks.notebook_paths()[0], tmp_path, profile="medium")
+
+
+def test_ci_runs_exactly_the_readmes_test_command():
+    readme = (notebooks.ROOT / "README.md").read_text()
+    commands = [line for line in readme.splitlines() if "python3 -m venv .venv" in line]
+    assert len(commands) == 2, "README.md must give exactly two set-up-and-go commands"
+    test_command = next(c for c in commands if c.endswith("-m pytest"))
+    assert test_command in (notebooks.ROOT / ".ci" / "run").read_text().splitlines()

@@ -1,0 +1,112 @@
+"""The exported playback page, checked in a real browser (Debian's headless Chromium) and offline."""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import meshcat
+import numpy as np
+import pytest
+from PIL import Image
+
+import quadlearn as ql
+from quadlearn import playback
+
+CHROMIUM = shutil.which("chromium")
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    with ql.Simulator(duration=4.0) as sim:
+        out = sim.run([ql.GaitParams.initial()], seeds=[0], record=True)
+    return sim.model, [playback.Gait(f"initial gait: {out.speed_mm_s[0]:.0f} mm/s", out.recording)]
+
+
+@pytest.fixture(scope="module")
+def page(recorded, tmp_path_factory):
+    model, gaits = recorded
+    return playback.export_html(model, gaits, tmp_path_factory.mktemp("playback") / "initial.html")
+
+
+def screenshot(page, milliseconds, tmp_path):
+    """Return the page as an RGB array after `milliseconds` of (virtual) time, with every network lookup refused."""
+    if CHROMIUM is None:
+        pytest.fail("Debian's chromium is missing: run .ci/system-packages (the README's commands do)")
+    png = tmp_path / f"shot{milliseconds}.png"
+    subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
+                    "--enable-unsafe-swiftshader", "--disable-background-networking", "--disable-component-update",
+                    "--disable-sync", "--no-first-run", "--host-resolver-rules=MAP * ~NOTFOUND",
+                    f"--user-data-dir={tmp_path / 'profile'}", "--window-size=800,600",
+                    f"--virtual-time-budget={milliseconds}", f"--screenshot={png}", page.as_uri()],
+                   check=True, capture_output=True, timeout=120)
+    return np.asarray(Image.open(png).convert("RGB")).astype(int)
+
+
+def robot_pixels(image):
+    """Return where the image shows the robot's orange-brown body (red well above blue; sky and floor are not)."""
+    red, green, blue = image[..., 0], image[..., 1], image[..., 2]
+    return (red > 90) & (red - blue > 50) & (green > blue)
+
+
+def test_the_page_shows_the_robot_and_it_moves(page, tmp_path):
+    early, late = screenshot(page, 1000, tmp_path), screenshot(page, 3500, tmp_path)
+    assert robot_pixels(early).sum() > 300, "no robot-coloured pixels: blank or error page"
+    assert robot_pixels(late).sum() > 300
+    moved = (robot_pixels(early) != robot_pixels(late)).sum()
+    assert moved > 50, "two moments of the animation look the same"
+
+
+def test_the_page_loads_nothing_from_the_network(page):
+    text = page.read_text()
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text)
+    assert "<link" not in text and "@import" not in text
+    assert "MeshCat.Viewer" in text and "initial gait:" in text
+
+
+class RecordingWindow:
+    """Stands in for meshcat's server connection and keeps the commands sent."""
+
+    def __init__(self):
+        self.commands = []
+
+    def send(self, command):
+        self.commands.append(command)
+
+
+def test_the_scene_has_one_node_per_geom(recorded):
+    model, gaits = recorded
+    window = RecordingWindow()
+    playback.animate(meshcat.Visualizer(window=window), model, gaits)
+    objects = [c.path.lower() for c in window.commands if type(c).__name__ == "SetObject"]
+    geom_nodes = {path.split("/")[3] for path in objects if path.startswith("/meshcat/gait0/")}
+    assert len(geom_nodes) == model.ngeom
+    animations = [c for c in window.commands if type(c).__name__ == "SetAnimation"]
+    assert len(animations) == 1
+    moving = sum(model.geom_bodyid[i] != 0 for i in range(model.ngeom))
+    assert len(animations[0].animation.clips) == moving
+
+
+def test_capsules_are_a_cylinder_and_two_spheres(recorded):
+    model, _ = recorded
+    shapes = dict(playback.scene_geometries(model))
+    thigh = next(v for k, v in shapes.items() if k.endswith("thigh_front_left"))
+    assert [type(s).__name__ for s, _ in thigh] == ["Cylinder", "Sphere", "Sphere"]
+    torso = next(v for k, v in shapes.items() if k.endswith("_torso"))
+    assert type(torso[0][0]).__name__ == "Ellipsoid"
+
+
+def test_rendered_frames_show_the_robot():
+    code = ("import quadlearn as ql, numpy as np\n"
+            "from quadlearn import playback, render\n"
+            "with ql.Simulator(duration=1.0) as sim:\n"
+            "    out = sim.run([ql.GaitParams.initial()], seeds=[0], record=True)\n"
+            "frames = render.render_frames(sim.model, playback.Gait('x', out.recording), 0.5, 4, 60, 80)\n"
+            "print(len(frames), float(np.std(frames[0])))")
+    # MUJOCO_GL must be set before MuJoCo is imported, hence a fresh interpreter (OSMesa: Debian's libosmesa6).
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False,
+                            env={**os.environ, "MUJOCO_GL": "osmesa"})
+    assert result.returncode == 0, result.stderr[-1000:]
+    count, spread = result.stdout.split()
+    assert int(count) == 2 and float(spread) > 5
