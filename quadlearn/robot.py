@@ -9,14 +9,17 @@ from __future__ import annotations
 
 import os
 
-# dm_control.suite picks an OpenGL backend on import; physics needs none. Set MUJOCO_GL (egl, osmesa, glfw)
-# before importing quadlearn to render.
-os.environ.setdefault("MUJOCO_GL", "disable")
-
-import mujoco
+import mujoco  # before dm_control: MuJoCo's renderer takes the user's MUJOCO_GL (egl, osmesa, glfw) as it is
 import numpy as np
-from dm_control.suite import common, quadruped
 from lxml import etree
+
+_USER_GL = os.environ.get("MUJOCO_GL")
+os.environ.setdefault("MUJOCO_GL", "disable")  # dm_control.suite picks an OpenGL backend on import; physics needs none
+try:
+    from dm_control.suite import common, quadruped
+finally:
+    if _USER_GL is None:
+        del os.environ["MUJOCO_GL"]  # leave the environment as it was, for child processes too
 
 from quadlearn.kinematics import LEGS, actuator_lengths, ankle_angle
 

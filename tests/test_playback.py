@@ -110,3 +110,11 @@ def test_rendered_frames_show_the_robot():
     assert result.returncode == 0, result.stderr[-1000:]
     count, spread = result.stdout.split()
     assert int(count) == 2 and float(spread) > 5
+
+
+def test_importing_quadlearn_leaves_mujoco_gl_as_it_was():
+    code = "import os, quadlearn.trial; print(os.environ.get('MUJOCO_GL', 'unset'))"
+    for value in (None, "osmesa"):
+        env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"} | ({"MUJOCO_GL": value} if value else {})
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+        assert out.stdout.strip() == (value or "unset")
