@@ -10,6 +10,9 @@ each gait beside the last. `show` opens it in a notebook (the meshcat server lis
 from __future__ import annotations
 
 import html
+import shutil
+import subprocess
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -146,3 +149,21 @@ def export_html(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, titl
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(page)
     return path
+
+
+def screenshot(page: str | Path, png: str | Path, milliseconds: int = 2000, size: tuple[int, int] = (900, 600)) -> Path:
+    """Save a PNG of a playback page after `milliseconds` of its animation, taken by headless Chromium with every
+    network lookup refused (Debian's chromium; software WebGL through SwiftShader). Return the PNG's path."""
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        raise RuntimeError("Debian's chromium is missing: run .ci/system-packages")
+    png = Path(png)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as profile:
+        subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
+                        "--enable-unsafe-swiftshader", "--disable-background-networking", "--disable-component-update",
+                        "--disable-sync", "--no-first-run", "--host-resolver-rules=MAP * ~NOTFOUND",
+                        f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
+                        f"--virtual-time-budget={milliseconds}", f"--screenshot={png.resolve()}",
+                        Path(page).resolve().as_uri()], check=True, capture_output=True, timeout=120)
+    return png

@@ -2,7 +2,6 @@
 
 import os
 import re
-import shutil
 import subprocess
 import sys
 
@@ -13,8 +12,6 @@ from PIL import Image
 
 import quadlearn as ql
 from quadlearn import playback
-
-CHROMIUM = shutil.which("chromium")
 
 
 @pytest.fixture(scope="module")
@@ -32,15 +29,7 @@ def page(recorded, tmp_path_factory):
 
 def screenshot(page, milliseconds, tmp_path):
     """Return the page as an RGB array after `milliseconds` of (virtual) time, with every network lookup refused."""
-    if CHROMIUM is None:
-        pytest.fail("Debian's chromium is missing: run .ci/system-packages (the README's commands do)")
-    png = tmp_path / f"shot{milliseconds}.png"
-    subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
-                    "--enable-unsafe-swiftshader", "--disable-background-networking", "--disable-component-update",
-                    "--disable-sync", "--no-first-run", "--host-resolver-rules=MAP * ~NOTFOUND",
-                    f"--user-data-dir={tmp_path / 'profile'}", "--window-size=800,600",
-                    f"--virtual-time-budget={milliseconds}", f"--screenshot={png}", page.as_uri()],
-                   check=True, capture_output=True, timeout=120)
+    png = playback.screenshot(page, tmp_path / f"shot{milliseconds}.png", milliseconds, size=(800, 600))
     return np.asarray(Image.open(png).convert("RGB")).astype(int)
 
 
