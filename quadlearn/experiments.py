@@ -82,18 +82,24 @@ def open_store(store: str | Path, definition: dict) -> Path:
     else:
         (store / "cells").mkdir(parents=True, exist_ok=True)
         write_atomically(path, json.dumps(definition, indent=1))
-    with open(store / RUNS_FILE, "a") as runs:  # who wrote what: one line per run, resumed runs included
-        runs.write(json.dumps({"started": datetime.now(UTC).isoformat(timespec="seconds"), "commit": code_version(),
-                               "command": _command_line()}) + "\n")
     return store
 
 
+def _log_run(store: Path) -> None:
+    """Append who is writing to the store now (time, commit, command) to its runs file."""
+    with open(store / RUNS_FILE, "a") as runs:
+        runs.write(json.dumps({"started": datetime.now(UTC).isoformat(timespec="seconds"), "commit": code_version(),
+                               "command": _command_line()}) + "\n")
+
+
 def _command_line() -> str:
-    """Return how this process was started, with the script named relative to the repository (no local paths)."""
+    """Return how this process was started: a script of the repository with its arguments, relative to the root,
+    or else only the program's name (a notebook kernel's arguments hold local paths)."""
     script = Path(sys.argv[0]).resolve()
     root = Path(__file__).resolve().parent.parent
-    name = script.relative_to(root).as_posix() if script.is_relative_to(root) else script.name
-    return " ".join(["python", name, *sys.argv[1:]])
+    if script.is_relative_to(root):
+        return " ".join(["python", script.relative_to(root).as_posix(), *sys.argv[1:]])
+    return script.name
 
 
 def write_atomically(path: Path, text: str) -> None:
@@ -175,6 +181,8 @@ def run_grid(algorithms: Iterable[str], models: Iterable[str], seeds: Iterable[i
     store = open_store(store, definition)
     todo = cells(definition)
     done = sum(min(_done(store, cell), definition["iterations"]) for cell in todo)
+    if done < len(todo) * definition["iterations"]:
+        _log_run(store)  # who wrote what: one line per run that has work to do, resumed runs included
     bar = tqdm(total=len(todo) * definition["iterations"], initial=done, desc="grid", unit="iter",
                disable=not progress)
     try:
