@@ -99,6 +99,7 @@ class _Search:
             raise ValueError(f"start {self.start.tolist()} must lie inside the bounds [{self.lower.tolist()}, "
                              f"{self.upper.tolist()}]")
         self.rng = np.random.default_rng(seed)
+        self.last_falls = np.zeros(0)  # per policy of the last evaluation: the fraction of its trials that fell
         self._clock = time.perf_counter()
         self._offset = 0.0
 

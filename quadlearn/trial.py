@@ -94,6 +94,11 @@ class Simulator:
         self.close()
 
     @property
+    def first_scored_step(self) -> int:
+        """Return the index of the first state of the scored trial in a rollout (the end of settling)."""
+        return max(self.settle_steps - 1, 0)
+
+    @property
     def times(self) -> np.ndarray:
         """Return the gait clock at every physics step [s]: negative while settling, 0 when the trial starts."""
         return (np.arange(self.nstep) - self.settle_steps) * self.timestep
@@ -142,9 +147,9 @@ class Simulator:
         return self._score(state, sensors, clipped, record)
 
     def _score(self, state: np.ndarray, sensors: np.ndarray, clipped: np.ndarray, record: bool) -> Outcome:
-        qpos = state[:, max(self.settle_steps - 1, 0):, self._slices["qpos"]]  # from the trial's first state
+        qpos = state[:, self.first_scored_step:, self._slices["qpos"]]
         position, quaternion = qpos[..., :3], qpos[..., 3:7]
-        toes = sensors[:, max(self.settle_steps - 1, 0):, robot.TOE_SLICE].reshape(*qpos.shape[:2], 4, 3)
+        toes = sensors[:, self.first_scored_step:, robot.TOE_SLICE].reshape(*qpos.shape[:2], 4, 3)
         steps = position.shape[1]
         broken = ~np.isfinite(qpos).all(axis=-1)
         broken[:, 1:] |= np.linalg.norm(np.diff(np.nan_to_num(position), axis=1), axis=-1) > _JUMP
@@ -173,9 +178,8 @@ class Simulator:
             recording=self._recording(state, sensors) if record else None)
 
     def _recording(self, state: np.ndarray, sensors: np.ndarray) -> Recording:
-        start = max(self.settle_steps - 1, 0)
-        qpos = state[:, start:, self._slices["qpos"]]
-        sensors = sensors[:, start:]
+        qpos = state[:, self.first_scored_step:, self._slices["qpos"]]
+        sensors = sensors[:, self.first_scored_step:]
         shape = qpos.shape[:2]
         return Recording(
             time=np.arange(shape[1]) * self.timestep, torso_position=qpos[..., :3].copy(),
