@@ -1,10 +1,12 @@
 """Throughput of DeterministicModel.evaluate against a bare mujoco.rollout of the same trials, in one run.
 
-    python benchmarks/throughput.py [--policies 64] [--repeats 3]
+    python benchmarks/throughput.py [--policies 64] [--repeats 5]
 
 Both sides simulate the same 64 distinct ten-second trials (same model, start states and noisy controls) on
-the same number of threads, timed in alternation; the ratio says how much of the time goes to the physics rather than to quadlearn's
-Python (gait, IK, noise, scoring). The best of `repeats` rounds is kept for each side.
+the same number of threads, timed in alternation. The printed rates are each side's best round; the ratio is
+the median over rounds of the two timings taken side by side, which a drifting host speed does not bias. It
+says how much of the time goes to the physics rather than to quadlearn's Python (gait, IK, noise, scoring), and
+so does the share of evaluate's wall time that cProfile finds inside the rollout call.
 """
 
 from __future__ import annotations

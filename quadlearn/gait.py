@@ -82,11 +82,6 @@ class GaitParams:
         """Return the hand-tuned starting gait: it steps, walks 10 s under noise without falling, and is slow."""
         return cls(*_INITIAL)
 
-    @property
-    def ideal_speed(self) -> float:
-        """Return the ground speed [m/s] the feet would give without slipping: 4/3 * stride * cycles per second."""
-        return (self.fore_step + self.aft_step) * self.speed / (1.0 - SWING_FRACTION)
-
 
 FIELDS = tuple(field.name for field in fields(GaitParams))
 # Bounds: the reachable, collision-free part of the workspace (checked by IK in the tests) [m, Hz].

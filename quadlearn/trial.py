@@ -56,9 +56,6 @@ class Outcome:
     ik_clipped: np.ndarray  # foot targets (cycle samples x legs) the legs could not reach exactly
     recording: Recording | None = None
 
-    def __len__(self) -> int:
-        return len(self.distance)
-
 
 class Simulator:
     """Runs batches of trials of the quadruped on every core: `run(policies, seeds)` -> Outcome."""
