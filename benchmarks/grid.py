@@ -21,7 +21,7 @@ from concurrent.futures import ProcessPoolExecutor
 from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
-from quadlearn.experiments import ALGORITHMS, MODELS, load_grid, run_grid
+from quadlearn.experiments.grid import ALGORITHMS, MODELS, load_grid, run_grid
 
 FULL_ITERATIONS = 200
 

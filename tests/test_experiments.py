@@ -3,8 +3,8 @@ import json
 import pandas as pd
 import pytest
 
-from quadlearn import experiments
-from quadlearn.experiments import load_grid, run_grid
+from quadlearn.experiments import grid as experiments
+from quadlearn.experiments.grid import load_grid, run_grid
 
 GRID = {"algorithms": ["HC2", "PG1"], "models": ["deterministic", "nondeterministic"], "seeds": [0], "iterations": 3}
 SETTINGS = {"duration": 1.0, "progress": False}

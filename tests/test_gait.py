@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from quadlearn import gait
-from quadlearn.gait import GaitParams
+from quadlearn.simulation import gait
+from quadlearn.simulation.gait import GaitParams
 
 
 def test_fields_are_in_thesis_order_and_round_trip():

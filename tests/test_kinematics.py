@@ -1,7 +1,7 @@
 import mujoco
 import numpy as np
 
-from quadlearn import gait, kinematics, robot
+from quadlearn.simulation import gait, kinematics, robot
 
 
 def random_joints(rng, n):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from quadlearn import mdp as M
+from quadlearn.theory import mdp as M
 
 
 def two_state_mdp(gamma=0.5):
@@ -138,5 +138,5 @@ def test_bad_q_learning_and_horizon_arguments_are_rejected():
 def test_mdp_module_stands_alone():
     import subprocess
     import sys
-    code = "import sys, quadlearn.mdp; sys.exit('mujoco' in sys.modules)"
+    code = "import sys, quadlearn.theory.mdp; sys.exit('mujoco' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn.gait import GaitParams
+from quadlearn.simulation.gait import GaitParams
 
 
 def neighbours():

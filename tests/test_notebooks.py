@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from quadlearn import notebooks
-from quadlearn.artifacts import MANIFEST
+from quadlearn.reporting import notebook_runner as notebooks
+from quadlearn.reporting.artifacts import MANIFEST
 
 
 @pytest.mark.parametrize("path", notebooks.notebook_paths(), ids=lambda p: p.stem)

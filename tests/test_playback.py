@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 import quadlearn as ql
-from quadlearn import playback
+from quadlearn.reporting import playback
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +88,7 @@ def test_capsules_are_a_cylinder_and_two_spheres(recorded):
 
 def test_rendered_frames_show_the_robot():
     code = ("import quadlearn as ql, numpy as np\n"
-            "from quadlearn import playback, render\n"
+            "from quadlearn.reporting import playback, render\n"
             "with ql.Simulator(duration=1.0) as sim:\n"
             "    out = sim.run([ql.GaitParams.initial()], seeds=[0], record=True)\n"
             "frames = render.render_frames(sim.model, playback.Gait('x', out.recording), 0.5, 4, 60, 80)\n"
@@ -102,7 +102,7 @@ def test_rendered_frames_show_the_robot():
 
 
 def test_importing_quadlearn_leaves_mujoco_gl_as_it_was():
-    code = "import os, quadlearn.trial; print(os.environ.get('MUJOCO_GL', 'unset'))"
+    code = "import os, quadlearn.simulation.trial; print(os.environ.get('MUJOCO_GL', 'unset'))"
     for value in (None, "osmesa"):
         env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"} | ({"MUJOCO_GL": value} if value else {})
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)

@@ -1,7 +1,8 @@
 import numpy as np
 
 import quadlearn as ql
-from quadlearn import proxy, robot
+from quadlearn.experiments import proxy
+from quadlearn.simulation import robot
 
 
 def test_the_proxy_changes_exactly_the_documented_physics():

@@ -5,9 +5,9 @@ import json
 import pandas as pd
 
 import quadlearn as ql
-from quadlearn import readme, results
-from quadlearn.experiments import load_grid
-from quadlearn.notebooks import FIGURES, ROOT
+from quadlearn.experiments.grid import load_grid
+from quadlearn.reporting import readme, results
+from quadlearn.reporting.notebook_runner import FIGURES, ROOT
 
 DATA = FIGURES / "data"
 
@@ -49,4 +49,4 @@ def test_the_manifest_and_the_artifacts_match_one_to_one():
 def test_the_readme_tables_are_the_committed_ones():
     text = (ROOT / "README.md").read_text()
     assert "<!-- figures/table5-1_best_scores.md -->" in text
-    assert readme.refresh(text) == text, "README.md differs from figures/: run python -m quadlearn.readme"
+    assert readme.refresh(text) == text, "README.md differs from figures/: run python -m quadlearn.reporting.readme"

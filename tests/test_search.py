@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn.gait import GaitParams
-from quadlearn.search import SearchTrace, gradient_step, hill_climbing, policy_gradient
+from quadlearn.learning.search import SearchTrace, gradient_step, hill_climbing, policy_gradient
+from quadlearn.simulation.gait import GaitParams
 
 EPS = GaitParams.EPSILON.to_array()
 START = GaitParams.initial().to_array()

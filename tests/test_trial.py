@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn import gait, kinematics, trial
-from quadlearn.gait import GaitParams
+from quadlearn.simulation import gait, kinematics, robot, trial
+from quadlearn.simulation.gait import GaitParams
 
 # Tall, fast, no fore step, feet barely lifted: on the edge of stability, it falls on some noise seeds.
 UNSTABLE = GaitParams(shoulder_height=0.7, speed=2.5, lift_height=0.02, fore_step=0.0, aft_step=-0.05, leg_width=0.25)
@@ -61,7 +61,7 @@ def test_an_unstable_gait_is_detected_as_a_fall(sim):
 def test_scores_are_consistent_in_every_unit(short_sim):
     out = short_sim.run([GaitParams.initial()], seeds=[0])
     assert out.speed_mm_s[0] == pytest.approx(1000 * out.distance[0] / short_sim.duration)
-    assert out.leg_lengths_per_s[0] == pytest.approx(out.distance[0] / short_sim.duration / ql.robot.LEG_LENGTH)
+    assert out.leg_lengths_per_s[0] == pytest.approx(out.distance[0] / short_sim.duration / robot.LEG_LENGTH)
 
 
 def test_recording_has_every_series_with_matching_shapes(short_sim):
@@ -87,7 +87,7 @@ def test_interpolated_plan_follows_the_exact_gait_closely(short_sim):
 
 
 def test_a_diverging_simulation_is_a_fall_with_a_warning():
-    model = ql.robot.make_model()
+    model = robot.make_model()
     model.opt.timestep = 0.2  # far too coarse for these contacts
     with (ql.Simulator(duration=2.0, noise=0.0, settle=0.0, model=model) as coarse,
           pytest.warns(RuntimeWarning, match="diverged")):

@@ -16,15 +16,15 @@ from pathlib import Path
 import pandas as pd
 
 MANIFEST = "manifest.json"
+ROOT = Path(__file__).resolve().parents[2]  # the repository: notebooks/, figures/, README.md
 
 
 def code_version() -> str:
     """Return the git commit of this checkout, suffixed "-dirty" if files differ from it, or "unknown"."""
-    root = Path(__file__).resolve().parent.parent
     try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                                 check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
                                capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from quadlearn.experiments import ALGORITHMS, MODELS
-from quadlearn.gait import FIELDS, GaitParams
-from quadlearn.robot import LEG_LENGTH
+from quadlearn.experiments.grid import ALGORITHMS, MODELS
+from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.simulation.robot import LEG_LENGTH
 
 MM_PER_INCH = 25.4
 THESIS_INITIAL_MM_S = 67.0  # simulated Aibo, hand-tuned gait (section 5.1.1)

@@ -16,7 +16,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from quadlearn.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
+from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
 
 # Swing order (our Fig. 4-2), the lateral-sequence crawl: left back, left front, right back, right front, so front
 # and back steps alternate and each side steps twice in a row while the body leans over the other side.
@@ -89,7 +89,7 @@ _LOWER = (0.50, 0.2, 0.02, 0.00, -0.05, 0.15)
 _UPPER = (0.70, 3.0, 0.20, 0.20, 0.20, 0.40)
 _INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
 # Table 4.1, ours: the smallest change per parameter that still moves the score measurably at the start, measured
-# by quadlearn.sensitivity.measure_epsilons in notebook 04 (speed 0.025 Hz, fore and aft step 0.01 m, leg width
+# by quadlearn.experiments.sensitivity.measure_epsilons in notebook 04 (speed 0.025 Hz, fore and aft step 0.01 m, leg width
 # 0.02 m). Shoulder height moves the score by no measurable amount up to 8 cm and lift height only at 8 cm, so
 # those two take the 1 cm of the other lengths rather than a step as large as half their range.
 _EPSILON = (0.01, 0.025, 0.01, 0.01, 0.01, 0.02)

@@ -13,8 +13,8 @@ from typing import Protocol
 
 import numpy as np
 
-from quadlearn.gait import as_array
-from quadlearn.trial import Simulator
+from quadlearn.simulation.gait import as_array
+from quadlearn.simulation.trial import Simulator
 
 _SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
 

@@ -16,9 +16,15 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from quadlearn import robot
-from quadlearn.gait import as_array, foot_targets, gait_cycles
-from quadlearn.kinematics import IK_TOLERANCE, TOE_RADIUS, actuator_lengths, feedforward_controls, inverse_kinematics
+from quadlearn.simulation import robot
+from quadlearn.simulation.gait import as_array, foot_targets, gait_cycles
+from quadlearn.simulation.kinematics import (
+    IK_TOLERANCE,
+    TOE_RADIUS,
+    actuator_lengths,
+    feedforward_controls,
+    inverse_kinematics,
+)
 
 SETTLE = 0.5  # time the robot stands in the first pose before the scored trial starts [s]
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between

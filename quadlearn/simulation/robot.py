@@ -21,7 +21,7 @@ finally:
     if _USER_GL is None:
         del os.environ["MUJOCO_GL"]  # leave the environment as it was, for child processes too
 
-from quadlearn.kinematics import LEGS, actuator_lengths, ankle_angle
+from quadlearn.simulation.kinematics import LEGS, actuator_lengths, ankle_angle
 
 LEG_LENGTH = 0.704  # hip joint to toe centre at the zero pose [m]; speeds are also reported in leg lengths/s
 FLOOR_HALF_SIZE = 50.0  # [m]: planes collide everywhere, this only sets what a renderer draws

@@ -1,12 +1,12 @@
 """The main job: run the numbered notebooks headless with papermill.
 
-    python -m quadlearn.notebooks                  # every notebook, full profile, products into figures/
-    python -m quadlearn.notebooks --profile quick  # small loops, products into a temporary folder
-    python -m quadlearn.notebooks 04_controller    # only the named notebooks
+    python -m quadlearn.reporting.notebook_runner                  # every notebook, full profile, products into figures/
+    python -m quadlearn.reporting.notebook_runner --profile quick  # small loops, products into a temporary folder
+    python -m quadlearn.reporting.notebook_runner 04_controller    # only the named notebooks
 
 Each notebook has a cell tagged `parameters` with `profile` and `output_dir`; the executed copies go to
 `build/notebooks/` (ignored by git). Only a full-profile run writes into `figures/`, and it then refreshes the
-result tables in README.md (`quadlearn.readme`).
+result tables in README.md (`quadlearn.reporting.readme`).
 """
 
 from __future__ import annotations
@@ -19,11 +19,10 @@ from pathlib import Path
 import pandas as pd
 import papermill
 
-from quadlearn import readme
-from quadlearn.artifacts import Artifacts
-from quadlearn.experiments import load_grid
+from quadlearn.experiments.grid import load_grid
+from quadlearn.reporting import readme
+from quadlearn.reporting.artifacts import ROOT, Artifacts
 
-ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOK_DIR = ROOT / "notebooks"
 FIGURES = ROOT / "figures"
 PROFILES = ("full", "quick")
@@ -77,10 +76,10 @@ def write_run_times(seconds: dict[str, float]) -> None:
     grid = load_grid(FIGURES / "data" / "grid")
     if len(grid):
         last = grid.sort_values("iteration").groupby(["algorithm", "model", "seed"]).seconds.last()
-        rows.append({"what": "chapter-5 grid (python -m quadlearn.experiments), all runs batched together",
+        rows.append({"what": "chapter-5 grid (python -m quadlearn.experiments.grid), all runs batched together",
                      "wall time [min]": last.max() / 60,
                      "trials": int(grid.new_trials.sum() + grid.measure_trials.sum())})
-    Artifacts(FIGURES, "quadlearn.notebooks", {"profile": "full"}).table(pd.DataFrame(rows), "run_times")
+    Artifacts(FIGURES, "quadlearn.reporting.notebook_runner", {"profile": "full"}).table(pd.DataFrame(rows), "run_times")
 
 
 if __name__ == "__main__":

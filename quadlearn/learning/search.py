@@ -21,8 +21,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from quadlearn.gait import GaitParams
-from quadlearn.models import Model
+from quadlearn.learning.models import Model
+from quadlearn.simulation.gait import GaitParams
 
 
 @dataclass

@@ -3,7 +3,7 @@
 README.md marks each copied table as `<!-- figures/NAME.md -->` ... `<!-- end -->`; `refresh` replaces the text
 between the markers with the current file, so the README never holds a number typed by hand.
 
-    python -m quadlearn.readme   # run by the main job after the notebooks
+    python -m quadlearn.reporting.readme   # run by the main job after the notebooks
 """
 
 from __future__ import annotations
@@ -11,7 +11,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from quadlearn.reporting.artifacts import ROOT
+
 _BLOCK = re.compile(r"(<!-- (figures/[\w./-]+\.md) -->\n)(.*?)(<!-- end -->)", re.DOTALL)
 
 

@@ -21,8 +21,8 @@ import dataclasses
 
 import mujoco
 
-from quadlearn import robot
-from quadlearn.gait import GaitParams
+from quadlearn.simulation import robot
+from quadlearn.simulation.gait import GaitParams
 
 TOE_FRICTION = 1.0
 TORSO_MASS_FACTOR = 1.15

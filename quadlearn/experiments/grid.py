@@ -6,7 +6,7 @@ atomically after every iteration. Running the same grid again resumes every cell
 the trace an uninterrupted run gives; a store written by another definition is refused, never overwritten.
 
 Locally, all cells run at once and their trials are simulated together in common batches on one Simulator
-(`quadlearn.batching`). On any `concurrent.futures.Executor` (a process pool, or a Dask cluster's
+(`quadlearn.experiments.batching`). On any `concurrent.futures.Executor` (a process pool, or a Dask cluster's
 `client.get_executor()`) each cell is a task and each worker builds its own Simulator once (a model never
 travels with a task). Either way, every cell's trace is the same.
 """
@@ -26,12 +26,12 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from quadlearn.artifacts import code_version
-from quadlearn.batching import BatchedSimulator, Stopped
-from quadlearn.gait import FIELDS, GaitParams
-from quadlearn.models import DeterministicModel, NondeterministicModel
-from quadlearn.search import SearchTrace, hill_climbing, policy_gradient
-from quadlearn.trial import Simulator
+from quadlearn.experiments.batching import BatchedSimulator, Stopped
+from quadlearn.learning.models import DeterministicModel, NondeterministicModel
+from quadlearn.learning.search import SearchTrace, hill_climbing, policy_gradient
+from quadlearn.reporting.artifacts import ROOT, code_version
+from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.simulation.trial import Simulator
 
 ALGORITHMS = {"HC1": "Hill Climbing 1", "HC2": "Hill Climbing 2", "PG1": "Policy Gradient 1",
               "PG2": "Policy Gradient 2"}
@@ -96,9 +96,8 @@ def _command_line() -> str:
     """Return how this process was started: a script of the repository with its arguments, relative to the root,
     or else only the program's name (a notebook kernel's arguments hold local paths)."""
     script = Path(sys.argv[0]).resolve()
-    root = Path(__file__).resolve().parent.parent
-    if script.is_relative_to(root):
-        return " ".join(["python", script.relative_to(root).as_posix(), *sys.argv[1:]])
+    if script.is_relative_to(ROOT):
+        return " ".join(["python", script.relative_to(ROOT).as_posix(), *sys.argv[1:]])
     return script.name
 
 
@@ -172,7 +171,7 @@ def run_grid(algorithms: Iterable[str], models: Iterable[str], seeds: Iterable[i
     """Run every (algorithm, model, seed) cell, resuming from `store`; return the traces by cell.
 
     With no executor, all cells run at once in threads on one local Simulator, their trials gathered into
-    common rollout batches (`quadlearn.batching`); with an executor, each cell is a task and each worker
+    common rollout batches (`quadlearn.experiments.batching`); with an executor, each cell is a task and each worker
     simulates on its own Simulator. `settings` are the rest of the definition (duration, noise, scenarios,
     perturbations, eta, repeats, start). `threads` sets each simulator's threads (default: every core; give 1
     per worker when running in parallel); it does not change any result.
@@ -272,7 +271,7 @@ def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Run a grid from the command line, e.g. chapter 5's: python -m quadlearn.experiments --store figures/data/grid"""
+    """Run a grid from the command line, e.g. chapter 5's: python -m quadlearn.experiments.grid --store figures/data/grid"""
     import argparse
 
     parser = argparse.ArgumentParser(description="Run (or resume) an experiment grid into a store folder.")

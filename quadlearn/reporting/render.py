@@ -12,8 +12,8 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw
 
-from quadlearn import robot
-from quadlearn.playback import Gait
+from quadlearn.reporting.playback import Gait
+from quadlearn.simulation import robot
 
 
 def render_frames(model: mujoco.MjModel, gait: Gait, seconds: float, fps: float, height: int, width: int,

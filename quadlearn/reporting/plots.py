@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.patches import Ellipse
 
-from quadlearn import gait
-from quadlearn.gait import GaitParams
-from quadlearn.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
+from quadlearn.simulation import gait
+from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
 
 _CYCLE = np.arange(240) / 240
 _COLOURS = {"front_left": "tab:blue", "front_right": "tab:orange", "back_right": "tab:green",

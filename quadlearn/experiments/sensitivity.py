@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from quadlearn.gait import FIELDS, GaitParams
-from quadlearn.trial import Simulator
+from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.simulation.trial import Simulator
 
 # Step sizes tried per parameter, smallest first [m, Hz].
 _LENGTHS = (0.002, 0.005, 0.01, 0.02, 0.04, 0.08)

@@ -14,8 +14,8 @@ from itertools import pairwise
 
 import numpy as np
 
-from quadlearn.gait import as_array
-from quadlearn.trial import Outcome, Simulator
+from quadlearn.simulation.gait import as_array
+from quadlearn.simulation.trial import Outcome, Simulator
 
 
 class Stopped(RuntimeError):

@@ -23,8 +23,8 @@ import mujoco
 import numpy as np
 from meshcat.animation import Animation, AnimationClip, AnimationTrack
 
-from quadlearn import robot
-from quadlearn.trial import Recording
+from quadlearn.simulation import robot
+from quadlearn.simulation.trial import Recording
 
 FRAME_RATE = 25  # animation frames per second of simulated time
 SPACING = 2.5  # sideways distance between gaits shown together [m]

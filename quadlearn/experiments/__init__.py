@@ -1,0 +1,1 @@
+"""Experiments layer: the typed configuration, the on-disk store, grids of runs and their executors."""

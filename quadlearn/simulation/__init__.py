@@ -1,0 +1,1 @@
+"""Simulation layer: the gait, the legs' kinematics, the MuJoCo robot and batched trials."""
