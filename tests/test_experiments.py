@@ -1,89 +1,161 @@
 import json
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
 
-from quadlearn.experiments import grid as experiments
-from quadlearn.experiments.grid import load_grid, run_grid
+from quadlearn.experiments import grid, store
+from quadlearn.experiments.__main__ import main
+from quadlearn.experiments.config import default_config, from_dict, override, settings, to_dict
+from quadlearn.experiments.grid import DamagedCells, run_grid
+from quadlearn.experiments.store import load_grid
 
-GRID = {"algorithms": ["HC2", "PG1"], "models": ["deterministic", "nondeterministic"], "seeds": [0], "iterations": 3}
-SETTINGS = {"duration": 1.0, "progress": False}
+CONFIG = override(default_config(), {"grid.learners": ["HC2", "PG1"], "grid.seeds": [0], "search.iterations": 3,
+                                     "simulator.duration": 1.0})
 
 
-def table(store):
-    return load_grid(store).drop(columns="seconds")
+def table(path):
+    return load_grid(path).drop(columns="seconds")
+
+
+def test_overrides_change_exactly_the_named_settings():
+    base = settings(default_config())
+    changed = settings(override(default_config(), {"simulator.noise": "0.05", "grid.seeds": "1 2",
+                                                   "simulator.robot.toe_friction": 1}))
+    assert {k for k in base if base[k] != changed[k]} == {"simulator.noise", "grid.seeds",
+                                                          "simulator.robot.toe_friction"}
+    assert changed["simulator.noise"] == 0.05 and changed["grid.seeds"] == (1, 2)
+    assert changed["simulator.robot.toe_friction"] == 1.0
+    assert from_dict(json.loads(json.dumps(to_dict(default_config())))) == default_config()
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"simulator.nois": 0.1}, "unknown setting 'simulator.nois'; the settings are simulator.duration"),
+    ({"simulator.noise": "lots"}, "simulator.noise must be a number, got 'lots'"),
+    ({"simulator.noise": -1}, "noise must be a non-negative fraction"),
+    ({"grid.learners": ["HC3"]}, "unknown learner 'HC3'; the learners are"),
+    ({"grid.models": ["stochastic"]}, "unknown model 'stochastic'; the models are"),
+    ({"search.iterations": 0}, "iterations must be a positive integer"),
+    ({"search.start": [0.6] * 5}, r"start must give 6 values \('shoulder_height'"),
+    ({"grid.seeds": []}, "grid.seeds must name at least one"),
+])
+def test_bad_settings_name_the_value_and_what_is_allowed(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        override(default_config(), overrides)
 
 
 def test_grid_interrupted_and_resumed_equals_the_uninterrupted_grid(tmp_path, monkeypatch):
-    run_grid(**GRID, store=tmp_path / "whole", **SETTINGS)
-    original, writes = experiments.write_atomically, []
+    run_grid(CONFIG, tmp_path / "whole", progress=False)
+    original, writes = store.Journal.append, []
 
-    def interrupting(path, text):
-        original(path, text)
-        if "cells" in str(path):
-            writes.append(path)
-            if len(writes) == 4:  # after the first cell and one iteration of the second
-                raise KeyboardInterrupt
+    def interrupting(self, record):
+        original(self, record)
+        writes.append(record)
+        if len(writes) == 6:
+            raise KeyboardInterrupt
 
-    monkeypatch.setattr(experiments, "write_atomically", interrupting)
+    monkeypatch.setattr(store.Journal, "append", interrupting)
     with pytest.raises(KeyboardInterrupt):
-        run_grid(**GRID, store=tmp_path / "resumed", **SETTINGS)
-    monkeypatch.setattr(experiments, "write_atomically", original)
-    partial = load_grid(tmp_path / "resumed")
-    assert 0 < len(partial) < len(load_grid(tmp_path / "whole"))
-    run_grid(**GRID, store=tmp_path / "resumed", **SETTINGS)
+        run_grid(CONFIG, tmp_path / "resumed", progress=False)
+    monkeypatch.setattr(store.Journal, "append", original)
+    assert 0 < len(load_grid(tmp_path / "resumed")) < len(load_grid(tmp_path / "whole"))
+    run_grid(CONFIG, tmp_path / "resumed", progress=False)
     pd.testing.assert_frame_equal(table(tmp_path / "resumed"), table(tmp_path / "whole"))
+
+
+def test_growing_the_iterations_continues_every_cell_bit_for_bit(tmp_path):
+    longer = override(CONFIG, {"search.iterations": 5})
+    run_grid(longer, tmp_path / "long", progress=False)
+    run_grid(CONFIG, tmp_path / "grown", progress=False)
+    run_grid(longer, tmp_path / "grown", progress=False)
+    pd.testing.assert_frame_equal(table(tmp_path / "grown"), table(tmp_path / "long"))
+    fewer = run_grid(override(CONFIG, {"search.iterations": 2}), tmp_path / "grown", progress=False)
+    assert all(trace.iterations == 2 for trace in fewer.values())
 
 
 def test_dask_executor_gives_the_same_traces_as_the_local_run(tmp_path):
     distributed = pytest.importorskip("distributed")
-    run_grid(**GRID, store=tmp_path / "local", **SETTINGS)
+    run_grid(CONFIG, tmp_path / "local", progress=False)
     with (distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
           distributed.Client(cluster) as client):
-        run_grid(**GRID, store=tmp_path / "dask", executor=client.get_executor(), threads=1, **SETTINGS)
+        run_grid(CONFIG, tmp_path / "dask", client.get_executor(), threads=1, progress=False)
     pd.testing.assert_frame_equal(table(tmp_path / "dask"), table(tmp_path / "local"))
 
 
-def test_a_store_of_another_grid_is_refused_and_left_untouched(tmp_path):
-    run_grid(**GRID, store=tmp_path, **SETTINGS)
-    before = {p: p.read_bytes() for p in tmp_path.rglob("*.json")}
-    with pytest.raises(ValueError, match=r"another grid definition \(differs in \['iterations'\]\)"):
-        run_grid(**{**GRID, "iterations": 4}, store=tmp_path, **SETTINGS)
-    with pytest.raises(ValueError, match=r"differs in \['noise'\]"):
-        run_grid(**GRID, store=tmp_path, **{**SETTINGS, "noise": 0.05})
-    assert {p: p.read_bytes() for p in tmp_path.rglob("*.json")} == before
+def test_a_store_of_another_config_is_refused_and_left_untouched(tmp_path):
+    run_grid(CONFIG, tmp_path, progress=False)
+    before = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    assert store.store_key(CONFIG) == store.store_key(override(CONFIG, {"grid.seeds": [4], "search.iterations": 9}))
+    with pytest.raises(ValueError, match=r"made by another config \(differs in simulator.noise: 0.03 there, 0.05 here"):
+        run_grid(override(CONFIG, {"simulator.noise": 0.05}), tmp_path, progress=False)
+    assert {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()} == before
 
 
 def test_a_finished_grid_runs_no_more_trials(tmp_path, monkeypatch):
-    first = run_grid(**GRID, store=tmp_path, **SETTINGS)
-    monkeypatch.setattr(experiments, "Simulator", None)  # building a simulator would now fail
-    again = run_grid(**GRID, store=tmp_path, **SETTINGS)
-    assert again == first
+    first = run_grid(CONFIG, tmp_path, progress=False)
+    monkeypatch.setattr(grid, "Simulator", None)  # building a simulator would now fail
+    assert run_grid(CONFIG, tmp_path, progress=False) == first
 
 
-@pytest.mark.parametrize("change, message", [({"algorithms": ["HC3"]}, "unknown algorithm or model names"),
-                                             ({"models": ["stochastic"]}, "unknown algorithm or model names"),
-                                             ({"iterations": 0}, "iterations must be a positive integer"),
-                                             ({"seeds": []}, "at least one algorithm")])
-def test_bad_grids_are_rejected(tmp_path, change, message):
-    with pytest.raises(ValueError, match=message):
-        run_grid(**{**GRID, **change}, store=tmp_path, **SETTINGS)
-    assert not (tmp_path / experiments.GRID_FILE).exists()
+def test_an_unfinished_last_line_is_dropped_and_that_iteration_runs_again(tmp_path):
+    whole = run_grid(CONFIG, tmp_path / "whole", progress=False)
+    run_grid(CONFIG, tmp_path / "torn", progress=False)
+    path = store.cell_path(tmp_path / "torn", ("HC2", "deterministic", 0))
+    lines = path.read_bytes().splitlines(keepends=True)
+    path.write_bytes(b"".join(lines[:-1]) + lines[-1][:40])  # the last write stopped half-way
+    again = run_grid(CONFIG, tmp_path / "torn", progress=False)
+    assert [t.scores for t in again.values()] == [t.scores for t in whole.values()]
 
 
-def test_bad_settings_are_rejected(tmp_path):
-    with pytest.raises(ValueError, match="eta must be a positive"):
-        run_grid(**GRID, store=tmp_path, eta=-1.0, **SETTINGS)
-    with pytest.raises(ValueError, match="perturbations must be a positive integer"):
-        run_grid(**GRID, store=tmp_path, perturbations=0, **SETTINGS)
+def test_a_damaged_cell_is_reported_with_its_path_and_rebuild_command_and_the_others_run(tmp_path):
+    run_grid(override(CONFIG, {"search.iterations": 1}), tmp_path, progress=False)
+    path = store.cell_path(tmp_path, ("PG1", "nondeterministic", 0))
+    path.write_text(path.read_text().replace('"perturbation_scores": [', '"perturbation_scores": [1'))  # an edited score
+    with pytest.raises(DamagedCells) as error:
+        run_grid(CONFIG, tmp_path, progress=False)
+    message = str(error.value)
+    assert str(path) in message and "does not match its digest" in message
+    assert "python -m quadlearn.experiments --store" in message and "--grid.learners PG1 --grid.models nondeterministic" in message
+    healthy = store.Journal(tmp_path, ("HC2", "deterministic", 0), "").read()
+    assert len(healthy) == CONFIG.search.iterations + 1
+    with pytest.raises(store.DamagedCell, match="--grid.seeds 0"):
+        load_grid(tmp_path)
 
 
 def test_load_grid_is_a_tidy_table_with_one_row_per_iteration(tmp_path):
-    run_grid(**GRID, store=tmp_path, **SETTINGS)
+    run_grid(CONFIG, tmp_path, progress=False)
     frame = load_grid(tmp_path)
-    assert len(frame) == 4 * (GRID["iterations"] + 1)
+    assert len(frame) == 4 * (CONFIG.search.iterations + 1)
     assert {"algorithm", "model", "seed", "iteration", "score", "best_score", "shoulder_height"} <= set(frame.columns)
-    definition = json.loads((tmp_path / experiments.GRID_FILE).read_text())
-    assert definition["iterations"] == 3 and definition["duration"] == 1.0
-    runs = [json.loads(line) for line in (tmp_path / experiments.RUNS_FILE).read_text().splitlines()]
+    assert store.store_config(tmp_path) == CONFIG
+    runs = [json.loads(line) for line in (tmp_path / store.RUNS_FILE).read_text().splitlines()]
     assert len(runs) == 1 and {"started", "commit", "command"} <= set(runs[0])
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--grid.learners", "HC3"], "unknown learner 'HC3'; the learners are ['HC1', 'HC2', 'PG1', 'PG2']"),
+    (["--simulator.noise", "-0.1"], "noise must be a non-negative fraction of the control range, got -0.1"),
+    (["--simulator.nois", "0.1"], "unrecognized arguments: --simulator.nois"),
+    (["--search.iterations", "many"], "search.iterations must be an integer, got 'many'"),
+])
+def test_the_command_line_reports_a_bad_setting_in_one_line_and_exits_2(tmp_path, capsys, arguments, message):
+    with pytest.raises(SystemExit) as stop:
+        main(["--store", str(tmp_path / "s"), "--no-progress", *arguments])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and "Traceback" not in err
+
+
+def test_the_command_line_refuses_a_store_of_another_config_and_lists_every_setting(tmp_path):
+    run_grid(CONFIG, tmp_path, progress=False)
+    command = [sys.executable, "-m", "quadlearn.experiments", "--store", str(tmp_path), "--no-progress",
+               "--simulator.duration", "2.0", "--grid.learners", "HC2", "PG1", "--grid.seeds", "0"]
+    result = subprocess.run(command, capture_output=True, text=True, check=False)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert "differs in simulator.duration: 1.0 there, 2.0 here" in result.stderr
+    helped = subprocess.run([sys.executable, "-m", "quadlearn.experiments", "--help"], capture_output=True,
+                            text=True, check=True).stdout
+    for name in settings(default_config()):
+        if name not in ("search.learner", "model.kind"):
+            assert f"--{name}" in helped

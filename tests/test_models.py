@@ -74,9 +74,21 @@ def test_models_report_which_policies_fell_and_the_memo_table_remembers_it(sim):
     model.evaluate([GaitParams.initial(), UNSTABLE])
     assert model.last_falls.tolist() == [0.0, fraction] and model.trials_run == 12
     restored = ql.DeterministicModel(sim, seed=0, scenarios=6)
-    restored.set_state(model.get_state())
+    restored.restore([model.checkpoint()])
     restored.evaluate([UNSTABLE])
     assert restored.last_falls.tolist() == [fraction] and restored.cache_hits == model.cache_hits + 1
     ndet = ql.NondeterministicModel(sim, seed=0)
     ndet.evaluate([UNSTABLE] * 6)
     assert set(ndet.last_falls.tolist()) <= {0.0, 1.0} and ndet.falls == int(ndet.last_falls.sum())
+
+
+def test_checkpoints_hold_only_what_changed_and_replay_to_the_same_table(short_sim):
+    model = ql.DeterministicModel(short_sim, seed=0)
+    model.evaluate(neighbours()[:1])
+    first = model.checkpoint()
+    model.evaluate(neighbours())
+    second = model.checkpoint()
+    assert len(first["table"]) == 1 and len(second["table"]) == 1 and model.checkpoint()["table"] == []
+    replayed = ql.DeterministicModel(short_sim, seed=0)
+    replayed.restore([first, second])
+    assert replayed.table == model.table and replayed.cache_hits == model.cache_hits == 1

@@ -2,21 +2,26 @@ import numpy as np
 
 import quadlearn as ql
 from quadlearn.experiments import proxy
+from quadlearn.experiments.config import default_config, settings
 from quadlearn.simulation import robot
+from quadlearn.simulation.kinematics import LEGS
 
 
 def test_the_proxy_changes_exactly_the_documented_physics():
-    base, changed = robot.make_model(), proxy.hardware_proxy_model()
-    toe = base.geom("toe_front_left").id
-    assert changed.geom_friction[toe, 0] == proxy.TOE_FRICTION != base.geom_friction[toe, 0]
+    config = proxy.hardware_proxy(default_config())
+    changed_settings = {k for k, v in settings(config).items() if settings(default_config())[k] != v}
+    assert changed_settings == set(proxy.PROXY)
+    base, changed = robot.make_model(), robot.make_model(config.simulator.robot)
+    toes = [base.geom(f"toe_{leg}").id for leg in LEGS]
+    assert (changed.geom_friction[toes, 0] == 1.0).all() and (base.geom_friction[toes, 0] == 1.5).all()
     torso = base.body("torso").id
-    assert changed.body_mass[torso] == base.body_mass[torso] * proxy.TORSO_MASS_FACTOR
+    assert changed.body_mass[torso] == base.body_mass[torso] * 1.15
     np.testing.assert_allclose(changed.actuator_gainprm[:, 0], 0.8 * base.actuator_gainprm[:, 0])
     np.testing.assert_allclose(changed.actuator_biasprm[:, 1], 0.8 * base.actuator_biasprm[:, 1])
     assert (robot.activation_time_constant(changed), robot.activation_time_constant(base)) == (0.15, 0.1)
-    others = [i for i in range(base.ngeom) if i not in {base.geom(f"toe_{leg}").id for leg in
-                                                        ("front_left", "front_right", "back_right", "back_left")}]
+    others = [i for i in range(base.ngeom) if i not in toes]
     np.testing.assert_array_equal(changed.geom_friction[others], base.geom_friction[others])
+    assert config.simulator.noise == 0.05
 
 
 def test_the_speed_cut_keeps_a_third_of_the_increase():
@@ -28,6 +33,6 @@ def test_the_speed_cut_keeps_a_third_of_the_increase():
 
 
 def test_the_initial_gait_walks_on_the_proxy():
-    with ql.Simulator(duration=3.0, noise=proxy.NOISE, model=proxy.hardware_proxy_model()) as sim:
+    with ql.Simulator(proxy.hardware_proxy(default_config()).simulator, duration=3.0) as sim:
         out = sim.run([ql.GaitParams.initial()] * 2, seeds=[0, 1])
     assert not out.fell.any() and (out.speed_mm_s > 0).all()

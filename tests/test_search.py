@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
+from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.search import SearchTrace, gradient_step, hill_climbing, policy_gradient
 from quadlearn.simulation.gait import GaitParams
 
@@ -13,20 +14,14 @@ START = GaitParams.initial().to_array()
 OPTIMUM = START + 4 * EPS * np.array([-1, 1, -1, -1, 1, 1])  # inside the bounds
 
 
-class Quadratic:
+def Quadratic(noise=0.0, seed=0):
     """A concave 6-D quadratic with its maximum at OPTIMUM (in units of epsilon), optionally noisy."""
-
-    def __init__(self, noise=0.0, seed=0):
-        self.noise, self.rng = noise, np.random.default_rng(seed)
-
-    def evaluate(self, policies):
-        x = np.asarray(policies, dtype=float)
-        return -(((x - OPTIMUM) / EPS) ** 2).sum(axis=1) + self.noise * self.rng.standard_normal(len(x))
+    rng = np.random.default_rng(seed)
+    return FunctionModel(lambda x: -(((x - OPTIMUM) / EPS) ** 2).sum(axis=1) + noise * rng.standard_normal(len(x)))
 
 
-class Flat:
-    def evaluate(self, policies):
-        return np.zeros(len(policies))
+def Flat():
+    return FunctionModel(lambda x: np.zeros(len(x)))
 
 
 def test_hill_climbing_1_gets_within_two_epsilon_of_a_known_optimum():
@@ -36,12 +31,11 @@ def test_hill_climbing_1_gets_within_two_epsilon_of_a_known_optimum():
 
 
 def test_hill_climbing_1_moves_even_when_every_perturbation_is_worse_but_version_2_stays():
-    class Peak:
-        def evaluate(self, policies):
-            return -(((np.asarray(policies) - START) / EPS) ** 2).sum(axis=1)
+    def peak():
+        return FunctionModel(lambda x: -(((x - START) / EPS) ** 2).sum(axis=1))
 
-    one = hill_climbing(Peak(), START, iterations=1, seed=0)
-    two = hill_climbing(Peak(), START, iterations=1, greedy=True, seed=0)
+    one = hill_climbing(peak(), START, iterations=1, seed=0)
+    two = hill_climbing(peak(), START, iterations=1, greedy=True, seed=0)
     assert one.scores[1] < one.scores[0] and not np.array_equal(one.policies[1], START)
     assert two.scores[1] == two.scores[0] and np.array_equal(two.policies[1], START)
 
@@ -121,14 +115,36 @@ def test_an_interrupted_search_resumes_to_the_uninterrupted_trace(short_sim, mak
     whole = policy_gradient(make_model(short_sim), START, iterations=3, seed=5)
     saved = []
 
-    def stop_after_one(trace, checkpoint):
-        saved.append(json.loads(json.dumps(checkpoint)))  # what a store would hold
-        raise KeyboardInterrupt
+    def stop_after_one(trace, record):
+        saved.append(json.loads(json.dumps(record)))  # what a store would hold
+        if record["iteration"] == 1:
+            raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
         policy_gradient(make_model(short_sim), START, iterations=3, seed=5, on_iteration=stop_after_one)
-    resumed = policy_gradient(make_model(short_sim), START, iterations=3, seed=5, resume=saved[-1])
+    assert [r["iteration"] for r in saved] == [0, 1]
+    resumed = policy_gradient(make_model(short_sim), START, iterations=3, seed=5, resume=saved)
     assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])
+
+
+def test_a_search_resumed_with_more_iterations_extends_the_shorter_run_bit_for_bit(short_sim):
+    longer = hill_climbing(ql.DeterministicModel(short_sim, seed=2), START, iterations=4, seed=1)
+    records = []
+    hill_climbing(ql.DeterministicModel(short_sim, seed=2), START, iterations=2, seed=1,
+                  on_iteration=lambda trace, record: records.append(json.loads(json.dumps(record))))
+    model = ql.DeterministicModel(short_sim, seed=2)
+    extended = hill_climbing(model, START, iterations=4, seed=1, resume=records)
+    assert dataclasses.replace(extended, seconds=[]) == dataclasses.replace(longer, seconds=[])
+    assert model.cache_hits == sum(longer.memo_hits)
+
+
+def test_a_plain_object_is_not_taken_for_a_model():
+    class OnlyEvaluate:
+        def evaluate(self, policies):
+            return np.zeros(len(policies))
+
+    with pytest.raises(TypeError, match="wrap a plain function in FunctionModel"):
+        hill_climbing(OnlyEvaluate(), START, iterations=1)
 
 
 @pytest.mark.parametrize("kwargs, message", [({"iterations": 0}, "iterations must be a positive integer"),
@@ -150,3 +166,10 @@ def test_recorded_perturbations_reproduce_the_step_taken():
         step = gradient_step(scores, signs, EPS, 2.0)
         np.testing.assert_allclose(np.array(trace.policies[i]) - trace.policies[i - 1], step)
     assert trace.perturbation_scores[0] == [] and trace.perturbation_falls[1] == [0.0] * 10
+
+
+def test_a_start_outside_the_bounds_names_the_field():
+    start = START.copy()
+    start[3] = 0.9
+    with pytest.raises(ValueError, match=r"fore_step = 0.9 not in \[0, 0.2\]"):
+        hill_climbing(Quadratic(), start, iterations=1)

@@ -10,7 +10,6 @@ results are those of running the searches one after another.
 from __future__ import annotations
 
 import threading
-from itertools import pairwise
 
 import numpy as np
 
@@ -26,7 +25,7 @@ class BatchedSimulator:
     """A Simulator stand-in for `clients` searches in threads; their `run` calls are simulated together."""
 
     def __init__(self, sim: Simulator, clients: int):
-        self.sim, self.duration, self.noise = sim, sim.duration, sim.noise
+        self.sim = sim
         self._condition = threading.Condition()
         self._active = clients
         self._pending: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -79,13 +78,7 @@ class BatchedSimulator:
             self._condition.notify_all()
             raise
         self.batches += 1
-        for ticket, part in zip(tickets, _split(outcome, sizes)):
+        for ticket, part in zip(tickets, outcome.split(sizes)):
             self._results[ticket] = part
         self._condition.notify_all()
 
-
-def _split(outcome: Outcome, sizes: list[int]) -> list[Outcome]:
-    """Return the Outcome cut into consecutive parts of the given sizes."""
-    bounds = np.cumsum([0, *sizes])
-    fields = [name for name in Outcome.__dataclass_fields__ if name != "recording"]
-    return [Outcome(**{name: getattr(outcome, name)[a:b] for name in fields}) for a, b in pairwise(bounds)]

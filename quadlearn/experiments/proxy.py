@@ -2,8 +2,8 @@
 
 The thesis moved its optimum from simulation to the Aibo, with the leg speed cut from 11000 to 5000 because the
 hardware could not follow. We have no robot, so we test transfer to a different simulated robot: the same
-quadruped with physics changed the way real hardware differs from its model. The changes were fixed in this
-file before any result on the proxy was looked at:
+quadruped with physics changed the way real hardware differs from its model. The changes (`PROXY`, overrides
+of the config) were fixed before any result on the proxy was looked at:
 
 - toe friction 1.5 -> 1.0 (a slippier floor than the model assumes)
 - torso mass +15% (a payload, cables, a battery)
@@ -19,31 +19,18 @@ from __future__ import annotations
 
 import dataclasses
 
-import mujoco
-
-from quadlearn.simulation import robot
+from quadlearn.experiments.config import Config, override
 from quadlearn.simulation.gait import GaitParams
 
-TOE_FRICTION = 1.0
-TORSO_MASS_FACTOR = 1.15
-STIFFNESS_FACTOR = 0.8
-FILTER_TIME_CONSTANT = 0.15  # [s]
-NOISE = 0.05
+PROXY = {"simulator.robot.toe_friction": 1.0, "simulator.robot.torso_mass_factor": 1.15,
+         "simulator.robot.stiffness_factor": 0.8, "simulator.robot.filter_time_constant": 0.15,
+         "simulator.noise": 0.05}
 SPEED_KEPT = (5000 - 2000) / (11000 - 2000)  # the thesis's share of the cycle-rate increase kept on hardware
 
 
-def hardware_proxy_model() -> mujoco.MjModel:
-    """Return the quadruped with the proxy's changed physics."""
-    model = robot.make_model()
-    for leg in ("front_left", "front_right", "back_right", "back_left"):
-        model.geom(f"toe_{leg}").friction[0] = TOE_FRICTION
-    torso = model.body("torso")
-    torso.mass[0] *= TORSO_MASS_FACTOR
-    torso.inertia[:] *= TORSO_MASS_FACTOR
-    model.actuator_gainprm[:, 0] *= STIFFNESS_FACTOR
-    model.actuator_biasprm[:, 1] *= STIFFNESS_FACTOR
-    model.actuator_dynprm[:, 0] = FILTER_TIME_CONSTANT
-    return model
+def hardware_proxy(config: Config) -> Config:
+    """Return the config with the proxy's physics and noise."""
+    return override(config, PROXY)
 
 
 def proxy_speed(optimized: GaitParams, initial: GaitParams | None = None) -> GaitParams:

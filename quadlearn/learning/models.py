@@ -4,40 +4,77 @@
 policy is scored on the same ones, so a policy's score is a fixed number (eq. 3.2) and can be kept in a memo
 table: a policy is simulated once however often a search asks for it (dynamic programming on policies).
 `NondeterministicModel` draws fresh noise for every trial from one seeded stream, so its scores vary from call
-to call while a whole run is still repeatable from its seed.
+to call while a whole run is still repeatable from its seed. `FunctionModel` turns any function of a policy
+batch into a Model, for analytic test problems.
 """
 
 from __future__ import annotations
 
-from typing import Protocol
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from quadlearn.simulation.gait import as_array
+from quadlearn.simulation.gait import FIELDS, as_array
 from quadlearn.simulation.trial import Simulator
+from quadlearn.validation import positive_int
 
+MODEL_KINDS = ("deterministic", "nondeterministic")
 _SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
 
 
-class Model(Protocol):
-    """Anything that scores a batch of policies (P, 6) with one number each; the optimizers need only this."""
+@dataclass(frozen=True)
+class ModelConfig:
+    """Which model scores the policies, and the deterministic model's number of scenarios m (eq. 3.2)."""
 
-    def evaluate(self, policies) -> np.ndarray: ...
+    kind: str = "deterministic"
+    scenarios: int = 1
+
+    def __post_init__(self) -> None:
+        if self.kind not in MODEL_KINDS:
+            raise ValueError(f"unknown model {self.kind!r}; the models are {list(MODEL_KINDS)}")
+        object.__setattr__(self, "scenarios", positive_int("scenarios", self.scenarios))
+
+
+@runtime_checkable
+class Model(Protocol):
+    """Everything a search uses of a model: scores, the work counters, the last falls, and checkpoints."""
+
+    trials_run: int  # ten-second simulations run (or function evaluations)
+    cache_hits: int  # scores answered from a memo table instead
+    last_falls: np.ndarray  # per policy of the last evaluate call: the fraction of its trials that fell
+
+    def evaluate(self, policies) -> np.ndarray:
+        """Return one score per policy (P, 6)."""
+
+    def checkpoint(self) -> dict:
+        """Return what changed since the previous checkpoint, as JSON-able data."""
+
+    def restore(self, checkpoints: Iterable[dict]) -> None:
+        """Bring a new model to the state after these checkpoints (all of them, in order)."""
+
+
+def make_model(sim: Simulator, config: ModelConfig, seed: int) -> Model:
+    """Return the model that `config` names, on `sim`, seeded with `seed`."""
+    if config.kind == "deterministic":
+        return DeterministicModel(sim, seed=seed, scenarios=config.scenarios)
+    return NondeterministicModel(sim, seed=seed)
 
 
 class DeterministicModel:
     """Score = mean speed over `scenarios` fixed noise scenarios shared by all policies; memoised per policy."""
 
-    def __init__(self, sim: Simulator, seed: int = 0, scenarios: int = 1):
-        if isinstance(scenarios, bool) or not isinstance(scenarios, (int, np.integer)) or scenarios < 1:
-            raise ValueError(f"scenarios must be a positive integer, got {scenarios!r}")
+    def __init__(self, sim: Simulator, seed: int = 0, scenarios: int = ModelConfig.scenarios):
+        scenarios = positive_int("scenarios", scenarios)
         self.sim, self.seed = sim, seed
-        self.scenario_seeds = np.random.default_rng(seed).integers(0, _SEED_BOUND, size=int(scenarios))
+        self.scenario_seeds = np.random.default_rng(seed).integers(0, _SEED_BOUND, size=scenarios)
         self.table: dict[tuple[float, ...], tuple[float, float]] = {}  # policy -> (score, fraction that fell)
-        self.trials_run = 0  # ten-second simulations run
-        self.cache_hits = 0  # policy scores answered from the memo table
+        self.trials_run = 0
+        self.cache_hits = 0
         self.falls = 0  # simulated trials that fell
-        self.last_falls = np.zeros(0)  # per policy of the last evaluate call: the fraction of its trials that fell
+        self.last_falls = np.zeros(0)
+        self._checkpointed = 0  # memo-table rows already in a checkpoint
 
     def evaluate(self, policies) -> np.ndarray:
         """Return each policy's score [mm/s], simulating only the policies the memo table does not hold."""
@@ -57,15 +94,18 @@ class DeterministicModel:
         self.last_falls = entries[:, 1]
         return entries[:, 0]
 
-    def get_state(self) -> dict:
-        """Return the memo table and counters as JSON-able data (for resuming a search)."""
-        return {"table": [[list(key), *entry] for key, entry in self.table.items()], "trials_run": self.trials_run,
-                "cache_hits": self.cache_hits, "falls": self.falls}
+    def checkpoint(self) -> dict:
+        """Return the memo-table rows added since the previous checkpoint, and the counters."""
+        rows = [[list(key), *entry] for key, entry in list(self.table.items())[self._checkpointed:]]
+        self._checkpointed = len(self.table)
+        return {"table": rows, "trials_run": self.trials_run, "cache_hits": self.cache_hits, "falls": self.falls}
 
-    def set_state(self, state: dict) -> None:
-        """Restore what `get_state` returned."""
-        self.table = {tuple(key): (score, fell) for key, score, fell in state["table"]}
-        self.trials_run, self.cache_hits, self.falls = state["trials_run"], state["cache_hits"], state["falls"]
+    def restore(self, checkpoints: Iterable[dict]) -> None:
+        """Rebuild the memo table and counters from every checkpoint since the model was made."""
+        for state in checkpoints:
+            self.table.update((tuple(key), (score, fell)) for key, score, fell in state["table"])
+            self.trials_run, self.cache_hits, self.falls = state["trials_run"], state["cache_hits"], state["falls"]
+        self._checkpointed = len(self.table)
 
 
 class NondeterministicModel:
@@ -77,7 +117,7 @@ class NondeterministicModel:
         self.trials_run = 0
         self.cache_hits = 0  # always 0: nothing is remembered
         self.falls = 0
-        self.last_falls = np.zeros(0)  # per policy of the last evaluate call: 1.0 if its trial fell
+        self.last_falls = np.zeros(0)
 
     def evaluate(self, policies) -> np.ndarray:
         """Return one noisy score [mm/s] per policy, each from its own fresh noise."""
@@ -88,11 +128,41 @@ class NondeterministicModel:
         self.last_falls = outcome.fell.astype(float)
         return outcome.speed_mm_s
 
-    def get_state(self) -> dict:
-        """Return the noise stream's position and the counters as JSON-able data (for resuming a search)."""
+    def checkpoint(self) -> dict:
+        """Return the noise stream's position and the counters."""
         return {"rng": self.rng.bit_generator.state, "trials_run": self.trials_run, "falls": self.falls}
 
-    def set_state(self, state: dict) -> None:
-        """Restore what `get_state` returned."""
-        self.rng.bit_generator.state = state["rng"]
-        self.trials_run, self.falls = state["trials_run"], state["falls"]
+    def restore(self, checkpoints: Iterable[dict]) -> None:
+        """Continue the noise stream from the last checkpoint."""
+        for state in checkpoints:
+            self.rng.bit_generator.state = state["rng"]
+            self.trials_run, self.falls = state["trials_run"], state["falls"]
+
+
+class FunctionModel:
+    """A Model made of a function that scores a policy batch (P, 6) -> (P,): for analytic test problems.
+
+    The function must be deterministic for checkpoints to resume exactly; nothing falls.
+    """
+
+    def __init__(self, function: Callable[[np.ndarray], np.ndarray]):
+        self.function = function
+        self.trials_run = 0
+        self.cache_hits = 0
+        self.last_falls = np.zeros(0)
+
+    def evaluate(self, policies) -> np.ndarray:
+        """Return the function's scores of the policies."""
+        params = np.asarray(policies, dtype=float).reshape(-1, len(FIELDS))
+        self.trials_run += len(params)
+        self.last_falls = np.zeros(len(params))
+        return np.asarray(self.function(params), dtype=float)
+
+    def checkpoint(self) -> dict:
+        """Return the evaluation count."""
+        return {"trials_run": self.trials_run}
+
+    def restore(self, checkpoints: Iterable[dict]) -> None:
+        """Restore the evaluation count."""
+        for state in checkpoints:
+            self.trials_run = state["trials_run"]

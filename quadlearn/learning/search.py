@@ -1,15 +1,17 @@
 """Local policy search (thesis section 4.2): Hill Climbing 1 and 2 (Algorithm 2), Policy Gradient 1 and 2
 (Algorithm 3, Kohl and Stone's N-dimensional gradient with the thesis's correction).
 
-Both work on any `Model` (an object with `evaluate(policies) -> scores`), so they also run on analytic test
-functions. Every perturbation adds, in each dimension independently, one of -eps, 0, +eps. Policies are kept
-inside the bounds by clipping each coordinate after every perturbation and every step. Version 1 always moves
-(to the best perturbation, or along the gradient); version 2 ("greedy") moves only when the new policy scores
-higher than the current one.
+Both work on any `Model` (quadlearn.learning.models; `FunctionModel` wraps an analytic test function). Every
+perturbation adds, in each dimension independently, one of -eps, 0, +eps. Policies are kept inside the bounds by
+clipping each coordinate after every perturbation and every step. Version 1 always moves (to the best
+perturbation, or along the gradient); version 2 ("greedy") moves only when the new policy scores higher than the
+current one.
 
-A search can stop and resume: `on_iteration` receives a checkpoint after every iteration (the trace so far, the
-search's random state and the model's state), and `resume=checkpoint` continues from it to exactly the trace an
-uninterrupted run gives.
+A search can stop and resume: `on_iteration(trace, record)` receives one record after the start is scored and one
+after every iteration (that iteration's trace entries, the search's random state and the model's checkpoint), and
+`resume=records` continues from all the records so far to exactly the trace an uninterrupted run gives, also
+past the iteration count the records were made with. A record may hold no state (null "rng" and "model") where
+the last one holds the whole (a store converted from the first format does).
 """
 
 from __future__ import annotations
@@ -22,7 +24,58 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from quadlearn.learning.models import Model
-from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.validation import number, positive_int
+
+
+def check_inside(start: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+    """Raise ValueError unless `start` lies inside the box [lower, upper], naming the fields outside."""
+    outside = [f"{name} = {x:g} not in [{lo:g}, {hi:g}]" for name, x, lo, hi in zip(FIELDS, start, lower, upper)
+               if not lo <= x <= hi]
+    if outside:
+        raise ValueError(f"start must lie inside the bounds: {'; '.join(outside)}")
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """A search's settings: which learner, how long, its perturbations and steps, where it starts, its box."""
+
+    learner: str = "HC1"  # a name in quadlearn.learning.learners.LEARNERS
+    iterations: int = 200  # thesis chapter 5
+    perturbations: int = 10  # t, policies sampled around the current one per iteration (thesis: 10)
+    eta: float = 2.0  # policy gradient's learning rate, in epsilon units (thesis: 2)
+    repeats: int = 3  # evaluations per policy for policy gradient (Kohl's recommended 3)
+    start: tuple[float, ...] = tuple(GaitParams.initial().to_array().tolist())
+    epsilon: tuple[float, ...] = tuple(GaitParams.EPSILON.to_array().tolist())  # our Table 4.1
+    lower: tuple[float, ...] = tuple(GaitParams.LOWER.to_array().tolist())
+    upper: tuple[float, ...] = tuple(GaitParams.UPPER.to_array().tolist())
+
+    def __post_init__(self) -> None:
+        for name in ("iterations", "perturbations", "repeats"):
+            object.__setattr__(self, name, positive_int(name, getattr(self, name)))
+        object.__setattr__(self, "eta", number("eta", self.eta, 0.0, above=True, meaning="a positive learning rate"))
+        for name in ("start", "epsilon", "lower", "upper"):
+            values = tuple(float(v) for v in getattr(self, name))
+            if len(values) != len(FIELDS):
+                raise ValueError(f"{name} must give {len(FIELDS)} values {FIELDS}, got {len(values)}")
+            object.__setattr__(self, name, values)
+        if not all(e > 0 for e in self.epsilon):
+            raise ValueError(f"epsilon must be positive in every field {FIELDS}, got {list(self.epsilon)}")
+        check_inside(np.array(self.start), np.array(self.lower), np.array(self.upper))
+
+
+DEFAULT = SearchConfig()
+
+
+@dataclass(frozen=True)
+class Step:
+    """What one iteration of a search decided: the policy it now holds, that policy's held score, and the work."""
+
+    policy: np.ndarray
+    score: float
+    new_trials: int  # simulations the search itself ran in this iteration
+    memo_hits: int  # scores the memo table answered
+    measure_trials: int = 0  # simulations run only to record a score (outside the search budget)
 
 
 @dataclass
@@ -69,6 +122,15 @@ class SearchTrace:
         """Return the simulations the search itself ran per iteration (memo hits and measurements excluded)."""
         return np.array(self.new_trials)
 
+    def entry(self, i: int) -> dict:
+        """Return iteration i's value of every per-iteration field."""
+        return {name: getattr(self, name)[i] for name in PER_ITERATION}
+
+    def append(self, entry: dict) -> None:
+        """Add one iteration's values (as `entry` returns them)."""
+        for name in PER_ITERATION:
+            getattr(self, name).append(entry[name])
+
     def to_json(self) -> str:
         return json.dumps(asdict(self))
 
@@ -77,31 +139,36 @@ class SearchTrace:
         return cls(**json.loads(text))
 
 
-def _counters(model: Model) -> tuple[int, int]:
-    return getattr(model, "trials_run", 0), getattr(model, "cache_hits", 0)
+PER_ITERATION = ("policies", "scores", "best_scores", "new_trials", "memo_hits", "measure_trials", "seconds",
+                 "perturbation_signs", "perturbation_scores", "perturbation_falls")
 
 
 class _Search:
     """Shared machinery: the random perturbations, bounds, bookkeeping and checkpoints."""
 
     def __init__(self, model: Model, start, iterations: int, perturbations: int, seed: int, epsilon, lower, upper):
-        if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations <= 0:
-            raise ValueError(f"iterations must be a positive integer, got {iterations!r}")
-        if isinstance(perturbations, bool) or not isinstance(perturbations, (int, np.integer)) or perturbations <= 0:
-            raise ValueError(f"perturbations must be a positive integer, got {perturbations!r}")
-        self.model, self.iterations, self.perturbations = model, int(iterations), int(perturbations)
-        self.epsilon = GaitParams.EPSILON.to_array() if epsilon is None else np.asarray(epsilon, dtype=float)
-        self.lower = GaitParams.LOWER.to_array() if lower is None else np.asarray(lower, dtype=float)
-        self.upper = GaitParams.UPPER.to_array() if upper is None else np.asarray(upper, dtype=float)
+        if not isinstance(model, Model):
+            raise TypeError(f"model must implement quadlearn.learning.models.Model (evaluate, counters, checkpoint, "
+                            f"restore); wrap a plain function in FunctionModel. Got {type(model).__name__}")
+        self.model = model
+        self.iterations = positive_int("iterations", iterations)
+        self.perturbations = positive_int("perturbations", perturbations)
+        self.epsilon = np.asarray(DEFAULT.epsilon if epsilon is None else epsilon, dtype=float)
+        self.lower = np.asarray(DEFAULT.lower if lower is None else lower, dtype=float)
+        self.upper = np.asarray(DEFAULT.upper if upper is None else upper, dtype=float)
         self.start = start.to_array() if isinstance(start, GaitParams) else np.asarray(start, dtype=float)
-        outside = (self.start < self.lower) | (self.start > self.upper)
-        if self.start.shape != self.epsilon.shape or outside.any():
-            raise ValueError(f"start {self.start.tolist()} must lie inside the bounds [{self.lower.tolist()}, "
-                             f"{self.upper.tolist()}]")
+        if self.start.shape != (len(FIELDS),):
+            raise ValueError(f"start must give {len(FIELDS)} values {FIELDS}, got shape {self.start.shape}")
+        check_inside(self.start, self.lower, self.upper)
         self.rng = np.random.default_rng(seed)
         self.last_falls = np.zeros(0)  # per policy of the last evaluation: the fraction of its trials that fell
         self._clock = time.perf_counter()
         self._offset = 0.0
+
+    def settings(self, **more) -> dict:
+        """Return the search's settings as a trace keeps them (the iteration count is not one: it may grow)."""
+        return {"perturbations": self.perturbations, **more, "epsilon": self.epsilon.tolist(),
+                "lower": self.lower.tolist(), "upper": self.upper.tolist()}
 
     def perturb(self, policy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Return t perturbed policies (t, N) and their signs in {-1, 0, +1} (t, N)."""
@@ -113,12 +180,10 @@ class _Search:
 
     def evaluate(self, policies: np.ndarray) -> tuple[np.ndarray, int, int]:
         """Return scores and the (new simulations, memo hits) the model spent on them; keep the falls."""
-        before = _counters(self.model)
+        trials, hits = self.model.trials_run, self.model.cache_hits
         scores = np.asarray(self.model.evaluate(policies), dtype=float)
-        after = _counters(self.model)
-        self.last_falls = np.asarray(getattr(self.model, "last_falls", np.zeros(len(policies))), dtype=float)
-        new = after[0] - before[0] if hasattr(self.model, "trials_run") else len(policies)
-        return scores, new, after[1] - before[1]
+        self.last_falls = np.asarray(self.model.last_falls, dtype=float)
+        return scores, self.model.trials_run - trials, self.model.cache_hits - hits
 
     def note_perturbations(self, trace: SearchTrace, signs: np.ndarray, scores: np.ndarray,
                            falls: np.ndarray) -> None:
@@ -127,50 +192,57 @@ class _Search:
         trace.perturbation_scores.append([float(v) for v in scores])
         trace.perturbation_falls.append([float(v) for v in falls])
 
-    def run(self, trace: SearchTrace, begin: Callable, step: Callable, resume: dict | None,
-            on_iteration: Callable | None) -> SearchTrace:
+    def run(self, trace: SearchTrace, begin: Callable[[], Step], step: Callable[[np.ndarray, float], Step],
+            resume: list[dict] | None, on_iteration: Callable | None) -> SearchTrace:
         """Score the start (`begin`) or restore `resume`, then iterate `step` up to the iteration count."""
-        if resume is None:
-            begin(trace)
-        else:
+        if resume:
             self.restore(trace, resume)
+        else:
+            self.note_perturbations(trace, np.zeros((0, len(self.start)), dtype=int), np.zeros(0), np.zeros(0))
+            self.record(trace, begin(), on_iteration)
         while trace.iterations < self.iterations:
-            policy, score, new, hits, measured = step(np.array(trace.policies[-1]), trace.scores[-1])
-            self.record(trace, policy, score, new, hits, measured)
-            if on_iteration is not None:
-                on_iteration(trace, self.checkpoint(trace))
+            self.record(trace, step(np.array(trace.policies[-1]), trace.scores[-1]), on_iteration)
         return trace
 
-    def record(self, trace, policy, score, new, hits, measured) -> None:
-        trace.policies.append([float(v) for v in policy])
-        trace.scores.append(float(score))
-        trace.best_scores.append(max(float(score), trace.best_scores[-1]) if trace.best_scores else float(score))
-        trace.new_trials.append(int(new))
-        trace.memo_hits.append(int(hits))
-        trace.measure_trials.append(int(measured))
+    def record(self, trace: SearchTrace, step: Step, on_iteration: Callable | None) -> None:
+        """Append a step to the trace and hand its checkpoint record to `on_iteration`."""
+        score = float(step.score)
+        trace.policies.append([float(v) for v in step.policy])
+        trace.scores.append(score)
+        trace.best_scores.append(max(score, trace.best_scores[-1]) if trace.best_scores else score)
+        trace.new_trials.append(int(step.new_trials))
+        trace.memo_hits.append(int(step.memo_hits))
+        trace.measure_trials.append(int(step.measure_trials))
         trace.seconds.append(self._offset + time.perf_counter() - self._clock)
+        if on_iteration is not None:
+            on_iteration(trace, self.checkpoint(trace))
 
     def checkpoint(self, trace: SearchTrace) -> dict:
-        """Return everything needed to continue the search: trace, random state, model state."""
-        state = self.model.get_state() if hasattr(self.model, "get_state") else None
-        return {"trace": json.loads(trace.to_json()), "rng": self.rng.bit_generator.state, "model": state}
+        """Return the record of the last iteration: its trace entries, the random state, the model's checkpoint."""
+        record = {"iteration": trace.iterations, "entry": trace.entry(-1), "rng": self.rng.bit_generator.state,
+                  "model": self.model.checkpoint()}
+        if trace.iterations == 0:
+            record |= {"algorithm": trace.algorithm, "settings": trace.settings}
+        return record
 
-    def restore(self, trace: SearchTrace, checkpoint: dict) -> None:
-        saved = SearchTrace(**checkpoint["trace"])
-        if (saved.algorithm, saved.settings) != (trace.algorithm, trace.settings):
-            raise ValueError(f"checkpoint is of {saved.algorithm} {saved.settings}, not {trace.algorithm} "
-                             f"{trace.settings}")
-        for name in ("policies", "scores", "best_scores", "new_trials", "memo_hits", "measure_trials", "seconds",
-                     "perturbation_signs", "perturbation_scores", "perturbation_falls"):
-            setattr(trace, name, getattr(saved, name))
-        self.rng.bit_generator.state = checkpoint["rng"]
-        if checkpoint["model"] is not None:
-            self.model.set_state(checkpoint["model"])
-        self._offset = trace.seconds[-1] if trace.seconds else 0.0
+    def restore(self, trace: SearchTrace, records: list[dict]) -> None:
+        """Rebuild the trace, the random state and the model from every record so far."""
+        header = records[0]
+        if (header.get("algorithm"), header.get("settings")) != (trace.algorithm, trace.settings):
+            raise ValueError(f"the records are of {header.get('algorithm')} {header.get('settings')}, not "
+                             f"{trace.algorithm} {trace.settings}")
+        for i, record in enumerate(records):
+            if record["iteration"] != i:
+                raise ValueError(f"record {i} is of iteration {record['iteration']}: the records must run 0, 1, 2, ...")
+            trace.append(record["entry"])
+        self.rng.bit_generator.state = records[-1]["rng"]
+        self.model.restore(record["model"] for record in records if record["model"] is not None)
+        self._offset = trace.seconds[-1]
 
 
-def hill_climbing(model: Model, start, iterations: int = 200, perturbations: int = 10, greedy: bool = False,
-                  seed: int = 0, *, epsilon=None, lower=None, upper=None, resume: dict | None = None,
+def hill_climbing(model: Model, start, iterations: int = DEFAULT.iterations,
+                  perturbations: int = DEFAULT.perturbations, greedy: bool = False, seed: int = 0, *, epsilon=None,
+                  lower=None, upper=None, resume: list[dict] | None = None,
                   on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of Hill Climbing 1 (greedy=False) or 2 (greedy=True), Algorithm 2 of the thesis.
 
@@ -179,22 +251,20 @@ def hill_climbing(model: Model, start, iterations: int = 200, perturbations: int
     """
     search = _Search(model, start, iterations, perturbations, seed, epsilon, lower, upper)
     trace = SearchTrace("hill_climbing_2" if greedy else "hill_climbing_1",
-                        {"iterations": search.iterations, "perturbations": search.perturbations, "greedy": greedy,
-                         "seed": seed})
+                        search.settings(greedy=greedy, seed=seed))
 
-    def begin(trace: SearchTrace) -> None:
+    def begin() -> Step:
         score, new, _ = search.evaluate(search.start[None])
-        search.note_perturbations(trace, np.zeros((0, len(search.start)), dtype=int), np.zeros(0), np.zeros(0))
-        search.record(trace, search.start, score[0], 0, 0, new)
+        return Step(search.start, score[0], 0, 0, measure_trials=new)
 
-    def step(policy: np.ndarray, score: float):
+    def step(policy: np.ndarray, score: float) -> Step:
         candidates, signs = search.perturb(policy)
         scores, new, hits = search.evaluate(candidates)
         search.note_perturbations(trace, signs, scores, search.last_falls)
         best = int(np.argmax(scores))
         if greedy and scores[best] <= score:
-            return policy, score, new, hits, 0
-        return candidates[best], scores[best], new, hits, 0
+            return Step(policy, score, new, hits)
+        return Step(candidates[best], scores[best], new, hits)
 
     return search.run(trace, begin, step, resume, on_iteration)
 
@@ -222,44 +292,41 @@ def gradient_step(scores: np.ndarray, signs: np.ndarray, epsilon: np.ndarray, et
     return A if norm == 0 else A / norm * epsilon * eta
 
 
-def policy_gradient(model: Model, start, iterations: int = 200, perturbations: int = 10, eta: float = 2.0,
-                    greedy: bool = False, repeats: int = 3, seed: int = 0, *, epsilon=None, lower=None, upper=None,
-                    resume: dict | None = None, on_iteration: Callable | None = None) -> SearchTrace:
+def policy_gradient(model: Model, start, iterations: int = DEFAULT.iterations,
+                    perturbations: int = DEFAULT.perturbations, eta: float = DEFAULT.eta, greedy: bool = False,
+                    repeats: int = DEFAULT.repeats, seed: int = 0, *, epsilon=None, lower=None, upper=None,
+                    resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of Policy Gradient 1 (greedy=False) or 2 (greedy=True), Algorithm 3 of the thesis.
 
     Each perturbation's score is the mean of `repeats` evaluations (on the deterministic model the memo table
     answers the repeats). Version 2 scores the stepped policy the same way and takes the step only if it scores
     higher than the current policy.
     """
-    if not np.isfinite(eta) or eta <= 0:
-        raise ValueError(f"eta must be a positive learning rate, got {eta!r}")
-    if isinstance(repeats, bool) or not isinstance(repeats, (int, np.integer)) or repeats <= 0:
-        raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
+    eta = number("eta", eta, 0.0, above=True, meaning="a positive learning rate")
+    repeats = positive_int("repeats", repeats)
     search = _Search(model, start, iterations, perturbations, seed, epsilon, lower, upper)
     trace = SearchTrace("policy_gradient_2" if greedy else "policy_gradient_1",
-                        {"iterations": search.iterations, "perturbations": search.perturbations, "eta": float(eta),
-                         "greedy": greedy, "repeats": int(repeats), "seed": seed})
+                        search.settings(eta=eta, greedy=greedy, repeats=repeats, seed=seed))
 
     def mean_score(policies: np.ndarray) -> tuple[np.ndarray, int, int]:
         scores, new, hits = search.evaluate(np.repeat(policies, repeats, axis=0))
         search.last_falls = search.last_falls.reshape(len(policies), repeats).mean(axis=1)
         return scores.reshape(len(policies), repeats).mean(axis=1), new, hits
 
-    def begin(trace: SearchTrace) -> None:
+    def begin() -> Step:
         score, new, _ = mean_score(search.start[None])
-        search.note_perturbations(trace, np.zeros((0, len(search.start)), dtype=int), np.zeros(0), np.zeros(0))
-        search.record(trace, search.start, score[0], 0, 0, new)
+        return Step(search.start, score[0], 0, 0, measure_trials=new)
 
-    def step(policy: np.ndarray, score: float):
+    def step(policy: np.ndarray, score: float) -> Step:
         candidates, signs = search.perturb(policy)
         scores, new, hits = mean_score(candidates)
         search.note_perturbations(trace, signs, scores, search.last_falls)
         stepped = search.clip(policy + gradient_step(scores, signs, search.epsilon, eta))
         stepped_score, step_new, step_hits = mean_score(stepped[None])
         if not greedy:  # version 1 moves regardless; its new score is only measured for the record
-            return stepped, stepped_score[0], new, hits, step_new
+            return Step(stepped, stepped_score[0], new, hits, measure_trials=step_new)
         if stepped_score[0] > score:
-            return stepped, stepped_score[0], new + step_new, hits + step_hits, 0
-        return policy, score, new + step_new, hits + step_hits, 0
+            return Step(stepped, stepped_score[0], new + step_new, hits + step_hits)
+        return Step(policy, score, new + step_new, hits + step_hits)
 
     return search.run(trace, begin, step, resume, on_iteration)

@@ -8,27 +8,15 @@ time it was written and the seconds since the notebook started.
 from __future__ import annotations
 
 import json
-import subprocess
 import time
 from datetime import UTC, datetime
 from pathlib import Path
 
 import pandas as pd
 
+from quadlearn.provenance import code_version
+
 MANIFEST = "manifest.json"
-ROOT = Path(__file__).resolve().parents[2]  # the repository: notebooks/, figures/, README.md
-
-
-def code_version() -> str:
-    """Return the git commit of this checkout, suffixed "-dirty" if files differ from it, or "unknown"."""
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
-                                check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                               capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return commit + ("-dirty" if dirty else "")
 
 
 class Artifacts:

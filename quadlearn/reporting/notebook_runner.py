@@ -20,8 +20,9 @@ import pandas as pd
 import papermill
 
 from quadlearn.experiments.grid import load_grid
+from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme
-from quadlearn.reporting.artifacts import ROOT, Artifacts
+from quadlearn.reporting.artifacts import Artifacts
 
 NOTEBOOK_DIR = ROOT / "notebooks"
 FIGURES = ROOT / "figures"

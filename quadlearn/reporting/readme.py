@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from quadlearn.reporting.artifacts import ROOT
+from quadlearn.provenance import ROOT
 
 _BLOCK = re.compile(r"(<!-- (figures/[\w./-]+\.md) -->\n)(.*?)(<!-- end -->)", re.DOTALL)
 

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from quadlearn.experiments.grid import ALGORITHMS, MODELS
+from quadlearn.learning.learners import LEARNERS
+from quadlearn.learning.models import MODEL_KINDS as MODELS
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 
@@ -30,6 +31,20 @@ _DIRECTION_WORDS = {"shoulder_height": ("higher", "lower"), "speed": ("higher", 
                     "aft_step": ("longer", "shorter"), "leg_width": ("wider", "narrower")}
 
 
+ALGORITHMS = {name: entry.title for name, entry in LEARNERS.items()}
+
+
+def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
+    """Return the policy with the highest held score in a `load_grid` table (optionally filtered, e.g.
+    algorithm="HC1", model="deterministic") and its row."""
+    for column, value in where.items():
+        table = table[table[column] == value]
+    if table.empty:
+        raise ValueError(f"no rows match {where}")
+    row = table.loc[table.score.idxmax()]
+    return GaitParams(*row[list(FIELDS)].astype(float).tolist()), row
+
+
 def best_per_run(grid: pd.DataFrame) -> pd.DataFrame:
     """Return one row per (algorithm, model, seed): the iteration with the highest held score."""
     rows = grid.loc[grid.groupby(["algorithm", "model", "seed"]).score.idxmax()]
@@ -45,7 +60,7 @@ def table_5_1(grid: pd.DataFrame, initial_scores: list[float], reevaluated: dict
     initial = float(np.mean(initial_scores))
     best = best_per_run(grid)
     rows = []
-    for algorithm in ALGORITHMS:
+    for algorithm, title in ALGORITHMS.items():
         for model in MODELS:
             runs = best[(best.algorithm == algorithm) & (best.model == model)]
             if runs.empty:
@@ -53,7 +68,7 @@ def table_5_1(grid: pd.DataFrame, initial_scores: list[float], reevaluated: dict
             fresh = np.array([np.mean(reevaluated[f"{algorithm}/{model}/{seed}"]) for seed in runs.seed])
             thesis = THESIS_TABLE_5_1[(algorithm, model)]
             rows.append({
-                "algorithm": ALGORITHMS[algorithm], "model": model, "seeds": len(runs),
+                "algorithm": title, "model": model, "seeds": len(runs),
                 "best held score, mean [mm/s]": runs.score.mean(), "sd": runs.score.std(ddof=1),
                 "min": runs.score.min(), "max": runs.score.max(),
                 "best policy re-scored, mean [mm/s]": fresh.mean(), "re-scored sd": fresh.std(ddof=1),

@@ -8,6 +8,7 @@ rangefinders) with a larger floor, and its sensors replaced by the few that scor
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import mujoco  # before dm_control: MuJoCo's renderer takes the user's MUJOCO_GL (egl, osmesa, glfw) as it is
 import numpy as np
@@ -22,6 +23,7 @@ finally:
         del os.environ["MUJOCO_GL"]  # leave the environment as it was, for child processes too
 
 from quadlearn.simulation.kinematics import LEGS, actuator_lengths, ankle_angle
+from quadlearn.validation import number
 
 LEG_LENGTH = 0.704  # hip joint to toe centre at the zero pose [m]; speeds are also reported in leg lengths/s
 FLOOR_HALF_SIZE = 50.0  # [m]: planes collide everywhere, this only sets what a renderer draws
@@ -42,6 +44,23 @@ _SENSORS = (
 TOE_SLICE, ACTUATOR_FORCE_SLICE, JOINT_TORQUE_SLICE = slice(0, 12), slice(12, 24), slice(24, 40)
 
 
+@dataclass(frozen=True)
+class RobotConfig:
+    """Changes to the quadruped's physics; the defaults leave the model exactly as dm_control builds it."""
+
+    toe_friction: float | None = None  # sliding friction of the four toes (None: the model's own, 1.5)
+    torso_mass_factor: float = 1.0  # the torso's mass and inertia are multiplied by this
+    stiffness_factor: float = 1.0  # the position actuators' kp (gain and bias) is multiplied by this
+    filter_time_constant: float | None = None  # [s] of the actuators' activation filter (None: the model's, 0.1)
+
+    def __post_init__(self) -> None:
+        for name in ("toe_friction", "torso_mass_factor", "stiffness_factor", "filter_time_constant"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, number(f"robot.{name}", value, 0.0, above=True,
+                                                      meaning="a positive number"))
+
+
 def model_xml(floor_half_size: float = FLOOR_HALF_SIZE) -> bytes:
     """Return the quadruped's MJCF with a large floor and only the sensors this package reads."""
     root = etree.fromstring(quadruped.make_model(floor_size=floor_half_size))
@@ -53,9 +72,20 @@ def model_xml(floor_half_size: float = FLOOR_HALF_SIZE) -> bytes:
     return etree.tostring(root)
 
 
-def make_model(floor_half_size: float = FLOOR_HALF_SIZE) -> mujoco.MjModel:
-    """Return the compiled quadruped model."""
-    return mujoco.MjModel.from_xml_string(model_xml(floor_half_size), common.ASSETS)
+def make_model(config: RobotConfig = RobotConfig(), floor_half_size: float = FLOOR_HALF_SIZE) -> mujoco.MjModel:
+    """Return the compiled quadruped model with the physics changes of `config`."""
+    model = mujoco.MjModel.from_xml_string(model_xml(floor_half_size), common.ASSETS)
+    if config.toe_friction is not None:
+        for leg in LEGS:
+            model.geom(f"toe_{leg}").friction[0] = config.toe_friction
+    torso = model.body("torso")
+    torso.mass[0] *= config.torso_mass_factor
+    torso.inertia[:] *= config.torso_mass_factor
+    model.actuator_gainprm[:, 0] *= config.stiffness_factor
+    model.actuator_biasprm[:, 1] *= config.stiffness_factor
+    if config.filter_time_constant is not None:
+        model.actuator_dynprm[:, 0] = config.filter_time_constant
+    return model
 
 
 def activation_time_constant(model: mujoco.MjModel) -> float:
@@ -87,11 +117,10 @@ def initial_states(model: mujoco.MjModel, joints: np.ndarray, height: np.ndarray
     return states
 
 
-def set_pose(model: mujoco.MjModel, data: mujoco.MjData, torso_position: np.ndarray, torso_quaternion: np.ndarray,
+def set_pose(model: mujoco.MjModel, data: mujoco.MjData, position: np.ndarray, quaternion: np.ndarray,
              joint_angles: np.ndarray) -> None:
     """Put the robot in a recorded pose (torso position, w-x-y-z quaternion, leg joints (4, 4)) and run kinematics."""
-    data.qpos[:3] = torso_position
-    data.qpos[3:7] = torso_quaternion
+    data.qpos[:3], data.qpos[3:7] = position, quaternion
     data.qpos[leg_joint_addresses(model)] = joint_angles
     mujoco.mj_kinematics(model, data)
 
@@ -104,6 +133,16 @@ def state_slices(model: mujoco.MjModel) -> dict[str, slice]:
         slices[name] = slice(start, start + size)
         start += size
     return slices
+
+
+def torso_position(qpos: np.ndarray) -> np.ndarray:
+    """Return the torso's world position (..., 3) from positions qpos (..., nq) (the free joint comes first)."""
+    return qpos[..., :3]
+
+
+def torso_quaternion(qpos: np.ndarray) -> np.ndarray:
+    """Return the torso's orientation (..., 4) as w, x, y, z quaternions from positions qpos (..., nq)."""
+    return qpos[..., 3:7]
 
 
 def torso_up_z(quaternions: np.ndarray) -> np.ndarray:

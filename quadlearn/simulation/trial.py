@@ -7,9 +7,11 @@ robot comes to rest on its feet, then walks for `duration` seconds, and is score
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from itertools import pairwise
 from typing import Self
 
 import mujoco
@@ -25,13 +27,34 @@ from quadlearn.simulation.kinematics import (
     feedforward_controls,
     inverse_kinematics,
 )
+from quadlearn.simulation.robot import RobotConfig
+from quadlearn.validation import number
 
-SETTLE = 0.5  # time the robot stands in the first pose before the scored trial starts [s]
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
 CYCLE_SAMPLES = 240  # IK samples per gait cycle; a multiple of 8 so every phase event lies on a sample
 MAX_BATCH = 64  # trials per rollout call: bounds the memory of the returned trajectories (~100 MB)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
+
+
+@dataclass(frozen=True)
+class SimulatorConfig:
+    """What a trial is: its scored length, the joint noise, the settling before it, and the robot's physics."""
+
+    duration: float = 10.0  # scored part of a trial [s] (thesis section 4.3)
+    noise: float = 0.03  # joint noise: Gaussian sigma as a fraction of each actuator's control range
+    settle: float = 0.5  # time the robot stands in the gait's first pose before the scored part starts [s]
+    robot: RobotConfig = field(default_factory=RobotConfig)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "duration", number("duration", self.duration, 0.0, above=True,
+                                                    meaning="a positive number of seconds"))
+        object.__setattr__(self, "noise", number("noise", self.noise, 0.0,
+                                                 meaning="a non-negative fraction of the control range"))
+        object.__setattr__(self, "settle", number("settle", self.settle, 0.0,
+                                                  meaning="a non-negative number of seconds"))
+        if not isinstance(self.robot, RobotConfig):
+            raise TypeError(f"robot must be a RobotConfig, got {self.robot!r}")
 
 
 @dataclass(frozen=True)
@@ -62,20 +85,37 @@ class Outcome:
     ik_clipped: np.ndarray  # foot targets (cycle samples x legs) the legs could not reach exactly
     recording: Recording | None = None
 
+    @classmethod
+    def concatenate(cls, parts: list[Outcome]) -> Outcome:
+        """Return the Outcome of all trials of `parts`, in order (recordings too, if every part has one)."""
+        joined = {name: np.concatenate([getattr(p, name) for p in parts]) for name in _PER_TRIAL}
+        recordings = [p.recording for p in parts]
+        if any(r is None for r in recordings):
+            return cls(**joined)
+        series = {name: np.concatenate([getattr(r, name) for r in recordings])
+                  for name in Recording.__dataclass_fields__ if name != "time"}
+        return cls(**joined, recording=Recording(time=recordings[0].time, **series))
+
+    def split(self, sizes: list[int]) -> list[Outcome]:
+        """Return the Outcome cut into consecutive parts of the given sizes (without recordings)."""
+        bounds = np.cumsum([0, *sizes])
+        return [Outcome(**{name: getattr(self, name)[a:b] for name in _PER_TRIAL}) for a, b in pairwise(bounds)]
+
+
+_PER_TRIAL = [name for name in Outcome.__dataclass_fields__ if name != "recording"]
+
 
 class Simulator:
-    """Runs batches of trials of the quadruped on every core: `run(policies, seeds)` -> Outcome."""
+    """Runs batches of trials of the quadruped on every core: `run(policies, seeds)` -> Outcome.
 
-    def __init__(self, duration: float = 10.0, noise: float = 0.03, settle: float = SETTLE,
-                 nthread: int | None = None, model: mujoco.MjModel | None = None):
-        if not np.isfinite(duration) or duration <= 0:
-            raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
-        if not np.isfinite(noise) or noise < 0:
-            raise ValueError(f"noise must be a non-negative fraction of the control range, got {noise!r}")
-        if not np.isfinite(settle) or settle < 0:
-            raise ValueError(f"settle must be a non-negative number of seconds, got {settle!r}")
-        self.duration, self.noise, self.settle = float(duration), float(noise), float(settle)
-        self.model = robot.make_model() if model is None else model
+    `Simulator(config)` takes a SimulatorConfig; keyword settings change single fields of it (or of the default),
+    e.g. `Simulator(duration=2.0)`. `nthread` (default: every core) never changes a result.
+    """
+
+    def __init__(self, config: SimulatorConfig | None = None, *, nthread: int | None = None, **settings):
+        self.config = dataclasses.replace(config or SimulatorConfig(), **settings)
+        self.duration, self.noise, self.settle = self.config.duration, self.config.noise, self.config.settle
+        self.model = robot.make_model(self.config.robot)
         self.nthread = (os.cpu_count() or 1) if nthread is None else int(nthread)
         self.timestep = float(self.model.opt.timestep)
         self.settle_steps = round(self.settle / self.timestep)
@@ -119,8 +159,10 @@ class Simulator:
         below = np.floor(position)
         weight = (position - below)[..., None]
         below = below.astype(np.int64) % CYCLE_SAMPLES
-        rows = np.arange(len(params))[:, None]
-        path = lengths[rows, below] * (1.0 - weight) + lengths[rows, (below + 1) % CYCLE_SAMPLES] * weight
+        flat = lengths.reshape(-1, lengths.shape[-1])  # (P * N, 12): row p * N + k is policy p's sample k
+        first = (np.arange(len(params)) * CYCLE_SAMPLES)[:, None]
+        path = (flat.take(below + first, axis=0) * (1.0 - weight)
+                + flat.take((below + 1) % CYCLE_SAMPLES + first, axis=0) * weight)
         controls = feedforward_controls(path, self.timestep, self._tau)
         starts = robot.initial_states(self.model, solution.joints[:, 0], params[:, 0])
         clipped = np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2))
@@ -139,7 +181,7 @@ class Simulator:
         seeds = _check_seeds(seeds, len(params))
         parts = [self._run_batch(params[i : i + MAX_BATCH], seeds[i : i + MAX_BATCH], record)
                  for i in range(0, len(params), MAX_BATCH)]
-        return _concatenate(parts)
+        return Outcome.concatenate(parts)
 
     def _run_batch(self, params: np.ndarray, seeds: np.ndarray, record: bool) -> Outcome:
         controls, starts, clipped = self.plan(params)
@@ -151,7 +193,7 @@ class Simulator:
 
     def _score(self, state: np.ndarray, sensors: np.ndarray, clipped: np.ndarray, record: bool) -> Outcome:
         qpos = state[:, self.first_scored_step:, self._slices["qpos"]]
-        position, quaternion = qpos[..., :3], qpos[..., 3:7]
+        position, quaternion = robot.torso_position(qpos), robot.torso_quaternion(qpos)
         toes = sensors[:, self.first_scored_step:, robot.TOE_SLICE].reshape(*qpos.shape[:2], 4, 3)
         steps = position.shape[1]
         broken = ~np.isfinite(qpos).all(axis=-1)
@@ -185,8 +227,8 @@ class Simulator:
         sensors = sensors[:, self.first_scored_step:]
         shape = qpos.shape[:2]
         return Recording(
-            time=np.arange(shape[1]) * self.timestep, torso_position=qpos[..., :3].copy(),
-            torso_quaternion=qpos[..., 3:7].copy(),
+            time=np.arange(shape[1]) * self.timestep, torso_position=robot.torso_position(qpos).copy(),
+            torso_quaternion=robot.torso_quaternion(qpos).copy(),
             joint_angles=qpos[..., robot.leg_joint_addresses(self.model)],
             actuator_force=sensors[..., robot.ACTUATOR_FORCE_SLICE].copy(),
             joint_torque=sensors[..., robot.JOINT_TORQUE_SLICE].reshape(*shape, 4, 4),
@@ -201,14 +243,3 @@ def _check_seeds(seeds, count: int) -> np.ndarray:
     if len(array) and (not np.issubdtype(array.dtype, np.integer) or (array < 0).any()):
         raise ValueError(f"seeds must be non-negative integers, got {array.tolist()}")
     return array
-
-
-def _concatenate(parts: list[Outcome]) -> Outcome:
-    fields = {name: np.concatenate([getattr(p, name) for p in parts]) for name in Outcome.__dataclass_fields__
-              if name != "recording"}
-    recordings = [p.recording for p in parts]
-    if recordings[0] is None:
-        return Outcome(**fields)
-    joined = {name: np.concatenate([getattr(r, name) for r in recordings])
-              for name in Recording.__dataclass_fields__ if name != "time"}
-    return Outcome(**fields, recording=Recording(time=recordings[0].time, **joined))

@@ -1,0 +1,167 @@
+"""One typed configuration for every experiment, each default in one place.
+
+A `Config` gathers the components' own configs (each default lives in its component: `SimulatorConfig` in
+quadlearn.simulation.trial, `RobotConfig` in .robot, `ModelConfig` in quadlearn.learning.models, `SearchConfig`
+in .search) and the grid of runs. Settings are named by dotted paths and changed by explicit overrides:
+
+    config = override(default_config(), {"simulator.noise": 0.05, "grid.seeds": [0, 1, 2]})
+    settings(config)["simulator.noise"]   # 0.05
+
+An override's value may be a string (as a command line gives it); it is parsed by the setting's type.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from quadlearn.learning.learners import LEARNERS, learner
+from quadlearn.learning.models import MODEL_KINDS, ModelConfig
+from quadlearn.learning.search import SearchConfig
+from quadlearn.simulation.trial import SimulatorConfig
+
+
+@dataclass(frozen=True)
+class GridConfig:
+    """The runs of a grid: every learner on every model with every seed (thesis chapter 5: 4 x 2, 200 iterations)."""
+
+    learners: tuple[str, ...] = tuple(LEARNERS)
+    models: tuple[str, ...] = MODEL_KINDS
+    seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+
+    def __post_init__(self) -> None:
+        for name in ("learners", "models", "seeds"):
+            values = tuple(getattr(self, name))
+            if not values or len(set(values)) != len(values):
+                raise ValueError(f"grid.{name} must name at least one, each once, got {list(values)}")
+            object.__setattr__(self, name, values)
+        for name in self.learners:
+            learner(name)
+        for kind in self.models:
+            ModelConfig(kind=kind)
+        object.__setattr__(self, "seeds", tuple(_seed(s) for s in self.seeds))
+
+
+@dataclass(frozen=True)
+class Config:
+    """Everything that decides an experiment's results (threads and progress bars do not)."""
+
+    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    model: ModelConfig = field(default_factory=ModelConfig)
+    search: SearchConfig = field(default_factory=SearchConfig)
+    grid: GridConfig = field(default_factory=GridConfig)
+
+    def __post_init__(self) -> None:
+        learner(self.search.learner)
+
+
+def _seed(value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ValueError(f"a seed must be a non-negative integer, got {value!r}")
+    return value
+
+
+def default_config() -> Config:
+    """Return the configuration of the thesis's chapter-5 grid."""
+    return Config()
+
+
+# Profiles of the notebooks and the command line, as overrides: "quick" shrinks every loop (the tests use it).
+PROFILES = {"full": {}, "quick": {"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]}}
+
+
+def settings(config) -> dict[str, object]:
+    """Return every setting of a config (or of one component) by its dotted name."""
+    flat = {}
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        if dataclasses.is_dataclass(value):
+            flat |= {f"{f.name}.{name}": inner for name, inner in settings(value).items()}
+        else:
+            flat[f.name] = value
+    return flat
+
+
+def setting_types(config_class: type = Config) -> dict[str, object]:
+    """Return the type of every setting by its dotted name."""
+    hints = typing.get_type_hints(config_class)
+    types_ = {}
+    for f in dataclasses.fields(config_class):
+        kind = hints[f.name]
+        if dataclasses.is_dataclass(kind):
+            types_ |= {f"{f.name}.{name}": inner for name, inner in setting_types(kind).items()}
+        else:
+            types_[f.name] = kind
+    return types_
+
+
+def override(config, overrides: Mapping[str, object], prefix: str = ""):
+    """Return `config` with the named settings changed; an unknown name or a bad value raises ValueError."""
+    types_ = setting_types(type(config))
+    unknown = sorted(set(overrides) - set(types_))
+    if unknown:
+        raise ValueError(f"unknown setting {prefix + unknown[0]!r}; the settings are "
+                         f"{', '.join(prefix + name for name in types_)}")
+    nested: dict[str, dict] = {}
+    changes = {}
+    for name, value in overrides.items():
+        head, _, rest = name.partition(".")
+        if rest:
+            nested.setdefault(head, {})[rest] = value
+        else:
+            changes[head] = parse(prefix + name, types_[name], value)
+    for head, inner in nested.items():
+        changes[head] = override(getattr(config, head), inner, f"{prefix}{head}.")
+    return dataclasses.replace(config, **changes)
+
+
+def parse(name: str, kind, value):
+    """Return `value` (a string from a command line, or a Python value) as the setting's type."""
+    origin, arguments = typing.get_origin(kind), typing.get_args(kind)
+    if origin in (types.UnionType, typing.Union) and type(None) in arguments:
+        if value is None or (isinstance(value, str) and value.lower() == "none"):
+            return None
+        return parse(name, next(a for a in arguments if a is not type(None)), value)
+    if origin is tuple:
+        items = value.replace(",", " ").split() if isinstance(value, str) else list(value)
+        return tuple(parse(name, arguments[0], item) for item in items)
+    if isinstance(value, str) and kind is not str:
+        try:
+            return kind(value)
+        except ValueError:
+            raise ValueError(f"{name} must be {'an integer' if kind is int else 'a number'}, got {value!r}") from None
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+def to_dict(config) -> dict:
+    """Return the config as JSON-able nested dicts (tuples become lists)."""
+    return dataclasses.asdict(config)
+
+
+def from_dict(data: Mapping) -> Config:
+    """Return the Config of nested dicts that `to_dict` made."""
+    flat = {}
+
+    def walk(prefix: str, value) -> None:
+        if isinstance(value, Mapping):
+            for key, inner in value.items():
+                walk(f"{prefix}{key}.", inner)
+        else:
+            flat[prefix[:-1]] = value
+
+    walk("", data)
+    return override(default_config(), flat)
+
+
+CELL_SETTINGS = ("search.learner", "model.kind")  # chosen per cell by the grid
+
+
+def with_cell(config: Config, learner_name: str, model_kind: str) -> Config:
+    """Return the config of one run of the grid: its learner and its model."""
+    return override(config, {"search.learner": learner_name, "model.kind": model_kind})
+

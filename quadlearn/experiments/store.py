@@ -1,0 +1,197 @@
+"""The on-disk store of a grid's runs; this module alone knows its layout.
+
+    <store>/config.json              the Config the store was made with (what keys it; see `open_store`)
+    <store>/runs.jsonl               one line per run that wrote to it: time, git commit, command
+    <store>/cells/HC1__deterministic__0.journal
+                                     one record per iteration of that cell (0 = the start), appended as it runs
+
+A cell's journal is append-only, so a checkpoint costs one line however long the run (the records are the
+search's: quadlearn.learning.search). Each line is `<digest> <json>`, the digest chained over every line before
+it, so a truncated or edited journal is recognised. An unfinished last line (the process stopped mid-write)
+is dropped on reading: that iteration is simply run again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from quadlearn.experiments.config import CELL_SETTINGS, Config, default_config, from_dict, settings, to_dict
+from quadlearn.learning.search import SearchTrace
+from quadlearn.provenance import code_version, command_line
+from quadlearn.simulation.gait import FIELDS
+
+CONFIG_FILE = "config.json"
+RUNS_FILE = "runs.jsonl"
+CELLS = "cells"
+_SUFFIX = ".journal"
+# Settings that may differ between runs into one store: which cells run, and how far (growing continues).
+_PER_RUN = ("grid.learners", "grid.models", "grid.seeds", "search.iterations", *CELL_SETTINGS)
+
+Cell = tuple[str, str, int]  # (learner, model kind, seed)
+
+
+class DamagedCell(ValueError):
+    """A cell's journal that cannot be read as its search wrote it."""
+
+    def __init__(self, path: Path, reason: str, rebuild: str):
+        super().__init__(f"{path}: {reason}. Delete it and rebuild the cell with: {rebuild}")
+        self.path = path
+
+
+def store_key(config: Config) -> dict[str, object]:
+    """Return the settings that must be equal for two configs to share a store."""
+    return {name: value for name, value in settings(config).items() if name not in _PER_RUN}
+
+
+def rebuild_command(store: Path, config: Config, cell: Cell) -> str:
+    """Return the command line that runs (or resumes) exactly one cell of this store."""
+    learner, model, seed = cell
+    changed = [f"--{name} {_format(value)}" for name, value in store_key(config).items()
+               if value != settings(default_config())[name]]
+    return " ".join(["python -m quadlearn.experiments --store", str(store), *changed,
+                     f"--search.iterations {config.search.iterations}", f"--grid.learners {learner}",
+                     f"--grid.models {model}", f"--grid.seeds {seed}"])
+
+
+def _format(value) -> str:
+    return " ".join(map(str, value)) if isinstance(value, tuple) else str(value)
+
+
+def open_store(path: str | Path, config: Config) -> Path:
+    """Create a store for `config`, or check that an existing one was made by a compatible config.
+
+    Compatible: every setting equal except which cells run and the iteration count, which may grow (each cell
+    then continues where it stopped; fewer iterations read the first ones). A store of another config is refused
+    and left untouched.
+    """
+    store = Path(path)
+    file = store / CONFIG_FILE
+    if file.exists():
+        existing = from_dict(json.loads(file.read_text()))
+        old, new = store_key(existing), store_key(config)
+        changed = [name for name in new if old[name] != new[name]]
+        if changed:
+            raise ValueError(f"store {store} was made by another config (differs in {', '.join(changed)}: "
+                             f"{', '.join(f'{old[n]!r} there, {new[n]!r} here' for n in changed)}); "
+                             f"use a new store folder")
+        if config.search.iterations <= existing.search.iterations:
+            return store
+    (store / CELLS).mkdir(parents=True, exist_ok=True)
+    write_atomically(file, json.dumps(to_dict(config), indent=1) + "\n")
+    return store
+
+
+def store_config(store: str | Path) -> Config:
+    """Return the Config a store was made with (the largest iteration count run into it)."""
+    return from_dict(json.loads((Path(store) / CONFIG_FILE).read_text()))
+
+
+def log_run(store: Path) -> None:
+    """Append who is writing to the store now (time, commit, command) to its runs file."""
+    with open(store / RUNS_FILE, "a") as runs:
+        runs.write(json.dumps({"started": datetime.now(UTC).isoformat(timespec="seconds"), "commit": code_version(),
+                               "command": command_line()}) + "\n")
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write `text` to `path` so that a reader sees either the old file or the whole new one."""
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    temporary.write_text(text)
+    os.replace(temporary, path)
+
+
+def cell_path(store: str | Path, cell: Cell) -> Path:
+    """Return where a cell's journal lies."""
+    learner, model, seed = cell
+    return Path(store) / CELLS / f"{learner}__{model}__{seed}{_SUFFIX}"
+
+
+def stored_cells(store: str | Path) -> list[Cell]:
+    """Return every cell that has a journal in the store, sorted."""
+    cells = []
+    for path in (Path(store) / CELLS).glob(f"*{_SUFFIX}"):
+        learner, model, seed = path.name.removesuffix(_SUFFIX).split("__")
+        cells.append((learner, model, int(seed)))
+    return sorted(cells)
+
+
+def _digest(previous: str, text: str) -> str:
+    return hashlib.sha256(f"{previous}\n{text}".encode()).hexdigest()[:16]
+
+
+class Journal:
+    """A cell's records: `read()` them (checking every digest), `append(record)` one more."""
+
+    def __init__(self, store: str | Path, cell: Cell, rebuild: str):
+        self.path, self.rebuild = cell_path(store, cell), rebuild
+        self._last = ""
+
+    def read(self) -> list[dict]:
+        """Return the records so far; drop an unfinished last line; raise DamagedCell on anything else."""
+        if not self.path.exists():
+            return []
+        data = self.path.read_bytes()
+        complete, _, torn = data.rpartition(b"\n")
+        if torn:  # stopped mid-write: forget the partial line
+            with open(self.path, "r+b") as file:
+                file.truncate(len(complete) + 1 if complete else 0)
+        records, previous = [], ""
+        for number, line in enumerate(complete.decode().splitlines() if complete else [], start=1):
+            digest, _, text = line.partition(" ")
+            if digest != _digest(previous, text):
+                raise DamagedCell(self.path, f"line {number} does not match its digest (truncated or edited)",
+                                  self.rebuild)
+            record = json.loads(text)
+            if record.get("iteration") != number - 1:
+                raise DamagedCell(self.path, f"line {number} holds iteration {record.get('iteration')}", self.rebuild)
+            records.append(record)
+            previous = digest
+        self._last = previous
+        return records
+
+    def append(self, record: dict) -> None:
+        """Add one record at the end (after `read`, which sets where the digest chain stands)."""
+        text = json.dumps(record)
+        self._last = _digest(self._last, text)
+        with open(self.path, "a") as file:
+            file.write(f"{self._last} {text}\n")
+
+
+def trace_of(records: list[dict]) -> SearchTrace:
+    """Return the SearchTrace that a cell's records describe."""
+    trace = SearchTrace(records[0]["algorithm"], records[0]["settings"])
+    for record in records:
+        trace.append(record["entry"])
+    return trace
+
+
+def load_grid(store: str | Path, iterations: int | None = None) -> pd.DataFrame:
+    """Return the store as a tidy table: one row per (algorithm, model, seed, iteration), up to `iterations`."""
+    frames = []
+    for (learner, model, seed), trace in load_traces(store, iterations).items():
+        frame = pd.DataFrame({"iteration": np.arange(trace.iterations + 1), "score": trace.scores,
+                              "best_score": trace.best_scores, "new_trials": trace.new_trials,
+                              "memo_hits": trace.memo_hits, "measure_trials": trace.measure_trials,
+                              "seconds": trace.seconds})
+        frame[list(FIELDS)] = np.array(trace.policies)
+        frames.append(frame.assign(algorithm=learner, model=model, seed=seed))
+    columns = ["algorithm", "model", "seed", "iteration", "score", "best_score", "new_trials", "memo_hits",
+               "measure_trials", "seconds", *FIELDS]
+    return pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
+
+
+def load_traces(store: str | Path, iterations: int | None = None) -> dict[Cell, SearchTrace]:
+    """Return every stored cell's SearchTrace (up to `iterations`), by cell."""
+    traces, config = {}, store_config(store)
+    for cell in stored_cells(store):
+        records = Journal(store, cell, rebuild_command(Path(store), config, cell)).read()
+        if records:
+            traces[cell] = trace_of(records[: None if iterations is None else iterations + 1])
+    return traces

@@ -1,0 +1,52 @@
+"""The registry of learners: a short name (as the thesis's chapter 5 abbreviates them) -> how to run it.
+
+Every learner runs the same way, `LEARNERS[name].run(model, search_config, seed, resume, on_iteration)`, and
+returns a SearchTrace; a new learner is one entry here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from quadlearn.learning.models import Model
+from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, policy_gradient
+
+
+@dataclass(frozen=True)
+class Learner:
+    """A learner's title (for tables and figures) and the function that runs it from a SearchConfig."""
+
+    title: str
+    run: Callable[[Model, SearchConfig, int, list[dict] | None, Callable | None], SearchTrace]
+
+
+def _hill_climbing(greedy: bool) -> Callable:
+    def run(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
+        return hill_climbing(model, search.start, search.iterations, search.perturbations, greedy, seed,
+                             epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
+                             on_iteration=on_iteration)
+    return run
+
+
+def _policy_gradient(greedy: bool) -> Callable:
+    def run(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
+        return policy_gradient(model, search.start, search.iterations, search.perturbations, search.eta, greedy,
+                               search.repeats, seed, epsilon=search.epsilon, lower=search.lower, upper=search.upper,
+                               resume=resume, on_iteration=on_iteration)
+    return run
+
+
+LEARNERS = {
+    "HC1": Learner("Hill Climbing 1", _hill_climbing(greedy=False)),
+    "HC2": Learner("Hill Climbing 2", _hill_climbing(greedy=True)),
+    "PG1": Learner("Policy Gradient 1", _policy_gradient(greedy=False)),
+    "PG2": Learner("Policy Gradient 2", _policy_gradient(greedy=True)),
+}
+
+
+def learner(name: str) -> Learner:
+    """Return the registry's entry for `name`, or raise ValueError naming the learners there are."""
+    if name not in LEARNERS:
+        raise ValueError(f"unknown learner {name!r}; the learners are {list(LEARNERS)}")
+    return LEARNERS[name]

@@ -1,0 +1,34 @@
+"""Where a result came from: the repository, the git commit of the code, the command that ran."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent  # the repository: notebooks/, figures/, README.md
+
+
+def code_version() -> str:
+    """Return the git commit of this checkout, suffixed "-dirty" if files differ from it, or "unknown"."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+                                check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return commit + ("-dirty" if dirty else "")
+
+
+def command_line() -> str:
+    """Return how this process was started, relative to the repository: `python -m module args` or `python script
+    args`; for anything else (a notebook kernel, whose arguments hold local paths) only the program's name."""
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    if spec is not None and spec.name.startswith("quadlearn"):
+        return " ".join(["python", "-m", spec.name.removesuffix(".__main__"), *sys.argv[1:]])
+    script = Path(sys.argv[0]).resolve()
+    if script.is_relative_to(ROOT):
+        return " ".join(["python", script.relative_to(ROOT).as_posix(), *sys.argv[1:]])
+    return script.name

@@ -1,0 +1,21 @@
+"""Checks of settings that every layer shares; each raises ValueError naming the setting, the value and what is
+allowed, and returns the value in its canonical type."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def positive_int(name: str, value) -> int:
+    """Return `value` as an int if it is a whole number above zero (bool is not)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value <= 0:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def number(name: str, value, low: float = -np.inf, *, above: bool = False, meaning: str = "a number") -> float:
+    """Return `value` as a float if it is a finite number at least `low` (strictly above it if `above`)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(value) or value < low or (above and value == low):
+        raise ValueError(f"{name} must be {meaning}, got {value!r}")
+    return float(value)
