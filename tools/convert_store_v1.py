@@ -26,7 +26,7 @@ for path in sorted((store / "cells").glob("*.json")):
     settings = {k: v for k, v in trace.settings.items() if k != "iterations"}
     settings = {"perturbations": settings.pop("perturbations"), **settings, "epsilon": list(s.epsilon),
                 "lower": list(s.lower), "upper": list(s.upper)}
-    journal = Journal(store, (learner, model, int(seed)))
+    journal = Journal(store, (learner, model, int(seed)), "")
     assert not journal.path.exists()
     for i in range(trace.iterations + 1):
         last = i == trace.iterations
