@@ -21,18 +21,19 @@ from concurrent.futures import ProcessPoolExecutor
 from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
-from quadlearn.experiments.grid import ALGORITHMS, MODELS, load_grid, run_grid
+from quadlearn.experiments.config import default_config, override
 
 FULL_ITERATIONS = 200
 
 
 def timed_grid(iterations: int, executor=None, threads=None) -> tuple[float, int]:
     """Return (wall seconds, trials simulated) of one grid run into a fresh temporary store."""
+    config = override(default_config(), {"grid.seeds": [0], "search.iterations": iterations})
     with tempfile.TemporaryDirectory() as store:
         start = time.perf_counter()
-        run_grid(list(ALGORITHMS), list(MODELS), [0], iterations, store, executor, threads=threads, progress=False)
+        ql.run_grid(config, store, executor, threads=threads, progress=False)
         seconds = time.perf_counter() - start
-        table = load_grid(store)
+        table = ql.load_grid(store)
     return seconds, int(table.new_trials.sum() + table.measure_trials.sum())
 
 

@@ -10,10 +10,14 @@ _PUBLIC = {
     "Simulator": "quadlearn.simulation.trial", "Outcome": "quadlearn.simulation.trial", "Recording": "quadlearn.simulation.trial",
     "Model": "quadlearn.learning.models", "DeterministicModel": "quadlearn.learning.models", "NondeterministicModel": "quadlearn.learning.models",
     "hill_climbing": "quadlearn.learning.search", "policy_gradient": "quadlearn.learning.search", "SearchTrace": "quadlearn.learning.search",
-    "run_grid": "quadlearn.experiments.grid", "load_grid": "quadlearn.experiments.grid",
+    "FunctionModel": "quadlearn.learning.models", "SearchConfig": "quadlearn.learning.search",
+    "SimulatorConfig": "quadlearn.simulation.trial", "RobotConfig": "quadlearn.simulation.robot",
+    "ModelConfig": "quadlearn.learning.models", "Config": "quadlearn.experiments.config",
+    "default_config": "quadlearn.experiments.config", "override": "quadlearn.experiments.config",
+    "LEARNERS": "quadlearn.learning.learners",
+    "run_grid": "quadlearn.experiments.grid", "load_grid": "quadlearn.experiments.store",
 }
-__all__ = ["DeterministicModel", "GaitParams", "Model", "NondeterministicModel", "Outcome", "Recording", "SearchTrace",
-           "Simulator", "hill_climbing", "load_grid", "policy_gradient", "run_grid"]
+__all__ = sorted(_PUBLIC)  # noqa: PLE0605 - the lazily loaded public names
 
 
 def __getattr__(name: str):

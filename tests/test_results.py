@@ -3,36 +3,22 @@
 import json
 
 import pandas as pd
+import pytest
 
 import quadlearn as ql
-from quadlearn.experiments.grid import load_grid
+from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme, results
-from quadlearn.reporting.notebook_runner import FIGURES, ROOT
+from quadlearn.reporting.notebook_runner import FIGURES
 
 DATA = FIGURES / "data"
+CHAPTER5 = results.chapter5_tables(DATA / "grid", results.load_trials(FIGURES), ql.GaitParams.initial())
 
 
-def committed(name):
-    return pd.read_csv(FIGURES / f"{name}.csv")
-
-
-def test_tables_5_1_to_5_3_recompute_from_the_committed_data():
-    trials = json.loads((DATA / "chapter5_trials.json").read_text())
-    grid = load_grid(DATA / "grid")
-    recomputed = {
-        "table5-1_best_scores": results.table_5_1(grid, trials["start"], trials["reevaluated"]),
-        "table5-2_parameters": results.table_5_2(grid, ql.GaitParams.initial()),
-        "table5-3_transfer_to_proxy": results.table_5_3(trials["proxy"]),
-    }
-    for name, table in recomputed.items():
-        pd.testing.assert_frame_equal(table.reset_index(drop=True), committed(name), check_dtype=False, rtol=1e-12,
-                                      obj=name)
-
-
-def test_the_claims_table_recomputes_from_the_committed_data():
-    grid = load_grid(DATA / "grid")
-    claims = results.claims(grid, committed("table5-1_best_scores"), ql.GaitParams.initial())
-    pd.testing.assert_frame_equal(claims, committed("claims"), check_dtype=False)
+@pytest.mark.parametrize("name", sorted(CHAPTER5))
+def test_every_chapter_5_table_recomputes_from_the_committed_data(name):
+    committed = pd.read_csv(FIGURES / f"{name}.csv")
+    pd.testing.assert_frame_equal(CHAPTER5[name].reset_index(drop=True), committed, check_dtype=False, rtol=1e-12,
+                                  obj=name)
 
 
 def test_the_manifest_and_the_artifacts_match_one_to_one():

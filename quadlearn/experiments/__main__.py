@@ -14,6 +14,7 @@ import sys
 import typing
 
 from quadlearn.experiments.config import CELL_SETTINGS, PROFILES, default_config, override, setting_types, settings
+from quadlearn.experiments.grid import DamagedCells, run_grid
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,8 +44,6 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> None:
     """Parse the command line, run the grid, and report a bad setting in one line (exit status 2)."""
-    from quadlearn.experiments.grid import DamagedCells, run_grid
-
     parse = parser()
     args = parse.parse_args(argv)
     chosen = {name: value for name, value in vars(args).items() if "." in name and value is not None}

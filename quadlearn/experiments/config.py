@@ -165,3 +165,19 @@ def with_cell(config: Config, learner_name: str, model_kind: str) -> Config:
     """Return the config of one run of the grid: its learner and its model."""
     return override(config, {"search.learner": learner_name, "model.kind": model_kind})
 
+
+
+# A notebook's parameters cell names its knobs shortly; None leaves the config's default.
+KNOBS = {"noise": "simulator.noise", "duration": "simulator.duration", "scenarios": "model.scenarios",
+         "iterations": "search.iterations", "seeds": "grid.seeds"}
+
+
+def notebook_config(profile: str, **knobs) -> Config:
+    """Return the default config with a profile's overrides, then each knob of KNOBS that is not None."""
+    if profile not in PROFILES:
+        raise ValueError(f"profile must be one of {list(PROFILES)}, got {profile!r}")
+    unknown = sorted(set(knobs) - set(KNOBS))
+    if unknown:
+        raise ValueError(f"unknown knob {unknown[0]!r}; the knobs are {list(KNOBS)}")
+    chosen = {KNOBS[name]: value for name, value in knobs.items() if value is not None}
+    return override(override(default_config(), PROFILES[profile]), chosen)

@@ -63,3 +63,12 @@ class Artifacts:
             "seconds_since_start": round(time.perf_counter() - self._started, 1)}
         manifest_path.write_text(json.dumps(dict(sorted(manifest.items())), indent=1) + "\n")
         return path
+
+
+def prune_manifest(output_dir: str | Path) -> list[str]:
+    """Drop the manifest's entries whose files no longer exist (a product renamed or retired); return their names."""
+    path = Path(output_dir) / MANIFEST
+    manifest = json.loads(path.read_text())
+    gone = [name for name in manifest if not (Path(output_dir) / name).is_file()]
+    path.write_text(json.dumps({k: v for k, v in manifest.items() if k not in gone}, indent=1) + "\n")
+    return gone

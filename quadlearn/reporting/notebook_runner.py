@@ -19,10 +19,10 @@ from pathlib import Path
 import pandas as pd
 import papermill
 
-from quadlearn.experiments.grid import load_grid
+from quadlearn.experiments.store import load_grid
 from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme
-from quadlearn.reporting.artifacts import Artifacts
+from quadlearn.reporting.artifacts import Artifacts, prune_manifest
 
 NOTEBOOK_DIR = ROOT / "notebooks"
 FIGURES = ROOT / "figures"
@@ -67,6 +67,7 @@ def main(argv: list[str] | None = None) -> None:
         print(f"{path.name}: {seconds[path.stem]:.0f} s -> {output_dir}", flush=True)
     if args.profile == "full" and not args.names:
         write_run_times(seconds)
+        prune_manifest(FIGURES)
         readme.main()  # the README's result tables follow figures/
 
 

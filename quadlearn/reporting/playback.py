@@ -9,7 +9,9 @@ each gait beside the last. `show` opens it in a notebook (the meshcat server lis
 
 from __future__ import annotations
 
+import contextlib
 import html
+import io
 import shutil
 import subprocess
 import tempfile
@@ -21,6 +23,7 @@ import meshcat.geometry as g
 import meshcat.transformations as tf
 import mujoco
 import numpy as np
+from IPython.display import HTML
 from meshcat.animation import Animation, AnimationClip, AnimationTrack
 
 from quadlearn.simulation import robot
@@ -132,7 +135,8 @@ def show(model: mujoco.MjModel, gaits: list[Gait]) -> meshcat.Visualizer:
 
 def export_html(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, title: str = "quadlearn") -> Path:
     """Write one self-contained, offline HTML page that plays the gaits, labelled, and return its path."""
-    vis = meshcat.Visualizer()
+    with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its server's address: none is needed here
+        vis = meshcat.Visualizer()
     try:
         animate(vis, model, gaits)
         page = vis.static_html()
@@ -149,6 +153,12 @@ def export_html(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, titl
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(page)
     return path
+
+
+def inline(page: str | Path, height: int = 420) -> HTML:
+    """Return an IPython HTML object that embeds an exported playback page in a notebook (no server needed)."""
+    source = Path(page).read_text().replace("&", "&amp;").replace('"', "&quot;")
+    return HTML(f'<div><iframe srcdoc="{source}" style="width:100%;height:{height}px;border:none"></iframe></div>')
 
 
 def screenshot(page: str | Path, png: str | Path, milliseconds: int = 2000, size: tuple[int, int] = (900, 600)) -> Path:

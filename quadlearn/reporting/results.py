@@ -1,18 +1,26 @@
 """Chapter 5's tables and claims, computed from stored data only (the grid store and the saved trial scores), so
-that a test can recompute every committed table.
+that a test can recompute every committed table; and the fresh trials those tables need (`fresh_trials`).
 
 The thesis's numbers are kept here as constants, beside ours, never mixed into them.
 """
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
+from quadlearn.experiments import proxy
+from quadlearn.experiments.config import Config
+from quadlearn.experiments.store import load_grid, load_traces
 from quadlearn.learning.learners import LEARNERS
 from quadlearn.learning.models import MODEL_KINDS as MODELS
+from quadlearn.reporting import analysis
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
+from quadlearn.simulation.trial import Simulator
 
 MM_PER_INCH = 25.4
 THESIS_INITIAL_MM_S = 67.0  # simulated Aibo, hand-tuned gait (section 5.1.1)
@@ -166,3 +174,54 @@ def claims(grid: pd.DataFrame, table51: pd.DataFrame, initial: GaitParams) -> pd
                  f"{hc1.leg_width.mean():.3f} m), longer fore step in {longer.sum()} of {len(hc1)} (initial "
                  f"{x0[3]:.2f} m, mean {hc1.fore_step.mean():.3f} m)")))
     return pd.DataFrame([{"claim": c, "verdict": _verdict(s), "evidence": e} for c, s, e in rows])
+
+
+TRIALS = "chapter5_trials"  # data/chapter5_trials.json beside the tables: the fresh trials they are made from
+_SEED_BOUND = 2**63
+
+
+def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, proxy_trials: int | None = None) -> dict:
+    """Return fresh trials [mm/s] of the start (4 x `trials`), of every run's best policy (`trials` each) and of
+    the start and Hill Climbing 1's optimum (speed cut as the thesis cut it) on the hardware proxy (`proxy_trials`
+    each, default 2 x `trials`)."""
+    proxy_trials = 2 * trials if proxy_trials is None else proxy_trials
+    rng = np.random.default_rng(seed)
+    initial = GaitParams(*config.search.start)
+    best = best_per_run(grid)
+    policies = best[list(FIELDS)].to_numpy()
+    with Simulator(config.simulator) as sim:
+        start = sim.run([initial] * (4 * trials), rng.integers(0, _SEED_BOUND, size=4 * trials)).speed_mm_s
+        rescored = sim.run(np.repeat(policies, trials, axis=0), rng.integers(0, _SEED_BOUND, size=len(policies) * trials))
+    rescored = rescored.speed_mm_s.reshape(-1, trials)
+    optimum, optimum_row = best_policy(grid, algorithm="HC1")
+    on_proxy = proxy.proxy_speed(optimum, initial)
+    with Simulator(proxy.hardware_proxy(config).simulator) as proxy_sim:
+        transfer = proxy_sim.run([initial] * proxy_trials + [on_proxy] * proxy_trials,
+                                 rng.integers(0, _SEED_BOUND, size=2 * proxy_trials))
+    return {"start": start.tolist(),
+            "reevaluated": {f"{r.algorithm}/{r.model}/{r.seed}": rescored[i].tolist() for i, r in enumerate(best.itertuples())},
+            "proxy": {"initial": transfer.speed_mm_s[:proxy_trials].tolist(),
+                      "optimized": transfer.speed_mm_s[proxy_trials:].tolist()},
+            "proxy_falls": {"initial": int(transfer.fell[:proxy_trials].sum()),
+                            "optimized": int(transfer.fell[proxy_trials:].sum())},
+            "proxy_policy": on_proxy.to_array().tolist(), "optimum": optimum.to_array().tolist(),
+            "optimum_run": f"{optimum_row.algorithm}/{optimum_row.model}/{optimum_row.seed}",
+            "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
+
+
+def load_trials(output_dir: str | Path) -> dict:
+    """Return the fresh trials that notebook 05 saved beside its tables."""
+    return json.loads((Path(output_dir) / "data" / f"{TRIALS}.json").read_text())
+
+
+def chapter5_tables(store: str | Path, trials: dict, initial: GaitParams) -> dict[str, pd.DataFrame]:
+    """Return every table of chapter 5 (section 5.1's and 5.2's) by its file name, from a store and fresh trials."""
+    grid, traces = load_grid(store), load_traces(store)
+    epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
+    table51 = table_5_1(grid, trials["start"], trials["reevaluated"])
+    return {"table5-1_best_scores": table51, "table5-2_parameters": table_5_2(grid, initial),
+            "table5-3_transfer_to_proxy": table_5_3(trials["proxy"]), "claims": claims(grid, table51, initial),
+            "falls_during_search": analysis.falls_during_search(traces),
+            "gradient_tilt_from_falls": analysis.gradient_tilt_from_falls(traces, epsilon),
+            "policy_gradient_step_lost_to_bounds": analysis.step_lost_to_bounds(traces, epsilon),
+            "learning_speed": analysis.learning_speed(grid), "memo_table_savings": analysis.memo_table_savings(grid)}
