@@ -73,3 +73,8 @@ def test_stance_slides_the_foot_back_by_one_stride_and_rear_legs_mirror_the_fron
     assert x[:, front].max() == pytest.approx(neutral_front + p.fore_step, abs=1e-3)
     assert x[:, back].max() == pytest.approx(neutral_back + p.aft_step, abs=1e-3)
     assert x[:, back].min() == pytest.approx(neutral_back - p.fore_step, abs=1e-3)
+
+
+def test_a_policy_of_the_wrong_length_names_the_six_fields():
+    with pytest.raises(ValueError, match=r"a policy has 6 values \('shoulder_height', 'speed'.*shape \(1, 5\)"):
+        gait.as_array([[0.6, 1.0, 0.1, 0.1, 0.1]])

@@ -110,7 +110,13 @@ def as_array(policies) -> np.ndarray:
     if isinstance(policies, GaitParams):
         policies = [policies]
     rows = [p.to_array() if isinstance(p, GaitParams) else np.asarray(p, dtype=float) for p in policies]
-    array = np.asarray(rows, dtype=float).reshape(-1, len(FIELDS))
+    array = np.asarray(rows, dtype=float)
+    if array.size == 0:
+        return array.reshape(0, len(FIELDS))
+    if array.ndim == 1:  # one policy given as a flat array
+        array = array[None]
+    if array.ndim != 2 or array.shape[1] != len(FIELDS):
+        raise ValueError(f"a policy has {len(FIELDS)} values {FIELDS}; got an array of shape {array.shape}")
     for row in array:
         GaitParams.from_array(row)  # validates
     return array
