@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.simulation.gait import FIELDS, UNITS, GaitParams
 from quadlearn.simulation.trial import Simulator
 
 # Step sizes tried per parameter, smallest first [m, Hz].
@@ -23,12 +23,11 @@ LADDERS = {"shoulder_height": _LENGTHS, "speed": (0.01, 0.025, 0.05, 0.1, 0.2), 
 
 
 def measure_epsilons(sim: Simulator, start: GaitParams, trials: int = 8, start_trials: int = 16,
-                     ladders: dict[str, tuple[float, ...]] = LADDERS, threshold: float = 2.0,
-                     seed: int = 0) -> tuple[pd.DataFrame, pd.Series]:
-    """Return the score change of every probed step (a table) and the smallest measurable step per parameter.
+                     ladders: dict[str, tuple[float, ...]] = LADDERS, threshold: float = 2.0, seed: int = 0) -> dict:
+    """Return the raw probe scores: fresh trials of the start, and of every step on every ladder, up and down.
 
     All probes run in one batched call; a step that would leave the bounds is probed in one direction only.
-    A parameter with no measurable step on its ladder gets NaN.
+    `epsilon_probes` and `table_4_1` turn the result into tables.
     """
     x0 = start.to_array()
     low, high = GaitParams.LOWER.to_array(), GaitParams.UPPER.to_array()
@@ -43,16 +42,31 @@ def measure_epsilons(sim: Simulator, start: GaitParams, trials: int = 8, start_t
         policies += [x] * trials
     seeds = np.random.default_rng(seed).integers(0, 2**63, size=len(policies))
     scores = sim.run(np.array(policies), seeds).speed_mm_s
-    base, probed = scores[:start_trials], scores[start_trials:].reshape(len(probes), trials).mean(axis=1)
-    noise = base.std(ddof=1)
-    rows = pd.DataFrame(probes, columns=["parameter", "step", "sign"]).assign(change=probed - base.mean())
+    return {"start": x0.tolist(), "probes": probes, "threshold": threshold, "base": scores[:start_trials].tolist(),
+            "probed": scores[start_trials:].reshape(len(probes), trials).tolist()}
+
+
+def epsilon_probes(data: dict) -> pd.DataFrame:
+    """Return the mean score change of every probed step, in mm/s and in single-trial sds, and if measurable."""
+    base, probed = np.array(data["base"]), np.array(data["probed"]).mean(axis=1)
+    rows = pd.DataFrame(data["probes"], columns=["parameter", "step", "sign"]).assign(change=probed - base.mean())
     table = rows.pivot_table(index=["parameter", "step"], columns="sign", values="change", sort=False)
     table = table.rename(columns={1: "change_up_mm_s", -1: "change_down_mm_s"}).reset_index()
     table.columns.name = None
     table["mean_size_mm_s"] = table[["change_up_mm_s", "change_down_mm_s"]].abs().mean(axis=1)
-    table["in_noise_sd"] = table.mean_size_mm_s / noise
-    table["measurable"] = table.in_noise_sd >= threshold
-    smallest = table[table.measurable].groupby("parameter", sort=False).step.min()
-    epsilons = smallest.reindex(FIELDS).rename("epsilon")
-    epsilons.attrs = {"trial_sd_mm_s": float(noise), "start_mm_s": float(base.mean()), "threshold": threshold}
-    return table, epsilons
+    table["in_noise_sd"] = table.mean_size_mm_s / base.std(ddof=1)
+    table["measurable"] = table.in_noise_sd >= data["threshold"]
+    return table
+
+
+def smallest_measurable(data: dict) -> pd.Series:
+    """Return the smallest measurable step per parameter (NaN where no step on its ladder is)."""
+    table = epsilon_probes(data)
+    return table[table.measurable].groupby("parameter", sort=False).step.min().reindex(FIELDS).rename("epsilon")
+
+
+def table_4_1(data: dict) -> pd.DataFrame:
+    """Return our Table 4.1: per parameter its unit, initial value, epsilon, smallest measurable step and bounds."""
+    return pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data["start"],
+                         "epsilon": GaitParams.EPSILON.to_array(), "smallest measurable step": smallest_measurable(data).to_numpy(),
+                         "lower": GaitParams.LOWER.to_array(), "upper": GaitParams.UPPER.to_array()})

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -35,13 +36,25 @@ class Artifacts:
         fig.savefig(path, dpi=120, bbox_inches="tight")
         return self._record(path)
 
-    def table(self, frame: pd.DataFrame, name: str, floatfmt: str = ".3g") -> Path:
-        """Save a table as `<name>.csv` and `<name>.md`; return the CSV's path."""
+    def table(self, frame: pd.DataFrame, name: str, floatfmt: str = ".3g", **recompute: str) -> Path:
+        """Save a table as `<name>.csv` and `<name>.md`; return the CSV's path. `recompute` (computed_by, source)
+        goes into the CSV's manifest entry."""
         csv, markdown = self.output_dir / f"{name}.csv", self.output_dir / f"{name}.md"
         frame.to_csv(csv, index=False)
         markdown.write_text(frame.to_markdown(index=False, floatfmt=floatfmt) + "\n")
         self._record(markdown)
-        return self._record(csv)
+        return self._record(csv, **recompute)
+
+    def derived_table(self, name: str, function: Callable[[dict], pd.DataFrame], data: dict,
+                      data_name: str | None = None, floatfmt: str = ".3g") -> pd.DataFrame:
+        """Save `data` as `data/<data_name or name>.json`, then the table `function(data)` as `<name>.csv` and `.md`;
+        the manifest names the function, so the table can be recomputed from the saved data alone. Return it."""
+        data_name = data_name or name
+        self.data(data, data_name)
+        table = function(json.loads(json.dumps(data)))  # exactly what a later reader of the file gets
+        self.table(table, name, floatfmt, computed_by=f"{function.__module__}:{function.__qualname__}",
+                   source=f"data/{data_name}.json")
+        return table
 
     def data(self, obj, name: str) -> Path:
         """Save JSON-serialisable raw data as `data/<name>.json` and return its path."""
@@ -54,13 +67,13 @@ class Artifacts:
         """Record a file written some other way (a playback page, a video) in the manifest; return its path."""
         return self._record(Path(path))
 
-    def _record(self, path: Path) -> Path:
+    def _record(self, path: Path, **extra: str) -> Path:
         manifest_path = self.output_dir / MANIFEST
         manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
         manifest[path.resolve().relative_to(self.output_dir.resolve()).as_posix()] = {
             "notebook": self.notebook, "parameters": self.parameters, "seeds": self.seeds, "commit": self.commit,
             "written": datetime.now(UTC).isoformat(timespec="seconds"),
-            "seconds_since_start": round(time.perf_counter() - self._started, 1)}
+            "seconds_since_start": round(time.perf_counter() - self._started, 1), **extra}
         manifest_path.write_text(json.dumps(dict(sorted(manifest.items())), indent=1) + "\n")
         return path
 

@@ -33,7 +33,7 @@ from quadlearn.validation import number
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
 CYCLE_SAMPLES = 240  # IK samples per gait cycle; a multiple of 8 so every phase event lies on a sample
-MAX_BATCH = 64  # trials per rollout call: bounds the memory of the returned trajectories (~100 MB)
+MAX_BATCH = 64  # trials per rollout call: bounds the memory of the trajectories (~100 MB, kept and reused)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
 
 
@@ -109,7 +109,8 @@ class Simulator:
     """Runs batches of trials of the quadruped on every core: `run(policies, seeds)` -> Outcome.
 
     `Simulator(config)` takes a SimulatorConfig; keyword settings change single fields of it (or of the default),
-    e.g. `Simulator(duration=2.0)`. `nthread` (default: every core) never changes a result.
+    e.g. `Simulator(duration=2.0)`. `nthread` (default: every core) never changes a result. One `run` at a time:
+    the rollout writes into buffers the simulator keeps.
     """
 
     def __init__(self, config: SimulatorConfig | None = None, *, nthread: int | None = None, **settings):
@@ -125,6 +126,10 @@ class Simulator:
         self._slices = robot.state_slices(self.model)
         self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
         self._pool = rollout.Rollout(nthread=self.nthread)
+        # The rollout writes into these every call (fresh arrays would be page-faulted in each time).
+        nstate = mujoco.mj_stateSize(self.model, robot.STATE_SPEC)
+        self._state = np.empty((MAX_BATCH, self.nstep, nstate))
+        self._sensors = np.empty((MAX_BATCH, self.nstep, self.model.nsensordata))
 
     def close(self) -> None:
         """Stop the thread pool."""
@@ -188,7 +193,10 @@ class Simulator:
         if self.noise > 0:
             controls += self.noise_for(seeds)
         np.clip(controls, self._ctrl_low, self._ctrl_high, out=controls)
-        state, sensors = self._pool.rollout(self.model, self._datas, starts, controls)
+        n = len(params)
+        # chunk_size 1: a thread that finishes early takes the next single trial, so no core idles at the end.
+        state, sensors = self._pool.rollout(self.model, self._datas, starts, controls, chunk_size=1,
+                                            state=self._state[:n], sensordata=self._sensors[:n])
         return self._score(state, sensors, clipped, record)
 
     def _score(self, state: np.ndarray, sensors: np.ndarray, clipped: np.ndarray, record: bool) -> Outcome:
@@ -231,8 +239,8 @@ class Simulator:
             torso_quaternion=robot.torso_quaternion(qpos).copy(),
             joint_angles=qpos[..., robot.leg_joint_addresses(self.model)],
             actuator_force=sensors[..., robot.ACTUATOR_FORCE_SLICE].copy(),
-            joint_torque=sensors[..., robot.JOINT_TORQUE_SLICE].reshape(*shape, 4, 4),
-            toe_position=sensors[..., robot.TOE_SLICE].reshape(*shape, 4, 3))
+            joint_torque=sensors[..., robot.JOINT_TORQUE_SLICE].reshape(*shape, 4, 4).copy(),
+            toe_position=sensors[..., robot.TOE_SLICE].reshape(*shape, 4, 3).copy())  # the buffers are reused
 
 
 def _check_seeds(seeds, count: int) -> np.ndarray:
