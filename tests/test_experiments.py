@@ -7,7 +7,7 @@ import pytest
 
 from quadlearn.experiments import grid, store
 from quadlearn.experiments.__main__ import main
-from quadlearn.experiments.config import default_config, from_dict, override, settings, to_dict
+from quadlearn.experiments.config import default_config, from_dict, override, setting_help, settings, to_dict
 from quadlearn.experiments.grid import DamagedCells, run_grid
 from quadlearn.experiments.store import load_grid
 
@@ -156,6 +156,8 @@ def test_the_command_line_refuses_a_store_of_another_config_and_lists_every_sett
     assert "differs in simulator.duration: 1.0 there, 2.0 here" in result.stderr
     helped = subprocess.run([sys.executable, "-m", "quadlearn.experiments", "--help"], capture_output=True,
                             text=True, check=True).stdout
+    meanings = setting_help()
     for name in settings(default_config()):
+        assert meanings[name], f"{name} has no comment beside its field to explain it"
         if name not in ("search.learner", "model.kind"):
             assert f"--{name}" in helped

@@ -13,7 +13,15 @@ import argparse
 import sys
 import typing
 
-from quadlearn.experiments.config import CELL_SETTINGS, PROFILES, default_config, override, setting_types, settings
+from quadlearn.experiments.config import (
+    CELL_SETTINGS,
+    PROFILES,
+    default_config,
+    override,
+    setting_help,
+    setting_types,
+    settings,
+)
 from quadlearn.experiments.grid import DamagedCells, run_grid
 
 
@@ -24,7 +32,7 @@ class _Parser(argparse.ArgumentParser):
 
 def parser() -> argparse.ArgumentParser:
     """Return the command line's parser: --store, --profile, --threads and one flag per setting."""
-    defaults = settings(default_config())
+    defaults, meanings = settings(default_config()), setting_help()
     parse = _Parser(prog="python -m quadlearn.experiments", description=__doc__.splitlines()[0], allow_abbrev=False)
     parse.add_argument("--store", required=True, help="the store folder (created, or resumed if it exists)")
     parse.add_argument("--profile", choices=list(PROFILES), default="full",
@@ -38,7 +46,7 @@ def parser() -> argparse.ArgumentParser:
         default = defaults[name]
         shown = " ".join(map(str, default)) if many else default
         parse.add_argument(f"--{name}", nargs="+" if many else None, default=None, metavar="VALUE",
-                           help=f"default: {shown}")
+                           help=f"{meanings[name]} (default: {shown})".lstrip())
     return parse
 
 

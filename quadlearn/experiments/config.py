@@ -13,6 +13,8 @@ An override's value may be a string (as a command line gives it); it is parsed b
 from __future__ import annotations
 
 import dataclasses
+import inspect
+import re
 import types
 import typing
 from collections.abc import Mapping
@@ -28,9 +30,9 @@ from quadlearn.simulation.trial import SimulatorConfig
 class GridConfig:
     """The runs of a grid: every learner on every model with every seed (thesis chapter 5: 4 x 2, 200 iterations)."""
 
-    learners: tuple[str, ...] = tuple(LEARNERS)
-    models: tuple[str, ...] = MODEL_KINDS
-    seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    learners: tuple[str, ...] = tuple(LEARNERS)  # names in the learner registry (learning.learners.LEARNERS)
+    models: tuple[str, ...] = MODEL_KINDS  # model kinds: deterministic, nondeterministic
+    seeds: tuple[int, ...] = (0, 1, 2, 3, 4)  # one run per seed; a cell's model and search seeds derive from it
 
     def __post_init__(self) -> None:
         for name in ("learners", "models", "seeds"):
@@ -96,6 +98,23 @@ def setting_types(config_class: type = Config) -> dict[str, object]:
         else:
             types_[f.name] = kind
     return types_
+
+
+def setting_help(config_class: type = Config) -> dict[str, str]:
+    """Return what each setting means by its dotted name: the comment beside its field in the dataclass."""
+    comments = {}
+    for line in inspect.getsource(config_class).splitlines():
+        match = re.match(r"\s+(\w+): [^#]*#\s*(.*)$", line)
+        if match:
+            comments[match.group(1)] = match.group(2)
+    hints = typing.get_type_hints(config_class)
+    meanings = {}
+    for f in dataclasses.fields(config_class):
+        if dataclasses.is_dataclass(hints[f.name]):
+            meanings |= {f"{f.name}.{name}": text for name, text in setting_help(hints[f.name]).items()}
+        else:
+            meanings[f.name] = comments.get(f.name, "")
+    return meanings
 
 
 def override(config, overrides: Mapping[str, object], prefix: str = ""):

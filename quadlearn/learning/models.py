@@ -28,8 +28,8 @@ _SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
 class ModelConfig:
     """Which model scores the policies, and the deterministic model's number of scenarios m (eq. 3.2)."""
 
-    kind: str = "deterministic"
-    scenarios: int = 1
+    kind: str = "deterministic"  # deterministic (fixed scenarios, memo table) or nondeterministic (fresh noise)
+    scenarios: int = 1  # m, the deterministic model's fixed noise scenarios per policy (eq. 3.2)
 
     def __post_init__(self) -> None:
         if self.kind not in MODEL_KINDS:

@@ -41,14 +41,14 @@ class SearchConfig:
     """A search's settings: which learner, how long, its perturbations and steps, where it starts, its box."""
 
     learner: str = "HC1"  # a name in quadlearn.learning.learners.LEARNERS
-    iterations: int = 200  # thesis chapter 5
+    iterations: int = 200  # iterations per search (thesis chapter 5: 200)
     perturbations: int = 10  # t, policies sampled around the current one per iteration (thesis: 10)
     eta: float = 2.0  # policy gradient's learning rate, in epsilon units (thesis: 2)
     repeats: int = 3  # evaluations per policy for policy gradient (Kohl's recommended 3)
-    start: tuple[float, ...] = tuple(GaitParams.initial().to_array().tolist())
-    epsilon: tuple[float, ...] = tuple(GaitParams.EPSILON.to_array().tolist())  # our Table 4.1
-    lower: tuple[float, ...] = tuple(GaitParams.LOWER.to_array().tolist())
-    upper: tuple[float, ...] = tuple(GaitParams.UPPER.to_array().tolist())
+    start: tuple[float, ...] = tuple(GaitParams.initial().to_array().tolist())  # the policy searches start from
+    epsilon: tuple[float, ...] = tuple(GaitParams.EPSILON.to_array().tolist())  # perturbation sizes, our Table 4.1
+    lower: tuple[float, ...] = tuple(GaitParams.LOWER.to_array().tolist())  # the box's lower bounds, per field (searches stay inside)
+    upper: tuple[float, ...] = tuple(GaitParams.UPPER.to_array().tolist())  # the box's upper bounds, per field
 
     def __post_init__(self) -> None:
         for name in ("iterations", "perturbations", "repeats"):

@@ -44,7 +44,7 @@ class SimulatorConfig:
     duration: float = 10.0  # scored part of a trial [s] (thesis section 4.3)
     noise: float = 0.03  # joint noise: Gaussian sigma as a fraction of each actuator's control range
     settle: float = 0.5  # time the robot stands in the gait's first pose before the scored part starts [s]
-    robot: RobotConfig = field(default_factory=RobotConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)  # changes to the robot's physics
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "duration", number("duration", self.duration, 0.0, above=True,
