@@ -1,0 +1,150 @@
+"""Decision rules for the thesis's claims, fixed before the runs they judge: effect sizes over seeds with 95%
+bootstrap intervals, and one of three verdicts.
+
+A comparison takes one number per seed for each of two groups (for example each run's re-scored final best
+policy, HC1 against PG1) and estimates the difference of their means, A - B, with a percentile bootstrap
+interval (seeds resampled with replacement, within each group, or as pairs when the runs share their seeds'
+noise). Beside it stand Hedges' g (the difference in pooled standard deviations, small-sample corrected) and
+the groups' sizes. `margin` is the smallest difference that matters (in the groups' unit), fixed with the claim.
+The verdict follows from where the interval lies, by the claim's kind:
+
+- "greater" (A beats B): reproduced if the whole interval is above 0; not reproduced if it reaches no higher
+  than the margin (A is at best negligibly better) while it does reach 0; otherwise inconclusive.
+- "equivalent" (A and B are the same within the margin): reproduced if the whole interval lies strictly inside
+  (-margin, margin); not reproduced if it lies wholly outside that band; otherwise inconclusive.
+- "not greater" (A does not beat B by the margin, e.g. "a higher learning rate does not help"): reproduced if
+  the whole interval is below the margin; not reproduced if it is wholly above 0 and reaches past the margin;
+  otherwise inconclusive.
+
+An interval that covers zero and reaches past the margin is "inconclusive": a verdict, not a failure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+KINDS = ("greater", "equivalent", "not greater")
+VERDICTS = ("reproduced", "not reproduced", "inconclusive")
+LEVEL = 0.95  # two-sided interval
+RESAMPLES = 10_000  # bootstrap resamples
+MIN_SEEDS = 10  # a comparison between learners or models needs at least this many seeds per group
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The difference of two groups' means with its 95% bootstrap interval, the effect size and the verdict."""
+
+    kind: str
+    difference: float  # mean(A) - mean(B), in the groups' unit
+    low: float  # 95% bootstrap interval of the difference
+    high: float
+    hedges_g: float  # the difference in pooled standard deviations, small-sample corrected
+    margin: float  # the smallest difference that matters, fixed with the claim
+    n_a: int
+    n_b: int
+    verdict: str
+
+
+def bootstrap_interval(a: np.ndarray, b: np.ndarray, paired: bool = False, seed: int = 0,
+                       resamples: int = RESAMPLES, level: float = LEVEL) -> tuple[float, float]:
+    """Return the percentile bootstrap interval of mean(a) - mean(b); pairs resampled together if `paired`."""
+    rng = np.random.default_rng(seed)
+    if paired:
+        rows = rng.integers(0, len(a), size=(resamples, len(a)))
+        differences = (a[rows] - b[rows]).mean(axis=1)
+    else:
+        differences = (a[rng.integers(0, len(a), size=(resamples, len(a)))].mean(axis=1)
+                       - b[rng.integers(0, len(b), size=(resamples, len(b)))].mean(axis=1))
+    tail = (1 - level) / 2
+    low, high = np.quantile(differences, [tail, 1 - tail])
+    return float(low), float(high)
+
+
+def hedges_g(a: np.ndarray, b: np.ndarray) -> float:
+    """Return Hedges' g: (mean(a) - mean(b)) over the pooled sd, times the small-sample correction."""
+    n_a, n_b = len(a), len(b)
+    pooled = np.sqrt(((n_a - 1) * a.var(ddof=1) + (n_b - 1) * b.var(ddof=1)) / (n_a + n_b - 2))
+    correction = 1 - 3 / (4 * (n_a + n_b) - 9)
+    difference = a.mean() - b.mean()
+    if pooled == 0:
+        return 0.0 if difference == 0 else float(np.sign(difference) * np.inf)
+    return float(difference / pooled * correction)
+
+
+def verdict(kind: str, low: float, high: float, margin: float) -> str:
+    """Return the verdict of a claim of this kind on the interval [low, high] of A - B (see the module's rules)."""
+    if kind == "greater":
+        if low > 0:
+            return "reproduced"
+        return "not reproduced" if high < margin else "inconclusive"
+    if kind == "equivalent":
+        if -margin < low and high < margin:
+            return "reproduced"
+        return "not reproduced" if low >= margin or high <= -margin else "inconclusive"
+    if kind == "not greater":
+        if high < margin:
+            return "reproduced"
+        return "not reproduced" if low > 0 else "inconclusive"
+    raise ValueError(f"unknown kind of claim {kind!r}; the kinds are {list(KINDS)}")
+
+
+def compare(a, b, kind: str, margin: float = 0.0, paired: bool = False, seed: int = 0,
+            min_seeds: int = MIN_SEEDS) -> Comparison:
+    """Return the Comparison of groups `a` and `b` (one number per seed each) for a claim of `kind`."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind of claim {kind!r}; the kinds are {list(KINDS)}")
+    if min(len(a), len(b)) < min_seeds:
+        raise ValueError(f"a comparison needs at least {min_seeds} seeds per group, got {len(a)} and {len(b)}")
+    if paired and len(a) != len(b):
+        raise ValueError(f"paired groups must have one value per seed each, got {len(a)} and {len(b)}")
+    if not (np.isfinite(margin) and margin >= 0):
+        raise ValueError(f"margin must be a non-negative number, got {margin!r}")
+    low, high = bootstrap_interval(a, b, paired, seed)
+    return Comparison(kind, float(a.mean() - b.mean()), low, high, hedges_g(a, b), float(margin), len(a), len(b),
+                      verdict(kind, low, high, margin))
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A claim of the thesis and how it is decided: A against B, one number per seed each, and the margin."""
+
+    claim: str
+    kind: str
+    a: str  # the group whose per-seed values are A (what `measure` names, e.g. "HC1/nondeterministic")
+    b: str
+    measure: str  # what each seed contributes
+    margin_share: float = 0.0  # the margin as a share of B's mean (0: any difference counts)
+    thesis: str = ""  # the thesis's own magnitude, to print beside ours
+
+
+# Chapter 5's rules, fixed here before the 10-seed rerun in the reachable gait space that they will judge.
+# "best" is each run's best held policy (Table 5.1's), re-scored on fresh trials outside the search budget, so
+# the maximum of noisy scores does not bias it; "start" is the initial gait re-scored the same way. A margin of
+# 2% of the reference is the smallest speed difference we call a difference: about twice the 95th percentile of
+# the simulation's own error at the start (figures/eps_and_crn_quadruped.md: 6.9 mm/s of 205 mm/s, 3.4%,
+# for one trial; re-scoring averages several).
+SPEED_MARGIN = 0.02
+CHAPTER5_RULES = tuple(
+    [Rule(f"Hill Climbing 1 beats Policy Gradient 1 ({m})", "greater", f"HC1/{m}", f"PG1/{m}", "best",
+          thesis="267 vs 236 mm/s (nondeterministic), 266 vs 236 (deterministic)") for m in ("deterministic",
+                                                                                       "nondeterministic")]
+    + [Rule(f"The greedy version gets stuck: {v}1 beats {v}2 ({m})", "greater", f"{v}1/{m}", f"{v}2/{m}", "best",
+            thesis={"HC": "267 vs 126, 266 vs 200 mm/s", "PG": "236 vs 226, 236 vs 155 mm/s"}[v])
+       for v in ("HC", "PG") for m in ("deterministic", "nondeterministic")]
+    + [Rule("Both models reach the same score (Hill Climbing 1)", "equivalent", "HC1/deterministic",
+            "HC1/nondeterministic", "best", SPEED_MARGIN, thesis="266 vs 267 mm/s"),
+       Rule("Hill Climbing 1 improves on the start (thesis: +297%)", "greater", "HC1/nondeterministic", "start",
+            "best", thesis="+297% (67 -> 267 mm/s)"),
+       Rule("A higher learning rate does not help policy gradient (eta 4 and 8 against 2)", "not greater",
+            "PG1/eta>2", "PG1/eta=2", "best", SPEED_MARGIN, thesis="stated, not measured"),
+       Rule("Policy gradient still lags with 5 evaluations per policy", "greater", "HC1/nondeterministic",
+            "PG1/repeats=5", "best", thesis="3 evaluations used; more argued not to help"),
+       Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
+            "HC1/deterministic on the proxy", "HC1/nondeterministic on the proxy", "best", SPEED_MARGIN,
+            thesis="Hill Climbing 1 found the same region with both"),
+       Rule("The memo table saves wall time (nondeterministic minus deterministic seconds)", "greater",
+            "seconds/nondeterministic", "seconds/deterministic", "wall time of each run",
+            thesis="stated, not measured")])

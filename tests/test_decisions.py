@@ -1,0 +1,93 @@
+"""The decision rules give the right verdict on synthetic seeds with a known effect."""
+
+import numpy as np
+import pytest
+
+from quadlearn.reporting.decisions import CHAPTER5_RULES, KINDS, bootstrap_interval, compare, hedges_g, verdict
+
+RNG = np.random.default_rng(12)
+
+
+def groups(effect, sd=5.0, n=10, seed=0):
+    rng = np.random.default_rng(seed)
+    return 700 + effect + sd * rng.standard_normal(n), 700 + sd * rng.standard_normal(n)
+
+
+def test_a_clear_effect_is_reproduced_and_its_opposite_is_not():
+    a, b = groups(effect=30.0)
+    assert compare(a, b, "greater").verdict == "reproduced"
+    assert compare(b, a, "greater").verdict == "not reproduced"
+    result = compare(a, b, "greater")
+    assert result.low < 30 < result.high and result.low > 0 and result.hedges_g > 3
+
+
+def test_an_interval_that_covers_zero_and_reaches_past_the_margin_is_inconclusive():
+    a, b = groups(effect=5.0, sd=40.0)
+    result = compare(a, b, "greater", margin=10.0)
+    assert result.low < 0 and result.high > 10.0
+    assert result.verdict == "inconclusive"
+    assert compare(a, b, "equivalent", margin=10.0).verdict == "inconclusive"
+
+
+def test_no_effect_measured_tightly_is_equivalence_and_not_a_win():
+    a, b = groups(effect=0.0, sd=1.0)
+    assert compare(a, b, "equivalent", margin=5.0).verdict == "reproduced"
+    assert compare(a, b, "greater", margin=5.0).verdict == "not reproduced"
+    assert compare(a, b, "not greater", margin=5.0).verdict == "reproduced"
+
+
+def test_a_large_difference_is_not_equivalence_and_a_real_gain_is_not_no_help():
+    a, b = groups(effect=50.0, sd=2.0)
+    assert compare(a, b, "equivalent", margin=5.0).verdict == "not reproduced"
+    assert compare(a, b, "not greater", margin=5.0).verdict == "not reproduced"
+
+
+def test_the_verdict_table_at_its_boundaries():
+    assert verdict("greater", 0.1, 9.0, 1.0) == "reproduced"
+    assert verdict("greater", -0.1, 0.9, 1.0) == "not reproduced"
+    assert verdict("greater", -0.1, 1.0, 1.0) == "inconclusive"
+    assert verdict("equivalent", -0.9, 0.9, 1.0) == "reproduced"
+    assert verdict("equivalent", 1.0, 3.0, 1.0) == "not reproduced"
+    assert verdict("not greater", 0.5, 0.9, 1.0) == "reproduced"
+    assert verdict("not greater", 0.5, 1.5, 1.0) == "not reproduced"
+    assert verdict("not greater", -0.5, 1.5, 1.0) == "inconclusive"
+
+
+def test_the_bootstrap_interval_covers_the_true_difference_about_95_percent_of_the_time():
+    covered = 0
+    for k in range(200):
+        a, b = groups(effect=10.0, sd=5.0, n=12, seed=100 + k)
+        low, high = bootstrap_interval(a, b, seed=k, resamples=2000)
+        covered += low <= 10.0 <= high
+    assert 0.85 <= covered / 200 <= 0.99  # the percentile bootstrap runs a little narrow with 12 seeds
+
+
+def test_pairing_removes_noise_the_two_groups_share():
+    shared = 100 * RNG.standard_normal(10)
+    a, b = 700 + shared + 3 + RNG.standard_normal(10), 700 + shared + RNG.standard_normal(10)
+    unpaired, paired = compare(a, b, "greater"), compare(a, b, "greater", paired=True)
+    assert paired.high - paired.low < 0.1 * (unpaired.high - unpaired.low)
+    assert paired.verdict == "reproduced" and unpaired.verdict == "inconclusive"
+
+
+def test_hedges_g_of_a_one_sd_shift_is_about_one():
+    a, b = 1.0 + RNG.standard_normal(4000), RNG.standard_normal(4000)
+    assert hedges_g(a, b) == pytest.approx(1.0, abs=0.06)
+
+
+@pytest.mark.parametrize("arguments, message", [
+    ((np.ones(9), np.ones(10), "greater"), "at least 10 seeds per group, got 9 and 10"),
+    ((np.ones(10), np.ones(10), "bigger"), "unknown kind of claim 'bigger'"),
+    ((np.ones(10), np.ones(12), "greater", 0.0, True), "paired groups must have one value per seed each"),
+    ((np.ones(10), np.ones(10), "greater", -1.0), "margin must be a non-negative number, got -1.0"),
+])
+def test_bad_comparisons_are_refused(arguments, message):
+    with pytest.raises(ValueError, match=message):
+        compare(*arguments)
+
+
+def test_the_chapter_5_rules_are_well_formed_and_each_claim_is_decided_once():
+    assert len({rule.claim for rule in CHAPTER5_RULES}) == len(CHAPTER5_RULES) >= 10
+    for rule in CHAPTER5_RULES:
+        assert rule.kind in KINDS and rule.margin_share >= 0 and rule.a != rule.b
+        assert rule.kind == "greater" or rule.margin_share > 0, f"{rule.claim}: an equivalence needs a margin"
