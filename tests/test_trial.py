@@ -128,3 +128,14 @@ def test_large_batches_are_split_but_give_the_same_result(short_sim, monkeypatch
     monkeypatch.setattr(trial, "MAX_BATCH", 2)
     split = short_sim.run(policies, seeds)
     assert np.array_equal(whole.distance, split.distance)
+
+
+def test_noise_added_in_place_equals_the_step_by_step_noise(short_sim):
+    controls = np.zeros((3, short_sim.nstep, 12))
+    short_sim.add_noise(controls, np.array([0, 5, 9]))
+    np.testing.assert_array_equal(controls, short_sim.noise_for(np.array([0, 5, 9])))
+    coarse = ql.Simulator(duration=0.51, noise=0.03, settle=0.0)  # 102 steps: the last noise period is cut short
+    assert coarse.nstep % trial.NOISE_PERIOD_STEPS != 0
+    controls = np.zeros((2, coarse.nstep, 12))
+    coarse.add_noise(controls, np.array([1, 2]))
+    np.testing.assert_array_equal(controls, coarse.noise_for(np.array([1, 2])))

@@ -119,5 +119,8 @@ def feedforward_controls(targets: np.ndarray, timestep: float, time_constant: fl
     MuJoCo integrates the filter act' = (ctrl - act) / tau with Euler steps, so ctrl_k = a_k + tau (a_{k+1} - a_k) / dt
     gives act_{k+1} = a_{k+1}. The last sample holds.
     """
-    rate = np.diff(targets, axis=-2, append=targets[..., -1:, :]) / timestep
-    return targets + time_constant * rate
+    control = np.diff(targets, axis=-2, append=targets[..., -1:, :])
+    control /= timestep
+    control *= time_constant
+    control += targets  # = targets + time_constant * rate, in place
+    return control

@@ -166,19 +166,35 @@ class Simulator:
         below = below.astype(np.int64) % CYCLE_SAMPLES
         flat = lengths.reshape(-1, lengths.shape[-1])  # (P * N, 12): row p * N + k is policy p's sample k
         first = (np.arange(len(params)) * CYCLE_SAMPLES)[:, None]
-        path = (flat.take(below + first, axis=0) * (1.0 - weight)
-                + flat.take((below + 1) % CYCLE_SAMPLES + first, axis=0) * weight)
+        path = flat.take(below + first, axis=0)
+        path *= 1.0 - weight
+        above = flat.take((below + 1) % CYCLE_SAMPLES + first, axis=0)
+        above *= weight
+        path += above  # = below's lengths * (1 - weight) + above's * weight, without temporaries
         controls = feedforward_controls(path, self.timestep, self._tau)
         starts = robot.initial_states(self.model, solution.joints[:, 0], params[:, 0])
         clipped = np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2))
         return controls, starts, clipped
 
-    def noise_for(self, seeds: np.ndarray) -> np.ndarray:
-        """Return the joint noise (P, nstep, 12) of each trial seed: Gaussian, sigma = noise x control range."""
+    def noise_draws(self, seeds: np.ndarray) -> np.ndarray:
+        """Return the joint noise of each trial seed per noise period (P, periods, 12): Gaussian, sigma = noise x
+        control range; each period's value holds for NOISE_PERIOD_STEPS physics steps."""
         periods = -(-self.nstep // NOISE_PERIOD_STEPS)
         sigma = self.noise * (self._ctrl_high - self._ctrl_low)
         draws = np.stack([np.random.default_rng(int(s)).standard_normal((periods, self.model.nu)) for s in seeds])
-        return np.repeat(draws * sigma, NOISE_PERIOD_STEPS, axis=1)[:, : self.nstep]
+        return draws * sigma
+
+    def noise_for(self, seeds: np.ndarray) -> np.ndarray:
+        """Return the joint noise (P, nstep, 12) of each trial seed, step by step."""
+        return np.repeat(self.noise_draws(seeds), NOISE_PERIOD_STEPS, axis=1)[:, : self.nstep]
+
+    def add_noise(self, controls: np.ndarray, seeds: np.ndarray) -> None:
+        """Add each trial seed's joint noise to its controls (P, nstep, 12) in place (as `controls += noise_for`)."""
+        draws = self.noise_draws(seeds)
+        whole = self.nstep // NOISE_PERIOD_STEPS  # periods that lie wholly inside the trial
+        held = controls[:, : whole * NOISE_PERIOD_STEPS].reshape(len(controls), whole, NOISE_PERIOD_STEPS, -1)
+        held += draws[:, :whole, None, :]
+        controls[:, whole * NOISE_PERIOD_STEPS :] += draws[:, whole:whole + 1]  # the last, cut-short period
 
     def run(self, policies, seeds, record: bool = False) -> Outcome:
         """Simulate one trial per (policy, seed) pair and return their Outcome (with a Recording if asked)."""
@@ -191,7 +207,7 @@ class Simulator:
     def _run_batch(self, params: np.ndarray, seeds: np.ndarray, record: bool) -> Outcome:
         controls, starts, clipped = self.plan(params)
         if self.noise > 0:
-            controls += self.noise_for(seeds)
+            self.add_noise(controls, seeds)
         np.clip(controls, self._ctrl_low, self._ctrl_high, out=controls)
         n = len(params)
         # chunk_size 1: a thread that finishes early takes the next single trial, so no core idles at the end.
