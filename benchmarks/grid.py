@@ -64,9 +64,9 @@ def replay_seconds(sim: ql.Simulator, asked: list) -> float:
     pool = rollout.Rollout(nthread=sim.nthread)
     batches = []
     for i in range(0, len(policies), BARE_BATCH):
-        controls, starts, _ = sim.plan(policies[i : i + BARE_BATCH])
-        controls = np.clip(controls + sim.noise_for(seeds[i : i + BARE_BATCH]), *sim.model.actuator_ctrlrange.T)
-        batches.append((starts, controls))
+        plan = sim.plan(policies[i : i + BARE_BATCH])
+        controls = np.clip(plan.controls + sim.noise_for(seeds[i : i + BARE_BATCH]), *sim.model.actuator_ctrlrange.T)
+        batches.append((plan.starts, controls))
     start = time.perf_counter()
     for starts, controls in batches:
         pool.rollout(sim.model, datas, starts, controls, chunk_size=1)

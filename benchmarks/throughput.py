@@ -50,7 +50,8 @@ def round_times(functions: list, repeats: int) -> np.ndarray:
 def bare_rollout(sim: ql.Simulator, policies: np.ndarray):
     """Return a function that runs a bare mujoco.rollout of these policies' trials (same states, noisy controls)."""
     seeds = np.repeat(ql.DeterministicModel(sim, seed=0, scenarios=1).scenario_seeds, len(policies))
-    controls, starts, _ = sim.plan(policies)
+    plan = sim.plan(policies)
+    controls, starts = plan.controls, plan.starts
     controls = np.clip(controls + sim.noise_for(seeds), *sim.model.actuator_ctrlrange.T)
     datas = [mujoco.MjData(sim.model) for _ in range(sim.nthread)]
     pool = rollout.Rollout(nthread=sim.nthread)

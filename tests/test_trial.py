@@ -79,7 +79,7 @@ def test_recording_has_every_series_with_matching_shapes(short_sim):
 
 def test_interpolated_plan_follows_the_exact_gait_closely(short_sim):
     params = np.array([GaitParams.initial().to_array(), UNSTABLE.to_array()])
-    controls, _, _ = short_sim.plan(params)
+    controls = short_sim.plan(params).controls
     exact = kinematics.actuator_lengths(kinematics.inverse_kinematics(
         gait.foot_targets(params, gait.gait_cycles(params, short_sim.times))).joints)
     exact = kinematics.feedforward_controls(exact, short_sim.timestep, 0.1)
@@ -139,3 +139,15 @@ def test_noise_added_in_place_equals_the_step_by_step_noise(short_sim):
     controls = np.zeros((2, coarse.nstep, 12))
     coarse.add_noise(controls, np.array([1, 2]))
     np.testing.assert_array_equal(controls, coarse.noise_for(np.array([1, 2])))
+
+
+def test_outcomes_say_how_far_a_policy_asks_beyond_reach_and_beyond_the_control_range(short_sim):
+    x = GaitParams.initial().to_array()
+    far, fast = x.copy(), x.copy()
+    far[[3, 4]] = 0.2  # both steps at the box's bound: the legs cannot follow (issue 10)
+    fast[1] = 3.0  # the filter feed-forward then asks for more than the actuators' range
+    out = short_sim.run([x, far, fast], seeds=[0, 0, 0])
+    targets = gait.foot_targets(far[None], np.arange(trial.CYCLE_SAMPLES) / trial.CYCLE_SAMPLES)
+    assert out.reach_excess[0] < 1e-9 and out.control_excess[0] == 0.0
+    assert out.reach_excess[1] == pytest.approx(kinematics.inverse_kinematics(targets).max_error) and out.reach_excess[1] > 0.01
+    assert out.control_excess[2] > 0.1 and out.reach_excess[2] < 1e-9

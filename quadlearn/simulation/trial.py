@@ -58,6 +58,17 @@ class SimulatorConfig:
 
 
 @dataclass(frozen=True)
+class Plan:
+    """What a batch of policies asks of the robot before any noise: controls, start states, and what is out of reach."""
+
+    controls: np.ndarray  # (P, nstep, 12) feed-forward actuator controls, not yet clipped to their range
+    starts: np.ndarray  # (P, nstate) full-physics start states
+    ik_clipped: np.ndarray  # (P,) foot targets over one cycle the legs could not reach exactly
+    reach_excess: np.ndarray  # (P,) the largest distance between a foot target and the toe position reached [m]
+    control_excess: np.ndarray  # (P,) the largest excursion of a control beyond its range, as a share of the range
+
+
+@dataclass(frozen=True)
 class Recording:
     """Time series of recorded trials, from the end of settling; every array is (P, T, ...)."""
 
@@ -83,6 +94,8 @@ class Outcome:
     heading_drift: np.ndarray  # change of the torso's heading over the trial [deg], left positive
     diverged: np.ndarray  # the integrator blew up (reported as a fall, with a warning)
     ik_clipped: np.ndarray  # foot targets (cycle samples x legs) the legs could not reach exactly
+    reach_excess: np.ndarray  # how far the farthest foot target lies beyond the leg's reach [m] (0: all reached)
+    control_excess: np.ndarray  # how far the noise-free controls leave their range, as a share of it (0: inside)
     recording: Recording | None = None
 
     @classmethod
@@ -151,8 +164,8 @@ class Simulator:
         """Return the gait clock at every physics step [s]: negative while settling, 0 when the trial starts."""
         return (np.arange(self.nstep) - self.settle_steps) * self.timestep
 
-    def plan(self, params: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Return noise-free controls (P, nstep, 12), start states (P, nstate) and IK clip counts for policies (P, 6).
+    def plan(self, params: np.ndarray) -> Plan:
+        """Return the Plan of policies (P, 6): noise-free controls, start states, and how far out of reach they ask.
 
         IK runs once per policy on CYCLE_SAMPLES phases of one gait cycle; each physics step interpolates the
         actuator lengths linearly in phase (lift-off and touch-down fall on samples). The controls then
@@ -173,8 +186,10 @@ class Simulator:
         path += above  # = below's lengths * (1 - weight) + above's * weight, without temporaries
         controls = feedforward_controls(path, self.timestep, self._tau)
         starts = robot.initial_states(self.model, solution.joints[:, 0], params[:, 0])
-        clipped = np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2))
-        return controls, starts, clipped
+        span = self._ctrl_high - self._ctrl_low
+        beyond = np.maximum((controls.max(axis=1) - self._ctrl_high) / span, (self._ctrl_low - controls.min(axis=1)) / span)
+        return Plan(controls, starts, np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2)),
+                    solution.error.max(axis=(1, 2)), np.maximum(beyond.max(axis=1), 0.0))
 
     def noise_draws(self, seeds: np.ndarray) -> np.ndarray:
         """Return the joint noise of each trial seed per noise period (P, periods, 12): Gaussian, sigma = noise x
@@ -205,17 +220,18 @@ class Simulator:
         return Outcome.concatenate(parts)
 
     def _run_batch(self, params: np.ndarray, seeds: np.ndarray, record: bool) -> Outcome:
-        controls, starts, clipped = self.plan(params)
+        plan = self.plan(params)
+        controls = plan.controls
         if self.noise > 0:
             self.add_noise(controls, seeds)
         np.clip(controls, self._ctrl_low, self._ctrl_high, out=controls)
         n = len(params)
         # chunk_size 1: a thread that finishes early takes the next single trial, so no core idles at the end.
-        state, sensors = self._pool.rollout(self.model, self._datas, starts, controls, chunk_size=1,
+        state, sensors = self._pool.rollout(self.model, self._datas, plan.starts, controls, chunk_size=1,
                                             state=self._state[:n], sensordata=self._sensors[:n])
-        return self._score(state, sensors, clipped, record)
+        return self._score(state, sensors, plan, record)
 
-    def _score(self, state: np.ndarray, sensors: np.ndarray, clipped: np.ndarray, record: bool) -> Outcome:
+    def _score(self, state: np.ndarray, sensors: np.ndarray, plan: Plan, record: bool) -> Outcome:
         qpos = state[:, self.first_scored_step:, self._slices["qpos"]]
         position, quaternion = robot.torso_position(qpos), robot.torso_quaternion(qpos)
         toes = sensors[:, self.first_scored_step:, robot.TOE_SLICE].reshape(*qpos.shape[:2], 4, 3)
@@ -243,7 +259,8 @@ class Simulator:
             distance=distance, speed_mm_s=1000.0 * speed, leg_lengths_per_s=speed / robot.LEG_LENGTH, fell=fell,
             fall_time=np.where(fell, first * self.timestep, np.nan),
             airborne_fraction=(airborne & within).sum(axis=1) / within.sum(axis=1), heading_drift=drift,
-            diverged=diverged, ik_clipped=clipped,
+            diverged=diverged, ik_clipped=plan.ik_clipped, reach_excess=plan.reach_excess,
+            control_excess=plan.control_excess,
             recording=self._recording(state, sensors) if record else None)
 
     def _recording(self, state: np.ndarray, sensors: np.ndarray) -> Recording:
