@@ -46,7 +46,7 @@ def test_exactly_one_leg_swings_at_a_time_in_the_named_order():
     cycles = np.arange(0, 2, 1 / 240)
     swinging = gait.in_swing(cycles)
     assert (swinging.sum(axis=-1) == 1).all()
-    order = [gait.SWING_ORDER.index(leg) for leg in gait.LEGS]
+    order = [gait.DESIGN.swing_order.index(leg) for leg in gait.LEGS]
     first_swing = [cycles[swinging[:, leg]].min() for leg in range(4)]
     np.testing.assert_allclose(first_swing, np.array(order) * gait.SWING_FRACTION)
 
@@ -78,3 +78,20 @@ def test_stance_slides_the_foot_back_by_one_stride_and_rear_legs_mirror_the_fron
 def test_a_policy_of_the_wrong_length_names_the_six_fields():
     with pytest.raises(ValueError, match=r"a policy has 6 values \('shoulder_height', 'speed'.*shape \(1, 5\)"):
         gait.as_array([[0.6, 1.0, 0.1, 0.1, 0.1]])
+
+
+def test_a_gait_design_must_name_every_leg_once_and_sway_a_distance():
+    with pytest.raises(ValueError, match="swing_order must name each of"):
+        gait.GaitDesign(swing_order=("front_left", "front_left", "back_right", "back_left"))
+    with pytest.raises(ValueError, match="sway must be a non-negative distance"):
+        gait.GaitDesign(sway=-0.1)
+
+
+def test_the_design_decides_who_swings_when_and_how_far_the_body_sways():
+    cycles = np.arange(240) / 240
+    diagonal = gait.GaitDesign(swing_order=("front_left", "back_right", "front_right", "back_left"), sway=0.0)
+    first = gait.in_swing(cycles[:60], diagonal)
+    assert first[:, gait.LEGS.index("front_left")].all() and first.sum(axis=1).max() == 1
+    still = gait.foot_targets(GaitParams.initial().to_array()[None], cycles, diagonal)[0, :, :, 1]
+    swaying = gait.foot_targets(GaitParams.initial().to_array()[None], cycles)[0, :, :, 1]
+    assert np.ptp(still, axis=0).max() == 0 and np.ptp(swaying, axis=0).min() == pytest.approx(2 * gait.DESIGN.sway)

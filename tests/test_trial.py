@@ -151,3 +151,11 @@ def test_outcomes_say_how_far_a_policy_asks_beyond_reach_and_beyond_the_control_
     assert out.reach_excess[0] < 1e-9 and out.control_excess[0] == 0.0
     assert out.reach_excess[1] == pytest.approx(kinematics.inverse_kinematics(targets).max_error) and out.reach_excess[1] > 0.01
     assert out.control_excess[2] > 0.1 and out.reach_excess[2] < 1e-9
+
+
+def test_alternating_swing_orders_are_the_eight_where_front_and_back_take_turns():
+    from quadlearn.experiments.gait_design import alternating_orders
+
+    orders = alternating_orders()
+    assert len(orders) == len(set(orders)) == 8 and gait.DESIGN.swing_order in orders
+    assert all(o[0].startswith("front") != o[1].startswith("front") for o in orders)

@@ -14,17 +14,17 @@ _COLOURS = {"front_left": "tab:blue", "front_right": "tab:orange", "back_right":
             "back_left": "tab:red"}
 
 
-def step_order(ax, cycles: float = 2.0) -> None:
+def step_order(ax, cycles: float = 2.0, design: gait.GaitDesign = gait.DESIGN) -> None:
     """Draw when each leg swings (bars) over `cycles` gait cycles, numbered in swing order (our Fig. 4-2, left)."""
     c = np.arange(0, cycles, 1 / 240)
-    swinging = gait.in_swing(c)
-    for row, leg in enumerate(gait.SWING_ORDER):
+    swinging = gait.in_swing(c, design)
+    for row, leg in enumerate(design.swing_order):
         j = LEGS.index(leg)
         starts = c[np.flatnonzero(np.diff(swinging[:, j].astype(int), prepend=0) == 1)]
         ax.broken_barh([(s, gait.SWING_FRACTION) for s in starts], (row - 0.4, 0.8), color=_COLOURS[leg])
         for s in starts:
             ax.text(s + gait.SWING_FRACTION / 2, row, str(row + 1), ha="center", va="center", color="white")
-    ax.set_yticks(range(4), [leg.replace("_", " ") for leg in gait.SWING_ORDER])
+    ax.set_yticks(range(4), [leg.replace("_", " ") for leg in design.swing_order])
     ax.invert_yaxis()
     ax.set_xlabel("gait cycles")
     ax.set_title("swing phases (numbers: step order)")
@@ -38,7 +38,7 @@ def foot_paths(ax_top, ax_side, params: GaitParams) -> None:
         colour = _COLOURS[leg]
         ax_top.plot(targets[:, j, 0], targets[:, j, 1], color=colour, label=leg.replace("_", " "))
         ax_top.plot(*HIP_POSITIONS[j, :2], "o", color=colour)
-        order = gait.SWING_ORDER.index(leg) + 1
+        order = gait.DESIGN.swing_order.index(leg) + 1
         ax_top.annotate(str(order), targets[:, j, :2].mean(axis=0), ha="center", va="center", fontsize=12)
         ax_side.plot(targets[:, j, 0], targets[:, j, 2] + params.shoulder_height - TOE_RADIUS, color=colour)
     ax_top.set_aspect("equal")

@@ -1,11 +1,12 @@
 """The thesis's model-based controller (chapter 4.1): a single-step crawl gait with quadratic swing arcs.
 
-One leg swings at a time, front and back legs alternating in `SWING_ORDER` (our Fig. 4-2); each leg swings
+One leg swings at a time, front and back legs alternating in the swing order (our Fig. 4-2); each leg swings
 for a quarter of the gait cycle and stands for three quarters. In stance the foot slides straight back along
 the ground; in swing it follows a parabola from lift-off to touch-down whose apex is `lift_height` above the
 ground. Front feet land `fore_step` ahead of their neutral point and lift off `aft_step` behind it; rear feet
 use the two mirrored (land `aft_step` ahead, lift `fore_step` behind), so the walk is front-to-back symmetric.
-The body sways sideways away from the stepping side (`SWAY`), which keeps the crawl statically balanced.
+The body sways sideways away from the stepping side, which keeps the crawl statically balanced. The order and the
+sway are the gait's fixed design (`GaitDesign`, part of the simulator's config), not searched parameters.
 The ideal ground speed is 4/3 * (fore_step + aft_step) * speed. This module knows nothing of MuJoCo.
 """
 
@@ -18,15 +19,7 @@ import numpy as np
 
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
 
-# Swing order (our Fig. 4-2), the lateral-sequence crawl: left back, left front, right back, right front, so front
-# and back steps alternate and each side steps twice in a row while the body leans over the other side.
-SWING_ORDER = ("back_left", "front_left", "back_right", "front_right")
-SWING_FRACTION = 0.25  # the part of a cycle each leg spends in the air
-# The body sways sideways, sinusoidally at the cycle rate, this far [m] away from the side whose legs swing, so
-# its centre of mass stays inside the three standing feet (without it the robot tips onto the lifted foot).
-SWAY = 0.15
-# The sway leads the step pattern by this part of a cycle, so every foot lifts off with the body at the same lean.
-SWAY_LEAD = 0.125
+SWING_FRACTION = 0.25  # the part of a cycle each leg spends in the air: one leg at a time
 # The neutral foot point sits this far ahead of a front hip (behind a rear hip) [m] and `leg_width` to its side:
 # about where the splayed legs reach the ground at rest.
 NEUTRAL_REACH = 0.3
@@ -36,7 +29,39 @@ UNITS = {"shoulder_height": "m", "speed": "Hz", "lift_height": "m", "fore_step":
 _FRONT = np.array([leg.startswith("front") for leg in LEGS])
 _SIDE = np.sign(HIP_POSITIONS[:, 1])
 _FORE = np.sign(HIP_POSITIONS[:, 0])
-_SWING_SLOT = np.array([SWING_ORDER.index(leg) for leg in LEGS]) * SWING_FRACTION  # phase each leg lifts off
+
+
+@dataclass(frozen=True)
+class GaitDesign:
+    """The crawl's fixed choices, which the searches do not change: the swing order and the body's sway."""
+
+    # The lateral-sequence crawl: front and back steps alternate, each side steps twice in a row while the body
+    # leans over the other side.
+    swing_order: tuple[str, ...] = ("back_left", "front_left", "back_right", "front_right")  # one per quarter cycle
+    sway: float = 0.15  # sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m]
+    sway_lead: float = 0.125  # the sway leads the steps by this part of a cycle (each foot lifts at the same lean)
+
+    def __post_init__(self) -> None:
+        order = tuple(self.swing_order)
+        if sorted(order) != sorted(LEGS):
+            raise ValueError(f"swing_order must name each of {list(LEGS)} once, got {list(order)}")
+        object.__setattr__(self, "swing_order", order)
+        for name in ("sway", "sway_lead"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+                    or not np.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
+        if self.sway < 0:
+            raise ValueError(f"sway must be a non-negative distance [m], got {self.sway!r}")
+        object.__setattr__(self, "sway", float(self.sway))
+        object.__setattr__(self, "sway_lead", float(self.sway_lead))
+
+    def lift_off(self) -> np.ndarray:
+        """Return the phase (4,) at which each leg (LEGS order) lifts off, in cycles."""
+        return np.array([self.swing_order.index(leg) for leg in LEGS]) * SWING_FRACTION
+
+
+DESIGN = GaitDesign()  # the crawl this project uses
 
 
 @dataclass(frozen=True)
@@ -127,17 +152,17 @@ def gait_cycles(params: np.ndarray, times: np.ndarray) -> np.ndarray:
     return params[:, FIELDS.index("speed"), None] * np.maximum(times, 0.0)[None, :]
 
 
-def _leg_phase(cycles: np.ndarray) -> np.ndarray:
+def _leg_phase(cycles: np.ndarray, design: GaitDesign) -> np.ndarray:
     """Return each leg's phase (..., 4) in [0, 1): 0 at lift-off, SWING_FRACTION at touch-down."""
-    return (np.asarray(cycles)[..., None] - _SWING_SLOT) % 1.0
+    return (np.asarray(cycles)[..., None] - design.lift_off()) % 1.0
 
 
-def in_swing(cycles: np.ndarray) -> np.ndarray:
+def in_swing(cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
     """Return where each leg is in the air (..., 4) at gait-cycle positions `cycles` (...)."""
-    return _leg_phase(cycles) < SWING_FRACTION
+    return _leg_phase(cycles, design) < SWING_FRACTION
 
 
-def foot_targets(params: np.ndarray, cycles: np.ndarray) -> np.ndarray:
+def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
     """Return toe-centre targets (P, T, 4, 3) in the torso frame for policies (P, 6) at cycle positions (P or 1, T).
 
     `cycles` counts gait cycles since the walk began (see `gait_cycles`). The torso is taken to be level with the
@@ -145,7 +170,7 @@ def foot_targets(params: np.ndarray, cycles: np.ndarray) -> np.ndarray:
     """
     height, _, lift, fore, aft, width = (params[:, i, None, None] for i in range(len(FIELDS)))
     cycles = np.atleast_2d(cycles)
-    phase = _leg_phase(cycles)
+    phase = _leg_phase(cycles, design)
     touchdown = np.where(_FRONT, fore, aft)
     liftoff = -np.where(_FRONT, aft, fore)
     swinging = phase < SWING_FRACTION
@@ -154,6 +179,6 @@ def foot_targets(params: np.ndarray, cycles: np.ndarray) -> np.ndarray:
     along = np.where(swinging, liftoff + swing * (touchdown - liftoff), touchdown + stance * (liftoff - touchdown))
     rise = np.where(swinging, 4.0 * lift * swing * (1.0 - swing), 0.0)
     x = HIP_POSITIONS[:, 0] + _FORE * NEUTRAL_REACH + along
-    y = HIP_POSITIONS[:, 1] + _SIDE * width + SWAY * np.sin(2 * np.pi * (cycles[..., None] + SWAY_LEAD))
+    y = HIP_POSITIONS[:, 1] + _SIDE * width + design.sway * np.sin(2 * np.pi * (cycles[..., None] + design.sway_lead))
     z = TOE_RADIUS - height + rise
     return np.stack(np.broadcast_arrays(x, y, z), axis=-1)

@@ -19,7 +19,7 @@ import numpy as np
 from mujoco import rollout
 
 from quadlearn.simulation import robot
-from quadlearn.simulation.gait import as_array, foot_targets, gait_cycles
+from quadlearn.simulation.gait import GaitDesign, as_array, foot_targets, gait_cycles
 from quadlearn.simulation.kinematics import (
     IK_TOLERANCE,
     TOE_RADIUS,
@@ -45,6 +45,7 @@ class SimulatorConfig:
     noise: float = 0.03  # joint noise: Gaussian sigma as a fraction of each actuator's control range
     settle: float = 0.5  # time the robot stands in the gait's first pose before the scored part starts [s]
     robot: RobotConfig = field(default_factory=RobotConfig)  # changes to the robot's physics
+    gait: GaitDesign = field(default_factory=GaitDesign)  # the crawl's fixed swing order and sway
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "duration", number("duration", self.duration, 0.0, above=True,
@@ -53,8 +54,8 @@ class SimulatorConfig:
                                                  meaning="a non-negative fraction of the control range"))
         object.__setattr__(self, "settle", number("settle", self.settle, 0.0,
                                                   meaning="a non-negative number of seconds"))
-        if not isinstance(self.robot, RobotConfig):
-            raise TypeError(f"robot must be a RobotConfig, got {self.robot!r}")
+        if not isinstance(self.robot, RobotConfig) or not isinstance(self.gait, GaitDesign):
+            raise TypeError(f"robot and gait must be a RobotConfig and a GaitDesign, got {self.robot!r}, {self.gait!r}")
 
 
 @dataclass(frozen=True)
@@ -171,7 +172,7 @@ class Simulator:
         actuator lengths linearly in phase (lift-off and touch-down fall on samples). The controls then
         feed forward the activation filter (kinematics.feedforward_controls).
         """
-        solution = inverse_kinematics(foot_targets(params, np.arange(CYCLE_SAMPLES) / CYCLE_SAMPLES))
+        solution = inverse_kinematics(foot_targets(params, np.arange(CYCLE_SAMPLES) / CYCLE_SAMPLES, self.config.gait))
         lengths = actuator_lengths(solution.joints)  # (P, N, 12)
         position = gait_cycles(params, self.times) * CYCLE_SAMPLES  # (P, nstep), in samples
         below = np.floor(position)
