@@ -148,3 +148,12 @@ CHAPTER5_RULES = tuple(
        Rule("The memo table saves wall time (nondeterministic minus deterministic seconds)", "greater",
             "seconds/nondeterministic", "seconds/deterministic", "wall time of each run",
             thesis="stated, not measured")])
+
+
+def mean_interval(values, seed: int = 0, resamples: int = RESAMPLES, level: float = LEVEL) -> tuple[float, float]:
+    """Return the percentile bootstrap interval of the mean of `values` (one per seed)."""
+    values = np.asarray(values, dtype=float)
+    means = values[np.random.default_rng(seed).integers(0, len(values), size=(resamples, len(values)))].mean(axis=1)
+    tail = (1 - level) / 2
+    low, high = np.quantile(means, [tail, 1 - tail])
+    return float(low), float(high)

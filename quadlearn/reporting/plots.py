@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.patches import Ellipse
 
+from quadlearn.reporting.curves import on_common_trials
+from quadlearn.reporting.decisions import mean_interval
 from quadlearn.simulation import gait
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
@@ -76,11 +78,15 @@ def leg_parameters(ax_side, ax_front, params: GaitParams) -> None:
     ax_front.set(xlabel="y left [m]", ylim=(-0.1, height + 0.05), title="front view (sway included)")
 
 
-def learning_curves(ax, grid, algorithm: str, model: str, colour: str, label: str) -> None:
-    """Draw the held score per iteration of every seed (thin) and their mean (bold) for one grid cell type."""
-    runs = grid[(grid.algorithm == algorithm) & (grid.model == model)]
+def learning_curves(ax, curves, algorithm: str, model: str, colour: str, label: str) -> None:
+    """Draw one learner's re-scored current policy against its own trials simulated (quadlearn.reporting.curves):
+    every seed thin, their mean bold with its 95% bootstrap band over seeds."""
+    runs = curves[(curves.algorithm == algorithm) & (curves.model == model)]
     for _, run in runs.groupby("seed"):
-        ax.plot(run.iteration, run.score, color=colour, lw=0.6, alpha=0.35)
-    mean = runs.groupby("iteration").score.mean()
-    ax.plot(mean.index, mean.to_numpy(), color=colour, lw=2.2, label=f"{label} (mean of {runs.seed.nunique()})")
-    ax.set(xlabel="iteration", ylabel="speed [mm/s]")
+        ax.step(run["trials simulated"], run["re-scored [mm/s]"], where="post", color=colour, lw=0.6, alpha=0.35)
+    axis, held = on_common_trials(runs)
+    bands = np.array([mean_interval(column, seed=k) for k, column in enumerate(held.T)])
+    ax.fill_between(axis, bands[:, 0], bands[:, 1], color=colour, alpha=0.2, step="post")
+    ax.step(axis, held.mean(axis=0), where="post", color=colour, lw=2.2,
+            label=f"{label} (mean of {len(held)}, 95% band)")
+    ax.set(xlabel="trials simulated by the search", ylabel="current policy, re-scored [mm/s]")

@@ -1,0 +1,80 @@
+"""Learning curves by one estimator for every learner: the search's current policy, re-scored on fresh trials
+outside the search's budget, against the trials the search itself simulated.
+
+A search's own held score is not comparable across learners (hill climbing holds the maximum of noisy scores,
+policy gradient a mean of repeats, the deterministic model a fixed scenario). Here every sampled iteration's
+current policy gets `trials` fresh nondeterministic trials, and the x axis is the cumulative count of
+simulations the search ran (memo-table answers and record-only measurements excluded).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from quadlearn.experiments.store import Cell
+from quadlearn.learning.search import SearchTrace
+from quadlearn.simulation.trial import Simulator, SimulatorConfig
+
+_SEED_BOUND = 2**63
+
+
+def sampled_iterations(iterations: int, every: int) -> list[int]:
+    """Return the iterations a curve re-scores: 0, every, 2 every, ... and always the last."""
+    return sorted({*range(0, iterations + 1, every), iterations})
+
+
+def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], every: int, trials: int,
+                   seed: int = 0) -> dict:
+    """Return, per cell, the sampled iterations, the search's trials simulated by then, and `trials` fresh
+    scores [mm/s] of the policy it held there (all cells' trials in one batched run)."""
+    rng = np.random.default_rng(seed)
+    plan, policies = [], []
+    for cell, trace in traces.items():
+        its = sampled_iterations(trace.iterations, every)
+        spent = np.cumsum(trace.new_trials)
+        plan.append((cell, its, [int(spent[i]) for i in its]))
+        policies += [trace.policies[i] for i in its for _ in range(trials)]
+    with Simulator(config) as sim:
+        scores = sim.run(np.array(policies), rng.integers(0, _SEED_BOUND, size=len(policies))).speed_mm_s
+    scores = scores.reshape(-1, trials)
+    curves, row = {}, 0
+    for (learner, model, cell_seed), its, spent in plan:
+        curves[f"{learner}/{model}/{cell_seed}"] = {"iterations": its, "trials_simulated": spent,
+                                                   "scores": scores[row:row + len(its)].tolist()}
+        row += len(its)
+    return {"curves": curves, "trials": trials, "every": every, "seed": seed}
+
+
+def curve_table(data: dict) -> pd.DataFrame:
+    """Return the curves as a tidy table: algorithm, model, seed, iteration, trials simulated, re-scored speed."""
+    rows = []
+    for key, curve in data["curves"].items():
+        learner, model, seed = key.split("/")
+        for iteration, spent, scores in zip(curve["iterations"], curve["trials_simulated"], curve["scores"]):
+            rows.append({"algorithm": learner, "model": model, "seed": int(seed), "iteration": iteration,
+                         "trials simulated": spent, "re-scored [mm/s]": float(np.mean(scores))})
+    return pd.DataFrame(rows)
+
+
+def on_common_trials(table: pd.DataFrame, points: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    """Return a common trial axis (points,) and each seed's re-scored speed held there (seeds, points): the policy
+    a run held after that many of its own trials (a step function), up to the shortest run's last trial."""
+    limit = table.groupby("seed")["trials simulated"].max().min()
+    axis = np.linspace(0, limit, points)
+    held = []
+    for _, run in table.groupby("seed"):
+        index = np.searchsorted(run["trials simulated"].to_numpy(), axis, side="right") - 1
+        held.append(run["re-scored [mm/s]"].to_numpy()[np.clip(index, 0, None)])
+    return axis, np.array(held)
+
+
+CURVES = "chapter5_curves"  # data/chapter5_curves.json beside the figures: what notebook 05 re-scored
+
+
+def load_curves(output_dir: str | Path) -> pd.DataFrame:
+    """Return the curve table of the re-scored curves notebook 05 saved beside its figures."""
+    return curve_table(json.loads((Path(output_dir) / "data" / f"{CURVES}.json").read_text()))
