@@ -159,3 +159,17 @@ def test_alternating_swing_orders_are_the_eight_where_front_and_back_take_turns(
     orders = alternating_orders()
     assert len(orders) == len(set(orders)) == 8 and gait.DESIGN.swing_order in orders
     assert all(o[0].startswith("front") != o[1].startswith("front") for o in orders)
+
+
+def test_the_reachable_interval_ends_where_reach_or_the_control_range_ends_it():
+    from quadlearn.experiments.space import limits_table
+
+    row = {"policy": "p", "parameter": "fore_step", "own": 0.1, "values": [0.0, 0.05, 0.1, 0.15, 0.2],
+           "reach_excess": [0.0, 0.0, 0.0, 0.0, 0.01], "control_excess": [0.3, 0.0, 0.0, 0.0, 0.0]}
+    data = {"rows": [row, {**row, "own": 0.2}], "reach_tolerance": 0.002, "control_tolerance": 0.0}
+    table = limits_table(data)
+    assert table.loc[0, ["lowest", "ended below by", "highest", "ended above by"]].tolist() == [
+        0.05, "control range", 0.15, "reach"]
+    assert not table.loc[1, "own value reachable and in range"] and np.isnan(table.loc[1, "lowest"])
+    row["control_excess"] = [0.0] * 5
+    assert limits_table({**data, "rows": [row]}).loc[0, "ended below by"] == "box"
