@@ -13,6 +13,7 @@ An override's value may be a string (as a command line gives it); it is parsed b
 from __future__ import annotations
 
 import dataclasses
+import functools
 import inspect
 import re
 import types
@@ -75,46 +76,38 @@ def default_config() -> Config:
 PROFILES = {"full": {}, "quick": {"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]}}
 
 
+def _walk(config_class: type, leaf) -> dict[str, object]:
+    """Return `leaf(config_class, field, type)` for every setting of a config class, by its dotted name."""
+    hints = typing.get_type_hints(config_class)
+    flat = {}
+    for f in dataclasses.fields(config_class):
+        if dataclasses.is_dataclass(hints[f.name]):
+            flat |= {f"{f.name}.{name}": value for name, value in _walk(hints[f.name], leaf).items()}
+        else:
+            flat[f.name] = leaf(config_class, f, hints[f.name])
+    return flat
+
+
 def settings(config) -> dict[str, object]:
     """Return every setting of a config (or of one component) by its dotted name."""
-    flat = {}
-    for f in dataclasses.fields(config):
-        value = getattr(config, f.name)
-        if dataclasses.is_dataclass(value):
-            flat |= {f"{f.name}.{name}": inner for name, inner in settings(value).items()}
-        else:
-            flat[f.name] = value
-    return flat
+    return {name: functools.reduce(getattr, name.split("."), config) for name in setting_types(type(config))}
 
 
 def setting_types(config_class: type = Config) -> dict[str, object]:
     """Return the type of every setting by its dotted name."""
-    hints = typing.get_type_hints(config_class)
-    types_ = {}
-    for f in dataclasses.fields(config_class):
-        kind = hints[f.name]
-        if dataclasses.is_dataclass(kind):
-            types_ |= {f"{f.name}.{name}": inner for name, inner in setting_types(kind).items()}
-        else:
-            types_[f.name] = kind
-    return types_
+    return _walk(config_class, lambda owner, f, kind: kind)
+
+
+@functools.cache
+def _comments(config_class: type) -> dict[str, str]:
+    """Return the comment beside each field in the dataclass's source, by field name."""
+    matches = (re.match(r"\s+(\w+): [^#]*#\s*(.*)$", line) for line in inspect.getsource(config_class).splitlines())
+    return {m.group(1): m.group(2) for m in matches if m}
 
 
 def setting_help(config_class: type = Config) -> dict[str, str]:
     """Return what each setting means by its dotted name: the comment beside its field in the dataclass."""
-    comments = {}
-    for line in inspect.getsource(config_class).splitlines():
-        match = re.match(r"\s+(\w+): [^#]*#\s*(.*)$", line)
-        if match:
-            comments[match.group(1)] = match.group(2)
-    hints = typing.get_type_hints(config_class)
-    meanings = {}
-    for f in dataclasses.fields(config_class):
-        if dataclasses.is_dataclass(hints[f.name]):
-            meanings |= {f"{f.name}.{name}": text for name, text in setting_help(hints[f.name]).items()}
-        else:
-            meanings[f.name] = comments.get(f.name, "")
-    return meanings
+    return _walk(config_class, lambda owner, f, kind: _comments(owner).get(f.name, ""))
 
 
 def override(config, overrides: Mapping[str, object], prefix: str = ""):
