@@ -14,7 +14,7 @@ _PUBLIC = {
     "SimulatorConfig": "quadlearn.simulation.trial", "RobotConfig": "quadlearn.simulation.robot",
     "ModelConfig": "quadlearn.learning.models", "Config": "quadlearn.experiments.config",
     "default_config": "quadlearn.experiments.config", "override": "quadlearn.experiments.config",
-    "LEARNERS": "quadlearn.learning.learners",
+    "LEARNERS": "quadlearn.learning.learners", "cma_es": "quadlearn.learning.cma",
     "run_grid": "quadlearn.experiments.grid", "load_grid": "quadlearn.experiments.store",
 }
 __all__ = sorted(_PUBLIC)  # noqa: PLE0605 - the lazily loaded public names

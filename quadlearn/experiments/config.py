@@ -21,7 +21,7 @@ import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from quadlearn.learning.learners import LEARNERS, learner
+from quadlearn.learning.learners import THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS, ModelConfig
 from quadlearn.learning.search import SearchConfig
 from quadlearn.simulation.trial import SimulatorConfig
@@ -31,7 +31,7 @@ from quadlearn.simulation.trial import SimulatorConfig
 class GridConfig:
     """The runs of a grid: every learner on every model with every seed (thesis chapter 5: 4 x 2, 200 iterations)."""
 
-    learners: tuple[str, ...] = tuple(LEARNERS)  # names in the learner registry (learning.learners.LEARNERS)
+    learners: tuple[str, ...] = THESIS_LEARNERS  # names in the learner registry (learning.learners.LEARNERS)
     models: tuple[str, ...] = MODEL_KINDS  # model kinds: deterministic, nondeterministic
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)  # one run per seed; a cell's model and search seeds derive from it
 

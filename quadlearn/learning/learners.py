@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from quadlearn.learning.cma import cma_es
 from quadlearn.learning.models import Model
 from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, policy_gradient
 
@@ -37,12 +38,21 @@ def _policy_gradient(greedy: bool) -> Callable:
     return run
 
 
+def _cma_es(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
+    """CMA-ES with a population of `perturbations` for `iterations` generations: the same trials as hill climbing."""
+    return cma_es(model, search.start, search.iterations * search.perturbations, search.perturbations, seed,
+                  epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
+                  on_iteration=on_iteration)
+
+
 LEARNERS = {
     "HC1": Learner("Hill Climbing 1", _hill_climbing(greedy=False)),
     "HC2": Learner("Hill Climbing 2", _hill_climbing(greedy=True)),
     "PG1": Learner("Policy Gradient 1", _policy_gradient(greedy=False)),
     "PG2": Learner("Policy Gradient 2", _policy_gradient(greedy=True)),
+    "CMA": Learner("CMA-ES", _cma_es),
 }
+THESIS_LEARNERS = ("HC1", "HC2", "PG1", "PG2")  # chapter 5's four
 
 
 def learner(name: str) -> Learner:

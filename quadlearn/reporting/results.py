@@ -15,7 +15,7 @@ import pandas as pd
 from quadlearn.experiments import proxy
 from quadlearn.experiments.config import Config
 from quadlearn.experiments.store import load_grid, load_traces
-from quadlearn.learning.learners import LEARNERS
+from quadlearn.learning.learners import LEARNERS, THESIS_LEARNERS
 from quadlearn.learning.models import MODEL_KINDS as MODELS
 from quadlearn.reporting import analysis
 from quadlearn.simulation.gait import FIELDS, GaitParams
@@ -39,7 +39,7 @@ _DIRECTION_WORDS = {"shoulder_height": ("higher", "lower"), "speed": ("higher", 
                     "aft_step": ("longer", "shorter"), "leg_width": ("wider", "narrower")}
 
 
-ALGORITHMS = {name: entry.title for name, entry in LEARNERS.items()}
+ALGORITHMS = {name: LEARNERS[name].title for name in THESIS_LEARNERS}  # chapter 5's tables and claims
 
 
 def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:

@@ -1,0 +1,77 @@
+"""CMA-ES through pycma's ask/tell interface, as a policy search beside hill climbing and policy gradient.
+
+Coordinates are in epsilon units (x / epsilon, our Table 4.1), so the initial step `sigma0` is a number of
+epsilons in every parameter, and pycma's bound handling keeps every candidate inside the box. One generation is
+one `evaluate` call, so a whole population is simulated in one rollout batch. pycma draws its samples through a
+seeded `numpy.random.Generator` of our own (its `randn` option), so a run repeats from its seed and runs
+thread-safe beside others; resuming replays the recorded generations' scores through ask/tell, which rebuilds
+pycma's state exactly without storing it.
+
+The trace keeps, per generation, the best candidate as the policy held and its score (as hill climbing holds its
+best perturbation), the candidates' scores and falls.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import cma
+import numpy as np
+
+from quadlearn.learning.models import Model
+from quadlearn.learning.search import SearchTrace, Step, _Search
+from quadlearn.validation import number, positive_int
+
+SIGMA0 = 2.0  # the initial step, in epsilons of every parameter
+
+
+class _Normal:
+    """pycma's `randn(*shape)` drawn from a seeded Generator (picklable, unlike a lambda)."""
+
+    def __init__(self, seed: int):
+        self.rng = np.random.default_rng(seed)
+
+    def __call__(self, *shape: int) -> np.ndarray:
+        return self.rng.standard_normal(shape)
+
+
+def default_popsize(dimensions: int) -> int:
+    """Return pycma's default population size, 4 + floor(3 ln n)."""
+    return 4 + int(3 * np.log(dimensions))
+
+
+def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: int = 0, *, sigma0: float = SIGMA0,
+           epsilon=None, lower=None, upper=None, resume: list[dict] | None = None,
+           on_iteration: Callable | None = None) -> SearchTrace:
+    """Return the trace of CMA-ES from `start` with a budget of `trials` evaluations (trials // popsize generations)."""
+    trials = positive_int("trials", trials)
+    popsize = default_popsize(6) if popsize is None else positive_int("popsize", popsize)
+    if popsize < 2:
+        raise ValueError(f"popsize must be at least 2 (CMA-ES ranks its candidates), got {popsize}")
+    if trials < popsize:
+        raise ValueError(f"trials = {trials} is less than one generation of popsize = {popsize}")
+    sigma0 = number("sigma0", sigma0, 0.0, above=True, meaning="a positive number of epsilons")
+    search = _Search(model, start, trials // popsize, popsize, seed, epsilon, lower, upper)
+    trace = SearchTrace("cma_es", search.settings(sigma0=sigma0, seed=seed))
+    es = cma.CMAEvolutionStrategy(search.start / search.epsilon, sigma0, {
+        "popsize": popsize, "bounds": [list(search.lower / search.epsilon), list(search.upper / search.epsilon)],
+        "randn": _Normal(seed), "seed": seed + 1, "verbose": -9, "maxfevals": np.inf, "tolfun": 0, "tolx": 0,
+        "tolstagnation": np.inf, "tolflatfitness": np.inf})
+
+    def begin() -> Step:
+        score, new, _ = search.evaluate(search.start[None])
+        return Step(search.start, score[0], 0, 0, measure_trials=new)
+
+    def step(policy: np.ndarray, score: float) -> Step:
+        candidates = search.clip(np.array(es.ask()) * search.epsilon)
+        scores, new, hits = search.evaluate(candidates)
+        search.note_perturbations(trace, np.zeros((0, len(policy)), dtype=int), scores, search.last_falls)
+        es.tell(list(candidates / search.epsilon), list(-scores))  # pycma minimises
+        best = int(np.argmax(scores))
+        return Step(candidates[best], scores[best], new, hits)
+
+    if resume:
+        for scores in (record["entry"]["perturbation_scores"] for record in resume[1:]):
+            candidates = search.clip(np.array(es.ask()) * search.epsilon)
+            es.tell(list(candidates / search.epsilon), [-s for s in scores])
+    return search.run(trace, begin, step, resume, on_iteration)

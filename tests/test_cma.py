@@ -1,0 +1,79 @@
+"""CMA-ES (pycma, ask/tell) as a learner of the registry."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import quadlearn as ql
+from quadlearn.experiments.config import default_config, override
+from quadlearn.learning.cma import cma_es
+from quadlearn.learning.models import FunctionModel
+from quadlearn.simulation.gait import GaitParams
+
+EPS = GaitParams.EPSILON.to_array()
+START = GaitParams.initial().to_array()
+# A concave function of six parameters with its peak at a known point inside the box, none of the tests' others.
+PEAK = START + EPS * np.array([3, -4, 2, 5, -3, 2])
+WEIGHTS = np.array([1.0, 0.5, 2.0, 1.0, 0.7, 1.5])
+
+
+def bowl():
+    return FunctionModel(lambda x: 900 - (WEIGHTS * ((x - PEAK) / EPS) ** 2).sum(axis=1))
+
+
+def test_cma_gets_within_two_epsilon_of_a_known_optimum_in_400_evaluations():
+    trace = cma_es(bowl(), START, trials=400, seed=3)
+    assert (np.abs(trace.best_policy.to_array() - PEAK) <= 2 * EPS).all()
+    assert sum(trace.new_trials) <= 400
+
+
+def test_one_generation_is_one_evaluate_call_of_the_whole_population():
+    calls = []
+    model = bowl()
+    evaluate = model.evaluate
+    model.evaluate = lambda policies: calls.append(len(policies)) or evaluate(policies)
+    trace = cma_es(model, START, trials=30, popsize=10, seed=0)
+    assert calls == [1, 10, 10, 10] and trace.iterations == 3
+
+
+def test_the_same_seed_gives_the_same_trace_and_another_seed_another():
+    first, again, other = (cma_es(bowl(), START, trials=90, seed=s) for s in (1, 1, 2))
+    assert dataclasses.replace(first, seconds=[]) == dataclasses.replace(again, seconds=[])
+    assert first.policies != other.policies
+
+
+def test_a_resumed_run_equals_the_uninterrupted_run_bit_for_bit(short_sim):
+    whole = cma_es(ql.NondeterministicModel(short_sim, seed=4), START, trials=27, popsize=9, seed=5)
+    records = []
+
+    def stop_after_two(trace, record):
+        records.append(json.loads(json.dumps(record)))
+        if record["iteration"] == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        cma_es(ql.NondeterministicModel(short_sim, seed=4), START, trials=27, popsize=9, seed=5,
+               on_iteration=stop_after_two)
+    resumed = cma_es(ql.NondeterministicModel(short_sim, seed=4), START, trials=27, popsize=9, seed=5, resume=records)
+    assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])
+
+
+def test_cma_cells_batched_together_in_a_grid_give_the_traces_they_give_alone(tmp_path):
+    config = override(default_config(), {"grid.learners": ["CMA"], "grid.seeds": [0, 1], "search.iterations": 2,
+                                         "search.perturbations": 4, "simulator.duration": 1.0})
+    together = ql.run_grid(config, tmp_path / "together", progress=False)
+    for seed in (0, 1):
+        alone = ql.run_grid(override(config, {"grid.seeds": [seed]}), tmp_path / f"alone{seed}", progress=False)
+        for cell, trace in alone.items():
+            assert trace.scores == together[cell].scores and trace.policies == together[cell].policies
+    assert (ql.load_grid(tmp_path / "together").algorithm == "CMA").all()
+
+
+@pytest.mark.parametrize("arguments, message", [({"trials": 5, "popsize": 9}, "trials = 5 is less than one generation"),
+                                                ({"trials": 10, "popsize": 1}, "popsize must be at least 2"),
+                                                ({"trials": 10, "start": START * 10}, "start must lie inside the bounds")])
+def test_bad_cma_settings_name_the_value(arguments, message):
+    with pytest.raises(ValueError, match=message):
+        cma_es(bowl(), **{"start": START, **arguments})
