@@ -91,7 +91,7 @@ def main() -> None:
     sim.close()
 
     print(f"trials: {len(policies)} distinct policies x 1 scenario, {sim.nstep} steps each "
-          f"({sim.settle:.1f} s settle + {sim.duration:.0f} s trial at {sim.timestep * 1000:.0f} ms), "
+          f"({sim.config.settle:.1f} s settle + {sim.duration:.0f} s trial at {sim.timestep * 1000:.0f} ms), "
           f"{sim.nthread} threads, best of {args.repeats} interleaved rounds")
     print(f"bare mujoco.rollout:        {bare_rate:7.2f} trials/s  {bare_rate * sim.nstep:9.0f} steps/s")
     print(f"DeterministicModel.evaluate:{evaluate_rate:7.2f} trials/s  {evaluate_rate * sim.nstep:9.0f} steps/s")

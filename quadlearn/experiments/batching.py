@@ -31,7 +31,6 @@ class BatchedSimulator:
         self._pending: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._results: dict[int, Outcome] = {}
         self._stopped = False
-        self.batches = 0  # rollout batches run, for reporting
 
     def run(self, policies, seeds, record: bool = False) -> Outcome:
         """Return the Outcome of these trials, simulated in a batch with the other searches' requests."""
@@ -77,7 +76,6 @@ class BatchedSimulator:
             self._stopped = True
             self._condition.notify_all()
             raise
-        self.batches += 1
         for ticket, part in zip(tickets, outcome.split(sizes)):
             self._results[ticket] = part
         self._condition.notify_all()

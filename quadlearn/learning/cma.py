@@ -19,7 +19,8 @@ import cma
 import numpy as np
 
 from quadlearn.learning.models import Model
-from quadlearn.learning.search import SearchTrace, Step, _Search
+from quadlearn.learning.search import SearchLoop, SearchTrace, Step
+from quadlearn.simulation.gait import FIELDS
 from quadlearn.validation import number, positive_int
 
 SIGMA0 = 2.0  # the initial step, in epsilons of every parameter
@@ -45,33 +46,40 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
            on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of CMA-ES from `start` with a budget of `trials` evaluations (trials // popsize generations)."""
     trials = positive_int("trials", trials)
-    popsize = default_popsize(6) if popsize is None else positive_int("popsize", popsize)
+    popsize = default_popsize(len(FIELDS)) if popsize is None else positive_int("popsize", popsize)
     if popsize < 2:
         raise ValueError(f"popsize must be at least 2 (CMA-ES ranks its candidates), got {popsize}")
     if trials < popsize:
         raise ValueError(f"trials = {trials} is less than one generation of popsize = {popsize}")
     sigma0 = number("sigma0", sigma0, 0.0, above=True, meaning="a positive number of epsilons")
-    search = _Search(model, start, trials // popsize, popsize, seed, epsilon, lower, upper)
+    search = SearchLoop(model, start, trials // popsize, popsize, seed, epsilon, lower, upper)
     trace = SearchTrace("cma_es", search.settings(sigma0=sigma0, seed=seed))
     es = cma.CMAEvolutionStrategy(search.start / search.epsilon, sigma0, {
         "popsize": popsize, "bounds": [list(search.lower / search.epsilon), list(search.upper / search.epsilon)],
-        "randn": _Normal(seed), "seed": seed + 1, "verbose": -9, "maxfevals": np.inf, "tolfun": 0, "tolx": 0,
+        "randn": _Normal(seed), "seed": seed + 1,  # pycma seeds numpy's global stream with this; we draw from randn
+        "verbose": -9, "maxfevals": np.inf, "tolfun": 0, "tolx": 0,
         "tolstagnation": np.inf, "tolflatfitness": np.inf})
+
+    def ask() -> np.ndarray:
+        """Return the next generation's candidates (popsize, 6) in parameter units, inside the box."""
+        return search.clip(np.array(es.ask()) * search.epsilon)
+
+    def tell(candidates: np.ndarray, scores) -> None:
+        es.tell(list(candidates / search.epsilon), [-s for s in scores])  # pycma minimises
 
     def begin() -> Step:
         score, new, _ = search.evaluate(search.start[None])
         return Step(search.start, score[0], 0, 0, measure_trials=new)
 
     def step(policy: np.ndarray, score: float) -> Step:
-        candidates = search.clip(np.array(es.ask()) * search.epsilon)
+        candidates = ask()
         scores, new, hits = search.evaluate(candidates)
         search.note_perturbations(trace, np.zeros((0, len(policy)), dtype=int), scores, search.last_falls)
-        es.tell(list(candidates / search.epsilon), list(-scores))  # pycma minimises
+        tell(candidates, scores)
         best = int(np.argmax(scores))
         return Step(candidates[best], scores[best], new, hits)
 
-    if resume:
-        for scores in (record["entry"]["perturbation_scores"] for record in resume[1:]):
-            candidates = search.clip(np.array(es.ask()) * search.epsilon)
-            es.tell(list(candidates / search.epsilon), [-s for s in scores])
+    if resume:  # replay the recorded generations: the same draws and scores rebuild pycma's state exactly
+        for record in resume[1:]:
+            tell(ask(), record["entry"]["perturbation_scores"])
     return search.run(trace, begin, step, resume, on_iteration)

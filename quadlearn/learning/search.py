@@ -143,7 +143,7 @@ PER_ITERATION = ("policies", "scores", "best_scores", "new_trials", "memo_hits",
                  "perturbation_signs", "perturbation_scores", "perturbation_falls")
 
 
-class _Search:
+class SearchLoop:
     """Shared machinery: the random perturbations, bounds, bookkeeping and checkpoints."""
 
     def __init__(self, model: Model, start, iterations: int, perturbations: int, seed: int, epsilon, lower, upper):
@@ -249,7 +249,7 @@ def hill_climbing(model: Model, start, iterations: int = DEFAULT.iterations,
     Each iteration scores `perturbations` random neighbours once each and moves to the best; version 2 moves
     only if the best scores higher than the current policy's held score.
     """
-    search = _Search(model, start, iterations, perturbations, seed, epsilon, lower, upper)
+    search = SearchLoop(model, start, iterations, perturbations, seed, epsilon, lower, upper)
     trace = SearchTrace("hill_climbing_2" if greedy else "hill_climbing_1",
                         search.settings(greedy=greedy, seed=seed))
 
@@ -304,7 +304,7 @@ def policy_gradient(model: Model, start, iterations: int = DEFAULT.iterations,
     """
     eta = number("eta", eta, 0.0, above=True, meaning="a positive learning rate")
     repeats = positive_int("repeats", repeats)
-    search = _Search(model, start, iterations, perturbations, seed, epsilon, lower, upper)
+    search = SearchLoop(model, start, iterations, perturbations, seed, epsilon, lower, upper)
     trace = SearchTrace("policy_gradient_2" if greedy else "policy_gradient_1",
                         search.settings(eta=eta, greedy=greedy, repeats=repeats, seed=seed))
 

@@ -129,11 +129,10 @@ class Simulator:
 
     def __init__(self, config: SimulatorConfig | None = None, *, nthread: int | None = None, **settings):
         self.config = dataclasses.replace(config or SimulatorConfig(), **settings)
-        self.duration, self.noise, self.settle = self.config.duration, self.config.noise, self.config.settle
         self.model = robot.make_model(self.config.robot)
         self.nthread = (os.cpu_count() or 1) if nthread is None else int(nthread)
         self.timestep = float(self.model.opt.timestep)
-        self.settle_steps = round(self.settle / self.timestep)
+        self.settle_steps = round(self.config.settle / self.timestep)
         self.nstep = self.settle_steps + round(self.duration / self.timestep)
         self._ctrl_low, self._ctrl_high = self.model.actuator_ctrlrange.T
         self._tau = robot.activation_time_constant(self.model)
@@ -154,6 +153,16 @@ class Simulator:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+    @property
+    def duration(self) -> float:
+        """Return the scored length of a trial [s]."""
+        return self.config.duration
+
+    @property
+    def noise(self) -> float:
+        """Return the joint noise, as a fraction of each control range."""
+        return self.config.noise
 
     @property
     def first_scored_step(self) -> int:
