@@ -94,4 +94,16 @@ def test_the_design_decides_who_swings_when_and_how_far_the_body_sways():
     assert first[:, gait.LEGS.index("front_left")].all() and first.sum(axis=1).max() == 1
     still = gait.foot_targets(GaitParams.initial().to_array()[None], cycles, diagonal)[0, :, :, 1]
     swaying = gait.foot_targets(GaitParams.initial().to_array()[None], cycles)[0, :, :, 1]
-    assert np.ptp(still, axis=0).max() == 0 and np.ptp(swaying, axis=0).min() == pytest.approx(2 * gait.DESIGN.sway)
+    start = GaitParams.initial()
+    assert np.ptp(still, axis=0).max() == 0
+    assert np.ptp(swaying, axis=0).min() == pytest.approx(2 * gait.DESIGN.sway_at(start.speed))
+
+
+def test_the_sway_shrinks_above_the_cycle_rate_where_its_acceleration_reaches_the_cap():
+    design = gait.GaitDesign(sway=0.15, sway_acceleration=5.0)
+    corner = np.sqrt(5.0 / 0.15) / (2 * np.pi)  # Hz: full sway below, capped above
+    slow, fast = design.sway_at(np.array([0.5 * corner, 2 * corner]))
+    assert slow == 0.15 and fast == pytest.approx(5.0 / (2 * np.pi * 2 * corner) ** 2) and fast < 0.15
+    assert gait.GaitDesign(sway=0.15, sway_acceleration=None).sway_at(np.array([3.0]))[0] == 0.15
+    with pytest.raises(ValueError, match="sway_acceleration must be a positive number"):
+        gait.GaitDesign(sway_acceleration=0.0)

@@ -171,5 +171,5 @@ def test_recorded_perturbations_reproduce_the_step_taken():
 def test_a_start_outside_the_bounds_names_the_field():
     start = START.copy()
     start[3] = 0.9
-    with pytest.raises(ValueError, match=r"fore_step = 0.9 not in \[0, 0.2\]"):
+    with pytest.raises(ValueError, match=r"fore_step = 0.9 not in \[-0.4, 0.4\]"):
         hill_climbing(Quadratic(), start, iterations=1)

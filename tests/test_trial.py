@@ -8,7 +8,9 @@ from quadlearn.simulation import gait, kinematics, robot, trial
 from quadlearn.simulation.gait import GaitParams
 
 # Tall, fast, no fore step, feet barely lifted: on the edge of stability, it falls on some noise seeds.
-UNSTABLE = GaitParams(shoulder_height=0.7, speed=2.5, lift_height=0.02, fore_step=0.0, aft_step=-0.05, leg_width=0.25)
+# A low crouch on a narrow stance (unreachable, so only a Simulator runs it): the torso sinks onto its legs.
+UNSTABLE = GaitParams(shoulder_height=0.355, speed=1.007, lift_height=0.117, fore_step=0.197, aft_step=-0.113,
+                      leg_width=0.094)
 
 
 def test_same_seed_gives_bit_identical_outcomes(short_sim):

@@ -14,6 +14,7 @@ import threading
 import numpy as np
 
 from quadlearn.simulation.gait import as_array
+from quadlearn.simulation.reach import Demands
 from quadlearn.simulation.trial import Outcome, Simulator
 
 
@@ -45,6 +46,10 @@ class BatchedSimulator:
                 self._condition.wait()
                 self._check()
             return self._results.pop(ticket)
+
+    def demands(self, params: np.ndarray) -> Demands:
+        """Return the simulator's reach and control demands (pure arithmetic: no batching needed)."""
+        return self.sim.demands(params)
 
     def leave(self) -> None:
         """Say that the calling search has finished; the others no longer wait for it."""

@@ -33,7 +33,7 @@ class GridConfig:
 
     learners: tuple[str, ...] = THESIS_LEARNERS  # names in the learner registry (learning.learners.LEARNERS)
     models: tuple[str, ...] = MODEL_KINDS  # model kinds: deterministic, nondeterministic
-    seeds: tuple[int, ...] = (0, 1, 2, 3, 4)  # one run per seed; a cell's model and search seeds derive from it
+    seeds: tuple[int, ...] = tuple(range(10))  # one run per seed (a decision needs 10); cell seeds derive from it
 
     def __post_init__(self) -> None:
         for name in ("learners", "models", "seeds"):

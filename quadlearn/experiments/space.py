@@ -1,7 +1,7 @@
 """Where the gait's parameters stop meaning what they say (issue 10): the legs' reach and the actuators' control
 range. For a policy, each parameter is scanned across the box with the others held, and the interval around the
-policy's own value is found where every foot target is reached (IK error within REACH_TOLERANCE over the whole
-cycle) and the noise-free feed-forward controls stay inside their range; each end says which limit ends it."""
+policy's own value is found where the policy stays reachable (quadlearn.simulation.reach: every foot target
+reached over the whole cycle, the feed-forward controls inside their range); each end says which limit ends it."""
 
 from __future__ import annotations
 
@@ -9,15 +9,13 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.simulation.gait import FIELDS, UNITS, GaitParams
+from quadlearn.simulation.reach import CONTROL_TOLERANCE, REACH_TOLERANCE
 from quadlearn.simulation.trial import Simulator
-
-REACH_TOLERANCE = 0.002  # [m]: a foot target this close to the toe position the IK reaches counts as reached
-CONTROL_TOLERANCE = 0.0  # share of a control's range the feed-forward may exceed it by
 
 
 def limits_study(sim: Simulator, policies: dict[str, np.ndarray], points: int = 81) -> dict:
     """Return, per named policy and parameter, the scanned values across the box and their reach and control
-    excess (one batched plan, no physics)."""
+    excess (one batch, no physics)."""
     low, high = GaitParams.LOWER.to_array(), GaitParams.UPPER.to_array()
     rows, batch = [], []
     for name, policy in policies.items():
@@ -27,12 +25,12 @@ def limits_study(sim: Simulator, policies: dict[str, np.ndarray], points: int = 
             scanned[:, j] = values
             batch.append(scanned)
             rows.append({"policy": name, "parameter": field, "own": float(policy[j]), "values": values.tolist()})
-    plan = sim.plan(np.concatenate(batch))
+    demands = sim.demands(np.concatenate(batch))
     start = 0
     for row in rows:
         n = len(row["values"])
-        row["reach_excess"] = plan.reach_excess[start:start + n].tolist()
-        row["control_excess"] = plan.control_excess[start:start + n].tolist()
+        row["reach_excess"] = demands.reach_excess[start:start + n].tolist()
+        row["control_excess"] = demands.control_excess[start:start + n].tolist()
         start += n
     return {"rows": rows, "reach_tolerance": REACH_TOLERANCE, "control_tolerance": CONTROL_TOLERANCE}
 

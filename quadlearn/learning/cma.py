@@ -1,7 +1,9 @@
 """CMA-ES through pycma's ask/tell interface, as a policy search beside hill climbing and policy gradient.
 
 Coordinates are in epsilon units (x / epsilon, our Table 4.1), so the initial step `sigma0` is a number of
-epsilons in every parameter, and pycma's bound handling keeps every candidate inside the box. One generation is
+epsilons in every parameter, and pycma's bound handling keeps every candidate inside the box. Each candidate
+then keeps to the reachable space by the rule of every search (`SearchLoop.keep_inside`), moved back toward the
+policy the search holds, and pycma is told the candidates as evaluated. One generation is
 one `evaluate` call, so a whole population is simulated in one rollout batch. pycma draws its samples through a
 seeded `numpy.random.Generator` of our own (its `randn` option), so a run repeats from its seed and runs
 thread-safe beside others; resuming replays the recorded generations' scores through ask/tell, which rebuilds
@@ -14,6 +16,7 @@ best perturbation), the candidates' scores and falls.
 from __future__ import annotations
 
 from collections.abc import Callable
+from itertools import pairwise
 
 import cma
 import numpy as np
@@ -60,9 +63,9 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
         "verbose": -9, "maxfevals": np.inf, "tolfun": 0, "tolx": 0,
         "tolstagnation": np.inf, "tolflatfitness": np.inf})
 
-    def ask() -> np.ndarray:
-        """Return the next generation's candidates (popsize, 6) in parameter units, inside the box."""
-        return search.clip(np.array(es.ask()) * search.epsilon)
+    def ask(held: np.ndarray) -> np.ndarray:
+        """Return the next generation's candidates (popsize, 6) in parameter units, inside the space."""
+        return search.keep_inside(held, np.array(es.ask()) * search.epsilon)
 
     def tell(candidates: np.ndarray, scores) -> None:
         es.tell(list(candidates / search.epsilon), [-s for s in scores])  # pycma minimises
@@ -72,14 +75,14 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
         return Step(search.start, score[0], 0, 0, measure_trials=new)
 
     def step(policy: np.ndarray, score: float) -> Step:
-        candidates = ask()
+        candidates = ask(policy)
         scores, new, hits = search.evaluate(candidates)
-        search.note_perturbations(trace, np.zeros((0, len(policy)), dtype=int), scores, search.last_falls)
+        search.note_last_perturbations(trace, np.zeros((0, len(policy)), dtype=int), scores)
         tell(candidates, scores)
         best = int(np.argmax(scores))
         return Step(candidates[best], scores[best], new, hits)
 
     if resume:  # replay the recorded generations: the same draws and scores rebuild pycma's state exactly
-        for record in resume[1:]:
-            tell(ask(), record["entry"]["perturbation_scores"])
+        for held, record in pairwise(resume):
+            tell(ask(np.array(held["entry"]["policies"])), record["entry"]["perturbation_scores"])
     return search.run(trace, begin, step, resume, on_iteration)

@@ -17,6 +17,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from quadlearn.simulation.gait import FIELDS, as_array
+from quadlearn.simulation.reach import Demands
 from quadlearn.simulation.trial import Simulator
 from quadlearn.validation import positive_int
 
@@ -39,7 +40,7 @@ class ModelConfig:
 
 @runtime_checkable
 class Model(Protocol):
-    """Everything a search uses of a model: scores, the work counters, the last falls, and checkpoints."""
+    """Everything a search uses of a model: scores, the reachable space, the counters, the last falls, checkpoints."""
 
     trials_run: int  # ten-second simulations run (or function evaluations)
     cache_hits: int  # scores answered from a memo table instead
@@ -47,6 +48,9 @@ class Model(Protocol):
 
     def evaluate(self, policies) -> np.ndarray:
         """Return one score per policy (P, 6)."""
+
+    def demands(self, policies: np.ndarray) -> Demands:
+        """Return how far each policy (P, 6) asks beyond the reachable space (no simulation)."""
 
     def checkpoint(self) -> dict:
         """Return what changed since the previous checkpoint, as JSON-able data."""
@@ -94,6 +98,10 @@ class DeterministicModel:
         self.last_falls = entries[:, 1]
         return entries[:, 0]
 
+    def demands(self, policies: np.ndarray) -> Demands:
+        """Return the simulator's reach and control demands of the policies."""
+        return self.sim.demands(policies)
+
     def checkpoint(self) -> dict:
         """Return the memo-table rows added since the previous checkpoint, and the counters."""
         rows = [[list(key), *entry] for key, entry in list(self.table.items())[self._checkpointed:]]
@@ -128,6 +136,10 @@ class NondeterministicModel:
         self.last_falls = outcome.fell.astype(float)
         return outcome.speed_mm_s
 
+    def demands(self, policies: np.ndarray) -> Demands:
+        """Return the simulator's reach and control demands of the policies."""
+        return self.sim.demands(policies)
+
     def checkpoint(self) -> dict:
         """Return the noise stream's position and the counters."""
         return {"rng": self.rng.bit_generator.state, "trials_run": self.trials_run, "falls": self.falls}
@@ -142,11 +154,14 @@ class NondeterministicModel:
 class FunctionModel:
     """A Model made of a function that scores a policy batch (P, 6) -> (P,): for analytic test problems.
 
-    The function must be deterministic for checkpoints to resume exactly; nothing falls.
+    The function must be deterministic for checkpoints to resume exactly; nothing falls. `demands` gives the
+    problem's own reachable space (default: every policy is reachable).
     """
 
-    def __init__(self, function: Callable[[np.ndarray], np.ndarray]):
+    def __init__(self, function: Callable[[np.ndarray], np.ndarray],
+                 demands: Callable[[np.ndarray], Demands] | None = None):
         self.function = function
+        self._demands = demands
         self.trials_run = 0
         self.cache_hits = 0
         self.last_falls = np.zeros(0)
@@ -157,6 +172,11 @@ class FunctionModel:
         self.trials_run += len(params)
         self.last_falls = np.zeros(len(params))
         return np.asarray(self.function(params), dtype=float)
+
+    def demands(self, policies: np.ndarray) -> Demands:
+        """Return the problem's demands of the policies (none without a `demands` function)."""
+        policies = np.asarray(policies, dtype=float).reshape(-1, len(FIELDS))
+        return Demands.none(len(policies)) if self._demands is None else self._demands(policies)
 
     def checkpoint(self) -> dict:
         """Return the evaluation count."""

@@ -2,10 +2,13 @@
 (Algorithm 3, Kohl and Stone's N-dimensional gradient with the thesis's correction).
 
 Both work on any `Model` (quadlearn.learning.models; `FunctionModel` wraps an analytic test function). Every
-perturbation adds, in each dimension independently, one of -eps, 0, +eps. Policies are kept inside the bounds by
-clipping each coordinate after every perturbation and every step. Version 1 always moves (to the best
-perturbation, or along the gradient); version 2 ("greedy") moves only when the new policy scores higher than the
-current one.
+perturbation adds, in each dimension independently, one of -eps, 0, +eps. Every policy a search evaluates or
+holds is reachable (quadlearn.simulation.reach): a perturbation or a step is first clipped to the box (the
+reachable set's bounding box), then, if it asks beyond the legs' reach or the controls' range, moved back along
+the move to its last reachable point (`project_along`); how far each perturbation asked and the share of its move
+kept are in the trace, and policy gradient groups the perturbations by their signs as evaluated (a move kept at
+share 0 is the current policy, all zeros). Version 1 always moves (to the best perturbation, or along the
+gradient); version 2 ("greedy") moves only when the new policy scores higher than the current one.
 
 A search can stop and resume: `on_iteration(trace, record)` receives one record after the start is scored and one
 after every iteration (that iteration's trace entries, the search's random state and the model's checkpoint), and
@@ -25,6 +28,7 @@ import numpy as np
 
 from quadlearn.learning.models import Model
 from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.simulation.reach import Demands, project_along
 from quadlearn.validation import number, positive_int
 
 
@@ -67,6 +71,14 @@ class SearchConfig:
 DEFAULT = SearchConfig()
 
 
+def check_reachable(start: np.ndarray, demands: Demands) -> None:
+    """Raise ValueError unless the policy `start` asks only what the legs reach and the controls allow."""
+    if not demands.reachable[0]:
+        raise ValueError(f"start must be reachable (quadlearn.simulation.reach): it asks "
+                         f"{1000 * demands.reach_excess[0]:.1f} mm beyond the legs' reach and "
+                         f"{demands.control_excess[0]:.3f} of a control range beyond the controls'")
+
+
 @dataclass(frozen=True)
 class Step:
     """What one iteration of a search decided: the policy it now holds, that policy's held score, and the work."""
@@ -76,6 +88,7 @@ class Step:
     new_trials: int  # simulations the search itself ran in this iteration
     memo_hits: int  # scores the memo table answered
     measure_trials: int = 0  # simulations run only to record a score (outside the search budget)
+    step_kept: float = 1.0  # share of policy gradient's step kept inside the space
 
 
 @dataclass
@@ -98,11 +111,17 @@ class SearchTrace:
     memo_hits: list = field(default_factory=list)
     measure_trials: list = field(default_factory=list)
     seconds: list = field(default_factory=list)  # wall time since the search started, cumulative
-    # Per iteration, per perturbation: its signs in {-1, 0, 1} per dimension, its score (the mean of the repeats
-    # for policy gradient) and the fraction of its trials that fell (0 where the model does not say).
+    step_kept: list = field(default_factory=list)  # share of policy gradient's step kept inside the space (else 1)
+    # Per iteration, per perturbation (CMA-ES: per candidate): its signs in {-1, 0, 1} per dimension as evaluated,
+    # its score (the mean of the repeats for policy gradient), the fraction of its trials that fell (0 where the
+    # model does not say), the share of its move kept inside the space, and how far the move it was drawn as
+    # asked beyond the legs' reach [m] and beyond the controls' range [share of the range].
     perturbation_signs: list = field(default_factory=list)
     perturbation_scores: list = field(default_factory=list)
     perturbation_falls: list = field(default_factory=list)
+    perturbation_kept: list = field(default_factory=list)
+    perturbation_reach_asked: list = field(default_factory=list)
+    perturbation_control_asked: list = field(default_factory=list)
 
     @property
     def iterations(self) -> int:
@@ -140,7 +159,8 @@ class SearchTrace:
 
 
 PER_ITERATION = ("policies", "scores", "best_scores", "new_trials", "memo_hits", "measure_trials", "seconds",
-                 "perturbation_signs", "perturbation_scores", "perturbation_falls")
+                 "step_kept", "perturbation_signs", "perturbation_scores", "perturbation_falls", "perturbation_kept",
+                 "perturbation_reach_asked", "perturbation_control_asked")
 
 
 class SearchLoop:
@@ -160,6 +180,7 @@ class SearchLoop:
         if self.start.shape != (len(FIELDS),):
             raise ValueError(f"start must give {len(FIELDS)} values {FIELDS}, got shape {self.start.shape}")
         check_inside(self.start, self.lower, self.upper)
+        check_reachable(self.start, model.demands(self.start[None]))
         self.rng = np.random.default_rng(seed)
         self.last_falls = np.zeros(0)  # per policy of the last evaluation: the fraction of its trials that fell
         self._clock = time.perf_counter()
@@ -171,12 +192,17 @@ class SearchLoop:
                 "lower": self.lower.tolist(), "upper": self.upper.tolist()}
 
     def perturb(self, policy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Return t perturbed policies (t, N) and their signs in {-1, 0, +1} (t, N)."""
+        """Return t perturbed policies (t, N) kept inside the space, and their signs as evaluated (t, N)."""
         signs = self.rng.integers(-1, 2, size=(self.perturbations, len(policy)))
-        return self.clip(policy + signs * self.epsilon), signs
+        candidates = self.keep_inside(policy, policy + signs * self.epsilon)
+        return candidates, np.sign(candidates - policy).astype(int)
 
-    def clip(self, policy: np.ndarray) -> np.ndarray:
-        return np.clip(policy, self.lower, self.upper)
+    def keep_inside(self, origin: np.ndarray, candidates: np.ndarray) -> np.ndarray:
+        """Return candidates (C, N) clipped to the box, then moved back toward the reachable `origin` as far as
+        they ask beyond the space (`project_along`); keep the shares kept and the demands for the record."""
+        boxed = np.clip(np.atleast_2d(candidates), self.lower, self.upper)
+        inside, self.last_kept, self.last_asked = project_along(origin, boxed, self.model.demands)
+        return inside
 
     def evaluate(self, policies: np.ndarray) -> tuple[np.ndarray, int, int]:
         """Return scores and the (new simulations, memo hits) the model spent on them; keep the falls."""
@@ -185,12 +211,17 @@ class SearchLoop:
         self.last_falls = np.asarray(self.model.last_falls, dtype=float)
         return scores, self.model.trials_run - trials, self.model.cache_hits - hits
 
-    def note_perturbations(self, trace: SearchTrace, signs: np.ndarray, scores: np.ndarray,
-                           falls: np.ndarray) -> None:
+    def note_perturbations(self, trace: SearchTrace, signs: np.ndarray, scores: np.ndarray, falls: np.ndarray,
+                           kept: np.ndarray, asked: Demands) -> None:
         """Keep this iteration's perturbations for the record (appended before `record`)."""
         trace.perturbation_signs.append(signs.tolist())
-        trace.perturbation_scores.append([float(v) for v in scores])
-        trace.perturbation_falls.append([float(v) for v in falls])
+        for name, values in (("scores", scores), ("falls", falls), ("kept", kept),
+                             ("reach_asked", asked.reach_excess), ("control_asked", asked.control_excess)):
+            getattr(trace, f"perturbation_{name}").append([float(v) for v in values])
+
+    def note_last_perturbations(self, trace: SearchTrace, signs: np.ndarray, scores: np.ndarray) -> None:
+        """Keep the perturbations just drawn by `perturb` and scored, with the falls of their evaluation."""
+        self.note_perturbations(trace, signs, scores, self.last_falls, self.last_kept, self.last_asked)
 
     def run(self, trace: SearchTrace, begin: Callable[[], Step], step: Callable[[np.ndarray, float], Step],
             resume: list[dict] | None, on_iteration: Callable | None) -> SearchTrace:
@@ -198,7 +229,9 @@ class SearchLoop:
         if resume:
             self.restore(trace, resume)
         else:
-            self.note_perturbations(trace, np.zeros((0, len(self.start)), dtype=int), np.zeros(0), np.zeros(0))
+            none = np.zeros(0)
+            self.note_perturbations(trace, np.zeros((0, len(self.start)), dtype=int), none, none, none,
+                                    Demands.none(0))
             self.record(trace, begin(), on_iteration)
         while trace.iterations < self.iterations:
             self.record(trace, step(np.array(trace.policies[-1]), trace.scores[-1]), on_iteration)
@@ -213,6 +246,7 @@ class SearchLoop:
         trace.new_trials.append(int(step.new_trials))
         trace.memo_hits.append(int(step.memo_hits))
         trace.measure_trials.append(int(step.measure_trials))
+        trace.step_kept.append(float(step.step_kept))
         trace.seconds.append(self._offset + time.perf_counter() - self._clock)
         if on_iteration is not None:
             on_iteration(trace, self.checkpoint(trace))
@@ -260,7 +294,7 @@ def hill_climbing(model: Model, start, iterations: int = DEFAULT.iterations,
     def step(policy: np.ndarray, score: float) -> Step:
         candidates, signs = search.perturb(policy)
         scores, new, hits = search.evaluate(candidates)
-        search.note_perturbations(trace, signs, scores, search.last_falls)
+        search.note_last_perturbations(trace, signs, scores)
         best = int(np.argmax(scores))
         if greedy and scores[best] <= score:
             return Step(policy, score, new, hits)
@@ -320,13 +354,14 @@ def policy_gradient(model: Model, start, iterations: int = DEFAULT.iterations,
     def step(policy: np.ndarray, score: float) -> Step:
         candidates, signs = search.perturb(policy)
         scores, new, hits = mean_score(candidates)
-        search.note_perturbations(trace, signs, scores, search.last_falls)
-        stepped = search.clip(policy + gradient_step(scores, signs, search.epsilon, eta))
+        search.note_last_perturbations(trace, signs, scores)
+        stepped = search.keep_inside(policy, policy + gradient_step(scores, signs, search.epsilon, eta))[0]
+        kept = float(search.last_kept[0])
         stepped_score, step_new, step_hits = mean_score(stepped[None])
         if not greedy:  # version 1 moves regardless; its new score is only measured for the record
-            return Step(stepped, stepped_score[0], new, hits, measure_trials=step_new)
+            return Step(stepped, stepped_score[0], new, hits, measure_trials=step_new, step_kept=kept)
         if stepped_score[0] > score:
-            return Step(stepped, stepped_score[0], new + step_new, hits + step_hits)
-        return Step(policy, score, new + step_new, hits + step_hits)
+            return Step(stepped, stepped_score[0], new + step_new, hits + step_hits, step_kept=kept)
+        return Step(policy, score, new + step_new, hits + step_hits, step_kept=kept)
 
     return search.run(trace, begin, step, resume, on_iteration)

@@ -118,15 +118,32 @@ class Rule:
     measure: str  # what each seed contributes
     margin_share: float = 0.0  # the margin as a share of B's mean (0: any difference counts)
     thesis: str = ""  # the thesis's own magnitude, to print beside ours
+    seeds: int = MIN_SEEDS  # the fewest seeds per group the rule accepts (a sweep: 5 on one model)
 
 
 # Chapter 5's rules, fixed here before the 10-seed rerun in the reachable gait space that they will judge.
-# "best" is each run's best held policy (Table 5.1's), re-scored on fresh trials outside the search budget, so
-# the maximum of noisy scores does not bias it; "start" is the initial gait re-scored the same way. A margin of
-# 2% of the reference is the smallest speed difference we call a difference: about twice the 95th percentile of
-# the simulation's own error at the start (figures/eps_and_crn_quadruped.md: 6.9 mm/s of 205 mm/s, 3.4%,
-# for one trial; re-scoring averages several).
+#
+# Measures. "best": each run's best held policy (Table 5.1's) re-scored on fresh trials outside the search
+# budget, so the maximum of noisy scores does not bias it. "start": the initial gait re-scored the same way, one
+# value per re-scoring seed. "on the proxy": the same policies re-scored on the hardware proxy (PROXY). "distance":
+# the distance in epsilons (our Table 4.1) from a run's best policy to the mean of Hill Climbing 1's best policies
+# on the same model (a Hill Climbing 1 run's own policy left out of that mean). "seconds": the wall time of
+# Hill Climbing 1's first 50 iterations run alone (one search on the simulator, not batched with other cells).
+# "tilt": per run, the mean angle [deg] between the gradient estimated from all perturbations and from those that
+# did not fall, over the iterations where some fell; "tilt by chance": the same with as many perturbations left
+# out at random from those that did not fall.
+#
+# Groups. "<learner>/<model>" are the chapter-5 grid's cells (10 seeds, 200 iterations). The sweeps run Policy
+# Gradient 1 on 5 seeds: the learning rate on the deterministic model ("PG1/eta=k", beside the grid's eta 2),
+# the evaluations per policy on the nondeterministic model at an equal trial budget (6000 search trials: repeats
+# 1, 3, 5 for 600, 200, 120 iterations; "PG1/repeats=k"). "fall regime": HC1 and PG1 on the deterministic model
+# in a documented condition where at least 5% of perturbation trials fall, 10 seeds.
+#
+# Margin. 2% of the reference is the smallest speed difference we call a difference: about twice the 95th
+# percentile of the simulation's own error at the start (figures/eps_and_crn_quadruped.md: 6.9 mm/s of
+# 205 mm/s, 3.4%, for one trial; re-scoring averages several).
 SPEED_MARGIN = 0.02
+SWEEP_SEEDS = 5
 CHAPTER5_RULES = tuple(
     [Rule(f"Hill Climbing 1 beats Policy Gradient 1 ({m})", "greater", f"HC1/{m}", f"PG1/{m}", "best",
           thesis="267 vs 236 mm/s (nondeterministic), 266 vs 236 (deterministic)") for m in ("deterministic",
@@ -134,20 +151,31 @@ CHAPTER5_RULES = tuple(
     + [Rule(f"The greedy version gets stuck: {v}1 beats {v}2 ({m})", "greater", f"{v}1/{m}", f"{v}2/{m}", "best",
             thesis={"HC": "267 vs 126, 266 vs 200 mm/s", "PG": "236 vs 226, 236 vs 155 mm/s"}[v])
        for v in ("HC", "PG") for m in ("deterministic", "nondeterministic")]
+    + [Rule(f"Policy gradient never finds the optimized region ({m})", "greater", f"PG1/{m} distance",
+            f"HC1/{m} distance", "distance", thesis="stated from the optima's parameters (Table 5.2)")
+       for m in ("deterministic", "nondeterministic")]
     + [Rule("Both models reach the same score (Hill Climbing 1)", "equivalent", "HC1/deterministic",
             "HC1/nondeterministic", "best", SPEED_MARGIN, thesis="266 vs 267 mm/s"),
-       Rule("Hill Climbing 1 improves on the start (thesis: +297%)", "greater", "HC1/nondeterministic", "start",
-            "best", thesis="+297% (67 -> 267 mm/s)"),
-       Rule("A higher learning rate does not help policy gradient (eta 4 and 8 against 2)", "not greater",
-            "PG1/eta>2", "PG1/eta=2", "best", SPEED_MARGIN, thesis="stated, not measured"),
-       Rule("Policy gradient still lags with 5 evaluations per policy", "greater", "HC1/nondeterministic",
-            "PG1/repeats=5", "best", thesis="3 evaluations used; more argued not to help"),
+       Rule("Hill Climbing 1 improves on the start in simulation (thesis: +297%)", "greater",
+            "HC1/nondeterministic", "start", "best", thesis="+297% (67 -> 267 mm/s)"),
+       Rule("Hill Climbing 1 improves on the start on the hardware (proxy; thesis: +155%)", "greater",
+            "HC1/nondeterministic on the proxy", "start on the proxy", "best", thesis="+155% on the Aibo"),
        Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
             "HC1/deterministic on the proxy", "HC1/nondeterministic on the proxy", "best", SPEED_MARGIN,
-            thesis="Hill Climbing 1 found the same region with both"),
-       Rule("The memo table saves wall time (nondeterministic minus deterministic seconds)", "greater",
-            "seconds/nondeterministic", "seconds/deterministic", "wall time of each run",
-            thesis="stated, not measured")])
+            thesis="Hill Climbing 1 found the same region with both")]
+    + [Rule(f"A higher learning rate does not help policy gradient (eta {k} against 2)", "not greater",
+            f"PG1/eta={k}", "PG1/eta=2", "best", SPEED_MARGIN, thesis="stated, not measured", seeds=SWEEP_SEEDS)
+       for k in (4, 8)]
+    + [Rule(f"{k} evaluation(s) per policy do no better than 3 (policy gradient, equal trials)", "not greater",
+            f"PG1/repeats={k}", "PG1/repeats=3", "best", SPEED_MARGIN, thesis="3 used, after Kohl and Stone",
+            seeds=SWEEP_SEEDS) for k in (1, 5)]
+    + [Rule("The memo table saves wall time (nondeterministic minus deterministic seconds, Hill Climbing 1)",
+            "greater", "HC1/nondeterministic seconds", "HC1/deterministic seconds", "seconds",
+            thesis="stated in trials, not measured in time"),
+       Rule("Where perturbations fall, Hill Climbing 1 beats Policy Gradient 1", "greater", "HC1/fall regime",
+            "PG1/fall regime", "best", thesis="the thesis's explanation of policy gradient's lag"),
+       Rule("Fallen perturbations tilt policy gradient's estimate more than as many others left out", "greater",
+            "PG1/fall regime tilt", "PG1/fall regime tilt by chance", "tilt", thesis="argued, not measured")])
 
 
 def mean_interval(values, seed: int = 0, resamples: int = RESAMPLES, level: float = LEVEL) -> tuple[float, float]:

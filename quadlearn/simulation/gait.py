@@ -5,8 +5,10 @@ for a quarter of the gait cycle and stands for three quarters. In stance the foo
 the ground; in swing it follows a parabola from lift-off to touch-down whose apex is `lift_height` above the
 ground. Front feet land `fore_step` ahead of their neutral point and lift off `aft_step` behind it; rear feet
 use the two mirrored (land `aft_step` ahead, lift `fore_step` behind), so the walk is front-to-back symmetric.
-The body sways sideways away from the stepping side, which keeps the crawl statically balanced. The order and the
-sway are the gait's fixed design (`GaitDesign`, part of the simulator's config), not searched parameters.
+The body sways sideways away from the stepping side, which keeps the crawl statically balanced; at fast cycle
+rates its amplitude shrinks so that the commanded sideways acceleration stays below the one that rocks the stance
+feet off the ground (notebook 04). The order and the sway are the gait's fixed design (`GaitDesign`, part of the
+simulator's config), not searched parameters.
 The ideal ground speed is 4/3 * (fore_step + aft_step) * speed. This module knows nothing of MuJoCo.
 """
 
@@ -40,6 +42,9 @@ class GaitDesign:
     swing_order: tuple[str, ...] = ("back_left", "front_left", "back_right", "front_right")  # one per quarter cycle
     sway: float = 0.15  # sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m]
     sway_lead: float = 0.125  # the sway leads the steps by this part of a cycle (each foot lifts at the same lean)
+    # Above this commanded sideways acceleration the sway rocks stance feet off the ground (a crawl keeps three
+    # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
+    sway_acceleration: float | None = 5.0  # cap on the sway's commanded sideways acceleration [m/s^2] (None: no cap)
 
     def __post_init__(self) -> None:
         order = tuple(self.swing_order)
@@ -55,6 +60,19 @@ class GaitDesign:
             raise ValueError(f"sway must be a non-negative distance [m], got {self.sway!r}")
         object.__setattr__(self, "sway", float(self.sway))
         object.__setattr__(self, "sway_lead", float(self.sway_lead))
+        if self.sway_acceleration is not None:
+            value = self.sway_acceleration
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+                    or not value > 0 or not np.isfinite(value):
+                raise ValueError(f"sway_acceleration must be a positive number [m/s^2] or None (no cap), got {value!r}")
+            object.__setattr__(self, "sway_acceleration", float(value))
+
+    def sway_at(self, speed: np.ndarray) -> np.ndarray:
+        """Return the sway amplitude [m] at cycle rates `speed` [Hz]: `sway`, capped by `sway_acceleration`."""
+        speed = np.asarray(speed, dtype=float)
+        if self.sway_acceleration is None:
+            return np.full(speed.shape, self.sway)
+        return np.minimum(self.sway, self.sway_acceleration / (2 * np.pi * np.maximum(speed, 1e-12)) ** 2)
 
     def lift_off(self) -> np.ndarray:
         """Return the phase (4,) at which each leg (LEGS order) lifts off, in cycles."""
@@ -109,9 +127,12 @@ class GaitParams:
 
 
 FIELDS = tuple(field.name for field in fields(GaitParams))
-# Bounds: the reachable, collision-free part of the workspace (checked by IK in the tests) [m, Hz].
-_LOWER = (0.50, 0.2, 0.02, 0.00, -0.05, 0.15)
-_UPPER = (0.70, 3.0, 0.20, 0.20, 0.20, 0.40)
+# The box encloses the reachable space (quadlearn.simulation.reach; its measured extent is in our Table 4.1), so
+# inside it the legs' reach and the controls' range are the limits a search meets, not these numbers [m, Hz].
+# Two bounds are limits of their own: speed >= 0.1 Hz (a ten-second trial then holds a whole cycle) and
+# lift_height >= 0.02 m (a swing foot lifted less does not clear the ground: trial.AIR_GAP).
+_LOWER = (0.30, 0.1, 0.02, -0.40, -0.40, 0.05)
+_UPPER = (0.95, 3.0, 0.40, 0.40, 0.40, 0.55)
 _INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
 # Table 4.1, ours: the smallest change per parameter that still moves the score measurably at the start, measured
 # by quadlearn.experiments.sensitivity.measure_epsilons in notebook 04 (speed 0.025 Hz, fore and aft step 0.01 m, leg width
@@ -179,6 +200,7 @@ def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DE
     along = np.where(swinging, liftoff + swing * (touchdown - liftoff), touchdown + stance * (liftoff - touchdown))
     rise = np.where(swinging, 4.0 * lift * swing * (1.0 - swing), 0.0)
     x = HIP_POSITIONS[:, 0] + _FORE * NEUTRAL_REACH + along
-    y = HIP_POSITIONS[:, 1] + _SIDE * width + design.sway * np.sin(2 * np.pi * (cycles[..., None] + design.sway_lead))
+    sway = design.sway_at(params[:, FIELDS.index("speed")])[:, None, None]
+    y = HIP_POSITIONS[:, 1] + _SIDE * width + sway * np.sin(2 * np.pi * (cycles[..., None] + design.sway_lead))
     z = TOE_RADIUS - height + rise
     return np.stack(np.broadcast_arrays(x, y, z), axis=-1)

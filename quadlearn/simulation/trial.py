@@ -27,6 +27,7 @@ from quadlearn.simulation.kinematics import (
     feedforward_controls,
     inverse_kinematics,
 )
+from quadlearn.simulation.reach import Demands
 from quadlearn.simulation.robot import RobotConfig
 from quadlearn.validation import number
 
@@ -65,8 +66,7 @@ class Plan:
     controls: np.ndarray  # (P, nstep, 12) feed-forward actuator controls, not yet clipped to their range
     starts: np.ndarray  # (P, nstate) full-physics start states
     ik_clipped: np.ndarray  # (P,) foot targets over one cycle the legs could not reach exactly
-    reach_excess: np.ndarray  # (P,) the largest distance between a foot target and the toe position reached [m]
-    control_excess: np.ndarray  # (P,) the largest excursion of a control beyond its range, as a share of the range
+    demands: Demands  # how far each policy asks beyond the legs' reach and the controls' range
 
 
 @dataclass(frozen=True)
@@ -174,6 +174,26 @@ class Simulator:
         """Return the gait clock at every physics step [s]: negative while settling, 0 when the trial starts."""
         return (np.arange(self.nstep) - self.settle_steps) * self.timestep
 
+    def demands(self, params: np.ndarray) -> Demands:
+        """Return how far policies (P, 6) ask beyond the legs' reach and the controls' range over one gait cycle."""
+        return self._cycle(params)[2]
+
+    def _cycle(self, params: np.ndarray):
+        """Return the IK solution and actuator lengths (P, CYCLE_SAMPLES, 12) of one cycle, and their Demands.
+
+        Between samples the lengths move linearly, so the feed-forward control (length + tau * rate) reaches
+        its extremes at a sample, with the rate of the segment on either side of it.
+        """
+        solution = inverse_kinematics(foot_targets(params, np.arange(CYCLE_SAMPLES) / CYCLE_SAMPLES, self.config.gait))
+        lengths = actuator_lengths(solution.joints)  # (P, N, 12)
+        rate = (np.roll(lengths, -1, axis=1) - lengths) * (CYCLE_SAMPLES * params[:, 1, None, None])  # per second
+        lead = self._tau * rate  # segment k runs from sample k to k + 1
+        controls = np.concatenate([lengths + lead, np.roll(lengths, -1, axis=1) + lead], axis=1)
+        span = self._ctrl_high - self._ctrl_low
+        beyond = np.maximum((controls.max(axis=1) - self._ctrl_high) / span,
+                            (self._ctrl_low - controls.min(axis=1)) / span)
+        return solution, lengths, Demands(solution.error.max(axis=(1, 2)), np.maximum(beyond.max(axis=1), 0.0))
+
     def plan(self, params: np.ndarray) -> Plan:
         """Return the Plan of policies (P, 6): noise-free controls, start states, and how far out of reach they ask.
 
@@ -181,8 +201,7 @@ class Simulator:
         actuator lengths linearly in phase (lift-off and touch-down fall on samples). The controls then
         feed forward the activation filter (kinematics.feedforward_controls).
         """
-        solution = inverse_kinematics(foot_targets(params, np.arange(CYCLE_SAMPLES) / CYCLE_SAMPLES, self.config.gait))
-        lengths = actuator_lengths(solution.joints)  # (P, N, 12)
+        solution, lengths, demands = self._cycle(params)
         position = gait_cycles(params, self.times) * CYCLE_SAMPLES  # (P, nstep), in samples
         below = np.floor(position)
         weight = (position - below)[..., None]
@@ -196,10 +215,7 @@ class Simulator:
         path += above  # = below's lengths * (1 - weight) + above's * weight, without temporaries
         controls = feedforward_controls(path, self.timestep, self._tau)
         starts = robot.initial_states(self.model, solution.joints[:, 0], params[:, 0])
-        span = self._ctrl_high - self._ctrl_low
-        beyond = np.maximum((controls.max(axis=1) - self._ctrl_high) / span, (self._ctrl_low - controls.min(axis=1)) / span)
-        return Plan(controls, starts, np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2)),
-                    solution.error.max(axis=(1, 2)), np.maximum(beyond.max(axis=1), 0.0))
+        return Plan(controls, starts, np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2)), demands)
 
     def noise_draws(self, seeds: np.ndarray) -> np.ndarray:
         """Return the joint noise of each trial seed per noise period (P, periods, 12): Gaussian, sigma = noise x
@@ -269,8 +285,8 @@ class Simulator:
             distance=distance, speed_mm_s=1000.0 * speed, leg_lengths_per_s=speed / robot.LEG_LENGTH, fell=fell,
             fall_time=np.where(fell, first * self.timestep, np.nan),
             airborne_fraction=(airborne & within).sum(axis=1) / within.sum(axis=1), heading_drift=drift,
-            diverged=diverged, ik_clipped=plan.ik_clipped, reach_excess=plan.reach_excess,
-            control_excess=plan.control_excess,
+            diverged=diverged, ik_clipped=plan.ik_clipped, reach_excess=plan.demands.reach_excess,
+            control_excess=plan.demands.control_excess,
             recording=self._recording(state, sensors) if record else None)
 
     def _recording(self, state: np.ndarray, sensors: np.ndarray) -> Recording:
