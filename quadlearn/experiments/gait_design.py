@@ -24,12 +24,14 @@ def alternating_orders() -> list[tuple[str, ...]]:
 
 
 def _trials(config: SimulatorConfig, design: GaitDesign, policies: np.ndarray, seeds: np.ndarray) -> dict:
-    """Return per trial: speed, fall, heading drift, and the least any foot rose above standing in the trial [m]."""
+    """Return per trial: speed, fall, heading drift, the least any foot rose above standing in the trial [m], and
+    the fraction of time two or more feet were off the ground."""
     with Simulator(dataclasses.replace(config, gait=design)) as sim:
         out = sim.run(policies, seeds, record=True)
     toe_height = out.recording.toe_position[..., 2] - TOE_RADIUS  # (P, T, 4) above resting on flat ground
     return {"speed_mm_s": out.speed_mm_s.tolist(), "fell": out.fell.tolist(), "heading_drift": out.heading_drift.tolist(),
-            "least_foot_rise": toe_height.max(axis=1).min(axis=1).tolist()}
+            "least_foot_rise": toe_height.max(axis=1).min(axis=1).tolist(),
+            "two_feet_up": out.airborne_fraction.tolist()}
 
 
 def order_study(config: SimulatorConfig, start: np.ndarray, rates: list[float], seeds: int, seed: int = 0) -> dict:
@@ -61,23 +63,28 @@ def order_table(data: dict) -> pd.DataFrame:
 
 def sway_study(config: SimulatorConfig, policies: dict[str, np.ndarray], sways: list[float], seeds: int,
                seed: int = 0) -> dict:
-    """Return raw trials of each named policy at each sway amplitude [m]."""
+    """Return raw trials of each named policy at each fixed sway amplitude [m] (no acceleration cap), and the
+    amplitude our design gives each policy."""
     rng = np.random.default_rng(seed)
     rows = []
     for name, policy in policies.items():
         for sway in sways:
-            trials = _trials(config, dataclasses.replace(config.gait, sway=sway), np.repeat(policy[None], seeds, axis=0),
+            fixed = dataclasses.replace(config.gait, sway=sway, sway_acceleration=None)
+            trials = _trials(config, fixed, np.repeat(policy[None], seeds, axis=0),
                              rng.integers(0, _SEED_BOUND, size=seeds))
             rows.append({"policy": name, "sway": sway, "speed_hz": float(policy[FIELDS.index("speed")]), **trials})
-    return {"rows": rows, "chosen": config.gait.sway}
+    ours = {name: float(config.gait.sway_at(policy[FIELDS.index("speed")])) for name, policy in policies.items()}
+    return {"rows": rows, "ours": ours, "cap": config.gait.sway_acceleration}
 
 
 def sway_table(data: dict) -> pd.DataFrame:
-    """Return, per policy and sway amplitude, speed, falls, heading drift, foot rise and the commanded sideways
-    acceleration of the sway (amplitude x (2 pi f)^2)."""
+    """Return, per policy and sway amplitude, speed, falls, the time with two or more feet up, heading drift, foot
+    rise, the commanded sideways acceleration of the sway (amplitude x (2 pi f)^2) and our design's amplitude."""
     return pd.DataFrame([{
-        "policy": row["policy"], "sway [m]": row["sway"], "ours": row["sway"] == data["chosen"],
+        "policy": row["policy"], "cycle rate [Hz]": row["speed_hz"], "sway [m]": row["sway"],
+        "our sway here [m]": data["ours"][row["policy"]],
         "sway acceleration [m/s^2]": row["sway"] * (2 * np.pi * row["speed_hz"]) ** 2, "trials": len(row["fell"]),
         "speed [mm/s]": np.mean(row["speed_mm_s"]), "sd [mm/s]": np.std(row["speed_mm_s"], ddof=1),
-        "falls": int(np.sum(row["fell"])), "|heading drift| [deg]": np.mean(np.abs(row["heading_drift"])),
+        "two or more feet up": np.mean(row["two_feet_up"]), "falls": int(np.sum(row["fell"])),
+        "|heading drift| [deg]": np.mean(np.abs(row["heading_drift"])),
         "least foot rise [m]": min(row["least_foot_rise"])} for row in data["rows"]])

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from quadlearn.simulation.gait import FIELDS, UNITS, GaitParams
+from quadlearn.simulation.gait import BOUND_REASONS, ENCLOSES, FIELDS, UNITS, GaitParams
 from quadlearn.simulation.reach import CONTROL_TOLERANCE, REACH_TOLERANCE
 from quadlearn.simulation.trial import Simulator
 
@@ -66,4 +66,63 @@ def limits_table(data: dict) -> pd.DataFrame:
         else:
             entry |= {"lowest": np.nan, "ended below by": "", "highest": np.nan, "ended above by": ""}
         rows.append(entry)
+    return pd.DataFrame(rows)
+
+
+def reachable_extent(sim: Simulator, start: np.ndarray, steps: int = 1000, points: int = 41, seed: int = 0) -> dict:
+    """Return a hit-and-run walk through the reachable part of the box from `start`, and, per parameter, the
+    walk's lowest and highest policies with what a small step further out asks (reach, control range, box).
+
+    Each step draws a direction (scaled by the box), finds the run of reachable points around the current policy
+    on that line (`points` across half the box each way) and moves to one of them at random."""
+    rng = np.random.default_rng(seed)
+    low, high = GaitParams.LOWER.to_array(), GaitParams.UPPER.to_array()
+    shares = np.linspace(-0.5, 0.5, points)
+    centre = points // 2
+    policy, walk = np.asarray(start, dtype=float), []
+    for _ in range(steps):
+        direction = rng.standard_normal(len(FIELDS)) * (high - low)
+        direction /= np.linalg.norm(direction / (high - low))
+        line = policy + shares[:, None] * direction * np.linalg.norm(high - low) / np.sqrt(len(FIELDS))
+        inside = ((line >= low) & (line <= high)).all(axis=1)
+        inside[inside] = sim.demands(line[inside]).reachable
+        first, last = centre, centre
+        while first > 0 and inside[first - 1]:
+            first -= 1
+        while last < points - 1 and inside[last + 1]:
+            last += 1
+        policy = line[rng.integers(first, last + 1)]
+        walk.append(policy)
+    walk = np.array(walk)
+    extremes = []
+    for j, field in enumerate(FIELDS):
+        for side, index in (("lowest", walk[:, j].argmin()), ("highest", walk[:, j].argmax())):
+            beyond = walk[index].copy()
+            beyond[j] += (-1 if side == "lowest" else 1) * GaitParams.EPSILON.to_array()[j] / 4
+            demands = sim.demands(beyond[None])
+            extremes.append({"parameter": field, "side": side, "policy": walk[index].tolist(),
+                             "beyond_in_box": bool(low[j] <= beyond[j] <= high[j]),
+                             "reach_excess": float(demands.reach_excess[0]),
+                             "control_excess": float(demands.control_excess[0])})
+    return {"start": list(map(float, start)), "steps": steps, "walk": walk.tolist(), "extremes": extremes,
+            "reach_tolerance": REACH_TOLERANCE, "control_tolerance": CONTROL_TOLERANCE}
+
+
+def bounds_table(data: dict) -> pd.DataFrame:
+    """Return, per parameter, the box's bounds and their reasons beside the reachable space's sampled extent and
+    what a step past each end of it asks (our Table 4.1's bounds)."""
+    rows = []
+    extremes = {(e["parameter"], e["side"]): e for e in data["extremes"]}
+    for j, field in enumerate(FIELDS):
+        row = {"parameter": field, "unit": UNITS[field]}
+        for side, bound, box in (("lowest", "lower", GaitParams.LOWER), ("highest", "upper", GaitParams.UPPER)):
+            extreme = extremes[field, side]
+            limits = [name for name, bad in (("reach", extreme["reach_excess"] > data["reach_tolerance"]),
+                                            ("control range", extreme["control_excess"] > data["control_tolerance"]))
+                      if bad]
+            row |= {f"{bound} (box)": getattr(box, field), f"why {bound}": BOUND_REASONS.get((field, bound), ENCLOSES),
+                    f"reachable {side}": extreme["policy"][j],
+                    f"past the {side} asks": " and ".join(limits) if limits else
+                    ("the box" if not extreme["beyond_in_box"] else "nothing (the walk stopped short)")}
+        rows.append(row)
     return pd.DataFrame(rows)

@@ -127,12 +127,18 @@ class GaitParams:
 
 
 FIELDS = tuple(field.name for field in fields(GaitParams))
-# The box encloses the reachable space (quadlearn.simulation.reach; its measured extent is in our Table 4.1), so
-# inside it the legs' reach and the controls' range are the limits a search meets, not these numbers [m, Hz].
-# Two bounds are limits of their own: speed >= 0.1 Hz (a ten-second trial then holds a whole cycle) and
-# lift_height >= 0.02 m (a swing foot lifted less does not clear the ground: trial.AIR_GAP).
-_LOWER = (0.30, 0.1, 0.02, -0.40, -0.40, 0.05)
-_UPPER = (0.95, 3.0, 0.40, 0.40, 0.40, 0.55)
+# The box encloses the reachable space (quadlearn.simulation.reach; its sampled extent is in our Table 4.1's
+# bounds), so inside it the legs' reach and the controls' range are the limits a search meets [m, Hz]. Four bounds
+# are limits of their own, with their reasons in BOUND_REASONS.
+_LOWER = (0.20, 0.1, 0.02, -0.40, -0.40, 0.0)
+_UPPER = (0.95, 3.0, 0.40, 0.40, 0.40, 0.70)
+ENCLOSES = "encloses the reachable space: the legs' reach or the control range ends it first"
+BOUND_REASONS = {
+    ("speed", "lower"): "a ten-second trial holds at least one whole cycle",
+    ("speed", "upper"): "a swing then lasts 83 ms, less than the servos' 0.1 s time constant: faster stepping "
+                        "would rely on the feed-forward outrunning the servos' lag exactly, as no real servo does",
+    ("lift_height", "lower"): "a swing foot lifted less does not clear the ground (trial.AIR_GAP)",
+    ("leg_width", "lower"): "a foot inside the line of its hip would swing its leg under the torso"}
 _INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
 # Table 4.1, ours: the smallest change per parameter that still moves the score measurably at the start, measured
 # by quadlearn.experiments.sensitivity.measure_epsilons in notebook 04 (speed 0.025 Hz, fore and aft step 0.01 m, leg width
