@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from quadlearn.reporting import results
 from quadlearn.reporting.decisions import CHAPTER5_RULES, KINDS, bootstrap_interval, compare, hedges_g, verdict
 
 RNG = np.random.default_rng(12)
@@ -91,3 +92,23 @@ def test_the_chapter_5_rules_are_well_formed_and_each_claim_is_decided_once():
     for rule in CHAPTER5_RULES:
         assert rule.kind in KINDS and rule.margin_share >= 0 and rule.a != rule.b
         assert rule.kind == "greater" or rule.margin_share > 0, f"{rule.claim}: an equivalence needs a margin"
+
+
+def test_the_chapter_5_claims_on_synthetic_groups_with_known_effects():
+    rng = np.random.default_rng(5)
+    groups = {"HC1/deterministic": 500 + rng.normal(0, 5, 10), "PG1/deterministic": 450 + rng.normal(0, 5, 10),
+              "HC1/nondeterministic": 500 + rng.normal(0, 5, 10), "PG1/nondeterministic": 500 + rng.normal(0, 5, 10),
+              "PG1/eta=4": 450 + rng.normal(0, 5, 5), "PG1/eta=2": 450 + rng.normal(0, 5, 5)}
+    table = results.claims(groups).set_index("claim")
+    verdicts = table.verdict
+    assert verdicts["Hill Climbing 1 beats Policy Gradient 1 (deterministic)"] == "reproduced"
+    # the same distribution on both sides: the interval covers zero and reaches past the margin of 0
+    assert verdicts["Hill Climbing 1 beats Policy Gradient 1 (nondeterministic)"] == "inconclusive"
+    assert verdicts["A higher learning rate does not help policy gradient (eta 4 against 2)"] == "reproduced"
+    row = table.loc["Hill Climbing 1 beats Policy Gradient 1 (deterministic)"]
+    assert row["95% interval, low"] > 40 and row["95% interval, high"] < 60 and row["Hedges g"] > 5
+    missing = table.loc["The memo table saves wall time (nondeterministic minus deterministic seconds, Hill Climbing 1)"]
+    assert missing.verdict == "not measured" and "HC1/nondeterministic seconds" in missing.why
+    few = results.claims(groups | {"PG1/eta=8": groups["PG1/eta=4"][:3]}).set_index("claim").loc[
+        "A higher learning rate does not help policy gradient (eta 8 against 2)"]
+    assert few.verdict == "not measured" and "needs 5" in few.why

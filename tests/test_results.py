@@ -6,16 +6,18 @@ import json
 import pandas as pd
 import pytest
 
-import quadlearn as ql
 from quadlearn.experiments.config import override
 from quadlearn.experiments.grid import run_cell
 from quadlearn.experiments.store import load_traces, open_store, store_config
 from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme, results
 from quadlearn.reporting.notebook_runner import FIGURES
+from quadlearn.simulation.gait import BOUND_REASONS
 
 DATA = FIGURES / "data"
-CHAPTER5 = results.chapter5_tables(DATA / "grid", results.load_trials(FIGURES), ql.GaitParams.initial())
+TRIALS = results.load_trials(FIGURES)
+CHAPTER5 = results.chapter5_tables(DATA / "grid", TRIALS) | results.analysis_tables(
+    DATA / "grid", TRIALS, results.load_trials(FIGURES, "sweep_trials"), results.load_trials(FIGURES, "memo_wall_time"))
 
 
 @pytest.mark.parametrize("name", sorted(CHAPTER5))
@@ -50,8 +52,21 @@ def test_the_manifest_and_the_artifacts_match_one_to_one():
         assert {"notebook", "parameters", "seeds", "commit", "seconds_since_start"} <= set(entry)
         assert entry["parameters"]["profile"] == "full"
     on_disk = {p.relative_to(FIGURES).as_posix() for p in FIGURES.rglob("*") if p.is_file()}
-    store_cells = {name for name in on_disk if name.startswith("data/grid/cells/")}  # described by data/grid/*
+    store_cells = {name for name in on_disk if "/cells/" in name}  # each store's cells: described by its config and runs
     assert on_disk - store_cells - {"manifest.json"} == set(manifest)
+
+
+def test_no_chapter_5_optimum_sits_at_a_bound_that_is_not_physical():
+    for run, limits in TRIALS["limits"].items():
+        for field, sides in limits.items():
+            for direction, stop in sides.items():
+                bound = {"down": "lower", "up": "upper"}[direction]
+                assert stop != "the box" or (field, bound) in BOUND_REASONS, f"{run} sits at the box's {bound} {field}"
+
+
+def test_every_chapter_5_optimum_is_a_crawl_with_two_feet_up_less_than_5_percent_of_the_time():
+    worst = {run: sum(up) / len(up) for run, up in TRIALS["two_feet_up"].items()}
+    assert max(worst.values()) < 0.05, max(worst.items(), key=lambda item: item[1])
 
 
 def test_the_readme_tables_are_the_committed_ones():

@@ -66,7 +66,7 @@ def smallest_measurable(data: dict) -> pd.Series:
 
 
 def table_4_1(data: dict) -> pd.DataFrame:
-    """Return our Table 4.1: per parameter its unit, initial value, epsilon, smallest measurable step and bounds."""
+    """Return our Table 4.1: per parameter its unit, initial value, epsilon and smallest measurable step (the
+    bounds and their reasons are `quadlearn.experiments.space.bounds_table`)."""
     return pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data["start"],
-                         "epsilon": GaitParams.EPSILON.to_array(), "smallest measurable step": smallest_measurable(data).to_numpy(),
-                         "lower": GaitParams.LOWER.to_array(), "upper": GaitParams.UPPER.to_array()})
+                         "epsilon": GaitParams.EPSILON.to_array(), "smallest measurable step": smallest_measurable(data).to_numpy()})

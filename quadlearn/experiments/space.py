@@ -97,15 +97,30 @@ def reachable_extent(sim: Simulator, start: np.ndarray, steps: int = 1000, point
     extremes = []
     for j, field in enumerate(FIELDS):
         for side, index in (("lowest", walk[:, j].argmin()), ("highest", walk[:, j].argmax())):
-            beyond = walk[index].copy()
-            beyond[j] += (-1 if side == "lowest" else 1) * GaitParams.EPSILON.to_array()[j] / 4
-            demands = sim.demands(beyond[None])
+            direction = "down" if side == "lowest" else "up"
             extremes.append({"parameter": field, "side": side, "policy": walk[index].tolist(),
-                             "beyond_in_box": bool(low[j] <= beyond[j] <= high[j]),
-                             "reach_excess": float(demands.reach_excess[0]),
-                             "control_excess": float(demands.control_excess[0])})
-    return {"start": list(map(float, start)), "steps": steps, "walk": walk.tolist(), "extremes": extremes,
-            "reach_tolerance": REACH_TOLERANCE, "control_tolerance": CONTROL_TOLERANCE}
+                             "past it": limits_at(sim, walk[index])[field][direction]})
+    return {"start": list(map(float, start)), "steps": steps, "walk": walk.tolist(), "extremes": extremes}
+
+
+def limits_at(sim: Simulator, policy: np.ndarray) -> dict[str, dict[str, str]]:
+    """Return, per parameter and direction ("down", "up"), what a quarter-epsilon step from `policy` runs into:
+    "" (nothing: it stays reachable), "the box", "reach", "control range" or "reach and control range"."""
+    low, high = GaitParams.LOWER.to_array(), GaitParams.UPPER.to_array()
+    steps = np.diag(GaitParams.EPSILON.to_array() / 4)
+    moved = np.concatenate([policy - steps, policy + steps])  # (12, 6): every parameter down, then up
+    demands = sim.demands(moved)
+    limits = {}
+    for k, point in enumerate(moved):
+        j, direction = k % len(FIELDS), ("down", "up")[k // len(FIELDS)]
+        if not (low[j] <= point[j] <= high[j]):
+            reason = "the box"
+        else:
+            reason = " and ".join(name for name, bad in (
+                ("reach", demands.reach_excess[k] > REACH_TOLERANCE),
+                ("control range", demands.control_excess[k] > CONTROL_TOLERANCE)) if bad)
+        limits.setdefault(FIELDS[j], {})[direction] = reason
+    return limits
 
 
 def bounds_table(data: dict) -> pd.DataFrame:
@@ -117,12 +132,8 @@ def bounds_table(data: dict) -> pd.DataFrame:
         row = {"parameter": field, "unit": UNITS[field]}
         for side, bound, box in (("lowest", "lower", GaitParams.LOWER), ("highest", "upper", GaitParams.UPPER)):
             extreme = extremes[field, side]
-            limits = [name for name, bad in (("reach", extreme["reach_excess"] > data["reach_tolerance"]),
-                                            ("control range", extreme["control_excess"] > data["control_tolerance"]))
-                      if bad]
             row |= {f"{bound} (box)": getattr(box, field), f"why {bound}": BOUND_REASONS.get((field, bound), ENCLOSES),
                     f"reachable {side}": extreme["policy"][j],
-                    f"past the {side} asks": " and ".join(limits) if limits else
-                    ("the box" if not extreme["beyond_in_box"] else "nothing (the walk stopped short)")}
+                    f"past the {side} asks": extreme["past it"] or "nothing (the walk stopped short)"}
         rows.append(row)
     return pd.DataFrame(rows)

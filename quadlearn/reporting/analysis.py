@@ -1,6 +1,6 @@
 """Section 5.2's analyses of a stored grid: falls during the search, how far they tilt policy gradient's step,
-the part of its step the bounds take away, how fast each learner gets near its best, and what the memo table
-saves. Each is a function of the stored traces or the `load_grid` table, so a test can recompute its table."""
+how often the reachable space cut a move back, how fast each learner gets near its best, and what the memo
+table saves. Each is a function of the stored traces or the `load_grid` table, so a test can recompute its table."""
 
 from __future__ import annotations
 
@@ -25,43 +25,73 @@ def falls_during_search(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
     return table.agg({"perturbations": "sum", "fell (share)": "mean", "iterations with a fall": "sum"}).reset_index()
 
 
+def _direction(scores: np.ndarray, signs: np.ndarray, epsilon: np.ndarray) -> np.ndarray:
+    """Return policy gradient's step direction in epsilon units (unit length, or zero)."""
+    return gradient_step(scores, signs, epsilon, 1.0) / epsilon
+
+
+def _angle(u: np.ndarray, v: np.ndarray) -> float:
+    norms = np.linalg.norm(u) * np.linalg.norm(v)
+    return float(np.degrees(np.arccos(np.clip(u @ v / norms, -1, 1)))) if norms > 0 else np.nan
+
+
+def gradient_tilt(trace: SearchTrace, epsilon: np.ndarray, seed: int = 0) -> tuple[float, float, int]:
+    """Return, over a policy-gradient run's iterations where some perturbations fell (not all), the mean angle
+    [deg] between the step from all perturbations and the step without the fallen ones; the same with as many
+    perturbations left out at random from those that did not fall (the tilt by chance); and the iterations."""
+    rng = np.random.default_rng(seed)
+    tilts, chance = [], []
+    for signs, scores, fell in zip(trace.perturbation_signs[1:], trace.perturbation_scores[1:],
+                                   trace.perturbation_falls[1:]):
+        fell, signs, scores = np.array(fell) > 0, np.array(signs), np.array(scores)
+        standing = np.flatnonzero(~fell)
+        if not fell.any() or fell.sum() >= len(standing):
+            continue
+        taken = _direction(scores, signs, epsilon)
+        tilts.append(_angle(taken, _direction(scores[~fell], signs[~fell], epsilon)))
+        kept = np.setdiff1d(np.arange(len(scores)), rng.choice(standing, size=int(fell.sum()), replace=False))
+        chance.append(_angle(taken, _direction(scores[kept], signs[kept], epsilon)))
+    return float(np.nanmean(tilts)) if tilts else np.nan, float(np.nanmean(chance)) if chance else np.nan, len(tilts)
+
+
 def gradient_tilt_from_falls(traces: dict[Cell, SearchTrace], epsilon: np.ndarray) -> pd.DataFrame:
-    """Return the angle between policy gradient's step with and without its fallen perturbations, where some fell."""
-    angles = []
-    for (algorithm, _, _), trace in traces.items():
-        if not algorithm.startswith("PG"):
-            continue
-        for signs, scores, fell in zip(trace.perturbation_signs[1:], trace.perturbation_scores[1:],
-                                       trace.perturbation_falls[1:]):
-            fell, signs, scores = np.array(fell), np.array(signs), np.array(scores)
-            if fell.any() and not fell.all():
-                taken = gradient_step(scores, signs, epsilon, 1.0) / epsilon
-                without = gradient_step(scores[fell == 0], signs[fell == 0], epsilon, 1.0) / epsilon
-                norms = np.linalg.norm(taken) * np.linalg.norm(without)
-                if norms > 0:
-                    angles.append(np.degrees(np.arccos(np.clip(taken @ without / norms, -1, 1))))
-    return pd.DataFrame([{"policy-gradient iterations with a fallen perturbation": len(angles),
-                          "median tilt [deg]": np.median(angles) if angles else np.nan,
-                          "largest tilt [deg]": max(angles) if angles else np.nan}])
-
-
-def step_lost_to_bounds(traces: dict[Cell, SearchTrace], epsilon: np.ndarray) -> pd.DataFrame:
-    """Return, per model, the mean and median share of Policy Gradient 1's step (in epsilon units) that clipping
-    to the bounds took away."""
-    lost = []
+    """Return, per policy-gradient algorithm and model, the runs and iterations with a fallen perturbation and
+    the mean tilt of the step by its fallen perturbations against the tilt by as many others (`gradient_tilt`)."""
+    rows = []
     for (algorithm, model, seed), trace in traces.items():
-        if algorithm != "PG1":
-            continue
-        eta = trace.settings["eta"]
-        for i in range(1, len(trace.policies)):
-            intended = gradient_step(np.array(trace.perturbation_scores[i]), np.array(trace.perturbation_signs[i]),
-                                     epsilon, eta) / epsilon
-            actual = (np.array(trace.policies[i]) - np.array(trace.policies[i - 1])) / epsilon
-            if np.linalg.norm(intended) > 0:
-                lost.append({"model": model, "share of the step lost to the bounds":
-                             1 - np.linalg.norm(actual) / np.linalg.norm(intended)})
-    lost = pd.DataFrame(lost)
-    return lost.groupby("model")["share of the step lost to the bounds"].agg(["mean", "median"]).reset_index()
+        if algorithm.startswith("PG"):
+            tilt, chance, iterations = gradient_tilt(trace, epsilon, seed)
+            rows.append({"algorithm": algorithm, "model": model, "seed": seed, "iterations": iterations,
+                         "tilt [deg]": tilt, "tilt by chance [deg]": chance})
+    frame = pd.DataFrame(rows)
+    return frame.groupby(["algorithm", "model"]).agg(
+        runs=("seed", "size"), **{"iterations with a fallen perturbation": ("iterations", "sum"),
+                                  "mean tilt [deg]": ("tilt [deg]", "mean"),
+                                  "mean tilt by chance [deg]": ("tilt by chance [deg]", "mean")}).reset_index()
+
+
+def space_boundary(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
+    """Return, per algorithm and model, how often the reachable space cut a move back: the share of perturbations
+    cut (and cut to nothing), how far those asked beyond the legs' reach and the controls' range, and for policy
+    gradient the share of its steps cut and the mean share of a step kept."""
+    rows = []
+    for (algorithm, model, seed), trace in traces.items():
+        kept = np.concatenate([np.array(k, dtype=float) for k in trace.perturbation_kept[1:]])
+        reach = np.concatenate([np.array(r, dtype=float) for r in trace.perturbation_reach_asked[1:]])
+        control = np.concatenate([np.array(c, dtype=float) for c in trace.perturbation_control_asked[1:]])
+        steps = np.array(trace.step_kept[1:])
+        cut = kept < 1
+        rows.append({"algorithm": algorithm, "model": model, "perturbations": len(kept),
+                     "cut back": cut.mean(), "cut to nothing": (kept == 0).mean(),
+                     "asked beyond reach when cut, mean [mm]": 1000 * reach[cut].mean() if cut.any() else np.nan,
+                     "asked beyond reach, most [mm]": 1000 * reach.max(initial=0.0),
+                     "asked beyond the control range, most [share]": control.max(initial=0.0),
+                     "steps cut back": (steps < 1).mean() if algorithm.startswith("PG") else np.nan,
+                     "share of a step kept, mean": steps.mean() if algorithm.startswith("PG") else np.nan})
+    frame = pd.DataFrame(rows)
+    return frame.groupby(["algorithm", "model"]).agg(
+        runs=("perturbations", "size"), perturbations=("perturbations", "sum"),
+        **{name: (name, "max" if "most" in name else "mean") for name in frame.columns[3:]}).reset_index()
 
 
 def learning_speed(grid: pd.DataFrame, share: float = 0.9) -> pd.DataFrame:

@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quadlearn.experiments.sweeps import SWEEP_SEEDS
+
 KINDS = ("greater", "equivalent", "not greater")
 VERDICTS = ("reproduced", "not reproduced", "inconclusive")
 LEVEL = 0.95  # two-sided interval
@@ -143,7 +145,6 @@ class Rule:
 # percentile of the simulation's own error at the start (figures/eps_and_crn_quadruped.md: 6.9 mm/s of
 # 205 mm/s, 3.4%, for one trial; re-scoring averages several).
 SPEED_MARGIN = 0.02
-SWEEP_SEEDS = 5
 CHAPTER5_RULES = tuple(
     [Rule(f"Hill Climbing 1 beats Policy Gradient 1 ({m})", "greater", f"HC1/{m}", f"PG1/{m}", "best",
           thesis="267 vs 236 mm/s (nondeterministic), 266 vs 236 (deterministic)") for m in ("deterministic",

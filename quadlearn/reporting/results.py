@@ -7,17 +7,20 @@ The thesis's numbers are kept here as constants, beside ours, never mixed into t
 from __future__ import annotations
 
 import json
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from quadlearn.experiments import proxy
+from quadlearn.experiments import proxy, space
 from quadlearn.experiments.config import Config
-from quadlearn.experiments.store import load_grid, load_traces
+from quadlearn.experiments.store import load_grid, load_traces, store_config
+from quadlearn.experiments.sweeps import GRID_REFERENCES
 from quadlearn.learning.learners import LEARNERS, THESIS_LEARNERS
 from quadlearn.learning.models import MODEL_KINDS as MODELS
 from quadlearn.reporting import analysis
+from quadlearn.reporting.decisions import CHAPTER5_RULES, compare, mean_interval
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator
@@ -59,13 +62,10 @@ def best_per_run(grid: pd.DataFrame) -> pd.DataFrame:
     return rows.reset_index(drop=True)
 
 
-def table_5_1(grid: pd.DataFrame, initial_scores: list[float], reevaluated: dict[str, list[float]]) -> pd.DataFrame:
-    """Return Table 5.1: per algorithm and model, the best score over seeds, beside the thesis.
-
-    `initial_scores`: fresh trials of the initial gait [mm/s] (the reference for improvements);
-    `reevaluated`: for "algorithm/model/seed", fresh trials of that run's best policy [mm/s].
-    """
-    initial = float(np.mean(initial_scores))
+def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
+    """Return Table 5.1: per algorithm and model, the best held score over seeds and the best policies re-scored
+    on fresh trials (`fresh_trials`), with 95% bootstrap intervals over seeds, beside the thesis."""
+    initial = float(np.mean(trials["start"]))
     best = best_per_run(grid)
     rows = []
     for algorithm, title in ALGORITHMS.items():
@@ -73,16 +73,21 @@ def table_5_1(grid: pd.DataFrame, initial_scores: list[float], reevaluated: dict
             runs = best[(best.algorithm == algorithm) & (best.model == model)]
             if runs.empty:
                 continue
-            fresh = np.array([np.mean(reevaluated[f"{algorithm}/{model}/{seed}"]) for seed in runs.seed])
+            keys = [_key(row) for row in runs.itertuples()]
+            fresh = np.array([np.mean(trials["reevaluated"][key]) for key in keys])
+            up = np.array([np.mean(trials["two_feet_up"][key]) for key in keys])
+            low, high = mean_interval(fresh) if len(fresh) > 1 else (np.nan, np.nan)
             thesis = THESIS_TABLE_5_1[(algorithm, model)]
             rows.append({
                 "algorithm": title, "model": model, "seeds": len(runs),
                 "best held score, mean [mm/s]": runs.score.mean(), "sd": runs.score.std(ddof=1),
                 "min": runs.score.min(), "max": runs.score.max(),
-                "best policy re-scored, mean [mm/s]": fresh.mean(), "re-scored sd": fresh.std(ddof=1),
-                "re-scored [leg lengths/s]": fresh.mean() / 1000 / LEG_LENGTH,
+                "best policy re-scored, mean [mm/s]": fresh.mean(), "95% interval, low": low, "95% interval, high": high,
+                "re-scored sd": fresh.std(ddof=1), "re-scored [leg lengths/s]": fresh.mean() / 1000 / LEG_LENGTH,
+                "leg lengths/s, low": low / 1000 / LEG_LENGTH, "leg lengths/s, high": high / 1000 / LEG_LENGTH,
                 "improvement over start (re-scored)": fresh.mean() / initial,
-                "thesis [mm/s]": thesis, "thesis improvement": thesis / THESIS_INITIAL_MM_S})
+                "two or more feet up, worst run": up.max(), "thesis [mm/s]": thesis,
+                "thesis improvement": thesis / THESIS_INITIAL_MM_S})
     return pd.DataFrame(rows)
 
 
@@ -107,11 +112,12 @@ def table_5_2(grid: pd.DataFrame, initial: GaitParams) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def table_5_3(trials: dict[str, list[float]]) -> pd.DataFrame:
-    """Return Table 5.3 on the simulated hardware proxy: initial vs optimized (speed cut) in three units."""
+def table_5_3(trials: dict) -> pd.DataFrame:
+    """Return Table 5.3 on the simulated hardware proxy: the start against the best Hill Climbing 1 policy (its
+    speed cut), in three units."""
     rows = []
-    for policy in ("initial", "optimized"):
-        scores = np.array(trials[policy])
+    for policy, scores in (("initial", trials["proxy_start"]), ("optimized", trials["proxy_runs"][trials["optimum_run"]])):
+        scores = np.array(scores)
         thesis = THESIS_TABLE_5_3[policy]
         rows.append({"policy (simulated hardware proxy)": policy, "trials": len(scores),
                      "mm/s": scores.mean(), "sd [mm/s]": scores.std(ddof=1), "inches/s": scores.mean() / MM_PER_INCH,
@@ -123,105 +129,180 @@ def table_5_3(trials: dict[str, list[float]]) -> pd.DataFrame:
     return table
 
 
-def _verdict(share: float) -> str:
-    return "reproduced" if share == 1 else "partly" if share > 0 else "not reproduced"
-
-
-def claims(grid: pd.DataFrame, table51: pd.DataFrame, initial: GaitParams) -> pd.DataFrame:
-    """Return each claim of the thesis with our verdict and the evidence, by fixed rules stated in the evidence."""
-    rescored = table51.set_index(["algorithm", "model"])["best policy re-scored, mean [mm/s]"]
+def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
+    """Return, per algorithm, model and parameter, in how many runs the best policy cannot move a quarter
+    epsilon down or up without leaving the space, and what stops it (reach, control range, the box)."""
     best = best_per_run(grid)
     rows = []
+    for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
+        for field in FIELDS:
+            row = {"algorithm": algorithm, "model": model, "parameter": field, "runs": len(runs)}
+            for direction in ("down", "up"):
+                stops = Counter(trials["limits"][_key(r)][field][direction] for r in runs.itertuples())
+                stops.pop("", None)
+                row[f"stopped {direction}"] = sum(stops.values())
+                row[f"{direction}: by"] = ", ".join(f"{name} ({count})" for name, count in stops.most_common())
+            rows.append(row)
+    return pd.DataFrame(rows)
 
-    def compare(better: str, worse: str) -> tuple[float, str]:
-        wins = [rescored[(ALGORITHMS[better], m)] > rescored[(ALGORITHMS[worse], m)] for m in MODELS]
-        text = "; ".join(f"{m}: {rescored[(ALGORITHMS[better], m)]:.0f} vs {rescored[(ALGORITHMS[worse], m)]:.0f} mm/s"
-                         for m in MODELS)
-        return float(np.mean(wins)), text
 
-    share, text = compare("HC1", "PG1")
-    rows.append(("Hill Climbing 1 beats Policy Gradient 1", share,
-                 f"re-scored best policies, mean over seeds, HC1 vs PG1 on each model: {text}"))
-    hc, hc_text = compare("HC1", "HC2")
-    pg, pg_text = compare("PG1", "PG2")
-    late = grid[grid.iteration > 120]
-    moved = late.groupby(["algorithm", "model", "seed"])[list(FIELDS)].nunique().max(axis=1).groupby("algorithm").mean()
-    stuck = ", ".join(f"{a} {moved.get(a, np.nan):.0f}" for a in ("HC1", "HC2", "PG1", "PG2"))
-    rows.append(("The greedy versions (2) get stuck", (hc + pg) / 2,
-                 (f"version 1 vs 2, re-scored: HC {hc_text}; PG {pg_text}. Distinct policies held after iteration "
-                 f"120 (mean per run, most-changed parameter): {stuck}")))
-    hc1 = best[best.algorithm == "HC1"]
+def claim_groups(grid: pd.DataFrame, trials: dict, sweeps: dict[str, dict[str, list[float]]] | None = None,
+                 memo_time: dict | None = None) -> dict[str, np.ndarray]:
+    """Return the per-seed values each decision rule names (quadlearn.reporting.decisions.CHAPTER5_RULES), from
+    the grid and its fresh trials, the sweeps' re-scored runs (`sweep_trials`) and the memo-table timing."""
+    best = best_per_run(grid)
     eps = GaitParams.EPSILON.to_array()
-    optima = {m: hc1[hc1.model == m][list(FIELDS)].to_numpy() / eps for m in MODELS}
-    start = initial.to_array() / eps
-    between = np.linalg.norm(optima[MODELS[0]].mean(axis=0) - optima[MODELS[1]].mean(axis=0))
-    travelled = np.mean([np.linalg.norm(o - start, axis=1).mean() for o in optima.values()])
-    spread = np.mean([np.linalg.norm(o - o.mean(axis=0), axis=1).mean() for o in optima.values()])
-    rows.append(("Deterministic and nondeterministic models reach the same region", float(between <= spread),
-                 (f"HC1 optima, in epsilon units: the two models' mean optima lie {between:.1f} apart, runs of one model "
-                 f"lie {spread:.1f} from their mean, and the optima {travelled:.1f} from the start (same region: "
-                 f"apart no more than the spread within a model)")))
-    sims = grid.groupby(["algorithm", "model"])[["new_trials", "measure_trials"]].sum().sum(axis=1)
-    faster = [sims[(a, "deterministic")] < sims[(a, "nondeterministic")] for a in ALGORITHMS]
-    ratio = ", ".join(f"{a} {sims[(a, 'deterministic')] / sims[(a, 'nondeterministic')]:.2f}" for a in ALGORITHMS)
-    rows.append(("The deterministic model with its memo table runs faster", float(np.mean(faster)),
-                 f"trials simulated, deterministic / nondeterministic (memo hits are free): {ratio}"))
-    x0 = initial.to_array()
-    wider = (hc1.leg_width.to_numpy() > x0[FIELDS.index("leg_width")])
-    longer = (hc1.fore_step.to_numpy() > x0[FIELDS.index("fore_step")])
-    rows.append(("The optimum has a wider stance and a longer fore step", float((wider & longer).mean()),
-                 (f"HC1 best policies: wider in {wider.sum()} of {len(hc1)} runs (initial {x0[5]:.2f} m, mean optimum "
-                 f"{hc1.leg_width.mean():.3f} m), longer fore step in {longer.sum()} of {len(hc1)} (initial "
-                 f"{x0[3]:.2f} m, mean {hc1.fore_step.mean():.3f} m)")))
-    return pd.DataFrame([{"claim": c, "verdict": _verdict(s), "evidence": e} for c, s, e in rows])
+    groups = {"start": np.array(trials["start"]), "start on the proxy": np.array(trials["proxy_start"])}
+    for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
+        runs = runs.sort_values("seed")
+        groups[f"{algorithm}/{model}"] = np.array([np.mean(trials["reevaluated"][_key(r)]) for r in runs.itertuples()])
+        if algorithm == "HC1":
+            groups[f"HC1/{model} on the proxy"] = np.array([np.mean(trials["proxy_runs"][_key(r)])
+                                                             for r in runs.itertuples()])
+    for model in MODELS:
+        hc1 = best[(best.algorithm == "HC1") & (best.model == model)][list(FIELDS)].to_numpy() / eps
+        if len(hc1) < 2:
+            continue
+        for algorithm in ("HC1", "PG1"):
+            runs = best[(best.algorithm == algorithm) & (best.model == model)].sort_values("seed")
+            points = runs[list(FIELDS)].to_numpy() / eps
+            if algorithm == "HC1":  # each run against the mean of the others
+                centres = (hc1.sum(axis=0) - points) / (len(hc1) - 1)
+            else:
+                centres = hc1.mean(axis=0)
+            groups[f"{algorithm}/{model} distance"] = np.linalg.norm(points - centres, axis=1)
+    for name, (algorithm, model, seeds) in GRID_REFERENCES.items():
+        runs = best[(best.algorithm == algorithm) & (best.model == model) & best.seed.isin(seeds)].sort_values("seed")
+        if len(runs):
+            groups[f"{algorithm}/{name}"] = np.array([np.mean(trials["reevaluated"][_key(r)]) for r in runs.itertuples()])
+    for name, per_seed in (sweeps or {}).items():
+        groups[f"PG1/{name}"] = np.array([np.mean(per_seed[seed]) for seed in sorted(per_seed, key=int)])
+    if memo_time is not None:
+        frame = pd.DataFrame(memo_time["rows"])
+        for model, rows in frame.groupby("model"):
+            groups[f"{memo_time['learner']}/{model} seconds"] = rows.sort_values("seed").seconds.to_numpy()
+    return groups
+
+
+def claims(groups: dict[str, np.ndarray]) -> pd.DataFrame:
+    """Return every chapter-5 claim decided by its rule (fixed before the run), with the effect, its 95%
+    interval, Hedges' g and the thesis's magnitude; a rule whose groups were not measured says so."""
+    rows = []
+    for rule in CHAPTER5_RULES:
+        row = {"claim": rule.claim, "A": rule.a, "B": rule.b, "measure": rule.measure, "kind": rule.kind}
+        missing = [name for name in (rule.a, rule.b) if name not in groups]
+        if missing:
+            rows.append(row | {"verdict": "not measured", "why": f"no runs of {' and '.join(missing)}",
+                               "thesis": rule.thesis})
+            continue
+        a, b = groups[rule.a], groups[rule.b]
+        if min(len(a), len(b)) < rule.seeds:
+            rows.append(row | {"verdict": "not measured", "why": f"{len(a)} and {len(b)} values; the rule needs "
+                               f"{rule.seeds} each", "thesis": rule.thesis})
+            continue
+        margin = rule.margin_share * abs(b.mean())
+        result = compare(a, b, rule.kind, margin, min_seeds=rule.seeds)
+        rows.append(row | {
+            "verdict": result.verdict, "why": "", "A mean": a.mean(), "B mean": b.mean(),
+            "difference (A - B)": result.difference, "95% interval, low": result.low, "95% interval, high": result.high,
+            "relative to B": result.difference / b.mean() if b.mean() else np.nan, "Hedges g": result.hedges_g,
+            "margin": margin, "n (A, B)": f"{result.n_a}, {result.n_b}", "thesis": rule.thesis})
+    return pd.DataFrame(rows)
 
 
 TRIALS = "chapter5_trials"  # data/chapter5_trials.json beside the tables: the fresh trials they are made from
 _SEED_BOUND = 2**63
 
 
+def _key(row) -> str:
+    return f"{row.algorithm}/{row.model}/{row.seed}"
+
+
 def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, proxy_trials: int | None = None) -> dict:
-    """Return fresh trials [mm/s] of the start (4 x `trials`), of every run's best policy (`trials` each) and of
-    the start and Hill Climbing 1's optimum (speed cut as the thesis cut it) on the hardware proxy (`proxy_trials`
-    each, default 2 x `trials`)."""
+    """Return fresh trials of the start (4 x `trials`) and of every run's best policy (`trials` each): speed,
+    the time with two or more feet up, falls; what a small step from each best policy runs into (the limits
+    active there); and on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every
+    Hill Climbing 1 run's best policy, its speed cut as the thesis cut it."""
     proxy_trials = 2 * trials if proxy_trials is None else proxy_trials
     rng = np.random.default_rng(seed)
     initial = GaitParams(*config.search.start)
     best = best_per_run(grid)
     policies = best[list(FIELDS)].to_numpy()
+    keys = [_key(row) for row in best.itertuples()]
     with Simulator(config.simulator) as sim:
         start = sim.run([initial] * (4 * trials), rng.integers(0, _SEED_BOUND, size=4 * trials)).speed_mm_s
         rescored = sim.run(np.repeat(policies, trials, axis=0), rng.integers(0, _SEED_BOUND, size=len(policies) * trials))
-    rescored = rescored.speed_mm_s.reshape(-1, trials)
-    optimum, optimum_row = best_policy(grid, algorithm="HC1")
-    on_proxy = proxy.proxy_speed(optimum, initial)
+        limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, policies)}
+    per_run = {name: dict(zip(keys, getattr(rescored, field).reshape(-1, trials).tolist()))
+               for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"), ("fell", "fell"))}
+    hc1 = best[best.algorithm == "HC1"]
+    cut = np.array([proxy.proxy_speed(GaitParams(*p), initial).to_array() for p in hc1[list(FIELDS)].to_numpy()])
     with Simulator(proxy.hardware_proxy(config).simulator) as proxy_sim:
-        transfer = proxy_sim.run([initial] * proxy_trials + [on_proxy] * proxy_trials,
-                                 rng.integers(0, _SEED_BOUND, size=2 * proxy_trials))
-    return {"start": start.tolist(),
-            "reevaluated": {f"{r.algorithm}/{r.model}/{r.seed}": rescored[i].tolist() for i, r in enumerate(best.itertuples())},
-            "proxy": {"initial": transfer.speed_mm_s[:proxy_trials].tolist(),
-                      "optimized": transfer.speed_mm_s[proxy_trials:].tolist()},
-            "proxy_falls": {"initial": int(transfer.fell[:proxy_trials].sum()),
-                            "optimized": int(transfer.fell[proxy_trials:].sum())},
-            "proxy_policy": on_proxy.to_array().tolist(), "optimum": optimum.to_array().tolist(),
-            "optimum_run": f"{optimum_row.algorithm}/{optimum_row.model}/{optimum_row.seed}",
-            "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
+        transfer = proxy_sim.run(np.concatenate([np.repeat(initial.to_array()[None], proxy_trials, axis=0),
+                                                 np.repeat(cut, proxy_trials, axis=0)]),
+                                 rng.integers(0, _SEED_BOUND, size=(1 + len(cut)) * proxy_trials))
+    on_proxy = transfer.speed_mm_s.reshape(-1, proxy_trials)
+    proxy_falls = transfer.fell.reshape(-1, proxy_trials).sum(axis=1)
+    optimum, optimum_row = best_policy(grid, algorithm="HC1")
+    hc1_keys = [_key(row) for row in hc1.itertuples()]
+    return {"start": start.tolist(), **per_run, "limits": limits,
+            "proxy_start": on_proxy[0].tolist(), "proxy_runs": dict(zip(hc1_keys, on_proxy[1:].tolist())),
+            "proxy_falls": {"start": int(proxy_falls[0]), **dict(zip(hc1_keys, proxy_falls[1:].tolist()))},
+            "proxy_policies": dict(zip(hc1_keys, cut.tolist())), "optimum": optimum.to_array().tolist(),
+            "optimum_run": _key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
 
 
-def load_trials(output_dir: str | Path) -> dict:
-    """Return the fresh trials that notebook 05 saved beside its tables."""
-    return json.loads((Path(output_dir) / "data" / f"{TRIALS}.json").read_text())
+def sweep_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, list[float]]]:
+    """Return, per sweep (name -> its store), fresh trials [mm/s] of every run's best policy by the run's seed,
+    on the sweep's own simulator settings."""
+    rng = np.random.default_rng(seed)
+    result = {}
+    for name, store in stores.items():
+        best = best_per_run(load_grid(store))
+        with Simulator(store_config(store).simulator) as sim:
+            scores = sim.run(np.repeat(best[list(FIELDS)].to_numpy(), trials, axis=0),
+                             rng.integers(0, _SEED_BOUND, size=len(best) * trials)).speed_mm_s
+        result[name] = dict(zip(best.seed.astype(str), scores.reshape(-1, trials).tolist()))
+    return result
 
 
-def chapter5_tables(store: str | Path, trials: dict, initial: GaitParams) -> dict[str, pd.DataFrame]:
-    """Return every table of chapter 5 (section 5.1's and 5.2's) by its file name, from a store and fresh trials."""
+def sweep_table(groups: dict[str, np.ndarray]) -> pd.DataFrame:
+    """Return Policy Gradient 1's re-scored best per sweep setting (learning rate, evaluations per policy), with
+    95% bootstrap intervals over seeds; the reference settings are the grid's own runs on the same seeds."""
+    rows = []
+    for name in sorted(name for name in groups if name.startswith(("PG1/eta=", "PG1/repeats="))):
+        values = groups[name]
+        low, high = mean_interval(values) if len(values) > 1 else (np.nan, np.nan)
+        setting, _, value = name.removeprefix("PG1/").partition("=")
+        rows.append({"setting": setting, "value": float(value), "seeds": len(values),
+                     "best policy re-scored, mean [mm/s]": values.mean(), "95% interval, low": low,
+                     "95% interval, high": high})
+    return pd.DataFrame(rows).sort_values(["setting", "value"]).reset_index(drop=True) if rows else pd.DataFrame()
+
+
+def load_trials(output_dir: str | Path, name: str = TRIALS) -> dict:
+    """Return fresh trials a notebook saved beside its tables (default: notebook 05's)."""
+    return json.loads((Path(output_dir) / "data" / f"{name}.json").read_text())
+
+
+def chapter5_tables(store: str | Path, trials: dict) -> dict[str, pd.DataFrame]:
+    """Return section 5.1's tables (notebook 05) by file name, from the grid store and its fresh trials."""
+    grid = load_grid(store)
+    return {"table5-1_best_scores": table_5_1(grid, trials),
+            "table5-2_parameters": table_5_2(grid, GaitParams(*store_config(store).search.start)),
+            "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials)}
+
+
+def analysis_tables(store: str | Path, trials: dict, sweeps: dict | None = None,
+                    memo_time: dict | None = None) -> dict[str, pd.DataFrame]:
+    """Return section 5.2's tables (notebook 06) by file name, from the grid store, its fresh trials, the sweeps'
+    re-scored runs and the memo-table timing (whose own table is memo_timing.memo_wall_time_table); the claims
+    are decided by CHAPTER5_RULES."""
     grid, traces = load_grid(store), load_traces(store)
     epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
-    table51 = table_5_1(grid, trials["start"], trials["reevaluated"])
-    return {"table5-1_best_scores": table51, "table5-2_parameters": table_5_2(grid, initial),
-            "table5-3_transfer_to_proxy": table_5_3(trials["proxy"]), "claims": claims(grid, table51, initial),
-            "falls_during_search": analysis.falls_during_search(traces),
-            "gradient_tilt_from_falls": analysis.gradient_tilt_from_falls(traces, epsilon),
-            "policy_gradient_step_lost_to_bounds": analysis.step_lost_to_bounds(traces, epsilon),
-            "learning_speed": analysis.learning_speed(grid), "memo_table_savings": analysis.memo_table_savings(grid)}
+    groups = claim_groups(grid, trials, sweeps, memo_time)
+    return {"falls_during_search": analysis.falls_during_search(traces),
+              "gradient_tilt_from_falls": analysis.gradient_tilt_from_falls(traces, epsilon),
+              "space_boundary": analysis.space_boundary(traces), "learning_speed": analysis.learning_speed(grid),
+              "memo_table_savings": analysis.memo_table_savings(grid), "policy_gradient_sweeps": sweep_table(groups),
+              "claims": claims(groups)}
