@@ -12,6 +12,7 @@ _PUBLIC = {
     "hill_climbing": "quadlearn.learning.search", "policy_gradient": "quadlearn.learning.search", "SearchTrace": "quadlearn.learning.search",
     "FunctionModel": "quadlearn.learning.models", "SearchConfig": "quadlearn.learning.search",
     "SimulatorConfig": "quadlearn.simulation.trial", "RobotConfig": "quadlearn.simulation.robot",
+    "Terrain": "quadlearn.simulation.terrain", "GaitDesign": "quadlearn.simulation.gait",
     "ModelConfig": "quadlearn.learning.models", "Config": "quadlearn.experiments.config",
     "default_config": "quadlearn.experiments.config", "override": "quadlearn.experiments.config",
     "LEARNERS": "quadlearn.learning.learners", "cma_es": "quadlearn.learning.cma",

@@ -22,7 +22,9 @@ finally:
     if _USER_GL is None:
         del os.environ["MUJOCO_GL"]  # leave the environment as it was, for child processes too
 
+from quadlearn.simulation import terrain
 from quadlearn.simulation.kinematics import LEGS, actuator_lengths, ankle_angle
+from quadlearn.simulation.terrain import FLAT, Terrain
 from quadlearn.validation import number
 
 LEG_LENGTH = 0.704  # hip joint to toe centre at the zero pose [m]; speeds are also reported in leg lengths/s
@@ -48,7 +50,7 @@ TOE_SLICE, ACTUATOR_FORCE_SLICE, JOINT_TORQUE_SLICE = slice(0, 12), slice(12, 24
 class RobotConfig:
     """Changes to the quadruped's physics; the defaults leave the model exactly as dm_control builds it."""
 
-    toe_friction: float | None = None  # sliding friction of the four toes (None: the model's own, 1.5)
+    toe_friction: float | None = None  # sliding friction of the toes on the floor (None: the model's, 1.5)
     torso_mass_factor: float = 1.0  # the torso's mass and inertia are multiplied by this
     stiffness_factor: float = 1.0  # the position actuators' kp (gain and bias) is multiplied by this
     filter_time_constant: float | None = None  # [s] of the actuators' activation filter (None: the model's, 0.1)
@@ -61,9 +63,10 @@ class RobotConfig:
                                                       meaning="a positive number"))
 
 
-def model_xml(floor_half_size: float = FLOOR_HALF_SIZE) -> bytes:
-    """Return the quadruped's MJCF with a large floor and only the sensors this package reads."""
+def model_xml(floor_half_size: float = FLOOR_HALF_SIZE, ground: Terrain = FLAT) -> bytes:
+    """Return the quadruped's MJCF with a large floor, the terrain on it, and only the sensors this package reads."""
     root = etree.fromstring(quadruped.make_model(floor_size=floor_half_size))
+    terrain.add_to(root, ground)
     sensors = root.find("sensor")
     for child in list(sensors):
         sensors.remove(child)
@@ -72,12 +75,14 @@ def model_xml(floor_half_size: float = FLOOR_HALF_SIZE) -> bytes:
     return etree.tostring(root)
 
 
-def make_model(config: RobotConfig = RobotConfig(), floor_half_size: float = FLOOR_HALF_SIZE) -> mujoco.MjModel:
-    """Return the compiled quadruped model with the physics changes of `config`."""
-    model = mujoco.MjModel.from_xml_string(model_xml(floor_half_size), common.ASSETS)
-    if config.toe_friction is not None:
-        for leg in LEGS:
-            model.geom(f"toe_{leg}").friction[0] = config.toe_friction
+def make_model(config: RobotConfig = RobotConfig(), floor_half_size: float = FLOOR_HALF_SIZE,
+               ground: Terrain = FLAT) -> mujoco.MjModel:
+    """Return the compiled quadruped model with the physics changes of `config`, on the terrain `ground`."""
+    model = mujoco.MjModel.from_xml_string(model_xml(floor_half_size, ground), common.ASSETS)
+    terrain.fill(model, ground)
+    if config.toe_friction is not None:  # MuJoCo takes the larger of two geoms' frictions: set the ground's too
+        for name in [f"toe_{leg}" for leg in LEGS] + terrain.ground_geoms(ground):
+            model.geom(name).friction[0] = config.toe_friction
     torso = model.body("torso")
     torso.mass[0] *= config.torso_mass_factor
     torso.inertia[:] *= config.torso_mass_factor

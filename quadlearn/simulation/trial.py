@@ -29,6 +29,7 @@ from quadlearn.simulation.kinematics import (
 )
 from quadlearn.simulation.reach import Demands
 from quadlearn.simulation.robot import RobotConfig
+from quadlearn.simulation.terrain import Terrain
 from quadlearn.validation import number
 
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
@@ -47,6 +48,7 @@ class SimulatorConfig:
     settle: float = 0.5  # time the robot stands in the gait's first pose before the scored part starts [s]
     robot: RobotConfig = field(default_factory=RobotConfig)  # changes to the robot's physics
     gait: GaitDesign = field(default_factory=GaitDesign)  # the crawl's fixed swing order and sway
+    terrain: Terrain = field(default_factory=Terrain)  # the ground: flat, or bumps (a height field)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "duration", number("duration", self.duration, 0.0, above=True,
@@ -55,8 +57,10 @@ class SimulatorConfig:
                                                  meaning="a non-negative fraction of the control range"))
         object.__setattr__(self, "settle", number("settle", self.settle, 0.0,
                                                   meaning="a non-negative number of seconds"))
-        if not isinstance(self.robot, RobotConfig) or not isinstance(self.gait, GaitDesign):
-            raise TypeError(f"robot and gait must be a RobotConfig and a GaitDesign, got {self.robot!r}, {self.gait!r}")
+        if not isinstance(self.robot, RobotConfig) or not isinstance(self.gait, GaitDesign) \
+                or not isinstance(self.terrain, Terrain):
+            raise TypeError(f"robot, gait and terrain must be a RobotConfig, a GaitDesign and a Terrain, got "
+                            f"{self.robot!r}, {self.gait!r}, {self.terrain!r}")
 
 
 @dataclass(frozen=True)
@@ -129,7 +133,7 @@ class Simulator:
 
     def __init__(self, config: SimulatorConfig | None = None, *, nthread: int | None = None, **settings):
         self.config = dataclasses.replace(config or SimulatorConfig(), **settings)
-        self.model = robot.make_model(self.config.robot)
+        self.model = robot.make_model(self.config.robot, ground=self.config.terrain)
         self.nthread = (os.cpu_count() or 1) if nthread is None else int(nthread)
         self.timestep = float(self.model.opt.timestep)
         self.settle_steps = round(self.config.settle / self.timestep)
