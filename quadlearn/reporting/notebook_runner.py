@@ -75,12 +75,15 @@ def write_run_times(seconds: dict[str, float]) -> None:
     """Record the main job's wall times per notebook, and the chapter-5 grid's own, in figures/run_times.*."""
     rows = [{"what": f"notebook {name}", "wall time [min]": s / 60, "trials": ""} for name, s in seconds.items()]
     rows.append({"what": "main job, all notebooks", "wall time [min]": sum(seconds.values()) / 60, "trials": ""})
-    grid = load_grid(FIGURES / "data" / "grid")
-    if len(grid):
-        last = grid.sort_values("iteration").groupby(["algorithm", "model", "seed"]).seconds.last()
-        rows.append({"what": "chapter-5 grid (python -m quadlearn.experiments.grid), all runs batched together",
-                     "wall time [min]": last.max() / 60,
-                     "trials": int(grid.new_trials.sum() + grid.measure_trials.sum())})
+    stores = {"chapter-5 grid": FIGURES / "data" / "grid"}
+    stores |= {f"sweep {path.name}": path for path in sorted((FIGURES / "data" / "sweeps").glob("*")) if path.is_dir()}
+    for what, store in stores.items():
+        grid = load_grid(store)
+        if len(grid):
+            last = grid.sort_values("iteration").groupby(["algorithm", "model", "seed"]).seconds.last()
+            rows.append({"what": f"{what} ({store.relative_to(FIGURES.parent).as_posix()}), all runs batched together",
+                         "wall time [min]": last.max() / 60,
+                         "trials": int(grid.new_trials.sum() + grid.measure_trials.sum())})
     Artifacts(FIGURES, "quadlearn.reporting.notebook_runner", {"profile": "full"}).table(pd.DataFrame(rows), "run_times")
 
 
