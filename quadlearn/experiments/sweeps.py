@@ -44,3 +44,11 @@ def run_sweeps(config: Config, folder: str | Path, profile: str = "full", progre
         stores[name] = Path(folder) / name
         run_grid(sweep_config(config, name, profile), stores[name], progress=progress)
     return stores
+
+
+if __name__ == "__main__":  # python -m quadlearn.experiments.sweeps [folder]: run (or resume) every sweep
+    import sys
+
+    from quadlearn.experiments.config import default_config
+
+    run_sweeps(default_config(), sys.argv[1] if len(sys.argv) > 1 else "figures/data/sweeps")
