@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from quadlearn.learning.cma import cma_es
 from quadlearn.learning.models import Model
 from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, policy_gradient
+from quadlearn.learning.tpe import tpe
 
 
 @dataclass(frozen=True)
@@ -45,12 +46,20 @@ def _cma_es(model: Model, search: SearchConfig, seed: int, resume=None, on_itera
                   on_iteration=on_iteration)
 
 
+def _tpe(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
+    """TPE with `perturbations` proposals per generation for `iterations` generations: hill climbing's trials."""
+    return tpe(model, search.start, search.iterations * search.perturbations, search.perturbations, seed,
+               epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
+               on_iteration=on_iteration)
+
+
 LEARNERS = {
     "HC1": Learner("Hill Climbing 1", _hill_climbing(greedy=False)),
     "HC2": Learner("Hill Climbing 2", _hill_climbing(greedy=True)),
     "PG1": Learner("Policy Gradient 1", _policy_gradient(greedy=False)),
     "PG2": Learner("Policy Gradient 2", _policy_gradient(greedy=True)),
     "CMA": Learner("CMA-ES", _cma_es),
+    "TPE": Learner("Tree-structured Parzen estimator", _tpe),
 }
 THESIS_LEARNERS = ("HC1", "HC2", "PG1", "PG2")  # chapter 5's four
 

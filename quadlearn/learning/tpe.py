@@ -1,0 +1,83 @@
+"""A model-based learner for small budgets: the tree-structured Parzen estimator (TPE) through optuna's ask/tell
+interface, beside hill climbing, policy gradient and CMA-ES.
+
+TPE models where good scores lie (a Parzen density of the best trials against one of the rest, all six
+parameters jointly) and proposes where their ratio is highest. Each generation asks `batch` proposals at once
+(the constant liar spreads them), keeps each inside the reachable space by the rule of every search (moved back
+toward the best policy so far, `SearchLoop.keep_inside`), evaluates the whole batch in one `evaluate` call (one
+rollout batch) and tells optuna each proposal's score: the objective optuna sees is the score of a proposal's
+reachable point. The start is told first, with its measured score. optuna draws from a sampler seeded with the
+search's seed, so a run repeats from its seed; resuming replays the recorded generations through ask/tell.
+
+The trace holds, per generation, the best policy so far and its score (TPE's incumbent), and the proposals'
+scores, falls, shares kept and demands.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import optuna
+
+from quadlearn.learning.models import Model
+from quadlearn.learning.search import SearchLoop, SearchTrace, Step
+from quadlearn.simulation.gait import FIELDS
+from quadlearn.validation import positive_int
+
+STARTUP = 10  # proposals drawn at random in the box before the Parzen model is used (optuna's default)
+
+
+def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, startup: int = STARTUP, epsilon=None,
+        lower=None, upper=None, resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
+    """Return the trace of TPE from `start` with a budget of `trials` evaluations, `batch` per generation."""
+    trials, batch, startup = positive_int("trials", trials), positive_int("batch", batch), positive_int("startup", startup)
+    if trials < batch:
+        raise ValueError(f"trials = {trials} is less than one generation of batch = {batch}")
+    search = SearchLoop(model, start, trials // batch, batch, seed, epsilon, lower, upper)
+    trace = SearchTrace("tpe", search.settings(startup=startup, seed=seed))
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    sampler = optuna.samplers.TPESampler(n_startup_trials=startup, multivariate=True, constant_liar=True, seed=seed)
+    study = optuna.create_study(direction="maximize", sampler=sampler)
+    space = {name: optuna.distributions.FloatDistribution(lo, hi)
+             for name, lo, hi in zip(FIELDS, search.lower, search.upper)}
+    incumbent = {"policy": search.start, "score": -np.inf}
+
+    def told(policy: np.ndarray, score: float) -> None:
+        if score > incumbent["score"]:
+            incumbent.update(policy=policy, score=float(score))
+
+    def generation() -> tuple[np.ndarray, list]:
+        """Ask one generation: its candidates kept inside the space, and optuna's trials for them."""
+        asked = [study.ask(space) for _ in range(batch)]
+        proposals = np.array([[trial.params[name] for name in FIELDS] for trial in asked])
+        return search.keep_inside(incumbent["policy"], proposals), asked
+
+    def tell(asked: list, candidates: np.ndarray, scores) -> None:
+        for trial, candidate, score in zip(asked, candidates, scores):
+            study.tell(trial, float(score))
+            told(candidate, score)
+
+    def first(score: float) -> None:
+        study.add_trial(optuna.trial.create_trial(params=dict(zip(FIELDS, search.start.tolist())),
+                                                  distributions=space, value=float(score)))
+        told(search.start, score)
+
+    def begin() -> Step:
+        score, new, _ = search.evaluate(search.start[None])
+        first(score[0])
+        return Step(search.start, score[0], 0, 0, measure_trials=new)
+
+    def step(policy: np.ndarray, score: float) -> Step:
+        candidates, asked = generation()
+        scores, new, hits = search.evaluate(candidates)
+        search.note_last_perturbations(trace, np.zeros((0, len(policy)), dtype=int), scores)
+        tell(asked, candidates, scores)
+        return Step(incumbent["policy"], incumbent["score"], new, hits)
+
+    if resume:  # replay: the same asks and scores rebuild the study exactly
+        first(resume[0]["entry"]["scores"])
+        for record in resume[1:]:
+            candidates, asked = generation()
+            tell(asked, candidates, record["entry"]["perturbation_scores"])
+    return search.run(trace, begin, step, resume, on_iteration)
