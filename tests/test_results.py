@@ -17,7 +17,8 @@ from quadlearn.simulation.gait import BOUND_REASONS
 DATA = FIGURES / "data"
 TRIALS = results.load_trials(FIGURES)
 CHAPTER5 = results.chapter5_tables(DATA / "grid", TRIALS) | results.analysis_tables(
-    DATA / "grid", TRIALS, results.load_trials(FIGURES, "sweep_trials"), results.load_trials(FIGURES, "memo_wall_time"))
+    DATA / "grid", TRIALS, results.load_trials(FIGURES, "store_trials"), results.load_trials(FIGURES, "memo_wall_time"),
+    DATA / "fall_regime")
 
 
 @pytest.mark.parametrize("name", sorted(CHAPTER5))

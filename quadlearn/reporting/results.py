@@ -146,10 +146,11 @@ def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def claim_groups(grid: pd.DataFrame, trials: dict, sweeps: dict[str, dict[str, list[float]]] | None = None,
-                 memo_time: dict | None = None) -> dict[str, np.ndarray]:
+def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[str, dict[str, list[float]]] | None = None,
+                 memo_time: dict | None = None, fall_traces: dict | None = None) -> dict[str, np.ndarray]:
     """Return the per-seed values each decision rule names (quadlearn.reporting.decisions.CHAPTER5_RULES), from
-    the grid and its fresh trials, the sweeps' re-scored runs (`sweep_trials`) and the memo-table timing."""
+    the grid and its fresh trials, the other stores' re-scored runs (`store_trials`: the sweeps, the fall
+    regime), the memo-table timing, and the fall regime's traces (for the tilt of policy gradient's step)."""
     best = best_per_run(grid)
     eps = GaitParams.EPSILON.to_array()
     groups = {"start": np.array(trials["start"]), "start on the proxy": np.array(trials["proxy_start"])}
@@ -175,8 +176,13 @@ def claim_groups(grid: pd.DataFrame, trials: dict, sweeps: dict[str, dict[str, l
         runs = best[(best.algorithm == algorithm) & (best.model == model) & best.seed.isin(seeds)].sort_values("seed")
         if len(runs):
             groups[f"{algorithm}/{name}"] = np.array([np.mean(trials["reevaluated"][_key(r)]) for r in runs.itertuples()])
-    for name, per_seed in (sweeps or {}).items():
-        groups[f"PG1/{name}"] = np.array([np.mean(per_seed[seed]) for seed in sorted(per_seed, key=int)])
+    for name, per_seed in (others or {}).items():
+        groups[name] = np.array([np.mean(per_seed[seed]) for seed in sorted(per_seed, key=int)])
+    tilts = [analysis.gradient_tilt(trace, np.array(trace.settings["epsilon"]), seed)
+             for (algorithm, _, seed), trace in sorted((fall_traces or {}).items()) if algorithm == "PG1"]
+    if tilts:
+        groups["PG1/fall regime tilt"] = np.array([tilt for tilt, _, _ in tilts])
+        groups["PG1/fall regime tilt by chance"] = np.array([chance for _, chance, _ in tilts])
     if memo_time is not None:
         frame = pd.DataFrame(memo_time["rows"])
         for model, rows in frame.groupby("model"):
@@ -252,17 +258,18 @@ def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, pro
             "optimum_run": _key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
 
 
-def sweep_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, list[float]]]:
-    """Return, per sweep (name -> its store), fresh trials [mm/s] of every run's best policy by the run's seed,
-    on the sweep's own simulator settings."""
+def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, list[float]]]:
+    """Return, for each store (name -> path) and learner in it, fresh trials [mm/s] of every run's best policy by
+    the run's seed, on the store's own simulator settings, keyed "<learner>/<name>" (e.g. "PG1/eta=4")."""
     rng = np.random.default_rng(seed)
     result = {}
     for name, store in stores.items():
         best = best_per_run(load_grid(store))
         with Simulator(store_config(store).simulator) as sim:
             scores = sim.run(np.repeat(best[list(FIELDS)].to_numpy(), trials, axis=0),
-                             rng.integers(0, _SEED_BOUND, size=len(best) * trials)).speed_mm_s
-        result[name] = dict(zip(best.seed.astype(str), scores.reshape(-1, trials).tolist()))
+                             rng.integers(0, _SEED_BOUND, size=len(best) * trials)).speed_mm_s.reshape(-1, trials)
+        for row, values in zip(best.itertuples(), scores.tolist()):
+            result.setdefault(f"{row.algorithm}/{name}", {})[str(row.seed)] = values
     return result
 
 
@@ -293,16 +300,21 @@ def chapter5_tables(store: str | Path, trials: dict) -> dict[str, pd.DataFrame]:
             "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials)}
 
 
-def analysis_tables(store: str | Path, trials: dict, sweeps: dict | None = None,
-                    memo_time: dict | None = None) -> dict[str, pd.DataFrame]:
-    """Return section 5.2's tables (notebook 06) by file name, from the grid store, its fresh trials, the sweeps'
-    re-scored runs and the memo-table timing (whose own table is memo_timing.memo_wall_time_table); the claims
-    are decided by CHAPTER5_RULES."""
+def analysis_tables(store: str | Path, trials: dict, others: dict | None = None, memo_time: dict | None = None,
+                    fall_store: str | Path | None = None) -> dict[str, pd.DataFrame]:
+    """Return section 5.2's tables (notebook 06) by file name, from the grid store, its fresh trials, the other
+    stores' re-scored runs (`store_trials`), the memo-table timing (whose own table is
+    memo_timing.memo_wall_time_table) and the fall regime's store; the claims are decided by CHAPTER5_RULES."""
     grid, traces = load_grid(store), load_traces(store)
     epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
-    groups = claim_groups(grid, trials, sweeps, memo_time)
-    return {"falls_during_search": analysis.falls_during_search(traces),
+    fall_traces = load_traces(fall_store) if fall_store is not None else {}
+    groups = claim_groups(grid, trials, others, memo_time, fall_traces)
+    tables = {"falls_during_search": analysis.falls_during_search(traces),
               "gradient_tilt_from_falls": analysis.gradient_tilt_from_falls(traces, epsilon),
               "space_boundary": analysis.space_boundary(traces), "learning_speed": analysis.learning_speed(grid),
               "memo_table_savings": analysis.memo_table_savings(grid), "policy_gradient_sweeps": sweep_table(groups),
               "claims": claims(groups)}
+    if fall_traces:
+        tables["fall_regime_falls"] = analysis.falls_during_search(fall_traces)
+        tables["fall_regime_tilt"] = analysis.gradient_tilt_from_falls(fall_traces, epsilon)
+    return tables
