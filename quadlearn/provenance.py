@@ -10,12 +10,13 @@ ROOT = Path(__file__).resolve().parent.parent  # the repository: notebooks/, fig
 
 
 def code_version() -> str:
-    """Return the git commit of this checkout, suffixed "-dirty" if files differ from it, or "unknown"."""
+    """Return the git commit of this checkout, suffixed "-dirty" if code differs from it (results under figures/,
+    which runs write as they go, do not count), or "unknown"."""
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                                 check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                               capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!figures"],
+                               cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     return commit + ("-dirty" if dirty else "")
