@@ -91,7 +91,7 @@ def test_interpolated_plan_follows_the_exact_gait_closely(short_sim):
 def test_a_diverging_simulation_is_a_fall_with_a_warning(monkeypatch):
     model = robot.make_model()
     model.opt.timestep = 0.2  # far too coarse for these contacts
-    monkeypatch.setattr(robot, "make_model", lambda config: model)
+    monkeypatch.setattr(robot, "make_model", lambda config, ground: model)
     with (ql.Simulator(duration=2.0, noise=0.0, settle=0.0) as coarse,
           pytest.warns(RuntimeWarning, match="diverged")):
         out = coarse.run([GaitParams.initial()], seeds=[0])
