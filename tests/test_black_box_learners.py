@@ -1,0 +1,105 @@
+"""CMA-ES (pycma) and TPE (optuna), the black-box learners of the registry, through ask/tell: the same tests."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import quadlearn as ql
+from quadlearn.experiments.config import default_config, override
+from quadlearn.learning.cma import cma_es
+from quadlearn.learning.models import FunctionModel
+from quadlearn.learning.tpe import tpe
+from quadlearn.simulation.gait import GaitParams
+
+EPS = GaitParams.EPSILON.to_array()
+START = GaitParams.initial().to_array()
+# A concave function of six parameters with its peak at a known point inside the box, none of the tests' others.
+PEAK = START + EPS * np.array([3, -4, 2, 5, -3, 2])
+WEIGHTS = np.array([1.0, 0.5, 2.0, 1.0, 0.7, 1.5])
+
+
+def bowl():
+    return FunctionModel(lambda x: 900 - (WEIGHTS * ((x - PEAK) / EPS) ** 2).sum(axis=1))
+
+
+def cma(model, trials, size=None, seed=0, **more):
+    return cma_es(model, START, trials, size, seed, **more)
+
+
+def parzen(model, trials, size=None, seed=0, **more):
+    return tpe(model, START, trials, 10 if size is None else size, seed, **more)
+
+
+LEARNERS = {"CMA": cma, "TPE": parzen}
+
+
+@pytest.mark.parametrize("name, seed", [("CMA", 3), ("TPE", 0)])
+def test_each_gets_within_two_epsilon_of_a_known_optimum_in_400_evaluations(name, seed):
+    trace = LEARNERS[name](bowl(), 400, seed=seed)
+    assert (np.abs(trace.best_policy.to_array() - PEAK) <= 2 * EPS).all()
+    assert sum(trace.new_trials) <= 400
+
+
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_one_generation_is_one_evaluate_call_of_the_whole_population(name):
+    calls = []
+    model = bowl()
+    evaluate = model.evaluate
+    model.evaluate = lambda policies: calls.append(len(policies)) or evaluate(policies)
+    trace = LEARNERS[name](model, 30, 10)
+    assert calls == [1, 10, 10, 10] and trace.iterations == 3
+
+
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_the_same_seed_gives_the_same_trace_and_another_seed_another(name):
+    first, again, other = (LEARNERS[name](bowl(), 90, seed=s) for s in (1, 1, 2))
+    assert dataclasses.replace(first, seconds=[]) == dataclasses.replace(again, seconds=[])
+    assert first.policies != other.policies
+
+
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_a_resumed_run_equals_the_uninterrupted_run_bit_for_bit(name, short_sim):
+    whole = LEARNERS[name](ql.NondeterministicModel(short_sim, seed=4), 27, 9, seed=5)
+    records = []
+
+    def stop_after_two(trace, record):
+        records.append(json.loads(json.dumps(record)))
+        if record["iteration"] == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        LEARNERS[name](ql.NondeterministicModel(short_sim, seed=4), 27, 9, seed=5, on_iteration=stop_after_two)
+    resumed = LEARNERS[name](ql.NondeterministicModel(short_sim, seed=4), 27, 9, seed=5, resume=records)
+    assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])
+
+
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_cells_batched_together_in_a_grid_give_the_traces_they_give_alone(name, tmp_path):
+    config = override(default_config(), {"grid.learners": [name], "grid.seeds": [0, 1], "search.iterations": 2,
+                                         "search.perturbations": 4, "simulator.duration": 1.0})
+    together = ql.run_grid(config, tmp_path / "together", progress=False)
+    for seed in (0, 1):
+        alone = ql.run_grid(override(config, {"grid.seeds": [seed]}), tmp_path / f"alone{seed}", progress=False)
+        for cell, trace in alone.items():
+            assert trace.scores == together[cell].scores and trace.policies == together[cell].policies
+    assert (ql.load_grid(tmp_path / "together").algorithm == name).all()
+
+
+def test_the_parzen_estimators_held_policy_is_the_best_so_far_and_never_gets_worse():
+    trace = parzen(bowl(), 100, seed=3)
+    assert all(b >= a for a, b in zip(trace.scores, trace.scores[1:]))
+    assert trace.scores[-1] == max(max(s) for s in trace.perturbation_scores if s)
+
+
+@pytest.mark.parametrize("learner, arguments, message", [
+    (cma_es, {"trials": 5, "popsize": 9}, "trials = 5 is less than one generation"),
+    (cma_es, {"trials": 10, "popsize": 1}, "popsize must be at least 2"),
+    (cma_es, {"trials": 10, "start": START * 10}, "start must lie inside the bounds"),
+    (tpe, {"trials": 5, "batch": 9}, "trials = 5 is less than one generation"),
+    (tpe, {"trials": 10, "batch": 0}, "batch must be a positive integer"),
+    (tpe, {"trials": 10, "start": START * 10}, "start must lie inside the bounds")])
+def test_bad_settings_name_the_value(learner, arguments, message):
+    with pytest.raises(ValueError, match=message):
+        learner(bowl(), **{"start": START, **arguments})
