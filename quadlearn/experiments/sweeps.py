@@ -17,10 +17,10 @@ from quadlearn.experiments.grid import run_grid
 
 SWEEP_SEEDS = 5  # seeds per setting of a sweep (5 on one model, as the issue sizes it)
 _BASE = {"grid.learners": ["PG1"], "grid.seeds": list(range(SWEEP_SEEDS))}
-SWEEPS = {
-    "eta=1": _BASE | {"grid.models": ["deterministic"], "search.eta": 1.0},
+SWEEPS = {  # in the order they run: the learning rates the rules judge first
     "eta=4": _BASE | {"grid.models": ["deterministic"], "search.eta": 4.0},
     "eta=8": _BASE | {"grid.models": ["deterministic"], "search.eta": 8.0},
+    "eta=1": _BASE | {"grid.models": ["deterministic"], "search.eta": 1.0},
     "repeats=1": _BASE | {"grid.models": ["nondeterministic"], "search.repeats": 1, "search.iterations": 600},
     "repeats=5": _BASE | {"grid.models": ["nondeterministic"], "search.repeats": 5, "search.iterations": 120},
 }
@@ -37,12 +37,15 @@ def sweep_config(config: Config, name: str, profile: str = "full") -> Config:
     return override(override(config, SWEEPS[name]), PROFILES[profile])
 
 
-def run_sweeps(config: Config, folder: str | Path, profile: str = "full", progress: bool = True) -> dict[str, Path]:
-    """Run (or resume) every sweep into `folder`/<name>; return the stores by name."""
-    stores = {}
-    for name in SWEEPS:
-        stores[name] = Path(folder) / name
-        run_grid(sweep_config(config, name, profile), stores[name], progress=progress)
+def run_sweeps(config: Config, folder: str | Path, profile: str = "full", progress: bool = True,
+               run: bool = True) -> dict[str, Path]:
+    """Run (or resume) every sweep into `folder`/<name> and return the stores by name; with `run` False, only
+    return the stores that exist (a caller then reads their finished runs)."""
+    stores = {name: Path(folder) / name for name in SWEEPS}
+    if not run:
+        return {name: path for name, path in stores.items() if path.is_dir()}
+    for name, path in stores.items():
+        run_grid(sweep_config(config, name, profile), path, progress=progress)
     return stores
 
 

@@ -258,13 +258,22 @@ def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, pro
             "optimum_run": _key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
 
 
+def finished_runs(store: str | Path) -> pd.DataFrame:
+    """Return the `load_grid` table of the store's runs that reached its config's iteration count."""
+    grid = load_grid(store)
+    last = grid.groupby(["algorithm", "model", "seed"]).iteration.transform("max")
+    return grid[last == store_config(store).search.iterations]
+
+
 def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, list[float]]]:
-    """Return, for each store (name -> path) and learner in it, fresh trials [mm/s] of every run's best policy by
-    the run's seed, on the store's own simulator settings, keyed "<learner>/<name>" (e.g. "PG1/eta=4")."""
+    """Return, for each store (name -> path) and learner in it, fresh trials [mm/s] of every finished run's best
+    policy by the run's seed, on the store's own simulator settings, keyed "<learner>/<name>" (e.g. "PG1/eta=4")."""
     rng = np.random.default_rng(seed)
     result = {}
     for name, store in stores.items():
-        best = best_per_run(load_grid(store))
+        best = best_per_run(finished_runs(store))
+        if best.empty:
+            continue
         with Simulator(store_config(store).simulator) as sim:
             scores = sim.run(np.repeat(best[list(FIELDS)].to_numpy(), trials, axis=0),
                              rng.integers(0, _SEED_BOUND, size=len(best) * trials)).speed_mm_s.reshape(-1, trials)
@@ -300,6 +309,12 @@ def chapter5_tables(store: str | Path, trials: dict) -> dict[str, pd.DataFrame]:
             "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials)}
 
 
+def finished_traces(store: str | Path) -> dict:
+    """Return the traces of the store's runs that reached its config's iteration count."""
+    iterations = store_config(store).search.iterations
+    return {cell: trace for cell, trace in load_traces(store).items() if trace.iterations == iterations}
+
+
 def analysis_tables(store: str | Path, trials: dict, others: dict | None = None, memo_time: dict | None = None,
                     fall_store: str | Path | None = None) -> dict[str, pd.DataFrame]:
     """Return section 5.2's tables (notebook 06) by file name, from the grid store, its fresh trials, the other
@@ -307,7 +322,7 @@ def analysis_tables(store: str | Path, trials: dict, others: dict | None = None,
     memo_timing.memo_wall_time_table) and the fall regime's store; the claims are decided by CHAPTER5_RULES."""
     grid, traces = load_grid(store), load_traces(store)
     epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
-    fall_traces = load_traces(fall_store) if fall_store is not None else {}
+    fall_traces = {} if fall_store is None else finished_traces(fall_store)
     groups = claim_groups(grid, trials, others, memo_time, fall_traces)
     tables = {"falls_during_search": analysis.falls_during_search(traces),
               "gradient_tilt_from_falls": analysis.gradient_tilt_from_falls(traces, epsilon),
