@@ -38,10 +38,13 @@ def sweep_config(config: Config, name: str, profile: str = "full") -> Config:
 
 
 def run_sweeps(config: Config, folder: str | Path, profile: str = "full", progress: bool = True,
-               run: bool = True) -> dict[str, Path]:
-    """Run (or resume) every sweep into `folder`/<name> and return the stores by name; with `run` False, only
-    return the stores that exist (a caller then reads their finished runs)."""
-    stores = {name: Path(folder) / name for name in SWEEPS}
+               run: bool = True, names=None) -> dict[str, Path]:
+    """Run (or resume) the named sweeps (default: all) into `folder`/<name> and return the stores by name; with
+    `run` False, only return the stores that exist (a caller then reads their finished runs)."""
+    unknown = sorted(set(names or ()) - set(SWEEPS))
+    if unknown:
+        raise ValueError(f"unknown sweep {unknown[0]!r}; the sweeps are {list(SWEEPS)}")
+    stores = {name: Path(folder) / name for name in (SWEEPS if names is None else names)}
     if not run:
         return {name: path for name, path in stores.items() if path.is_dir()}
     for name, path in stores.items():
@@ -49,9 +52,10 @@ def run_sweeps(config: Config, folder: str | Path, profile: str = "full", progre
     return stores
 
 
-if __name__ == "__main__":  # python -m quadlearn.experiments.sweeps [folder]: run (or resume) every sweep
+if __name__ == "__main__":  # python -m quadlearn.experiments.sweeps [folder [name ...]]: run (or resume) sweeps
     import sys
 
     from quadlearn.experiments.config import default_config
 
-    run_sweeps(default_config(), sys.argv[1] if len(sys.argv) > 1 else "figures/data/sweeps")
+    run_sweeps(default_config(), sys.argv[1] if len(sys.argv) > 1 else "figures/data/sweeps",
+               names=sys.argv[2:] or None)
