@@ -16,9 +16,10 @@ from quadlearn.simulation.gait import BOUND_REASONS
 
 DATA = FIGURES / "data"
 TRIALS = results.load_trials(FIGURES)
+FALL_REGIME = DATA / "fall_regime" if (DATA / "fall_regime" / "config.json").exists() else None
 CHAPTER5 = results.chapter5_tables(DATA / "grid", TRIALS) | results.analysis_tables(
     DATA / "grid", TRIALS, results.load_trials(FIGURES, "store_trials"), results.load_trials(FIGURES, "memo_wall_time"),
-    DATA / "fall_regime")
+    FALL_REGIME)
 
 
 @pytest.mark.parametrize("name", sorted(CHAPTER5))
