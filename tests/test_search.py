@@ -173,3 +173,9 @@ def test_a_start_outside_the_bounds_names_the_field():
     start[3] = 0.9
     with pytest.raises(ValueError, match=r"fore_step = 0.9 not in \[-0.4, 0.4\]"):
         hill_climbing(Quadratic(), start, iterations=1)
+
+
+def test_a_dimension_with_one_side_and_no_zero_group_contributes_nothing():
+    signs = np.array([[1, 1], [1, -1], [1, 0]])  # dimension 0: every perturbation +eps; dimension 1: all three
+    step = gradient_step(np.array([5.0, 1.0, 3.0]), signs, np.ones(2), 1.0)
+    assert step[0] == 0 and step[1] > 0

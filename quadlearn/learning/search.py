@@ -308,8 +308,8 @@ def gradient_step(scores: np.ndarray, signs: np.ndarray, epsilon: np.ndarray, et
 
     Per dimension n: the mean scores of the perturbations with +eps, 0 and -eps there; A_n = 0 if the 0 group is
     at least as good as both, else A_n = Avg+ - Avg-. A group that no perturbation fell into is left out (a
-    missing + or - side counts as the 0 group's mean). Then A <- A / |A| * eps * eta (the thesis's correction,
-    eps elementwise); a zero A stays zero.
+    missing + or - side counts as the 0 group's mean; with no 0 group either, A_n = 0). Then
+    A <- A / |A| * eps * eta (the thesis's correction, eps elementwise); a zero A stays zero.
     """
     A = np.zeros(signs.shape[1])
     for n in range(signs.shape[1]):
@@ -319,6 +319,8 @@ def gradient_step(scores: np.ndarray, signs: np.ndarray, epsilon: np.ndarray, et
             continue
         zero = means.get(0)
         plus, minus = means.get(1, zero), means.get(-1, zero)
+        if plus is None or minus is None:  # one side only and no 0 group: nothing to contrast
+            continue
         if zero is not None and zero >= plus and zero >= minus:
             continue
         A[n] = plus - minus
