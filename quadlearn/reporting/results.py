@@ -62,11 +62,26 @@ def best_per_run(grid: pd.DataFrame) -> pd.DataFrame:
     return rows.reset_index(drop=True)
 
 
+# A single-step crawl keeps three feet on the ground: a policy the chapter calls a run's optimum must have two or
+# more feet up less than this share of the time in its re-scoring trials (`fresh_trials` applies it).
+CRAWL_LIMIT = 0.05
+
+
+def optima(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
+    """Return one row per run: its optimum, the held policy `fresh_trials` chose (the highest held score that is
+    a crawl, CRAWL_LIMIT)."""
+    chosen = trials["optimum_iteration"]
+    keys = grid.algorithm + "/" + grid.model + "/" + grid.seed.astype(str)
+    rows = grid[grid.iteration.to_numpy() == keys.map(chosen).to_numpy()]
+    return rows.sort_values(["algorithm", "model", "seed"]).reset_index(drop=True)
+
+
 def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
-    """Return Table 5.1: per algorithm and model, the best held score over seeds and the best policies re-scored
+    """Return Table 5.1: per algorithm and model, the held score of each run's optimum (`optima`: its best held
+    policy that is a crawl) over seeds and those optima re-scored
     on fresh trials (`fresh_trials`), with 95% bootstrap intervals over seeds, beside the thesis."""
     initial = float(np.mean(trials["start"]))
-    best = best_per_run(grid)
+    best = optima(grid, trials)
     rows = []
     for algorithm, title in ALGORITHMS.items():
         for model in MODELS:
@@ -80,21 +95,23 @@ def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
             thesis = THESIS_TABLE_5_1[(algorithm, model)]
             rows.append({
                 "algorithm": title, "model": model, "seeds": len(runs),
-                "best held score, mean [mm/s]": runs.score.mean(), "sd": runs.score.std(ddof=1),
+                "held score, mean [mm/s]": runs.score.mean(), "sd": runs.score.std(ddof=1),
                 "min": runs.score.min(), "max": runs.score.max(),
-                "best policy re-scored, mean [mm/s]": fresh.mean(), "95% interval, low": low, "95% interval, high": high,
+                "re-scored, mean [mm/s]": fresh.mean(), "95% interval, low": low, "95% interval, high": high,
                 "re-scored sd": fresh.std(ddof=1), "re-scored [leg lengths/s]": fresh.mean() / 1000 / LEG_LENGTH,
                 "leg lengths/s, low": low / 1000 / LEG_LENGTH, "leg lengths/s, high": high / 1000 / LEG_LENGTH,
                 "improvement over start (re-scored)": fresh.mean() / initial,
-                "two or more feet up, worst run": up.max(), "thesis [mm/s]": thesis,
+                "two or more feet up, worst run": up.max(), "runs whose best held policy is not a crawl":
+                    sum(key in trials["not a crawl"] for key in keys), "thesis [mm/s]": thesis,
                 "thesis improvement": thesis / THESIS_INITIAL_MM_S})
     return pd.DataFrame(rows)
 
 
-def table_5_2(grid: pd.DataFrame, initial: GaitParams) -> pd.DataFrame:
+def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams) -> pd.DataFrame:
     """Return Table 5.2: the initial and the optimal parameters of Hill Climbing 1 on both models, with the
     direction of each change in every seed beside the thesis's."""
-    best = best_per_run(grid[grid.algorithm == "HC1"])
+    best = optima(grid, trials)
+    best = best[best.algorithm == "HC1"]
     rows = []
     for j, name in enumerate(FIELDS):
         row = {"parameter": name, "initial": initial.to_array()[j]}
@@ -132,7 +149,7 @@ def table_5_3(trials: dict) -> pd.DataFrame:
 def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
     """Return, per algorithm, model and parameter, in how many runs the best policy cannot move a quarter
     epsilon down or up without leaving the space, and what stops it (reach, control range, the box)."""
-    best = best_per_run(grid)
+    best = optima(grid, trials)
     rows = []
     for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
         for field in FIELDS:
@@ -151,7 +168,7 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[str, dict[str, l
     """Return the per-seed values each decision rule names (quadlearn.reporting.decisions.CHAPTER5_RULES), from
     the grid and its fresh trials, the other stores' re-scored runs (`store_trials`: the sweeps, the fall
     regime), the memo-table timing, and the fall regime's traces (for the tilt of policy gradient's step)."""
-    best = best_per_run(grid)
+    best = optima(grid, trials)
     eps = GaitParams.EPSILON.to_array()
     groups = {"start": np.array(trials["start"]), "start on the proxy": np.array(trials["proxy_start"])}
     for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
@@ -224,23 +241,50 @@ def _key(row) -> str:
     return f"{row.algorithm}/{row.model}/{row.seed}"
 
 
+def _ranked(run: pd.DataFrame) -> list[int]:
+    """Return a run's iterations in descending held score, one per distinct policy (the first time it was held)."""
+    distinct = run.sort_values("iteration").drop_duplicates(list(FIELDS))
+    return distinct.sort_values(["score", "iteration"], ascending=[False, True]).iteration.tolist()
+
+
 def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, proxy_trials: int | None = None) -> dict:
-    """Return fresh trials of the start (4 x `trials`) and of every run's best policy (`trials` each): speed,
-    the time with two or more feet up, falls; what a small step from each best policy runs into (the limits
-    active there); and on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every
-    Hill Climbing 1 run's best policy, its speed cut as the thesis cut it."""
+    """Return fresh trials of the start (4 x `trials`) and of every run's optimum (`trials` each): speed, the time
+    with two or more feet up, falls; what a small step from each optimum runs into (the limits active there); and
+    on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every Hill Climbing 1 run's
+    optimum, its speed cut as the thesis cut it.
+
+    A run's optimum is its best held policy that is a crawl: held policies are re-scored in descending held score
+    until one has two or more feet up less than CRAWL_LIMIT of the time (those passed over are kept in "not a
+    crawl")."""
     proxy_trials = 2 * trials if proxy_trials is None else proxy_trials
     rng = np.random.default_rng(seed)
     initial = GaitParams(*config.search.start)
-    best = best_per_run(grid)
-    policies = best[list(FIELDS)].to_numpy()
-    keys = [_key(row) for row in best.itertuples()]
+    runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
+    ranked = {key: _ranked(run) for key, run in runs.items()}
+    chosen, passed_over, per_run = {}, {}, {"reevaluated": {}, "two_feet_up": {}, "fell": {}}
     with Simulator(config.simulator) as sim:
         start = sim.run([initial] * (4 * trials), rng.integers(0, _SEED_BOUND, size=4 * trials)).speed_mm_s
-        rescored = sim.run(np.repeat(policies, trials, axis=0), rng.integers(0, _SEED_BOUND, size=len(policies) * trials))
-        limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, policies)}
-    per_run = {name: dict(zip(keys, getattr(rescored, field).reshape(-1, trials).tolist()))
-               for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"), ("fell", "fell"))}
+        for rank in range(max(map(len, ranked.values()))):
+            pending = [key for key in runs if key not in chosen and rank < len(ranked[key])]
+            if not pending:
+                break
+            policies = np.array([runs[key].set_index("iteration").loc[ranked[key][rank], list(FIELDS)].to_numpy(float)
+                                 for key in pending])
+            out = sim.run(np.repeat(policies, trials, axis=0), rng.integers(0, _SEED_BOUND, size=len(pending) * trials))
+            for k, key in enumerate(pending):
+                part = slice(k * trials, (k + 1) * trials)
+                up = out.airborne_fraction[part]
+                if up.mean() < CRAWL_LIMIT or rank == len(ranked[key]) - 1:
+                    chosen[key] = ranked[key][rank]
+                    for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
+                                        ("fell", "fell")):
+                        per_run[name][key] = getattr(out, field)[part].tolist()
+                else:
+                    passed_over.setdefault(key, []).append({"iteration": ranked[key][rank], "two_feet_up": up.mean()})
+        trials_so_far = {"optimum_iteration": chosen}
+        best = optima(grid, trials_so_far)
+        keys = [_key(row) for row in best.itertuples()]
+        limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, best[list(FIELDS)].to_numpy())}
     hc1 = best[best.algorithm == "HC1"]
     cut = np.array([proxy.proxy_speed(GaitParams(*p), initial).to_array() for p in hc1[list(FIELDS)].to_numpy()])
     with Simulator(proxy.hardware_proxy(config).simulator) as proxy_sim:
@@ -249,10 +293,10 @@ def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, pro
                                  rng.integers(0, _SEED_BOUND, size=(1 + len(cut)) * proxy_trials))
     on_proxy = transfer.speed_mm_s.reshape(-1, proxy_trials)
     proxy_falls = transfer.fell.reshape(-1, proxy_trials).sum(axis=1)
-    optimum, optimum_row = best_policy(grid, algorithm="HC1")
+    optimum, optimum_row = best_policy(hc1)
     hc1_keys = [_key(row) for row in hc1.itertuples()]
-    return {"start": start.tolist(), **per_run, "limits": limits,
-            "proxy_start": on_proxy[0].tolist(), "proxy_runs": dict(zip(hc1_keys, on_proxy[1:].tolist())),
+    return {"start": start.tolist(), "optimum_iteration": chosen, "not a crawl": passed_over, **per_run,
+            "limits": limits, "proxy_start": on_proxy[0].tolist(), "proxy_runs": dict(zip(hc1_keys, on_proxy[1:].tolist())),
             "proxy_falls": {"start": int(proxy_falls[0]), **dict(zip(hc1_keys, proxy_falls[1:].tolist()))},
             "proxy_policies": dict(zip(hc1_keys, cut.tolist())), "optimum": optimum.to_array().tolist(),
             "optimum_run": _key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
@@ -305,7 +349,7 @@ def chapter5_tables(store: str | Path, trials: dict) -> dict[str, pd.DataFrame]:
     """Return section 5.1's tables (notebook 05) by file name, from the grid store and its fresh trials."""
     grid = load_grid(store)
     return {"table5-1_best_scores": table_5_1(grid, trials),
-            "table5-2_parameters": table_5_2(grid, GaitParams(*store_config(store).search.start)),
+            "table5-2_parameters": table_5_2(grid, trials, GaitParams(*store_config(store).search.start)),
             "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials)}
 
 
