@@ -1,6 +1,7 @@
 """The committed results are what the committed data and code give: nothing in figures/ is edited by hand."""
 
 import importlib
+import io
 import json
 
 import pandas as pd
@@ -25,8 +26,8 @@ CHAPTER5 = results.chapter5_tables(DATA / "grid", TRIALS) | results.analysis_tab
 @pytest.mark.parametrize("name", sorted(CHAPTER5))
 def test_every_chapter_5_table_recomputes_from_the_committed_data(name):
     committed = pd.read_csv(FIGURES / f"{name}.csv")
-    pd.testing.assert_frame_equal(CHAPTER5[name].reset_index(drop=True), committed, check_dtype=False, rtol=1e-12,
-                                  obj=name)
+    recomputed = pd.read_csv(io.StringIO(CHAPTER5[name].to_csv(index=False)))  # as a CSV reads it back
+    pd.testing.assert_frame_equal(recomputed, committed, check_dtype=False, rtol=1e-12, obj=name)
 
 
 MANIFEST = json.loads((FIGURES / "manifest.json").read_text())
