@@ -183,6 +183,7 @@ class SearchLoop:
         check_reachable(self.start, model.demands(self.start[None]))
         self.rng = np.random.default_rng(seed)
         self.last_falls = np.zeros(0)  # per policy of the last evaluation: the fraction of its trials that fell
+        self.last_kept, self.last_asked = np.ones(0), Demands.none(0)  # of the last `keep_inside`: shares, demands
         self._clock = time.perf_counter()
         self._offset = 0.0
 
