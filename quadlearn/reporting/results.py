@@ -281,8 +281,7 @@ def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, pro
                         per_run[name][key] = getattr(out, field)[part].tolist()
                 else:
                     passed_over.setdefault(key, []).append({"iteration": ranked[key][rank], "two_feet_up": up.mean()})
-        trials_so_far = {"optimum_iteration": chosen}
-        best = optima(grid, trials_so_far)
+        best = optima(grid, {"optimum_iteration": chosen})
         keys = [_key(row) for row in best.itertuples()]
         limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, best[list(FIELDS)].to_numpy())}
     hc1 = best[best.algorithm == "HC1"]
