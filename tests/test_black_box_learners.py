@@ -1,4 +1,5 @@
-"""CMA-ES (pycma) and TPE (optuna), the black-box learners of the registry, through ask/tell: the same tests."""
+"""CMA-ES (pycma, with and without its noise handling) and TPE (optuna), the black-box learners of the registry,
+through ask/tell: the same tests."""
 
 import dataclasses
 import json
@@ -8,7 +9,8 @@ import pytest
 
 import quadlearn as ql
 from quadlearn.experiments.config import default_config, override
-from quadlearn.learning.cma import cma_es
+from quadlearn.learning.cma import REEVALUATIONS, cma_es
+from quadlearn.learning.learners import learner
 from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.tpe import tpe
 from quadlearn.simulation.gait import GaitParams
@@ -28,14 +30,20 @@ def cma(model, trials, size=None, seed=0, **more):
     return cma_es(model, START, trials, size, seed, **more)
 
 
+def cma_noise_handling(model, trials, size=None, seed=0, **more):
+    """CMA-ES with noise handling, `size` trials a generation (as the registry runs it): re-evaluations included."""
+    popsize = None if size is None else size - REEVALUATIONS
+    return cma_es(model, START, trials, popsize, seed, noise_handling=True, **more)
+
+
 def parzen(model, trials, size=None, seed=0, **more):
     return tpe(model, START, trials, 10 if size is None else size, seed, **more)
 
 
-LEARNERS = {"CMA": cma, "TPE": parzen}
+LEARNERS = {"CMA": cma, "CMA-NH": cma_noise_handling, "TPE": parzen}
 
 
-@pytest.mark.parametrize("name, seed", [("CMA", 3), ("TPE", 0)])
+@pytest.mark.parametrize("name, seed", [("CMA", 3), ("CMA-NH", 0), ("TPE", 0)])
 def test_each_gets_within_two_epsilon_of_a_known_optimum_in_400_evaluations(name, seed):
     trace = LEARNERS[name](bowl(), 400, seed=seed)
     assert (np.abs(trace.best_policy.to_array() - PEAK) <= 2 * EPS).all()
@@ -93,13 +101,33 @@ def test_the_parzen_estimators_held_policy_is_the_best_so_far_and_never_gets_wor
     assert trace.scores[-1] == max(max(s) for s in trace.perturbation_scores if s)
 
 
+def test_noise_handling_widens_the_step_where_scores_are_only_noise():
+    noise = np.random.default_rng(0)
+    model = FunctionModel(lambda x: noise.normal(size=len(x)))
+    spread = {handling: np.std(np.array(cma_es(model, START, 300, 8, 1, noise_handling=handling).policies[-20:])
+                               / EPS, axis=0).mean() for handling in (False, True)}
+    assert spread[True] > 1.5 * spread[False]
+
+
+def test_noise_handling_re_evaluates_the_first_candidates_and_tells_their_first_scores():
+    trace = cma_noise_handling(bowl(), 50, 10, seed=2)
+    for scores in trace.perturbation_scores[1:]:
+        assert len(scores) == 10 and scores[8:] == scores[:REEVALUATIONS]  # a deterministic bowl scores the same
+
+
 @pytest.mark.parametrize("learner, arguments, message", [
     (cma_es, {"trials": 5, "popsize": 9}, "trials = 5 is less than one generation"),
     (cma_es, {"trials": 10, "popsize": 1}, "popsize must be at least 2"),
     (cma_es, {"trials": 10, "start": START * 10}, "start must lie inside the bounds"),
+    (cma_es, {"trials": 10, "popsize": 9, "noise_handling": True}, "one generation of 11 trials"),
     (tpe, {"trials": 5, "batch": 9}, "trials = 5 is less than one generation"),
     (tpe, {"trials": 10, "batch": 0}, "batch must be a positive integer"),
     (tpe, {"trials": 10, "start": START * 10}, "start must lie inside the bounds")])
 def test_bad_settings_name_the_value(learner, arguments, message):
     with pytest.raises(ValueError, match=message):
         learner(bowl(), **{"start": START, **arguments})
+
+
+def test_the_registry_refuses_a_noise_handled_population_below_two():
+    with pytest.raises(ValueError, match="perturbations = 3 leaves a population of 1"):
+        learner("CMA-NH").run(bowl(), dataclasses.replace(ql.SearchConfig(), perturbations=3), 0)

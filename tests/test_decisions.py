@@ -4,7 +4,16 @@ import numpy as np
 import pytest
 
 from quadlearn.reporting import results
-from quadlearn.reporting.decisions import CHAPTER5_RULES, KINDS, bootstrap_interval, compare, hedges_g, verdict
+from quadlearn.reporting.decisions import (
+    CHAPTER5_RULES,
+    KINDS,
+    MODERN_RULES,
+    bootstrap_interval,
+    compare,
+    hedges_g,
+    median_within,
+    verdict,
+)
 
 RNG = np.random.default_rng(12)
 
@@ -87,9 +96,10 @@ def test_bad_comparisons_are_refused(arguments, message):
         compare(*arguments)
 
 
-def test_the_chapter_5_rules_are_well_formed_and_each_claim_is_decided_once():
-    assert len({rule.claim for rule in CHAPTER5_RULES}) == len(CHAPTER5_RULES) >= 10
-    for rule in CHAPTER5_RULES:
+@pytest.mark.parametrize("rules", [CHAPTER5_RULES, MODERN_RULES])
+def test_the_rules_are_well_formed_and_each_claim_is_decided_once(rules):
+    assert len({rule.claim for rule in rules}) == len(rules) >= 6
+    for rule in rules:
         assert rule.kind in KINDS and rule.margin_share >= 0 and rule.a != rule.b
         assert rule.kind == "greater" or rule.margin_share > 0, f"{rule.claim}: an equivalence needs a margin"
 
@@ -112,3 +122,24 @@ def test_the_chapter_5_claims_on_synthetic_groups_with_known_effects():
     few = results.claims(groups | {"PG1/eta=8": groups["PG1/eta=4"][:3]}).set_index("claim").loc[
         "A higher learning rate does not help policy gradient (eta 8 against 2)"]
     assert few.verdict == "not measured" and "needs 5" in few.why
+
+
+def test_the_modern_learners_claims_on_synthetic_groups_with_known_effects():
+    rng = np.random.default_rng(2)
+    groups = {f"{name}/{m}": mean + rng.normal(0, 5, 10) for m in ("deterministic", "nondeterministic")
+              for name, mean in (("HC1", 500), ("CMA", 540), ("TPE", 500), ("CMA-NH", 540))}
+    verdicts = results.claims(groups, MODERN_RULES).set_index("claim").verdict
+    assert verdicts["CMA beats Hill Climbing 1 at its trial budget (deterministic)"] == "reproduced"
+    assert verdicts["TPE beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "inconclusive"
+    assert verdicts["Noise handling helps CMA-ES (nondeterministic)"] == "inconclusive"
+    assert "CMA-NH beats Hill Climbing 1 at its trial budget (deterministic)" not in verdicts
+
+
+@pytest.mark.parametrize("values, expected", [
+    ([100, 120, 90, 150, 110, 130, 100, 95, 105, 140], "reproduced"),  # every run well within 200 trials
+    ([300, 320, 290, 350, 310, 330, 300, 295, 305, 340], "not reproduced"),
+    ([100] * 5 + [np.inf] * 5, "inconclusive"),  # half the runs never reach it
+    ([np.inf] * 10, "not reproduced")])
+def test_the_median_trials_to_a_score_is_decided_by_its_interval(values, expected):
+    median, low, high, verdict_ = median_within(values, 200)
+    assert verdict_ == expected and low <= median <= high

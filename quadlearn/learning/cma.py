@@ -9,6 +9,13 @@ seeded `numpy.random.Generator` of our own (its `randn` option), so a run repeat
 thread-safe beside others; resuming replays the recorded generations' scores through ask/tell, which rebuilds
 pycma's state exactly without storing it.
 
+With `noise_handling` (for the nondeterministic model) pycma's uncertainty handling runs beside it (Hansen et
+al. 2009, `cma.NoiseHandler`): each generation re-evaluates its first REEVALUATIONS candidates (random draws, as in
+the paper) in the same `evaluate` call, measures how far the re-evaluation moves their ranks, and when noise dominates the ranking multiplies the step size by 1 + 2 / (N + 10) so the search steps
+where differences stand out of the noise. The re-evaluations come out of the same trial budget, so a generation
+costs popsize + REEVALUATIONS trials; pycma is told the first evaluations (its rule), and the re-evaluations'
+scores follow the candidates' in the trace.
+
 The trace keeps, per generation, the best candidate as the policy held and its score (as hill climbing holds its
 best perturbation), the candidates' scores and falls.
 """
@@ -27,6 +34,7 @@ from quadlearn.simulation.gait import FIELDS
 from quadlearn.validation import number, positive_int
 
 SIGMA0 = 2.0  # the initial step, in epsilons of every parameter
+REEVALUATIONS = 2  # candidates re-evaluated per generation by the noise handling (pycma's 2 + popsize / 20, whole)
 
 
 class _Normal:
@@ -45,30 +53,43 @@ def default_popsize(dimensions: int) -> int:
 
 
 def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: int = 0, *, sigma0: float = SIGMA0,
-           epsilon=None, lower=None, upper=None, resume: list[dict] | None = None,
+           noise_handling: bool = False, epsilon=None, lower=None, upper=None, resume: list[dict] | None = None,
            on_iteration: Callable | None = None) -> SearchTrace:
-    """Return the trace of CMA-ES from `start` with a budget of `trials` evaluations (trials // popsize generations)."""
+    """Return the trace of CMA-ES from `start` with a budget of `trials` evaluations: trials // popsize
+    generations, or trials // (popsize + REEVALUATIONS) with `noise_handling`."""
     trials = positive_int("trials", trials)
     popsize = default_popsize(len(FIELDS)) if popsize is None else positive_int("popsize", popsize)
     if popsize < 2:
         raise ValueError(f"popsize must be at least 2 (CMA-ES ranks its candidates), got {popsize}")
-    if trials < popsize:
-        raise ValueError(f"trials = {trials} is less than one generation of popsize = {popsize}")
+    generation = popsize + (REEVALUATIONS if noise_handling else 0)  # trials per generation
+    if trials < generation:
+        raise ValueError(f"trials = {trials} is less than one generation of {generation} trials (popsize = {popsize}"
+                         f"{f' + {REEVALUATIONS} re-evaluations' if noise_handling else ''})")
     sigma0 = number("sigma0", sigma0, 0.0, above=True, meaning="a positive number of epsilons")
-    search = SearchLoop(model, start, trials // popsize, popsize, seed, epsilon, lower, upper)
-    trace = SearchTrace("cma_es", search.settings(sigma0=sigma0, seed=seed))
+    search = SearchLoop(model, start, trials // generation, popsize, seed, epsilon, lower, upper)
+    trace = SearchTrace("cma_es", search.settings(sigma0=sigma0, seed=seed, noise_handling=noise_handling))
     es = cma.CMAEvolutionStrategy(search.start / search.epsilon, sigma0, {
         "popsize": popsize, "bounds": [list(search.lower / search.epsilon), list(search.upper / search.epsilon)],
         "randn": _Normal(seed), "seed": seed + 1,  # pycma seeds numpy's global stream with this; we draw from randn
         "verbose": -9, "maxfevals": np.inf, "tolfun": 0, "tolx": 0,
         "tolstagnation": np.inf, "tolflatfitness": np.inf})
+    noise = cma.NoiseHandler(len(FIELDS), maxevals=1, reevals=REEVALUATIONS, epsilon=0)  # one trial per score
+    again = np.arange(REEVALUATIONS if noise_handling else 0)  # the candidates re-evaluated, of each generation
 
     def ask(held: np.ndarray) -> np.ndarray:
         """Return the next generation's candidates (popsize, 6) in parameter units, inside the space."""
         return search.keep_inside(held, np.array(es.ask()) * search.epsilon)
 
     def tell(candidates: np.ndarray, scores) -> None:
-        es.tell(list(candidates / search.epsilon), [-s for s in scores])  # pycma minimises
+        """Tell pycma the candidates' scores; with noise handling, widen its step as their re-scores say."""
+        es.tell(list(candidates / search.epsilon), [-s for s in scores[:popsize]])  # pycma minimises
+        if noise_handling:
+            first = [-s for s in scores[:popsize]]
+            noise.fit, noise.fitre, noise.idx = first, list(first), again
+            for i, score in zip(again, scores[popsize:]):
+                noise.fitre[i] = -score
+            noise.update_measure()  # pycma's measure of how far the re-scores moved the ranks
+            es.sigma *= noise.treat()
 
     def begin() -> Step:
         score, new, _ = search.evaluate(search.start[None])
@@ -76,10 +97,12 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
 
     def step(policy: np.ndarray, score: float) -> Step:
         candidates = ask(policy)
-        scores, new, hits = search.evaluate(candidates)
+        evaluated = np.r_[:popsize, again]  # every candidate, then the re-evaluated ones again
+        search.last_kept, search.last_asked = search.last_kept[evaluated], search.last_asked[evaluated]
+        scores, new, hits = search.evaluate(candidates[evaluated])
         search.note_last_perturbations(trace, np.zeros((0, len(policy)), dtype=int), scores)
         tell(candidates, scores)
-        best = int(np.argmax(scores))
+        best = int(np.argmax(scores[:popsize]))
         return Step(candidates[best], scores[best], new, hits)
 
     if resume:  # replay the recorded generations: the same draws and scores rebuild pycma's state exactly

@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from quadlearn.learning.cma import cma_es
+from quadlearn.learning.cma import REEVALUATIONS, cma_es
 from quadlearn.learning.models import Model
 from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, policy_gradient
 from quadlearn.learning.tpe import tpe
@@ -39,11 +39,18 @@ def _policy_gradient(greedy: bool) -> Callable:
     return run
 
 
-def _cma_es(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
-    """CMA-ES with a population of `perturbations` for `iterations` generations: the same trials as hill climbing."""
-    return cma_es(model, search.start, search.iterations * search.perturbations, search.perturbations, seed,
-                  epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
-                  on_iteration=on_iteration)
+def _cma_es(noise_handling: bool) -> Callable:
+    def run(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
+        """CMA-ES for `iterations` generations of `perturbations` trials, hill climbing's budget: with noise
+        handling, REEVALUATIONS of each generation's trials are re-evaluations, so its population is smaller."""
+        popsize = search.perturbations - (REEVALUATIONS if noise_handling else 0)
+        if popsize < 2:
+            raise ValueError(f"perturbations = {search.perturbations} leaves a population of {popsize}; CMA-ES needs "
+                             f"2 or more{f' beside its {REEVALUATIONS} re-evaluations' if noise_handling else ''}")
+        return cma_es(model, search.start, search.iterations * search.perturbations, popsize, seed,
+                      noise_handling=noise_handling, epsilon=search.epsilon, lower=search.lower, upper=search.upper,
+                      resume=resume, on_iteration=on_iteration)
+    return run
 
 
 def _tpe(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
@@ -58,7 +65,8 @@ LEARNERS = {
     "HC2": Learner("Hill Climbing 2", _hill_climbing(greedy=True)),
     "PG1": Learner("Policy Gradient 1", _policy_gradient(greedy=False)),
     "PG2": Learner("Policy Gradient 2", _policy_gradient(greedy=True)),
-    "CMA": Learner("CMA-ES", _cma_es),
+    "CMA": Learner("CMA-ES", _cma_es(noise_handling=False)),
+    "CMA-NH": Learner("CMA-ES with noise handling", _cma_es(noise_handling=True)),
     "TPE": Learner("Tree-structured Parzen estimator", _tpe),
 }
 THESIS_LEARNERS = ("HC1", "HC2", "PG1", "PG2")  # chapter 5's four

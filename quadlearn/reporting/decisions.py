@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quadlearn.experiments.modern_learners import MODERN_LEARNERS, NONDETERMINISTIC_ONLY
 from quadlearn.experiments.sweeps import SWEEP_SEEDS
 
 KINDS = ("greater", "equivalent", "not greater")
@@ -177,6 +178,41 @@ CHAPTER5_RULES = tuple(
             "PG1/fall regime", "best", thesis="the thesis's explanation of policy gradient's lag"),
        Rule("Fallen perturbations tilt policy gradient's estimate more than as many others left out", "greater",
             "PG1/fall regime tilt", "PG1/fall regime tilt by chance", "tilt", thesis="argued, not measured")])
+
+
+# Issue 11's rules, fixed here before the run of the learners past the thesis that they judge (the store
+# figures/data/learners: CMA-ES and TPE on both models, CMA-ES with noise handling on the nondeterministic one,
+# 10 seeds, hill climbing's budget of 200 x 10 trials; quadlearn.experiments.modern_learners). Beside them, the
+# trials each learner needs to reach Hill Climbing 1's score (below).
+#
+# "best" as chapter 5's: each run's optimum (its best held crawl) re-scored on fresh trials. Groups
+# "<learner>/<model>"; the thesis's four are the chapter-5 grid's runs.
+MODERN_RULES = tuple(
+    [Rule(f"{name} beats Hill Climbing 1 at its trial budget ({m})", "greater", f"{name}/{m}", f"HC1/{m}", "best",
+          thesis="past the thesis") for name in MODERN_LEARNERS for m in ("deterministic", "nondeterministic")
+     if m == "nondeterministic" or name not in NONDETERMINISTIC_ONLY]
+    + [Rule("Noise handling helps CMA-ES (nondeterministic)", "greater", "CMA-NH/nondeterministic",
+            "CMA/nondeterministic", "best", thesis="past the thesis")])
+# Trials to a score: per run, the trials the search had simulated when the policy it held first re-scored at
+# least SHARES of Hill Climbing 1's final re-scored score on the same model (the mean over its seeds of "best");
+# a run that never did counts as not reached (infinitely many). The target (issue 11): the median over seeds
+# within BUDGET_SHARE of Hill Climbing 1's trials. Decided by the 95% bootstrap interval of the median:
+# "reproduced" if it lies wholly at or below the limit, "not reproduced" if wholly above, else inconclusive.
+SHARES = (0.95, 1.0)
+BUDGET_SHARE = 0.10
+
+
+def median_within(values, limit: float, seed: int = 0, resamples: int = RESAMPLES,
+                  level: float = LEVEL) -> tuple[float, float, float, str]:
+    """Return the median of `values` (one per seed; inf for "not reached"), its percentile bootstrap interval,
+    and the verdict of "the median is at most `limit`"."""
+    values = np.asarray(values, dtype=float)
+    medians = np.median(values[np.random.default_rng(seed).integers(0, len(values), size=(resamples, len(values)))],
+                        axis=1)
+    tail = (1 - level) / 2
+    low, high = np.quantile(medians, [tail, 1 - tail], method="inverted_cdf")
+    verdict = "reproduced" if high <= limit else "not reproduced" if low > limit else "inconclusive"
+    return float(np.median(values)), float(low), float(high), verdict
 
 
 def mean_interval(values, seed: int = 0, resamples: int = RESAMPLES, level: float = LEVEL) -> tuple[float, float]:

@@ -207,11 +207,11 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[str, dict[str, l
     return groups
 
 
-def claims(groups: dict[str, np.ndarray]) -> pd.DataFrame:
-    """Return every chapter-5 claim decided by its rule (fixed before the run), with the effect, its 95%
-    interval, Hedges' g and the thesis's magnitude; a rule whose groups were not measured says so."""
+def claims(groups: dict[str, np.ndarray], rules=CHAPTER5_RULES) -> pd.DataFrame:
+    """Return every claim of `rules` (chapter 5's by default) decided by its rule (fixed before the run), with the
+    effect, its 95% interval, Hedges' g and the thesis's magnitude; a rule whose groups were not measured says so."""
     rows = []
-    for rule in CHAPTER5_RULES:
+    for rule in rules:
         row = {"claim": rule.claim, "A": rule.a, "B": rule.b, "measure": rule.measure, "kind": rule.kind}
         missing = [name for name in (rule.a, rule.b) if name not in groups]
         if missing:
