@@ -9,10 +9,19 @@ and all six compare at equal trial budgets.
 
 from __future__ import annotations
 
+import dataclasses
+import time
 from pathlib import Path
 
-from quadlearn.experiments.config import PROFILES, Config, override
-from quadlearn.experiments.grid import run_grid
+import numpy as np
+import pandas as pd
+
+from quadlearn.experiments.config import PROFILES, Config, override, with_cell
+from quadlearn.experiments.grid import cell_seeds, run_grid
+from quadlearn.learning.learners import learner
+from quadlearn.learning.models import FunctionModel, make_model
+from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.trial import Simulator
 
 ON_BOTH_MODELS = ("CMA", "TPE")
 NONDETERMINISTIC_ONLY = ("CMA-NH",)
@@ -32,6 +41,59 @@ def run_modern_learners(config: Config, store: str | Path, profile: str = "full"
     for part in modern_configs(config, profile):
         run_grid(part, store, progress=progress)
     return Path(store)
+
+
+def learner_rates(config: Config, learners, seeds, iterations: int = 10) -> dict:
+    """Return, per seed and learner, the wall time [s] and trials simulated of `iterations` iterations run alone
+    on the nondeterministic model (one search at a time on one Simulator, the learners alternating seed by seed
+    so that the machine's drift falls on all)."""
+    rows = []
+    with Simulator(config.simulator) as sim:
+        for seed in seeds:
+            for name in learners:
+                run = with_cell(config, name, "nondeterministic")
+                model_seed, search_seed = cell_seeds(seed)
+                model = make_model(sim, run.model, model_seed)
+                began = time.perf_counter()
+                learner(name).run(model, dataclasses.replace(run.search, iterations=iterations), search_seed)
+                rows.append({"learner": name, "seed": int(seed), "seconds": time.perf_counter() - began,
+                             "trials": model.trials_run})
+    return {"iterations": iterations, "threads": sim.nthread, "rows": rows}
+
+
+def learner_rates_table(data: dict) -> pd.DataFrame:
+    """Return, per learner, trials per second run alone (total trials over total seconds) and the ratio to
+    Hill Climbing 1's in the same run."""
+    frame = pd.DataFrame(data["rows"]).groupby("learner", sort=False)[["seconds", "trials"]].sum().reset_index()
+    frame["trials/s"] = frame.trials / frame.seconds
+    frame["of HC1's trials/s"] = frame["trials/s"] / frame.set_index("learner").loc["HC1", "trials/s"]
+    return frame
+
+
+def proposal_cost(config: Config, learners, iterations: int, seed: int = 0) -> dict:
+    """Return, per learner, the wall time [ms] of each of `iterations` iterations spent in the learner's own
+    Python (on an analytic bowl that costs next to nothing to score), and the proposals it made: what a learner
+    adds to the physics per trial, as its history grows."""
+    peak = GaitParams.initial().to_array() + config.search.epsilon * np.array([2, -3, 1, 4, -2, 1])
+    eps = np.array(config.search.epsilon)
+    rows = {}
+    for name in learners:
+        model = FunctionModel(lambda x: -(((x - peak) / eps) ** 2).sum(axis=1))
+        trace = learner(name).run(model, dataclasses.replace(config.search, iterations=iterations), seed)
+        rows[name] = {"milliseconds": (1000 * np.diff(trace.seconds)).tolist(), "proposals": trace.new_trials[1:]}
+    return {"iterations": iterations, "learners": rows}
+
+
+def proposal_cost_table(data: dict) -> pd.DataFrame:
+    """Return, per learner, its own time per proposal [ms] over the first and the last tenth of the iterations."""
+    rows = []
+    for name, run in data["learners"].items():
+        ms, proposals = np.array(run["milliseconds"]), np.array(run["proposals"])
+        tenth = max(1, len(ms) // 10)
+        rows.append({"learner": name, "iterations": len(ms),
+                     "ms per proposal, first tenth": ms[:tenth].sum() / proposals[:tenth].sum(),
+                     "ms per proposal, last tenth": ms[-tenth:].sum() / proposals[-tenth:].sum()})
+    return pd.DataFrame(rows)
 
 
 if __name__ == "__main__":

@@ -72,13 +72,19 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def write_run_times(seconds: dict[str, float]) -> None:
-    """Record the main job's wall times per notebook, and the chapter-5 grid's own, in figures/run_times.*."""
+    """Record the main job's wall times per notebook, and the stores' own (the chapter-5 grid, the sweeps, the fall
+    regime; the modern learners per learner, as CMA-ES with noise handling ran after the others), in
+    figures/run_times.*."""
     rows = [{"what": f"notebook {name}", "wall time [min]": s / 60, "trials": ""} for name, s in seconds.items()]
     rows.append({"what": "main job, all notebooks", "wall time [min]": sum(seconds.values()) / 60, "trials": ""})
-    stores = {"chapter-5 grid": FIGURES / "data" / "grid"}
-    stores |= {f"sweep {path.name}": path for path in sorted((FIGURES / "data" / "sweeps").glob("*")) if path.is_dir()}
-    for what, store in stores.items():
-        grid = load_grid(store)
+    data = FIGURES / "data"
+    stores = {"chapter-5 grid": data / "grid", "fall regime": data / "fall_regime"}
+    stores |= {f"sweep {path.name}": path for path in sorted((data / "sweeps").glob("*")) if path.is_dir()}
+    parts = [(what, store, load_grid(store)) for what, store in stores.items() if store.is_dir()]
+    if (data / "learners").is_dir():
+        learners = load_grid(data / "learners")
+        parts += [(f"learner {name}", data / "learners", runs) for name, runs in learners.groupby("algorithm")]
+    for what, store, grid in parts:
         if len(grid):
             last = grid.sort_values("iteration").groupby(["algorithm", "model", "seed"]).seconds.last()
             rows.append({"what": f"{what} ({store.relative_to(FIGURES.parent).as_posix()}), all runs batched together",

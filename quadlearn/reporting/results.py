@@ -247,41 +247,47 @@ def _ranked(run: pd.DataFrame) -> list[int]:
     return distinct.sort_values(["score", "iteration"], ascending=[False, True]).iteration.tolist()
 
 
+def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.random.Generator) -> dict:
+    """Return every run's optimum and its `trials` fresh trials: its best held policy that is a crawl, found by
+    re-scoring held policies in descending held score until one has two or more feet up less than CRAWL_LIMIT
+    of the time (a run with none keeps its last). Keys: "optimum_iteration", "not a crawl" (those passed over),
+    "reevaluated" [mm/s], "two_feet_up" and "fell", each by run "<learner>/<model>/<seed>"."""
+    runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
+    ranked = {key: _ranked(run) for key, run in runs.items()}
+    chosen, passed_over, per_run = {}, {}, {"reevaluated": {}, "two_feet_up": {}, "fell": {}}
+    for rank in range(max(map(len, ranked.values()))):
+        pending = [key for key in runs if key not in chosen and rank < len(ranked[key])]
+        if not pending:
+            break
+        policies = np.array([runs[key].set_index("iteration").loc[ranked[key][rank], list(FIELDS)].to_numpy(float)
+                             for key in pending])
+        out = sim.run(np.repeat(policies, trials, axis=0), rng.integers(0, _SEED_BOUND, size=len(pending) * trials))
+        for k, key in enumerate(pending):
+            part = slice(k * trials, (k + 1) * trials)
+            up = out.airborne_fraction[part]
+            if up.mean() < CRAWL_LIMIT or rank == len(ranked[key]) - 1:
+                chosen[key] = ranked[key][rank]
+                for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
+                                    ("fell", "fell")):
+                    per_run[name][key] = getattr(out, field)[part].tolist()
+            else:
+                passed_over.setdefault(key, []).append({"iteration": ranked[key][rank], "two_feet_up": up.mean()})
+    return {"optimum_iteration": chosen, "not a crawl": passed_over, **per_run}
+
+
 def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, proxy_trials: int | None = None) -> dict:
     """Return fresh trials of the start (4 x `trials`) and of every run's optimum (`trials` each): speed, the time
     with two or more feet up, falls; what a small step from each optimum runs into (the limits active there); and
     on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every Hill Climbing 1 run's
-    optimum, its speed cut as the thesis cut it.
-
-    A run's optimum is its best held policy that is a crawl: held policies are re-scored in descending held score
-    until one has two or more feet up less than CRAWL_LIMIT of the time (those passed over are kept in "not a
-    crawl")."""
+    optimum, its speed cut as the thesis cut it. A run's optimum is its best held policy that is a crawl
+    (`rescored_optima`)."""
     proxy_trials = 2 * trials if proxy_trials is None else proxy_trials
     rng = np.random.default_rng(seed)
     initial = GaitParams(*config.search.start)
-    runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
-    ranked = {key: _ranked(run) for key, run in runs.items()}
-    chosen, passed_over, per_run = {}, {}, {"reevaluated": {}, "two_feet_up": {}, "fell": {}}
     with Simulator(config.simulator) as sim:
         start = sim.run([initial] * (4 * trials), rng.integers(0, _SEED_BOUND, size=4 * trials)).speed_mm_s
-        for rank in range(max(map(len, ranked.values()))):
-            pending = [key for key in runs if key not in chosen and rank < len(ranked[key])]
-            if not pending:
-                break
-            policies = np.array([runs[key].set_index("iteration").loc[ranked[key][rank], list(FIELDS)].to_numpy(float)
-                                 for key in pending])
-            out = sim.run(np.repeat(policies, trials, axis=0), rng.integers(0, _SEED_BOUND, size=len(pending) * trials))
-            for k, key in enumerate(pending):
-                part = slice(k * trials, (k + 1) * trials)
-                up = out.airborne_fraction[part]
-                if up.mean() < CRAWL_LIMIT or rank == len(ranked[key]) - 1:
-                    chosen[key] = ranked[key][rank]
-                    for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
-                                        ("fell", "fell")):
-                        per_run[name][key] = getattr(out, field)[part].tolist()
-                else:
-                    passed_over.setdefault(key, []).append({"iteration": ranked[key][rank], "two_feet_up": up.mean()})
-        best = optima(grid, {"optimum_iteration": chosen})
+        chosen = rescored_optima(sim, grid, trials, rng)
+        best = optima(grid, chosen)
         keys = [_key(row) for row in best.itertuples()]
         limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, best[list(FIELDS)].to_numpy())}
     hc1 = best[best.algorithm == "HC1"]
@@ -294,8 +300,8 @@ def fresh_trials(config: Config, grid: pd.DataFrame, trials: int, seed: int, pro
     proxy_falls = transfer.fell.reshape(-1, proxy_trials).sum(axis=1)
     optimum, optimum_row = best_policy(hc1)
     hc1_keys = [_key(row) for row in hc1.itertuples()]
-    return {"start": start.tolist(), "optimum_iteration": chosen, "not a crawl": passed_over, **per_run,
-            "limits": limits, "proxy_start": on_proxy[0].tolist(), "proxy_runs": dict(zip(hc1_keys, on_proxy[1:].tolist())),
+    return {"start": start.tolist(), **chosen, "limits": limits, "proxy_start": on_proxy[0].tolist(),
+            "proxy_runs": dict(zip(hc1_keys, on_proxy[1:].tolist())),
             "proxy_falls": {"start": int(proxy_falls[0]), **dict(zip(hc1_keys, proxy_falls[1:].tolist()))},
             "proxy_policies": dict(zip(hc1_keys, cut.tolist())), "optimum": optimum.to_array().tolist(),
             "optimum_run": _key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}

@@ -1,0 +1,60 @@
+"""The learner comparison of notebook 07 on synthetic records with known answers."""
+
+import numpy as np
+
+from quadlearn.reporting import learner_comparison
+from quadlearn.simulation.gait import FIELDS, GaitParams
+
+EPS = GaitParams.EPSILON.to_array()
+START = GaitParams.initial().to_array()
+
+
+def record(reach_at: dict[str, float | None], final: dict[str, float], seeds: int = 10) -> dict:
+    """Return a comparison record: each learner's runs hold the start until `reach_at` trials, then a policy
+    scoring its `final`; HC1 ends at 500 mm/s after 2000 trials (None: a learner never improves)."""
+    optima = {"reevaluated": {}, "two_feet_up": {}}
+    record = {"optima": optima, "policies": {}, "trials_simulated": {}, "curves": {"curves": {}},
+              "epsilon": EPS.tolist()}
+    for learner, score in final.items():
+        for seed in range(seeds):
+            key = f"{learner}/nondeterministic/{seed}"
+            optima["reevaluated"][key] = [score + seed - seeds / 2]
+            optima["two_feet_up"][key] = [0.0]
+            offset = {"HC1": 0, "CMA": 6}.get(learner, 12) * (1 if seed % 2 else -1)
+            record["policies"][key] = (START + EPS * np.array([offset, 0, 0, 0, 0, 0])).tolist()
+            record["trials_simulated"][key] = 2000
+            at = reach_at[learner]
+            scores = [[200.0], [200.0 if at is None else score + 10]]
+            record["curves"]["curves"][key] = {"iterations": [0, 20], "trials_simulated": [0, at or 2000],
+                                               "scores": scores}
+    return record
+
+
+def test_trials_to_reach_counts_runs_that_never_get_there_and_judges_the_budget():
+    data = record({"HC1": 1500, "CMA": 100, "TPE": None}, {"HC1": 500, "CMA": 520, "TPE": 300})
+    table = learner_comparison.trials_to_reach(data).set_index(["learner", "share of HC1's score"])
+    assert table.loc[("CMA", 1.0), "trials to reach, median"] == 100
+    assert table.loc[("CMA", 1.0), "verdict"] == "reproduced"  # 100 <= 10% of 2000
+    assert table.loc[("TPE", 0.95), "runs not reaching it"] == 10
+    assert table.loc[("TPE", 0.95), "verdict"] == "not reproduced"
+    assert table.loc[("HC1", 1.0), "10% of HC1's trials"] == 200
+
+
+def test_optimum_regions_measure_the_distance_to_hill_climbing_1s_optima_in_epsilons():
+    data = record({"HC1": 1500, "CMA": 100, "TPE": None}, {"HC1": 500, "CMA": 520, "TPE": 300})
+    regions = learner_comparison.optimum_regions(data).set_index("learner")
+    assert np.isclose(regions.loc["CMA", "distance to HC1's optima [eps], mean"], 6, atol=1e-9)
+    assert np.isclose(regions.loc["TPE", "distance to HC1's optima [eps], mean"], 12, atol=1e-9)
+    assert regions.loc["HC1", "distance to HC1's optima [eps], mean"] < 1  # +-0 around its own mean, leave-one-out
+    assert set(FIELDS) <= set(regions.columns)
+
+
+def test_recommendations_name_the_fastest_and_the_highest_learner():
+    data = record({"HC1": 1500, "CMA": 100, "TPE": 900}, {"HC1": 500, "CMA": 480, "TPE": 540})
+    row = learner_comparison.recommendations(data).iloc[0]
+    # CMA gets to 95% of HC1's score in 100 trials but never to 100%; TPE gets to 100% in 900
+    assert row["fewest trials to HC1's score"] == "TPE" and row["share reached"] == 1.0 and row["median trials"] == 900
+    assert row["highest final score"] == "TPE"
+    claims = learner_comparison.modern_claims(data).set_index("claim").verdict
+    assert claims["TPE beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "reproduced"
+    assert claims["CMA beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "not reproduced"
