@@ -13,9 +13,10 @@ def positive_int(name: str, value) -> int:
     return int(value)
 
 
-def number(name: str, value, low: float = -np.inf, *, above: bool = False, meaning: str = "a number") -> float:
-    """Return `value` as a float if it is a finite number at least `low` (strictly above it if `above`)."""
+def number(name: str, value, low: float = -np.inf, high: float = np.inf, *, above: bool = False,
+           meaning: str = "a number") -> float:
+    """Return `value` as a float if it is a finite number in [low, high] (strictly above `low` if `above`)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not np.isfinite(value) or value < low or (above and value == low):
+            or not np.isfinite(value) or value < low or value > high or (above and value == low):
         raise ValueError(f"{name} must be {meaning}, got {value!r}")
     return float(value)

@@ -48,7 +48,7 @@ def test_exactly_one_leg_swings_at_a_time_in_the_named_order():
     assert (swinging.sum(axis=-1) == 1).all()
     order = [gait.DESIGN.swing_order.index(leg) for leg in gait.LEGS]
     first_swing = [cycles[swinging[:, leg]].min() for leg in range(4)]
-    np.testing.assert_allclose(first_swing, np.array(order) * gait.SWING_FRACTION)
+    np.testing.assert_allclose(first_swing, np.array(order) * 0.25)
 
 
 def test_stance_feet_stay_on_the_ground_and_the_swing_apex_is_the_lift_height():
@@ -85,6 +85,19 @@ def test_a_gait_design_must_name_every_leg_once_and_sway_a_distance():
         gait.GaitDesign(swing_order=("front_left", "front_left", "back_right", "back_left"))
     with pytest.raises(ValueError, match="sway must be a non-negative distance"):
         gait.GaitDesign(sway=-0.1)
+
+
+def test_the_trot_swings_two_diagonal_feet_together_and_the_crawl_never_more_than_one():
+    cycles = np.arange(0, 2, 1 / 240)
+    trot, crawl = gait.in_swing(cycles, gait.TROT), gait.in_swing(cycles)
+    legs = {leg: gait.LEGS.index(leg) for leg in gait.LEGS}
+    assert (trot.sum(axis=1) == 2).all() and crawl.sum(axis=1).max() == 1
+    assert (trot[:, legs["front_left"]] == trot[:, legs["back_right"]]).all()
+    assert (trot[:, legs["front_right"]] == trot[:, legs["back_left"]]).all()
+    assert (trot[:, legs["front_left"]] != trot[:, legs["front_right"]]).all()
+    x = gait.foot_targets(GaitParams.initial().to_array()[None], cycles, gait.TROT)[0, :, :, 0]
+    p = GaitParams.initial()
+    np.testing.assert_allclose(np.ptp(x, axis=0), p.fore_step + p.aft_step, rtol=1e-2)  # the same stride
 
 
 def test_the_design_decides_who_swings_when_and_how_far_the_body_sways():

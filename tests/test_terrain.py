@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn.simulation import terrain
+from quadlearn.simulation import terrain, trial
 from quadlearn.simulation.kinematics import TOE_RADIUS
 
 BUMPS = ql.Terrain("bumps", height=0.2, scale=0.3, seed=4)
@@ -49,6 +49,8 @@ def test_a_deterministic_model_on_rough_ground_repeats_bit_for_bit():
     ({"kind": "bumps", "height": -0.1}, "terrain.height must be a positive height"),
     ({"kind": "bumps", "start_patch": 0.5}, "terrain.start_patch must be .* at least the robot's 1.0 m"),
     ({"kind": "bumps", "seed": -1}, "terrain.seed must be a non-negative integer"),
+    ({"kind": "step", "distance": 0.5}, "terrain.distance must be a distance .* from the robot's 1.0 m"),
+    ({"kind": "bar", "depth": 0.0}, "terrain.depth must be a bar's depth"),
 ])
 def test_bad_terrain_settings_name_the_value(settings, message):
     with pytest.raises(ValueError, match=message):
@@ -58,3 +60,43 @@ def test_bad_terrain_settings_name_the_value(settings, message):
 def test_the_terrain_is_a_setting_of_the_config():
     config = ql.override(ql.default_config(), {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.1})
     assert config.simulator.terrain == ql.Terrain("bumps", height=0.1)
+
+
+def test_an_obstacle_is_a_box_across_the_path_and_the_ground_height_says_where():
+    step, bar = ql.Terrain("step", height=0.1, distance=1.2), ql.Terrain("bar", height=0.08, distance=1.5, depth=0.1)
+    x = np.array([0.0, 1.19, 1.21, 1.55, 1.61, 10.0])
+    np.testing.assert_allclose(step.ground_height(x, np.zeros(6)), [0, 0, 0.1, 0.1, 0.1, 0.1])
+    np.testing.assert_allclose(bar.ground_height(x, np.zeros(6)), [0, 0, 0, 0.08, 0, 0])
+    model = ql.Simulator(terrain=bar).model
+    box = model.geom("obstacle")
+    np.testing.assert_allclose(box.size, [0.05, terrain.HALF_SIZE, 0.04])
+    np.testing.assert_allclose(box.pos, [1.55, 0, 0.04])
+
+
+def test_the_bumps_ground_height_interpolates_the_field_at_its_grid_points():
+    heights = BUMPS.heights()
+    i, j = 400, 450
+    x, y = -terrain.HALF_SIZE + j * terrain.RESOLUTION, -terrain.HALF_SIZE + i * terrain.RESOLUTION
+    assert BUMPS.ground_height(x, y) == pytest.approx(heights[i, j])
+    assert BUMPS.ground_height(x + terrain.RESOLUTION / 2, y) == pytest.approx((heights[i, j] + heights[i, j + 1]) / 2)
+
+
+def test_a_gait_that_lifts_far_less_than_a_bar_is_high_does_not_pass_it_and_one_that_clears_it_does():
+    low_bar, high_bar = (ql.Terrain("bar", height=h, distance=1.0, depth=0.05) for h in (0.02, 0.2))
+    fast = ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)  # walks about 2.5 m in 8 s on flat ground
+    walked = {}
+    for name, ground in (("low", low_bar), ("high", high_bar)):
+        with ql.Simulator(duration=8.0, noise=0.0, terrain=ground) as sim:
+            walked[name] = sim.run([fast], [0]).distance[0]
+    far_side = 1.0 + 0.05 + 0.7  # the torso's centre this far: the hind toes are past the bar too
+    assert walked["low"] > far_side and walked["high"] < 1.0
+
+
+def test_two_feet_up_is_measured_from_the_ground_under_each_toe():
+    ground = ql.Terrain("step", height=0.05, distance=1.0)
+    with ql.Simulator(duration=8.0, noise=0.0, terrain=ground) as sim:
+        out = sim.run([ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)], [0], record=True)
+    toes = out.recording.toe_position[0]
+    above_floor = ((toes[..., 2] > TOE_RADIUS + trial.AIR_GAP).sum(axis=-1) >= 2).mean()
+    assert out.distance[0] > 2.0  # it walked up onto the step and on along it
+    assert above_floor > 0.5 and out.airborne_fraction[0] < 0.15  # on the step its feet stand, not fly

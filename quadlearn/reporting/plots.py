@@ -20,13 +20,15 @@ def step_order(ax, cycles: float = 2.0, design: gait.GaitDesign = gait.DESIGN) -
     """Draw when each leg swings (bars) over `cycles` gait cycles, numbered in swing order (our Fig. 4-2, left)."""
     c = np.arange(0, cycles, 1 / 240)
     swinging = gait.in_swing(c, design)
-    for row, leg in enumerate(design.swing_order):
+    legs = sorted(LEGS, key=design.step_of)
+    for row, leg in enumerate(legs):
         j = LEGS.index(leg)
         starts = c[np.flatnonzero(np.diff(swinging[:, j].astype(int), prepend=0) == 1)]
-        ax.broken_barh([(s, gait.SWING_FRACTION) for s in starts], (row - 0.4, 0.8), color=_COLOURS[leg])
+        ax.broken_barh([(s, design.swing_fraction) for s in starts], (row - 0.4, 0.8), color=_COLOURS[leg])
         for s in starts:
-            ax.text(s + gait.SWING_FRACTION / 2, row, str(row + 1), ha="center", va="center", color="white")
-    ax.set_yticks(range(4), [leg.replace("_", " ") for leg in design.swing_order])
+            ax.text(s + design.swing_fraction / 2, row, str(design.step_of(leg) + 1), ha="center", va="center",
+                    color="white")
+    ax.set_yticks(range(4), [leg.replace("_", " ") for leg in legs])
     ax.invert_yaxis()
     ax.set_xlabel("gait cycles")
     ax.set_title("swing phases (numbers: step order)")
@@ -40,7 +42,7 @@ def foot_paths(ax_top, ax_side, params: GaitParams) -> None:
         colour = _COLOURS[leg]
         ax_top.plot(targets[:, j, 0], targets[:, j, 1], color=colour, label=leg.replace("_", " "))
         ax_top.plot(*HIP_POSITIONS[j, :2], "o", color=colour)
-        order = gait.DESIGN.swing_order.index(leg) + 1
+        order = gait.DESIGN.step_of(leg) + 1
         ax_top.annotate(str(order), targets[:, j, :2].mean(axis=0), ha="center", va="center", fontsize=12)
         ax_side.plot(targets[:, j, 0], targets[:, j, 2] + params.shoulder_height - TOE_RADIUS, color=colour)
     ax_top.set_aspect("equal")

@@ -1,7 +1,9 @@
 """The thesis's model-based controller (chapter 4.1): a single-step crawl gait with quadratic swing arcs.
 
 One leg swings at a time, front and back legs alternating in the swing order (our Fig. 4-2); each leg swings
-for a quarter of the gait cycle and stands for three quarters. In stance the foot slides straight back along
+for a quarter of the gait cycle and stands for three quarters. A design may instead swing legs in groups: the
+diagonal trot (`TROT`) swings two diagonal legs together for half a cycle each, as the thesis's fast
+alternative to the crawl. In stance the foot slides straight back along
 the ground; in swing it follows a parabola from lift-off to touch-down whose apex is `lift_height` above the
 ground. Front feet land `fore_step` ahead of their neutral point and lift off `aft_step` behind it; rear feet
 use the two mirrored (land `aft_step` ahead, lift `fore_step` behind), so the walk is front-to-back symmetric.
@@ -9,7 +11,8 @@ The body sways sideways away from the stepping side, which keeps the crawl stati
 rates its amplitude shrinks so that the commanded sideways acceleration stays below the one that rocks the stance
 feet off the ground (notebook 04). The order and the sway are the gait's fixed design (`GaitDesign`, part of the
 simulator's config), not searched parameters.
-The ideal ground speed is 4/3 * (fore_step + aft_step) * speed. This module knows nothing of MuJoCo.
+The ideal ground speed is (fore_step + aft_step) * speed / (1 - swing fraction): 4/3 of stride times cycle rate
+for the crawl, twice it for the trot. This module knows nothing of MuJoCo.
 """
 
 from __future__ import annotations
@@ -21,7 +24,6 @@ import numpy as np
 
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
 
-SWING_FRACTION = 0.25  # the part of a cycle each leg spends in the air: one leg at a time
 # The neutral foot point sits this far ahead of a front hip (behind a rear hip) [m] and `leg_width` to its side:
 # about where the splayed legs reach the ground at rest.
 NEUTRAL_REACH = 0.3
@@ -35,7 +37,10 @@ _FORE = np.sign(HIP_POSITIONS[:, 0])
 
 @dataclass(frozen=True)
 class GaitDesign:
-    """The crawl's fixed choices, which the searches do not change: the swing order and the body's sway."""
+    """The gait's fixed choices, which the searches do not change: the swing order and the body's sway.
+
+    `swing_order` is the cycle's steps in order, each a leg or legs joined by "+" that swing together; each step
+    takes an equal part of the cycle (its swing fraction, 1 / the number of steps), and every leg swings once."""
 
     # The lateral-sequence crawl: front and back steps alternate, each side steps twice in a row while the body
     # leans over the other side.
@@ -48,8 +53,10 @@ class GaitDesign:
 
     def __post_init__(self) -> None:
         order = tuple(self.swing_order)
-        if sorted(order) != sorted(LEGS):
-            raise ValueError(f"swing_order must name each of {list(LEGS)} once, got {list(order)}")
+        if not all(isinstance(step, str) for step in order) \
+                or sorted(leg for step in order for leg in step.split("+")) != sorted(LEGS):
+            raise ValueError(f"swing_order must name each of {list(LEGS)} once (legs that swing together joined "
+                             f"by '+'), got {list(order)}")
         object.__setattr__(self, "swing_order", order)
         for name in ("sway", "sway_lead"):
             value = getattr(self, name)
@@ -74,12 +81,24 @@ class GaitDesign:
             return np.full(speed.shape, self.sway)
         return np.minimum(self.sway, self.sway_acceleration / (2 * np.pi * np.maximum(speed, 1e-12)) ** 2)
 
+    @property
+    def swing_fraction(self) -> float:
+        """Return the part of a cycle each leg spends in the air: one step of the swing order."""
+        return 1.0 / len(self.swing_order)
+
+    def step_of(self, leg: str) -> int:
+        """Return the index of the step of the swing order in which `leg` swings."""
+        return next(k for k, step in enumerate(self.swing_order) if leg in step.split("+"))
+
     def lift_off(self) -> np.ndarray:
         """Return the phase (4,) at which each leg (LEGS order) lifts off, in cycles."""
-        return np.array([self.swing_order.index(leg) for leg in LEGS]) * SWING_FRACTION
+        return np.array([self.step_of(leg) for leg in LEGS]) * self.swing_fraction
 
 
 DESIGN = GaitDesign()  # the crawl this project uses
+# The diagonal trot: front-left with back-right, then front-right with back-left, each pair for half a cycle;
+# two feet always stand, on a diagonal, so the body needs no sway to stay over its support line.
+TROT = GaitDesign(swing_order=("front_left+back_right", "front_right+back_left"), sway=0.0)
 
 
 @dataclass(frozen=True)
@@ -180,13 +199,13 @@ def gait_cycles(params: np.ndarray, times: np.ndarray) -> np.ndarray:
 
 
 def _leg_phase(cycles: np.ndarray, design: GaitDesign) -> np.ndarray:
-    """Return each leg's phase (..., 4) in [0, 1): 0 at lift-off, SWING_FRACTION at touch-down."""
+    """Return each leg's phase (..., 4) in [0, 1): 0 at lift-off, the swing fraction at touch-down."""
     return (np.asarray(cycles)[..., None] - design.lift_off()) % 1.0
 
 
 def in_swing(cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
     """Return where each leg is in the air (..., 4) at gait-cycle positions `cycles` (...)."""
-    return _leg_phase(cycles, design) < SWING_FRACTION
+    return _leg_phase(cycles, design) < design.swing_fraction
 
 
 def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
@@ -200,9 +219,10 @@ def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DE
     phase = _leg_phase(cycles, design)
     touchdown = np.where(_FRONT, fore, aft)
     liftoff = -np.where(_FRONT, aft, fore)
-    swinging = phase < SWING_FRACTION
-    swing = phase / SWING_FRACTION
-    stance = (phase - SWING_FRACTION) / (1.0 - SWING_FRACTION)
+    fraction = design.swing_fraction
+    swinging = phase < fraction
+    swing = phase / fraction
+    stance = (phase - fraction) / (1.0 - fraction)
     along = np.where(swinging, liftoff + swing * (touchdown - liftoff), touchdown + stance * (liftoff - touchdown))
     rise = np.where(swinging, 4.0 * lift * swing * (1.0 - swing), 0.0)
     x = HIP_POSITIONS[:, 0] + _FORE * NEUTRAL_REACH + along

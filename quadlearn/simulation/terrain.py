@@ -1,15 +1,19 @@
-"""The ground the robot walks on: flat (the thesis's), or smooth random bumps (its chapter 6's rough terrain).
+"""The ground the robot walks on: flat (the thesis's), smooth random bumps or an obstacle across the path (its
+chapter 6's rough terrain and obstacles).
 
 Bumps are a MuJoCo height field, as dm_control's escape task uses: white noise from the terrain's seed, smoothed
 by a Gaussian of the given spatial scale, scaled so its highest point is `height` above the floor, and blended
 to flat inside `start_patch` of the origin, where every trial starts. The floor plane stays under it (the field's
-lowest point lies on it). The terrain is part of the simulator's config, so a deterministic model walks every
-policy on the same ground as on the same noise (PEGASUS).
+lowest point lies on it). An obstacle is a box across the whole path, its near face `distance` ahead of the
+start: a step (a platform `height` high that goes on to the field's end) or a bar (`height` high, `depth` deep).
+The terrain is part of the simulator's config, so a deterministic model walks every policy on the same ground
+as on the same noise (PEGASUS).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import mujoco
 import numpy as np
@@ -18,22 +22,27 @@ from scipy.ndimage import gaussian_filter
 
 from quadlearn.validation import number
 
-TERRAIN_KINDS = ("flat", "bumps")
+TERRAIN_KINDS = ("flat", "bumps", "step", "bar")
+OBSTACLES = ("step", "bar")
 HALF_SIZE = 15.0  # [m] the field spans +-15 m around the start: more than ten seconds of walking
 RESOLUTION = 0.05  # [m] between the field's grid points
 ROBOT_RADIUS = 1.0  # [m] the feet stand up to about this far from the torso's centre
 _NAME = "rough_ground"
+_OBSTACLE = "obstacle"
 
 
 @dataclass(frozen=True)
 class Terrain:
-    """Flat ground, or bumps of a peak `height` [m] and spatial `scale` [m] drawn from `seed`, flat near the start."""
+    """Flat ground; bumps of a peak `height` [m] and spatial `scale` [m] drawn from `seed`, flat near the start;
+    or a step or a bar `height` high across the path, `distance` ahead of the start."""
 
-    kind: str = "flat"  # flat, or bumps (a smooth random height field)
-    height: float = 0.15  # bumps: the highest point above the floor [m]
+    kind: str = "flat"  # flat, bumps (a smooth random height field), step or bar (an obstacle across the path)
+    height: float = 0.15  # bumps: the highest point above the floor; step, bar: the obstacle's height [m]
     scale: float = 0.3  # bumps: the Gaussian smoothing length of the noise, the bumps' size [m]
     seed: int = 0  # bumps: the seed of the noise
     start_patch: float = 1.5  # bumps: radius of the flat ground around the start [m]
+    distance: float = 1.0  # step, bar: from the start (the torso's centre) to the obstacle's near face [m]
+    depth: float = 0.05  # bar: its extent along the path [m]
 
     def __post_init__(self) -> None:
         if self.kind not in TERRAIN_KINDS:
@@ -47,9 +56,34 @@ class Terrain:
             meaning=f"a radius [m] of at least the robot's {ROBOT_RADIUS} m, so that it starts on flat ground"))
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ValueError(f"terrain.seed must be a non-negative integer, got {self.seed!r}")
+        object.__setattr__(self, "distance", number(
+            "terrain.distance", self.distance, ROBOT_RADIUS, HALF_SIZE - 1.0,
+            meaning=f"a distance [m] from the robot's {ROBOT_RADIUS} m clear of the start to 1 m short of the field's end"))
+        object.__setattr__(self, "depth", number("terrain.depth", self.depth, 0.0, 1.0, above=True,
+                                                 meaning="a bar's depth along the path, above 0 and at most 1 m"))
+
+    def ground_height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return the ground's height [m] above the floor at world points (x, y) (any matching shapes):
+        the height field interpolated bilinearly, or the obstacle's top over its footprint."""
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        if self.kind == "flat":
+            return np.zeros(np.broadcast(x, y).shape)
+        if self.kind in OBSTACLES:
+            far = HALF_SIZE if self.kind == "step" else self.distance + self.depth
+            return np.where((x >= self.distance) & (x <= far) & (np.abs(y) <= HALF_SIZE), self.height, 0.0)
+        heights = self.heights()
+        u = np.clip((x + HALF_SIZE) / RESOLUTION, 0, len(heights) - 1.000001)
+        v = np.clip((y + HALF_SIZE) / RESOLUTION, 0, len(heights) - 1.000001)
+        i, j = v.astype(int), u.astype(int)
+        a, b = v - i, u - j
+        return ((1 - a) * (1 - b) * heights[i, j] + (1 - a) * b * heights[i, j + 1]
+                + a * (1 - b) * heights[i + 1, j] + a * b * heights[i + 1, j + 1])
 
     def heights(self) -> np.ndarray:
         """Return the ground's height [m] on the field's grid (rows along y, columns along x), 0 where flat."""
+        return _heights(self)
+
+    def _draw_heights(self) -> np.ndarray:
         points = round(2 * HALF_SIZE / RESOLUTION) + 1
         noise = np.random.default_rng(self.seed).standard_normal((points, points))
         smooth = gaussian_filter(noise, self.scale / RESOLUTION, mode="wrap")
@@ -64,27 +98,42 @@ class Terrain:
 FLAT = Terrain()  # the thesis's ground
 
 
+@lru_cache(maxsize=8)
+def _heights(terrain: Terrain) -> np.ndarray:
+    """Return a terrain's height field, drawn once per terrain (read-only: it is shared)."""
+    heights = terrain._draw_heights()
+    heights.flags.writeable = False
+    return heights
+
+
 def add_to(root: etree._Element, terrain: Terrain) -> None:
-    """Add the terrain's height field to a model's MJCF (nothing for flat ground)."""
+    """Add the terrain's height field or obstacle to a model's MJCF (nothing for flat ground)."""
     if terrain.kind == "flat":
+        return
+    floor = root.find("worldbody/geom[@name='floor']")
+    if terrain.kind in OBSTACLES:
+        length = HALF_SIZE - terrain.distance if terrain.kind == "step" else terrain.depth
+        etree.SubElement(root.find("worldbody"), "geom", {
+            "name": _OBSTACLE, "type": "box", "material": floor.get("material", ""),
+            "size": f"{length / 2} {HALF_SIZE} {terrain.height / 2}",
+            "pos": f"{terrain.distance + length / 2} 0 {terrain.height / 2}"})
         return
     points = round(2 * HALF_SIZE / RESOLUTION) + 1
     asset = root.find("asset")
     etree.SubElement(asset, "hfield", {"name": _NAME, "nrow": str(points), "ncol": str(points),
                                        "size": f"{HALF_SIZE} {HALF_SIZE} {terrain.height} 0.1"})
-    floor = root.find("worldbody/geom[@name='floor']")
     etree.SubElement(root.find("worldbody"), "geom", {
         "name": _NAME, "type": "hfield", "hfield": _NAME, "material": floor.get("material", "")})
 
 
 def ground_geoms(terrain: Terrain) -> list[str]:
     """Return the names of the geoms the feet walk on."""
-    return ["floor"] if terrain.kind == "flat" else ["floor", _NAME]
+    return {"flat": ["floor"], "bumps": ["floor", _NAME]}.get(terrain.kind, ["floor", _OBSTACLE])
 
 
 def fill(model: mujoco.MjModel, terrain: Terrain) -> None:
-    """Write the terrain's heights into a compiled model's height field (nothing for flat ground)."""
-    if terrain.kind == "flat":
+    """Write the terrain's heights into a compiled model's height field (nothing without one)."""
+    if terrain.kind != "bumps":
         return
     field = model.hfield(_NAME)
     start, size = int(model.hfield_adr[field.id]), int(field.nrow[0] * field.ncol[0])

@@ -280,7 +280,8 @@ class Simulator:
         forward = np.stack([np.cos(heading0), np.sin(heading0)], axis=-1)
         end = position[np.arange(len(first)), last_good, :2]
         distance = np.einsum("ij,ij->i", end - position[:, 0, :2], forward)
-        airborne = (toes[..., 2] > TOE_RADIUS + AIR_GAP).sum(axis=-1) >= 2
+        ground = self.config.terrain.ground_height(toes[..., 0], toes[..., 1])  # under each toe
+        airborne = (toes[..., 2] - ground > TOE_RADIUS + AIR_GAP).sum(axis=-1) >= 2
         within = np.arange(steps)[None, :] <= first[:, None]
         heading_end = robot.torso_heading(quaternion[np.arange(len(first)), last_good])
         drift = np.rad2deg((heading_end - heading0 + np.pi) % (2 * np.pi) - np.pi)
