@@ -107,3 +107,31 @@ def test_importing_quadlearn_leaves_mujoco_gl_as_it_was():
         env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"} | ({"MUJOCO_GL": value} if value else {})
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
         assert out.stdout.strip() == (value or "unset")
+
+
+@pytest.fixture(scope="module")
+def on_bumps():
+    ground = ql.Terrain("bumps", height=0.15, seed=2, start_patch=1.0)
+    with ql.Simulator(duration=3.0, terrain=ground) as sim:
+        out = sim.run([ql.GaitParams.initial()], seeds=[0], record=True)
+    return ground, sim.model, [playback.Gait("initial gait on bumps", out.recording)]
+
+
+def test_a_height_field_is_drawn_as_a_mesh_of_the_ground_the_robot_walks_on(on_bumps):
+    ground, model, _ = on_bumps
+    shapes = dict(playback.scene_geometries(model))
+    mesh = next(v for k, v in shapes.items() if k.endswith("rough_ground"))[0][0]
+    assert type(mesh).__name__ == "TriangularMeshGeometry"
+    vertices = mesh.vertices
+    assert np.abs(vertices[:, :2]).max() <= playback.FIELD_HALF_SIZE
+    np.testing.assert_allclose(vertices[:, 2], ground.ground_height(vertices[:, 0], vertices[:, 1]), atol=1e-6)
+    assert vertices[:, 2].max() > 0.1 and len(mesh.faces) == 2 * (np.sqrt(len(vertices)) - 1) ** 2
+
+
+def test_the_page_on_rough_ground_shows_the_robot_and_the_ground(on_bumps, tmp_path):
+    _, model, gaits = on_bumps
+    page = playback.export_html(model, gaits, tmp_path / "bumps.html")
+    image = screenshot(page, 1500, tmp_path)
+    assert robot_pixels(image).sum() > 300
+    lower = image[image.shape[0] // 2:].mean(axis=-1)  # the ground in the lower half: lit and shaded by bumps
+    assert lower.std() > 8

@@ -51,6 +51,8 @@ def test_a_deterministic_model_on_rough_ground_repeats_bit_for_bit():
     ({"kind": "bumps", "seed": -1}, "terrain.seed must be a non-negative integer"),
     ({"kind": "step", "distance": 0.5}, "terrain.distance must be a distance .* from the robot's 1.0 m"),
     ({"kind": "bar", "depth": 0.0}, "terrain.depth must be a bar's depth"),
+    ({"kind": "bumps", "variants": 0}, "terrain.variants must be a positive integer"),
+    ({"kind": "step", "variants": 2}, "only bumps come in variants, not 'step'"),
 ])
 def test_bad_terrain_settings_name_the_value(settings, message):
     with pytest.raises(ValueError, match=message):
@@ -100,3 +102,13 @@ def test_two_feet_up_is_measured_from_the_ground_under_each_toe():
     above_floor = ((toes[..., 2] > TOE_RADIUS + trial.AIR_GAP).sum(axis=-1) >= 2).mean()
     assert out.distance[0] > 2.0  # it walked up onto the step and on along it
     assert above_floor > 0.5 and out.airborne_fraction[0] < 0.15  # on the step its feet stand, not fly
+
+
+def test_each_trial_walks_on_the_variant_its_seed_picks():
+    ground = ql.Terrain("bumps", height=0.2, scale=0.3, seed=4, start_patch=1.0, variants=3)
+    policy = ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)
+    with ql.Simulator(duration=6.0, noise=0.0, terrain=ground) as sim:
+        out = sim.run([policy] * 4, [0, 1, 2, 3], record=True)  # seeds 0 and 3 pick variant 0
+    assert out.distance[0] == out.distance[3] and len(set(out.distance[:3].tolist())) == 3
+    with ql.Simulator(duration=6.0, noise=0.0, terrain=ground.variant(1)) as alone:
+        assert alone.run([policy], [0]).distance[0] == out.distance[1]  # seed 1 walked on variant 1

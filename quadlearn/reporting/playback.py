@@ -1,7 +1,8 @@
 """Watching gaits in 3D: the quadruped as a meshcat scene, recorded trials as meshcat animations.
 
 `scene_geometries` turns every geom of the MuJoCo model into meshcat shapes (meshcat has no capsule: a capsule is
-a cylinder with a sphere at each end; the ellipsoid is meshcat's scaled sphere; the floor plane a thin box),
+a cylinder with a sphere at each end; the ellipsoid is meshcat's scaled sphere; the floor plane a thin box; a
+height field of rough ground a triangle mesh of its heights near the path, every other grid point),
 coloured from the model. `animate` builds one animation of one or more recorded trials, played at real time,
 each gait beside the last. `show` opens it in a notebook (the meshcat server listens on 127.0.0.1 only), and
 `export_html` writes one self-contained page (three.js is inlined) that works offline.
@@ -33,6 +34,8 @@ FRAME_RATE = 25  # animation frames per second of simulated time
 SPACING = 2.5  # sideways distance between gaits shown together [m]
 FLOOR_HALF_SIZE = 12.0  # the floor drawn [m] (the model's plane is infinite)
 FLOOR_THICKNESS = 0.01
+FIELD_HALF_SIZE = 6.0  # the part of a height field drawn [m]: around the start, beyond a ten-second walk
+FIELD_STRIDE = 2  # draw every this many of the height field's grid points
 _Y_TO_Z = tf.rotation_matrix(np.pi / 2, [1, 0, 0])  # meshcat cylinders run along y, MuJoCo's along z
 
 
@@ -52,14 +55,36 @@ def _colour(model: mujoco.MjModel, geom: int) -> tuple[int, float]:
     return (int(red) << 16) | (int(green) << 8) | int(blue), float(rgba[3])
 
 
+def height_field_mesh(model: mujoco.MjModel, geom: int) -> g.TriangularMeshGeometry:
+    """Return a height-field geom's ground within FIELD_HALF_SIZE of its centre as a triangle mesh."""
+    field = model.geom_dataid[geom]
+    rows, columns = int(model.hfield_nrow[field]), int(model.hfield_ncol[field])
+    start = int(model.hfield_adr[field])
+    size = model.hfield_size[field]  # x and y half-sizes, the top's elevation, the base's depth
+    heights = model.hfield_data[start:start + rows * columns].reshape(rows, columns) * size[2]
+    x, y = np.linspace(-size[0], size[0], columns), np.linspace(-size[1], size[1], rows)
+    keep_x = np.flatnonzero(np.abs(x) <= FIELD_HALF_SIZE)[::FIELD_STRIDE]
+    keep_y = np.flatnonzero(np.abs(y) <= FIELD_HALF_SIZE)[::FIELD_STRIDE]
+    grid_x, grid_y = np.meshgrid(x[keep_x], y[keep_y])
+    vertices = np.stack([grid_x, grid_y, heights[np.ix_(keep_y, keep_x)]], axis=-1).reshape(-1, 3)
+    n = len(keep_x)
+    corner = (np.arange(len(keep_y) - 1)[:, None] * n + np.arange(n - 1)[None, :]).ravel()
+    faces = np.concatenate([np.stack([corner, corner + 1, corner + n + 1], axis=1),
+                            np.stack([corner, corner + n + 1, corner + n], axis=1)])
+    return g.TriangularMeshGeometry(vertices, faces)
+
+
 def scene_geometries(model: mujoco.MjModel) -> list[tuple[str, list[tuple[g.Geometry, np.ndarray]]]]:
     """Return, for every geom of the model, its node name and its meshcat shapes with their local transforms."""
     nodes = []
     for geom in range(model.ngeom):
         size, kind = model.geom_size[geom], model.geom_type[geom]
-        if kind == mujoco.mjtGeom.mjGEOM_PLANE:
+        if kind == mujoco.mjtGeom.mjGEOM_PLANE:  # under a height field, drawn lower so the field's flat parts show
+            top = -FLOOR_THICKNESS if model.nhfield else 0.0
             shapes = [(g.Box([2 * FLOOR_HALF_SIZE, 2 * FLOOR_HALF_SIZE, FLOOR_THICKNESS]),
-                       tf.translation_matrix([0, 0, -FLOOR_THICKNESS / 2]))]
+                       tf.translation_matrix([0, 0, top - FLOOR_THICKNESS / 2]))]
+        elif kind == mujoco.mjtGeom.mjGEOM_HFIELD:
+            shapes = [(height_field_mesh(model, geom), np.eye(4))]
         elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
             shapes = [(g.Sphere(size[0]), np.eye(4))]
         elif kind == mujoco.mjtGeom.mjGEOM_ELLIPSOID:

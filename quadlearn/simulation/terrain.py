@@ -6,13 +6,15 @@ by a Gaussian of the given spatial scale, scaled so its highest point is `height
 to flat inside `start_patch` of the origin, where every trial starts. The floor plane stays under it (the field's
 lowest point lies on it). An obstacle is a box across the whole path, its near face `distance` ahead of the
 start: a step (a platform `height` high that goes on to the field's end) or a bar (`height` high, `depth` deep).
-The terrain is part of the simulator's config, so a deterministic model walks every policy on the same ground
-as on the same noise (PEGASUS).
+The terrain is part of the simulator's config, and a trial's ground is fixed by its trial seed as its noise
+is: with `variants` > 1 a simulator holds that many bump fields (seeds `seed`, `seed` + 1, ...) and each trial
+walks on the one its seed picks. So the deterministic model walks every policy on the same grounds as on the same
+noise (PEGASUS), and the nondeterministic model draws a new ground with every trial's fresh seed.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import mujoco
@@ -43,6 +45,7 @@ class Terrain:
     start_patch: float = 1.5  # bumps: radius of the flat ground around the start [m]
     distance: float = 1.0  # step, bar: from the start (the torso's centre) to the obstacle's near face [m]
     depth: float = 0.05  # bar: its extent along the path [m]
+    variants: int = 1  # bumps: how many fields (seeds seed, seed + 1, ...) the trials' seeds pick from
 
     def __post_init__(self) -> None:
         if self.kind not in TERRAIN_KINDS:
@@ -61,6 +64,18 @@ class Terrain:
             meaning=f"a distance [m] from the robot's {ROBOT_RADIUS} m clear of the start to 1 m short of the field's end"))
         object.__setattr__(self, "depth", number("terrain.depth", self.depth, 0.0, 1.0, above=True,
                                                  meaning="a bar's depth along the path, above 0 and at most 1 m"))
+        if isinstance(self.variants, bool) or not isinstance(self.variants, (int, np.integer)) or self.variants < 1:
+            raise ValueError(f"terrain.variants must be a positive integer, got {self.variants!r}")
+        if self.variants > 1 and self.kind != "bumps":
+            raise ValueError(f"terrain.variants = {self.variants}: only bumps come in variants, not {self.kind!r}")
+
+    def variant(self, k: int) -> Terrain:
+        """Return the `k`-th ground of this terrain's variants (one field, seed `seed` + k)."""
+        return replace(self, seed=self.seed + k, variants=1)
+
+    def variant_of(self, trial_seeds: np.ndarray) -> np.ndarray:
+        """Return the index of the variant each trial seed walks on."""
+        return np.asarray(trial_seeds, dtype=np.uint64) % np.uint64(self.variants)
 
     def ground_height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Return the ground's height [m] above the floor at world points (x, y) (any matching shapes):

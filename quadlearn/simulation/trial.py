@@ -133,7 +133,10 @@ class Simulator:
 
     def __init__(self, config: SimulatorConfig | None = None, *, nthread: int | None = None, **settings):
         self.config = dataclasses.replace(config or SimulatorConfig(), **settings)
-        self.model = robot.make_model(self.config.robot, ground=self.config.terrain)
+        terrain = self.config.terrain
+        self._grounds = [terrain.variant(k) for k in range(terrain.variants)]  # the grounds the trial seeds pick
+        self._models = [robot.make_model(self.config.robot, ground=ground) for ground in self._grounds]
+        self.model = self._models[0]
         self.nthread = (os.cpu_count() or 1) if nthread is None else int(nthread)
         self.timestep = float(self.model.opt.timestep)
         self.settle_steps = round(self.config.settle / self.timestep)
@@ -256,12 +259,15 @@ class Simulator:
             self.add_noise(controls, seeds)
         np.clip(controls, self._ctrl_low, self._ctrl_high, out=controls)
         n = len(params)
+        grounds = self.config.terrain.variant_of(seeds)
+        models = self.model if len(self._models) == 1 else [self._models[k] for k in grounds]
         # chunk_size 1: a thread that finishes early takes the next single trial, so no core idles at the end.
-        state, sensors = self._pool.rollout(self.model, self._datas, plan.starts, controls, chunk_size=1,
+        state, sensors = self._pool.rollout(models, self._datas, plan.starts, controls, chunk_size=1,
                                             state=self._state[:n], sensordata=self._sensors[:n])
-        return self._score(state, sensors, plan, record)
+        return self._score(state, sensors, plan, grounds, record)
 
-    def _score(self, state: np.ndarray, sensors: np.ndarray, plan: Plan, record: bool) -> Outcome:
+    def _score(self, state: np.ndarray, sensors: np.ndarray, plan: Plan, grounds: np.ndarray,
+               record: bool) -> Outcome:
         qpos = state[:, self.first_scored_step:, self._slices["qpos"]]
         position, quaternion = robot.torso_position(qpos), robot.torso_quaternion(qpos)
         toes = sensors[:, self.first_scored_step:, robot.TOE_SLICE].reshape(*qpos.shape[:2], 4, 3)
@@ -280,7 +286,10 @@ class Simulator:
         forward = np.stack([np.cos(heading0), np.sin(heading0)], axis=-1)
         end = position[np.arange(len(first)), last_good, :2]
         distance = np.einsum("ij,ij->i", end - position[:, 0, :2], forward)
-        ground = self.config.terrain.ground_height(toes[..., 0], toes[..., 1])  # under each toe
+        ground = np.empty(toes.shape[:-1])  # the ground's height under each toe, on each trial's own ground
+        for k in np.unique(grounds):
+            mine = grounds == k
+            ground[mine] = self._grounds[k].ground_height(toes[mine, ..., 0], toes[mine, ..., 1])
         airborne = (toes[..., 2] - ground > TOE_RADIUS + AIR_GAP).sum(axis=-1) >= 2
         within = np.arange(steps)[None, :] <= first[:, None]
         heading_end = robot.torso_heading(quaternion[np.arange(len(first)), last_good])
