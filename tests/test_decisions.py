@@ -8,6 +8,7 @@ from quadlearn.reporting.decisions import (
     CHAPTER5_RULES,
     KINDS,
     MODERN_RULES,
+    TERRAIN_RULES,
     bootstrap_interval,
     compare,
     hedges_g,
@@ -96,9 +97,9 @@ def test_bad_comparisons_are_refused(arguments, message):
         compare(*arguments)
 
 
-@pytest.mark.parametrize("rules", [CHAPTER5_RULES, MODERN_RULES])
+@pytest.mark.parametrize("rules", [CHAPTER5_RULES, MODERN_RULES, TERRAIN_RULES])
 def test_the_rules_are_well_formed_and_each_claim_is_decided_once(rules):
-    assert len({rule.claim for rule in rules}) == len(rules) >= 6
+    assert len({rule.claim for rule in rules}) == len(rules) >= 4
     for rule in rules:
         assert rule.kind in KINDS and rule.margin_share >= 0 and rule.a != rule.b
         assert rule.kind == "greater" or rule.margin_share > 0, f"{rule.claim}: an equivalence needs a margin"

@@ -202,6 +202,25 @@ SHARES = (0.95, 1.0)
 BUDGET_SHARE = 0.10
 
 
+# Issue 12's rules, fixed here before the rough-ground grids they judge (quadlearn.experiments.rough_terrain:
+# Hill Climbing 1 learning the crawl and the diagonal trot on flat ground and on 15 cm bumps, 10 seeds each, the
+# nondeterministic model; the crawl on flat ground is the chapter-5 grid's). Measure "speed": each run's optimum
+# walked on the named ground (flat, or held-out bump fields), the mean over its fresh trials; "falls": the share
+# of those trials that fell. Groups "<gait> on <ground learned on>, <learner>/<ground walked>".
+TERRAIN_RULES = (
+    Rule("The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)", "greater",
+         "trot on flat, HC1/flat", "crawl on flat, HC1/flat", "speed", thesis="the trot's rationale: speed"),
+    Rule("On bumps the crawl is faster than the trot (each learned there)", "greater",
+         "crawl on bumps, HC1/bumps", "trot on bumps, HC1/bumps", "speed",
+         thesis="the crawl's rationale: three feet down on rough ground"),
+    Rule("On bumps the trot falls more than the crawl (each learned there)", "greater",
+         "trot on bumps, HC1/bumps falls", "crawl on bumps, HC1/bumps falls", "falls",
+         thesis="the crawl's rationale: balance"),
+    Rule("Learning on bumps pays on bumps (Hill Climbing 1, against the flat-learned crawl)", "greater",
+         "crawl on bumps, HC1/bumps", "crawl on flat, HC1/bumps", "speed", thesis="future work (chapter 6)"),
+)
+
+
 def median_within(values, limit: float, seed: int = 0, resamples: int = RESAMPLES,
                   level: float = LEVEL) -> tuple[float, float, float, str]:
     """Return the median of `values` (one per seed; inf for "not reached"), its percentile bootstrap interval,

@@ -247,10 +247,11 @@ def _ranked(run: pd.DataFrame) -> list[int]:
     return distinct.sort_values(["score", "iteration"], ascending=[False, True]).iteration.tolist()
 
 
-def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.random.Generator) -> dict:
+def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.random.Generator,
+                    crawl_limit: float = CRAWL_LIMIT) -> dict:
     """Return every run's optimum and its `trials` fresh trials: its best held policy that is a crawl, found by
-    re-scoring held policies in descending held score until one has two or more feet up less than CRAWL_LIMIT
-    of the time (a run with none keeps its last). Keys: "optimum_iteration", "not a crawl" (those passed over),
+    re-scoring held policies in descending held score until one has two or more feet up less than `crawl_limit`
+    of the time (a run with none keeps its last; a limit above 1 takes the best held policy of any gait). Keys: "optimum_iteration", "not a crawl" (those passed over),
     "reevaluated" [mm/s], "two_feet_up" and "fell", each by run "<learner>/<model>/<seed>"."""
     runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
     ranked = {key: _ranked(run) for key, run in runs.items()}
@@ -265,7 +266,7 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
         for k, key in enumerate(pending):
             part = slice(k * trials, (k + 1) * trials)
             up = out.airborne_fraction[part]
-            if up.mean() < CRAWL_LIMIT or rank == len(ranked[key]) - 1:
+            if up.mean() < crawl_limit or rank == len(ranked[key]) - 1:
                 chosen[key] = ranked[key][rank]
                 for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
                                     ("fell", "fell")):
