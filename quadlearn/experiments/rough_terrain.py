@@ -6,7 +6,8 @@ terrain"; here we measure it there.
   config (200 iterations of 10 trials, 10 seeds, the nondeterministic model) in a store of its own. On bumps the
   training ground is TRAINING_BUMPS: 16 fields, a trial walking on the one its fresh seed picks, so a search
   cannot learn one field by heart. The crawl on flat ground is the chapter-5 grid's own runs.
-- `transfer`: every learned optimum walked on flat ground and on held-out bumps (fields the searches never saw).
+- `transfer`: learned optima walked on flat ground and on held-out bumps (fields the searches never saw); which
+  optima, and the tables and claims made of them, are quadlearn.reporting.terrain_results's.
 - `obstacle_sweep`: the highest step and bar each gait crosses, and what stops it at the next height.
 
     python -m quadlearn.experiments.rough_terrain [folder [name ...]]   # run (or resume) into figures/data/terrain
@@ -22,11 +23,6 @@ import pandas as pd
 
 from quadlearn.experiments.config import PROFILES, Config, override
 from quadlearn.experiments.grid import run_grid
-from quadlearn.experiments.store import store_config
-from quadlearn.reporting.analysis import falls_during_search
-from quadlearn.reporting.decisions import TERRAIN_RULES, mean_interval
-from quadlearn.reporting.results import CRAWL_LIMIT, claims, finished_runs, finished_traces, rescored_optima
-from quadlearn.reporting.results import optima as results_optima
 from quadlearn.simulation.gait import FIELDS, TROT
 from quadlearn.simulation.reach import project_along
 from quadlearn.simulation.robot import LEG_LENGTH
@@ -118,27 +114,6 @@ def bump_sweep_table(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def learned_optima(grid_store: str | Path, stores: dict[str, Path], fresh_trials: int, seed: int = 0
-                   ) -> dict[str, dict[str, list[float]]]:
-    """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed: chapter 5's rule
-    (its best held crawl, re-scored on its own training ground; a trot's best held policy, as a trot has two
-    feet up by design). "crawl on flat" is the chapter-5 grid's Hill Climbing 1 on the nondeterministic model."""
-    rng = np.random.default_rng(seed)
-    flat = finished_runs(grid_store)
-    sources = {"crawl on flat": (store_config(grid_store), flat[(flat.model == "nondeterministic")
-                                                                & (flat.algorithm == "HC1")])}
-    sources |= {name: (store_config(path), finished_runs(path)) for name, path in stores.items()}
-    optima = {}
-    for name, (config, grid) in sources.items():
-        if grid.empty:
-            continue
-        with Simulator(config.simulator) as sim:
-            chosen = rescored_optima(sim, grid, fresh_trials, rng, np.inf if name.startswith("trot") else CRAWL_LIMIT)
-        for row in results_optima(grid, chosen).itertuples():
-            optima.setdefault(f"{name}, {row.algorithm}", {})[str(row.seed)] = [getattr(row, f) for f in FIELDS]
-    return optima
-
-
 def transfer(config: Config, optima: dict[str, dict[str, list]], fields: int = 16, trials: int = 8,
              seed: int = 0) -> dict:
     """Return fresh trials of learned optima on flat ground and on `fields` held-out bump fields of the training
@@ -157,91 +132,14 @@ def transfer(config: Config, optima: dict[str, dict[str, list]], fields: int = 1
     return {"rows": rows, "policies": optima, "fields": fields, "trials": trials, "seed": seed}
 
 
-def best_run(data: dict, group: str, ground: str) -> np.ndarray:
-    """Return the optimum of `group` whose mean speed on `ground` ("flat" or "bumps") was highest in `transfer`."""
-    rows = [row for row in data["rows"] if row["group"] == group and row["ground"] == ground]
-    if not rows:
-        raise ValueError(f"no runs of {group!r} on {ground!r}; the groups are {sorted(data['policies'])}")
-    best = max(rows, key=lambda row: np.mean(row["speed"]))
-    return np.array(data["policies"][group][str(best["seed"])])
-
-
-def learned_parameters_table(data: dict) -> pd.DataFrame:
-    """Return, per group, the mean and sd over runs of each optimum parameter: what learning on bumps changes."""
-    rows = []
-    for group, runs in data["policies"].items():
-        policies = np.array(list(runs.values()))
-        rows.append({"group": group, "runs": len(policies), **dict(zip(FIELDS, policies.mean(axis=0))),
-                     **{f"{name} sd": value for name, value in zip(FIELDS, policies.std(axis=0, ddof=1))}})
-    return pd.DataFrame(rows)
-
-
-def transfer_table(data: dict) -> pd.DataFrame:
-    """Return, per group, each run's optimum on flat ground and on held-out bumps: speeds (mean over runs of the
-    mean over trials, with 95% bootstrap intervals), the share kept on bumps, and the falls."""
-    frame = pd.DataFrame(data["rows"])
-    frame["mean speed"] = frame.speed.map(np.mean)
-    frame["fell share"] = frame.fell.map(np.mean)
-    rows = []
-    for group, runs in frame.groupby("group", sort=False):
-        row = {"group": group, "runs": runs.seed.nunique()}
-        for ground in ("flat", "bumps"):
-            speeds = runs[runs.ground == ground].sort_values("seed")["mean speed"].to_numpy()
-            low, high = mean_interval(speeds)
-            row |= {f"{ground}, mean [mm/s]": speeds.mean(), f"{ground}, low": low, f"{ground}, high": high,
-                    f"{ground}: fell (share)": runs[runs.ground == ground]["fell share"].mean()}
-        row["kept on bumps (share of flat)"] = row["bumps, mean [mm/s]"] / row["flat, mean [mm/s]"]
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def transfer_groups(data: dict) -> dict[str, np.ndarray]:
-    """Return per-seed values of `transfer`'s runs as decisions.TERRAIN_RULES name them: "<group>/<ground>" the
-    mean speed, "<group>/<ground> falls" the share of trials that fell."""
-    frame = pd.DataFrame(data["rows"]).sort_values("seed")
-    groups = {}
-    for (group, ground), runs in frame.groupby(["group", "ground"], sort=False):
-        groups[f"{group}/{ground}"] = runs.speed.map(np.mean).to_numpy()
-        groups[f"{group}/{ground} falls"] = runs.fell.map(np.mean).to_numpy()
-    return groups
-
-
-def terrain_claims(data: dict) -> pd.DataFrame:
-    """Return the claims of decisions.TERRAIN_RULES (fixed before the runs) decided on `transfer`'s runs."""
-    return claims(transfer_groups(data), TERRAIN_RULES)
-
-
-def search_falls(stores: dict[str, Path]) -> dict:
-    """Return, per finished run of the rough-ground grids, its perturbations scored, the share that fell and the
-    iterations with a fall (`analysis.falls_during_search` of that run)."""
-    rows = []
-    for name, path in stores.items():
-        for cell, trace in finished_traces(path).items():
-            row = falls_during_search({cell: trace}).iloc[0].to_dict()
-            rows.append({"grid": name, "seed": int(cell[2]), **row})
-    return {"rows": rows}
-
-
-def search_falls_table(data: dict) -> pd.DataFrame:
-    """Return, per rough-ground grid and learner, the perturbations its runs scored and the share that fell."""
-    frame = pd.DataFrame(data["rows"])
-    if frame.empty:
-        return pd.DataFrame(columns=["grid", "algorithm", "runs", "perturbations", "fell (share)"])
-    frame["fell"] = frame["fell (share)"] * frame.perturbations
-    table = frame.groupby(["grid", "algorithm"], sort=False).agg(
-        runs=("seed", "size"), perturbations=("perturbations", "sum"), fell=("fell", "sum"),
-        iterations_with_a_fall=("iterations with a fall", "sum")).reset_index()
-    table["fell (share)"] = table.fell / table.perturbations
-    return table.drop(columns="fell").rename(columns={"iterations_with_a_fall": "iterations with a fall"})
-
-
 def highest_lift(config: Config, policy: np.ndarray) -> np.ndarray:
-    """Return `policy` with its lift height raised as far as the box and the reachable space allow."""
+    """Return `policy` with its lift height raised as far as the box and the reachable space allow (to 1/4096 of
+    the way to the box's bound)."""
     policy = np.asarray(policy, dtype=float)
     raised = policy.copy()
     raised[FIELDS.index("lift_height")] = config.search.upper[FIELDS.index("lift_height")]
     with Simulator(config.simulator) as sim:
-        return project_along(policy, raised[None], sim.demands)[0][0]
+        return project_along(policy, raised[None], sim.demands, steps=4096)[0][0]
 
 
 OBSTACLE_HEIGHTS = tuple(np.round(np.arange(0.04, 0.52, 0.04), 2))  # [m]: 0.06 to 0.68 leg lengths

@@ -47,17 +47,18 @@ class Demands:
 DemandsOf = Callable[[np.ndarray], Demands]
 
 
-def project_along(origin: np.ndarray, candidates: np.ndarray, demands_of: DemandsOf
-                  ) -> tuple[np.ndarray, np.ndarray, Demands]:
+def project_along(origin: np.ndarray, candidates: np.ndarray, demands_of: DemandsOf,
+                  steps: int = PROJECTION_STEPS) -> tuple[np.ndarray, np.ndarray, Demands]:
     """Return the candidates (C, 6) moved back toward the reachable `origin` (6,) until reachable, the share of
-    each move kept (C,) in {0, 1/16, ..., 15/16, 1}, and the candidates' own demands (before the move back)."""
+    each move kept (C,) in {0, 1/steps, ..., 1} (`steps` a power of 2), and the candidates' own demands (before
+    the move back)."""
     asked = demands_of(candidates)
     scale = np.ones(len(candidates))
     out = np.flatnonzero(~asked.reachable)
     if len(out):
         inside, outside = np.zeros(len(out)), np.ones(len(out))  # shares known reachable / not reachable
         moves = candidates[out] - origin
-        for _ in range(int(np.log2(PROJECTION_STEPS))):
+        for _ in range(int(np.log2(steps))):
             middle = (inside + outside) / 2
             reachable = demands_of(origin + middle[:, None] * moves).reachable
             inside, outside = np.where(reachable, middle, inside), np.where(reachable, outside, middle)

@@ -1,0 +1,78 @@
+"""Rough ground's experiments and reports (notebook 08) on synthetic records with known answers."""
+
+import numpy as np
+import pytest
+
+import quadlearn as ql
+from quadlearn.experiments import rough_terrain
+from quadlearn.reporting import terrain_results
+from quadlearn.simulation.robot import LEG_LENGTH
+
+
+def obstacle_record(crossed_up_to: float) -> dict:
+    """Every trial crosses each obstacle up to `crossed_up_to` [m] high and stops in front of a higher one."""
+    rows = []
+    for kind in ("step", "bar"):
+        far = rough_terrain.OBSTACLE_DISTANCE + (rough_terrain.BAR_DEPTH if kind == "bar" else 0) + rough_terrain.PAST
+        for height in rough_terrain.OBSTACLE_HEIGHTS:
+            distance = far + 0.1 if height <= crossed_up_to else rough_terrain.OBSTACLE_DISTANCE - 0.3
+            rows.append({"policy": "gait", "kind": kind, "height": float(height), "distance": [distance] * 4,
+                         "fell": [False] * 4})
+    return {"rows": rows, "policies": {"gait": [0.6, 1.0, 0.2, 0.1, 0.1, 0.3]}, "trials": 4, "seed": 0}
+
+
+def test_the_highest_obstacle_crossed_and_what_stops_the_gait_at_the_next():
+    table = rough_terrain.obstacle_table(obstacle_record(0.2)).set_index("obstacle")
+    assert table.loc["step", "highest crossed [m]"] == 0.2
+    assert table.loc["bar", "highest crossed [leg lengths]"] == pytest.approx(0.2 / LEG_LENGTH)
+    assert table.loc["bar", "next height [m]"] == 0.24 and table.loc["bar", "next: stopped in front (share)"] == 1
+    assert rough_terrain.obstacle_table(obstacle_record(0.0)).loc[0, "highest crossed [m]"] == 0.0
+
+
+def transfer_record(speeds: dict[tuple[str, str], float], seeds: int = 10) -> dict:
+    rng = np.random.default_rng(0)
+    rows = [{"group": group, "seed": seed, "ground": ground, "speed": list(mean + rng.normal(0, 5, 4)),
+             "fell": [False] * 4, "drift": [0.0] * 4, "distance": [1.0] * 4}
+            for (group, ground), mean in speeds.items() for seed in range(seeds)]
+    policies = {group: {str(seed): [0.6, 1.0 + seed / 100, 0.2, 0.1, 0.1, 0.3] for seed in range(seeds)}
+                for group, _ in speeds}
+    return {"rows": rows, "policies": policies, "fields": 4, "trials": 4, "seed": 0}
+
+
+SPEEDS = {("crawl on flat, HC1", "flat"): 500, ("crawl on flat, HC1", "bumps"): 350,
+          ("crawl on bumps, HC1", "flat"): 480, ("crawl on bumps, HC1", "bumps"): 450,
+          ("trot on flat, HC1", "flat"): 600, ("trot on bumps, HC1", "flat"): 520, ("trot on bumps, HC1", "bumps"): 450}
+
+
+def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
+    data = transfer_record(SPEEDS)
+    table = terrain_results.transfer_table(data).set_index("group")
+    assert table.loc["crawl on flat, HC1", "kept on bumps (share of flat)"] == pytest.approx(0.7, abs=0.02)
+    verdicts = terrain_results.terrain_claims(data).set_index("claim").verdict
+    assert verdicts["The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)"] == "reproduced"
+    assert verdicts["Learning on bumps pays on bumps (Hill Climbing 1, against the flat-learned crawl)"] == "reproduced"
+    assert verdicts["On bumps the crawl is faster than the trot (each learned there)"] == "inconclusive"
+
+
+def test_the_best_run_is_the_fastest_on_the_named_ground():
+    data = transfer_record(SPEEDS)
+    for row in data["rows"]:
+        if row["group"] == "crawl on bumps, HC1" and row["ground"] == "bumps" and row["seed"] == 7:
+            row["speed"] = [900.0] * 4
+    assert terrain_results.best_run(data, "crawl on bumps, HC1", "bumps")[1] == pytest.approx(1.07)
+    with pytest.raises(ValueError, match="no runs of 'trot on flat, HC1' on 'bumps'"):
+        terrain_results.best_run(data, "trot on flat, HC1", "bumps")
+
+
+def test_an_unknown_rough_ground_grid_names_the_grids():
+    with pytest.raises(ValueError, match="unknown rough-ground grid 'ice'; they are"):
+        rough_terrain.rough_config(ql.default_config(), "ice")
+
+
+def test_the_highest_lift_stays_reachable_and_raises_the_lift():
+    config = ql.default_config()
+    start = np.array(config.search.start)
+    raised = rough_terrain.highest_lift(config, start)
+    with ql.Simulator(config.simulator) as sim:
+        assert sim.demands(raised[None]).reachable[0]
+    assert raised[2] > start[2] and np.array_equal(np.delete(raised, 2), np.delete(start, 2))
