@@ -1,6 +1,6 @@
 """Trials per second of each learner of the registry on the same budget, measured in one run, in alternation.
 
-    python benchmarks/learners.py [--learners HC1 CMA] [--iterations 8] [--seeds 4] [--rounds 2]
+    python benchmarks/learners.py [--learners HC1 CMA CMA-NH TPE] [--iterations 8] [--seeds 4] [--rounds 2]
 
 Each round runs, for every learner in turn, a batched grid of `seeds` cells on the nondeterministic model for
 `iterations` iterations (generations) of 10 trials, into a temporary store, and prints its trials per second
@@ -33,7 +33,7 @@ def rate(learner: str, iterations: int, seeds: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--learners", nargs="+", default=["HC1", "CMA"])
+    parser.add_argument("--learners", nargs="+", default=["HC1", "CMA", "CMA-NH", "TPE"])
     parser.add_argument("--iterations", type=int, default=8)
     parser.add_argument("--seeds", type=int, default=4)
     parser.add_argument("--rounds", type=int, default=2)
