@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from quadlearn.experiments.modern_learners import learner_rates_table, proposal_cost_table
 from quadlearn.reporting import learner_comparison
 from quadlearn.simulation.gait import FIELDS, GaitParams
 
@@ -58,3 +59,13 @@ def test_recommendations_name_the_fastest_and_the_highest_learner():
     claims = learner_comparison.modern_claims(data).set_index("claim").verdict
     assert claims["TPE beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "reproduced"
     assert claims["CMA beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "not reproduced"
+
+
+def test_trials_per_second_are_totals_over_seconds_and_compare_to_hill_climbing_1():
+    data = {"rows": [{"learner": "HC1", "seed": s, "seconds": 2.0, "trials": 100} for s in range(2)]
+            + [{"learner": "TPE", "seed": s, "seconds": 4.0, "trials": 100} for s in range(2)]}
+    table = learner_rates_table(data).set_index("learner")
+    assert table.loc["HC1", "trials/s"] == 50 and table.loc["TPE", "of HC1's trials/s"] == 0.5
+    cost = proposal_cost_table({"learners": {"TPE": {"milliseconds": [10.0] * 10 + [50.0] * 10,
+                                                     "proposals": [10] * 20}}}).iloc[0]
+    assert cost["ms per proposal, first tenth"] == 1.0 and cost["ms per proposal, last tenth"] == 5.0
