@@ -4,6 +4,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 
 import meshcat
 import numpy as np
@@ -135,3 +136,21 @@ def test_the_page_on_rough_ground_shows_the_robot_and_the_ground(on_bumps, tmp_p
     assert robot_pixels(image).sum() > 300
     lower = image[image.shape[0] // 2:].mean(axis=-1)  # the ground in the lower half: lit and shaded by bumps
     assert lower.std() > 8
+
+
+def test_rendered_frames_show_the_ground_as_it_is():
+    code = ("import quadlearn as ql, numpy as np\n"
+            "from quadlearn.reporting import playback, render\n"
+            "for ground in (ql.Terrain(), ql.Terrain('bar', height=0.3, distance=1.2)):\n"
+            "    with ql.Simulator(duration=0.5, terrain=ground) as sim:\n"
+            "        out = sim.run([ql.GaitParams.initial()], seeds=[0], record=True)\n"
+            "    frame = render.render_frames(sim.model, playback.Gait('x', out.recording), 0.1, 10, 120, 160)[0]\n"
+            "    np.save(f'{ground.kind}.npy', frame)\n")
+    # MUJOCO_GL must be set before MuJoCo is imported, hence a fresh interpreter (OSMesa: Debian's libosmesa6).
+    with tempfile.TemporaryDirectory() as folder:
+        result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False, cwd=folder,
+                                env={**os.environ, "MUJOCO_GL": "osmesa"})
+        assert result.returncode == 0, result.stderr[-1000:]
+        flat, bar = (np.load(f"{folder}/{kind}.npy").astype(int) for kind in ("flat", "bar"))
+    changed = np.abs(flat - bar).sum(axis=-1) > 30
+    assert changed.mean() > 0.01  # the bar across the path shows (seen from the side, ahead of the robot)
