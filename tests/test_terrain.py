@@ -83,14 +83,15 @@ def test_the_bumps_ground_height_interpolates_the_field_at_its_grid_points():
     assert BUMPS.ground_height(x + terrain.RESOLUTION / 2, y) == pytest.approx((heights[i, j] + heights[i, j + 1]) / 2)
 
 
-def test_a_gait_that_lifts_far_less_than_a_bar_is_high_does_not_pass_it_and_one_that_clears_it_does():
-    low_bar, high_bar = (ql.Terrain("bar", height=h, distance=1.0, depth=0.05) for h in (0.02, 0.2))
+@pytest.mark.parametrize("kind", ["bar", "step"])
+def test_a_gait_that_lifts_far_less_than_an_obstacle_is_high_does_not_pass_it_and_one_that_clears_it_does(kind):
+    low, high = (ql.Terrain(kind, height=h, distance=1.0, depth=0.05) for h in (0.02, 0.2))
     fast = ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)  # walks about 2.5 m in 8 s on flat ground
     walked = {}
-    for name, ground in (("low", low_bar), ("high", high_bar)):
+    for name, ground in (("low", low), ("high", high)):
         with ql.Simulator(duration=8.0, noise=0.0, terrain=ground) as sim:
             walked[name] = sim.run([fast], [0]).distance[0]
-    far_side = 1.0 + 0.05 + 0.7  # the torso's centre this far: the hind toes are past the bar too
+    far_side = 1.0 + (0.05 if kind == "bar" else 0.0) + 0.7  # the torso's centre this far: the hind toes are past
     assert walked["low"] > far_side and walked["high"] < 1.0
 
 
