@@ -14,6 +14,7 @@ from quadlearn.learning.learners import learner
 from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.tpe import tpe
 from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.reach import Demands
 
 EPS = GaitParams.EPSILON.to_array()
 START = GaitParams.initial().to_array()
@@ -93,6 +94,16 @@ def test_cells_batched_together_in_a_grid_give_the_traces_they_give_alone(name, 
         for cell, trace in alone.items():
             assert trace.scores == together[cell].scores and trace.policies == together[cell].policies
     assert (ql.load_grid(tmp_path / "together").algorithm == name).all()
+
+
+def test_the_parzen_estimator_models_the_points_it_evaluated_where_most_of_the_box_is_out_of_reach():
+    def ball(policies):  # reachable within 10 epsilons of the start; the peak lies inside, the box far outside
+        return Demands(np.maximum(np.linalg.norm((policies - START) / EPS, axis=1) - 10, 0) * 0.01,
+                       np.zeros(len(policies)))
+
+    model = FunctionModel(bowl().function, demands=ball)
+    trace = parzen(model, 400, seed=0)
+    assert np.abs((trace.best_policy.to_array() - PEAK) / EPS).max() <= 2.5
 
 
 def test_the_parzen_estimators_held_policy_is_the_best_so_far_and_never_gets_worse():

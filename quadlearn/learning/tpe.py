@@ -4,9 +4,12 @@ interface, beside hill climbing, policy gradient and CMA-ES.
 TPE models where good scores lie (a Parzen density of the best trials against one of the rest, all six
 parameters jointly) and proposes where their ratio is highest. Each generation asks `batch` proposals at once
 (the constant liar spreads them), keeps each inside the reachable space by the rule of every search (moved back
-toward the best policy so far, `SearchLoop.keep_inside`), evaluates the whole batch in one `evaluate` call (one
-rollout batch) and tells optuna each proposal's score: the objective optuna sees is the score of a proposal's
-reachable point. The start is told first, with its measured score. optuna draws from a sampler seeded with the
+toward the best policy so far, `SearchLoop.keep_inside`), and evaluates the whole batch in one `evaluate` call
+(one rollout batch). optuna is told the points as evaluated: each proposal's trial is closed as failed (it was
+not what was simulated) and its reachable point is added with its score, so the Parzen densities model only
+policies that were simulated. (Telling a proposal outside the space the score of its reachable point, as a first
+version did, made the whole box look as good as the best policy so far.) The start is told first, with its
+measured score. optuna draws from a sampler seeded with the
 search's seed, so a run repeats from its seed; resuming replays the recorded generations through ask/tell.
 
 The trace holds, per generation, the best policy so far and its score (TPE's incumbent), and the proposals'
@@ -43,29 +46,27 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
              for name, lo, hi in zip(FIELDS, search.lower, search.upper)}
     incumbent = {"policy": search.start, "score": -np.inf}
 
-    def told(policy: np.ndarray, score: float) -> None:
-        if score > incumbent["score"]:
-            incumbent.update(policy=policy, score=float(score))
-
     def generation() -> tuple[np.ndarray, list]:
         """Ask one generation: its candidates kept inside the space, and optuna's trials for them."""
         asked = [study.ask(space) for _ in range(batch)]
         proposals = np.array([[trial.params[name] for name in FIELDS] for trial in asked])
         return search.keep_inside(incumbent["policy"], proposals), asked
 
+    def add(policy: np.ndarray, score: float) -> None:
+        """Tell optuna a simulated policy and its score."""
+        study.add_trial(optuna.trial.create_trial(params=dict(zip(FIELDS, policy.tolist())), distributions=space,
+                                                  value=float(score)))
+        if score > incumbent["score"]:
+            incumbent.update(policy=policy, score=float(score))
+
     def tell(asked: list, candidates: np.ndarray, scores) -> None:
         for trial, candidate, score in zip(asked, candidates, scores):
-            study.tell(trial, float(score))
-            told(candidate, score)
-
-    def first(score: float) -> None:
-        study.add_trial(optuna.trial.create_trial(params=dict(zip(FIELDS, search.start.tolist())),
-                                                  distributions=space, value=float(score)))
-        told(search.start, score)
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            add(candidate, score)
 
     def begin() -> Step:
         score, new, _ = search.evaluate(search.start[None])
-        first(score[0])
+        add(search.start, score[0])
         return Step(search.start, score[0], 0, 0, measure_trials=new)
 
     def step(policy: np.ndarray, score: float) -> Step:
@@ -76,7 +77,7 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
         return Step(incumbent["policy"], incumbent["score"], new, hits)
 
     if resume:  # replay: the same asks and scores rebuild the study exactly
-        first(resume[0]["entry"]["scores"])
+        add(search.start, resume[0]["entry"]["scores"])
         for record in resume[1:]:
             candidates, asked = generation()
             tell(asked, candidates, record["entry"]["perturbation_scores"])
