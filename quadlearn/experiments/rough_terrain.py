@@ -3,9 +3,11 @@ terrain"; here we measure it there.
 
 - `bump_sweep`: named gaits on bumps of increasing height, over held-out terrains and noise seeds.
 - `ROUGH_GRIDS`: learning on rough ground, and the diagonal trot beside the crawl, each a grid of chapter 5's
-  config (200 iterations of 10 trials, 10 seeds, the nondeterministic model) in a store of its own. On bumps the
-  training ground is TRAINING_BUMPS: 16 fields, a trial walking on the one its fresh seed picks, so a search
-  cannot learn one field by heart. The crawl on flat ground is the chapter-5 grid's own runs.
+  config (iterations of 10 trials, 10 seeds, the nondeterministic model) in a store of its own, at ITERATIONS,
+  half chapter 5's 200, which is what this project's 2 cores allow. On bumps the training ground is
+  TRAINING_BUMPS: 16 fields, a trial walking on the one its fresh seed picks, so a search cannot learn one field
+  by heart. The crawl on flat ground is the chapter-5 grid's own Hill Climbing 1 runs, read to the same
+  iteration, so every group has the same budget.
 - `transfer`: learned optima walked on flat ground and on held-out bumps (fields the searches never saw); which
   optima, and the tables and claims made of them, are quadlearn.reporting.terrain_results's.
 - `obstacle_sweep`: the highest step and bar each gait crosses, and what stops it at the next height.
@@ -36,11 +38,12 @@ HELD_OUT_SEED = 1000  # evaluation fields start at this seed: none of them is a 
 _BUMPS = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": TRAINING_BUMPS.height,
           "simulator.terrain.variants": TRAINING_BUMPS.variants, "simulator.terrain.seed": TRAINING_BUMPS.seed}
 _TROT = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
-_BASE = {"grid.models": ["nondeterministic"]}
+ITERATIONS = 100  # per run: 1000 trials
+_BASE = {"grid.models": ["nondeterministic"], "grid.learners": ["HC1"], "search.iterations": ITERATIONS}
 ROUGH_GRIDS = {  # name -> overrides of the chapter-5 config
-    "crawl on bumps": _BASE | _BUMPS | {"grid.learners": ["HC1", "CMA"]},
-    "trot on flat": _BASE | _TROT | {"grid.learners": ["HC1"]},
-    "trot on bumps": _BASE | _TROT | _BUMPS | {"grid.learners": ["HC1"]},
+    "crawl on bumps": _BASE | _BUMPS,
+    "trot on flat": _BASE | _TROT,
+    "trot on bumps": _BASE | _TROT | _BUMPS,
 }
 STORE_NAMES = {name: name.replace(" ", "_") for name in ROUGH_GRIDS}  # folder names under the terrain folder
 

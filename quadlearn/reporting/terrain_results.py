@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quadlearn.experiments.store import store_config
+from quadlearn.experiments.rough_terrain import ITERATIONS
+from quadlearn.experiments.store import load_grid, store_config
 from quadlearn.reporting.analysis import falls_during_search
 from quadlearn.reporting.decisions import TERRAIN_RULES, mean_interval
 from quadlearn.reporting.results import CRAWL_LIMIT, claims, finished_runs, finished_traces, optima, rescored_optima
@@ -21,11 +22,13 @@ def learned_optima(grid_store: str | Path, stores: dict[str, Path], fresh_trials
                    ) -> dict[str, dict[str, list[float]]]:
     """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed: chapter 5's rule
     (its best held crawl, re-scored on its own training ground; a trot's best held policy, as a trot has two
-    feet up by design). "crawl on flat" is the chapter-5 grid's Hill Climbing 1 on the nondeterministic model."""
+    feet up by design). "crawl on flat" is the chapter-5 grid's Hill Climbing 1 on the nondeterministic model, its
+    first rough_terrain.ITERATIONS iterations (the rough-ground grids' budget)."""
     rng = np.random.default_rng(seed)
-    flat = finished_runs(grid_store)
-    sources = {"crawl on flat": (store_config(grid_store), flat[(flat.model == "nondeterministic")
-                                                                & (flat.algorithm == "HC1")])}
+    flat = load_grid(grid_store, ITERATIONS)
+    flat = flat[(flat.model == "nondeterministic") & (flat.algorithm == "HC1")]
+    flat = flat[flat.groupby("seed").iteration.transform("max") == ITERATIONS]  # the runs that got that far
+    sources = {"crawl on flat": (store_config(grid_store), flat)}
     sources |= {name: (store_config(path), finished_runs(path)) for name, path in stores.items()}
     learned = {}
     for name, (config, grid) in sources.items():
