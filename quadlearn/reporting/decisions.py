@@ -203,7 +203,8 @@ BUDGET_SHARE = 0.10
 
 
 # Issue 12's rules, fixed here before the rough-ground grids they judge (quadlearn.experiments.rough_terrain:
-# Hill Climbing 1 learning the crawl and the diagonal trot on flat ground and on 15 cm bumps, 10 seeds each, the
+# Hill Climbing 1 learning the crawl and the diagonal trot on flat ground and on 15 cm bumps, 10 seeds each of
+# rough_terrain.ITERATIONS iterations (every group read to that budget), the
 # nondeterministic model; the crawl on flat ground is the chapter-5 grid's). Measure "speed": each run's optimum
 # walked on the named ground (flat, or held-out bump fields), the mean over its fresh trials; "falls": the share
 # of those trials that fell. Groups "<gait> on <ground learned on>, <learner>/<ground walked>".
