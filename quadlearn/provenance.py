@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import subprocess
+from functools import cache
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent  # the repository: notebooks/, figures/, README.md
 
 
+@cache
 def code_version() -> str:
     """Return the git commit of this checkout, suffixed "-dirty" if code differs from it (results under figures/,
-    which runs write as they go, do not count), or "unknown"."""
+    which runs write as they go, do not count), or "unknown". Read once per process, at its first call: a long
+    run keeps the code it loaded, whatever is committed while it runs."""
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                                 check=True).stdout.strip()
