@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import subprocess
-from functools import cache
 import sys
+from functools import cache
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent  # the repository: notebooks/, figures/, README.md
