@@ -7,6 +7,7 @@ The thesis's numbers are kept here as constants, beside ours, never mixed into t
 from __future__ import annotations
 
 import json
+import zlib
 from collections import Counter
 from pathlib import Path
 
@@ -317,10 +318,11 @@ def finished_runs(store: str | Path) -> pd.DataFrame:
 
 def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, list[float]]]:
     """Return, for each store (name -> path) and learner in it, fresh trials [mm/s] of every finished run's best
-    policy by the run's seed, on the store's own simulator settings, keyed "<learner>/<name>" (e.g. "PG1/eta=4")."""
-    rng = np.random.default_rng(seed)
+    policy by the run's seed, on the store's own simulator settings, keyed "<learner>/<name>" (e.g. "PG1/eta=4").
+    Each store draws from a stream of its own (`seed` and its name), so adding a store changes no other's trials."""
     result = {}
     for name, store in stores.items():
+        rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
         best = best_per_run(finished_runs(store))
         if best.empty:
             continue
