@@ -22,12 +22,13 @@ def learned_optima(grid_store: str | Path, stores: dict[str, Path], fresh_trials
                    ) -> dict[str, dict[str, list[float]]]:
     """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed: chapter 5's rule
     (its best held crawl, re-scored on its own training ground; a trot's best held policy, as a trot has two
-    feet up by design). "crawl on flat" is the chapter-5 grid's Hill Climbing 1 on the nondeterministic model, its
-    first rough_terrain.ITERATIONS iterations (the rough-ground grids' budget)."""
+    feet up by design). "crawl on flat" is the chapter-5 grid's Hill Climbing 1 on the nondeterministic model, read
+    to the rough-ground grids' iteration count (rough_terrain.ITERATIONS where none exists yet)."""
     rng = np.random.default_rng(seed)
-    flat = load_grid(grid_store, ITERATIONS)
+    budget = min((store_config(path).search.iterations for path in stores.values()), default=ITERATIONS)
+    flat = load_grid(grid_store, budget)
     flat = flat[(flat.model == "nondeterministic") & (flat.algorithm == "HC1")]
-    flat = flat[flat.groupby("seed").iteration.transform("max") == ITERATIONS]  # the runs that got that far
+    flat = flat[flat.groupby("seed").iteration.transform("max") == budget]  # the runs that got that far
     sources = {"crawl on flat": (store_config(grid_store), flat)}
     sources |= {name: (store_config(path), finished_runs(path)) for name, path in stores.items()}
     learned = {}
