@@ -11,8 +11,9 @@ pycma's state exactly without storing it.
 
 With `noise_handling` (for the nondeterministic model) pycma's uncertainty handling runs beside it (Hansen et
 al. 2009, `cma.NoiseHandler`): each generation re-evaluates its first REEVALUATIONS candidates (random draws, as in
-the paper) in the same `evaluate` call, measures how far the re-evaluation moves their ranks, and when noise dominates the ranking multiplies the step size by 1 + 2 / (N + 10) so the search steps
-where differences stand out of the noise. The re-evaluations come out of the same trial budget, so a generation
+the paper) in the same `evaluate` call, measures how far the re-evaluation moves their ranks, and when noise
+dominates the ranking multiplies the step size by 1 + 2 / (N + 10), so the search steps where differences stand
+out of the noise. The re-evaluations come out of the same trial budget, so a generation
 costs popsize + REEVALUATIONS trials; pycma is told the first evaluations (its rule), and the re-evaluations'
 scores follow the candidates' in the trace.
 

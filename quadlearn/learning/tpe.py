@@ -9,8 +9,8 @@ toward the best policy so far, `SearchLoop.keep_inside`), and evaluates the whol
 not what was simulated) and its reachable point is added with its score, so the Parzen densities model only
 policies that were simulated. (Telling a proposal outside the space the score of its reachable point, as a first
 version did, made the whole box look as good as the best policy so far.) The start is told first, with its
-measured score. optuna draws from a sampler seeded with the
-search's seed, so a run repeats from its seed; resuming replays the recorded generations through ask/tell.
+measured score. optuna draws from a sampler seeded with the search's seed, so a run repeats from its seed;
+resuming replays the recorded generations through ask/tell.
 
 The trace holds, per generation, the best policy so far and its score (TPE's incumbent), and the proposals'
 scores, falls, shares kept and demands.

@@ -252,8 +252,9 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
                     crawl_limit: float = CRAWL_LIMIT) -> dict:
     """Return every run's optimum and its `trials` fresh trials: its best held policy that is a crawl, found by
     re-scoring held policies in descending held score until one has two or more feet up less than `crawl_limit`
-    of the time (a run with none keeps its last; a limit above 1 takes the best held policy of any gait). Keys: "optimum_iteration", "not a crawl" (those passed over),
-    "reevaluated" [mm/s], "two_feet_up" and "fell", each by run "<learner>/<model>/<seed>"."""
+    of the time (a run with none keeps its last; a limit above 1 takes the best held policy of any gait).
+    Keys: "optimum_iteration", "not a crawl" (those passed over), "reevaluated" [mm/s], "two_feet_up" and "fell",
+    each by run "<learner>/<model>/<seed>"."""
     runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
     ranked = {key: _ranked(run) for key, run in runs.items()}
     chosen, passed_over, per_run = {}, {}, {"reevaluated": {}, "two_feet_up": {}, "fell": {}}

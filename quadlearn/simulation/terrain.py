@@ -22,7 +22,7 @@ import numpy as np
 from lxml import etree
 from scipy.ndimage import gaussian_filter
 
-from quadlearn.validation import number
+from quadlearn.validation import number, positive_int
 
 TERRAIN_KINDS = ("flat", "bumps", "step", "bar")
 OBSTACLES = ("step", "bar")
@@ -61,11 +61,11 @@ class Terrain:
             raise ValueError(f"terrain.seed must be a non-negative integer, got {self.seed!r}")
         object.__setattr__(self, "distance", number(
             "terrain.distance", self.distance, ROBOT_RADIUS, HALF_SIZE - 1.0,
-            meaning=f"a distance [m] from the robot's {ROBOT_RADIUS} m clear of the start to 1 m short of the field's end"))
+            meaning=f"a distance [m] from the robot's {ROBOT_RADIUS} m clear of the start to 1 m short of the "
+                    "field's end"))
         object.__setattr__(self, "depth", number("terrain.depth", self.depth, 0.0, 1.0, above=True,
                                                  meaning="a bar's depth along the path, above 0 and at most 1 m"))
-        if isinstance(self.variants, bool) or not isinstance(self.variants, (int, np.integer)) or self.variants < 1:
-            raise ValueError(f"terrain.variants must be a positive integer, got {self.variants!r}")
+        object.__setattr__(self, "variants", positive_int("terrain.variants", self.variants))
         if self.variants > 1 and self.kind != "bumps":
             raise ValueError(f"terrain.variants = {self.variants}: only bumps come in variants, not {self.kind!r}")
 
