@@ -4,10 +4,11 @@ terrain"; here we measure it there.
 - `bump_sweep`: named gaits on bumps of increasing height, over held-out terrains and noise seeds.
 - `ROUGH_GRIDS`: learning on rough ground, and the diagonal trot beside the crawl, each a grid of chapter 5's
   config (iterations of 10 trials, 10 seeds, the nondeterministic model) in a store of its own, at ITERATIONS,
-  half chapter 5's 200, which is what this project's 2 cores allow. On bumps the training ground is
-  TRAINING_BUMPS: 16 fields, a trial walking on the one its fresh seed picks, so a search cannot learn one field
-  by heart. The crawl on flat ground is the chapter-5 grid's own Hill Climbing 1 runs, read to the same
-  iteration, so every group has the same budget.
+  half chapter 5's 200, which is what this project's 2 cores allow. The crawl on bumps is learned by
+  BUMP_LEARNERS, the trot by Hill Climbing 1. On bumps the training ground is TRAINING_BUMPS: 16 fields, a trial
+  walking on the one its fresh seed picks, so a search cannot learn one field by heart. The crawl on flat ground
+  is the runs of the chapter-5 grid and of the learners' store (issue 11), read to the same iteration, so every
+  group has the same budget.
 - `transfer`: learned optima walked on flat ground and on held-out bumps (fields the searches never saw); which
   optima, and the tables and claims made of them, are quadlearn.reporting.terrain_results's.
 - `obstacle_sweep`: the highest step and bar each gait crosses, and what stops it at the next height.
@@ -40,8 +41,11 @@ _BUMPS = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": TRAININ
 _TROT = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
 ITERATIONS = 100  # per run: 1000 trials
 _BASE = {"grid.models": ["nondeterministic"], "grid.learners": ["HC1"], "search.iterations": ITERATIONS}
+# Chapter 5's best two (Policy Gradient 1 does not lag Hill Climbing 1 there) and the best learner past the thesis
+# (TPE: nearest Hill Climbing 1's score on both models, notebook 07).
+BUMP_LEARNERS = ("HC1", "PG1", "TPE")
 ROUGH_GRIDS = {  # name -> overrides of the chapter-5 config
-    "crawl on bumps": _BASE | _BUMPS,
+    "crawl on bumps": _BASE | _BUMPS | {"grid.learners": list(BUMP_LEARNERS)},
     "trot on flat": _BASE | _TROT,
     "trot on bumps": _BASE | _TROT | _BUMPS,
 }

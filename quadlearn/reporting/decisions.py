@@ -208,6 +208,8 @@ BUDGET_SHARE = 0.10
 # nondeterministic model; the crawl on flat ground is the chapter-5 grid's). Measure "speed": each run's optimum
 # walked on the named ground (flat, or held-out bump fields), the mean over its fresh trials; "falls": the share
 # of those trials that fell. Groups "<gait> on <ground learned on>, <learner>/<ground walked>".
+# The rules of Policy Gradient 1 and TPE on bumps (rough_terrain.BUMP_LEARNERS) were added before their runs,
+# after Hill Climbing 1's; their flat crawls are the chapter-5 grid's and the learners' store's.
 TERRAIN_RULES = (
     Rule("The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)", "greater",
          "trot on flat, HC1/flat", "crawl on flat, HC1/flat", "speed", thesis="the trot's rationale: speed"),
@@ -217,8 +219,15 @@ TERRAIN_RULES = (
     Rule("On bumps the trot falls more than the crawl (each learned there)", "greater",
          "trot on bumps, HC1/bumps falls", "crawl on bumps, HC1/bumps falls", "falls",
          thesis="the crawl's rationale: balance"),
-    Rule("Learning on bumps pays on bumps (Hill Climbing 1, against the flat-learned crawl)", "greater",
-         "crawl on bumps, HC1/bumps", "crawl on flat, HC1/bumps", "speed", thesis="future work (chapter 6)"),
+    *(Rule(f"Learning on bumps pays on bumps ({name}, against the flat-learned crawl)", "greater",
+           f"crawl on bumps, {learner}/bumps", f"crawl on flat, {learner}/bumps", "speed",
+           thesis="future work (chapter 6)")
+      for learner, name in (("HC1", "Hill Climbing 1"), ("PG1", "Policy Gradient 1"), ("TPE", "TPE"))),
+    Rule("On bumps Hill Climbing 1 beats Policy Gradient 1 (each learned there)", "greater",
+         "crawl on bumps, HC1/bumps", "crawl on bumps, PG1/bumps", "speed",
+         thesis="chapter 5's claim, where perturbations may fall"),
+    Rule("On bumps TPE beats Hill Climbing 1 (each learned there)", "greater", "crawl on bumps, TPE/bumps",
+         "crawl on bumps, HC1/bumps", "speed", thesis="past the thesis"),
 )
 
 

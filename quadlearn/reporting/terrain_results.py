@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quadlearn.experiments.rough_terrain import ITERATIONS
-from quadlearn.experiments.store import load_grid, store_config
+from quadlearn.experiments.rough_terrain import BUMP_LEARNERS, ITERATIONS
+from quadlearn.experiments.store import CONFIG_FILE, load_grid, store_config
 from quadlearn.reporting.analysis import falls_during_search
 from quadlearn.reporting.decisions import TERRAIN_RULES, mean_interval
 from quadlearn.reporting.results import CRAWL_LIMIT, claims, finished_runs, finished_traces, optima, rescored_optima
@@ -18,21 +18,28 @@ from quadlearn.simulation.gait import FIELDS
 from quadlearn.simulation.trial import Simulator
 
 
-def learned_optima(grid_store: str | Path, stores: dict[str, Path], fresh_trials: int, seed: int = 0
+def learned_optima(flat_stores: list, stores: dict[str, Path], fresh_trials: int, seed: int = 0
                    ) -> dict[str, dict[str, list[float]]]:
     """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed: chapter 5's rule
     (its best held crawl, re-scored on its own training ground; a trot's best held policy, as a trot has two
-    feet up by design). "crawl on flat" is the chapter-5 grid's Hill Climbing 1 on the nondeterministic model, read
-    to the rough-ground grids' iteration count (rough_terrain.ITERATIONS where none exists yet)."""
+    feet up by design). "crawl on flat, <learner>" is that learner's nondeterministic runs from the first of
+    `flat_stores` (the chapter-5 grid, then the learners' store; a missing one is skipped) that has them, for each
+    of rough_terrain.BUMP_LEARNERS, read to the rough-ground grids' iteration count (rough_terrain.ITERATIONS
+    where none exists yet)."""
     rng = np.random.default_rng(seed)
     budget = min((store_config(path).search.iterations for path in stores.values()), default=ITERATIONS)
-    flat = load_grid(grid_store, budget)
-    flat = flat[(flat.model == "nondeterministic") & (flat.algorithm == "HC1")]
-    flat = flat[flat.groupby("seed").iteration.transform("max") == budget]  # the runs that got that far
-    sources = {"crawl on flat": (store_config(grid_store), flat)}
-    sources |= {name: (store_config(path), finished_runs(path)) for name, path in stores.items()}
+    sources, taken = [], set()
+    for path in flat_stores:
+        if not (Path(path) / CONFIG_FILE).exists():
+            continue
+        flat = load_grid(path, budget)
+        flat = flat[(flat.model == "nondeterministic") & flat.algorithm.isin(set(BUMP_LEARNERS) - taken)]
+        flat = flat[flat.groupby(["algorithm", "seed"]).iteration.transform("max") == budget]  # got that far
+        taken |= set(flat.algorithm)
+        sources.append(("crawl on flat", store_config(path), flat))
+    sources += [(name, store_config(path), finished_runs(path)) for name, path in stores.items()]
     learned = {}
-    for name, (config, grid) in sources.items():
+    for name, config, grid in sources:
         if grid.empty:
             continue
         with Simulator(config.simulator) as sim:
