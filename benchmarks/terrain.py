@@ -1,55 +1,129 @@
-"""Trials per second on each kind of terrain against flat ground, measured in one run, in alternation.
+"""Trials per second on each kind of terrain against flat ground, measured in one run, in alternation, and what
+the cheaper height fields and MuJoCo's collision settings buy.
 
-    python benchmarks/terrain.py [--policies 64] [--repeats 3]
+    python benchmarks/terrain.py [--policies 64] [--repeats 3] [--store figures/data/terrain/crawl_on_bumps]
 
-Each terrain gets its own Simulator; every round runs, in turn, a bare mujoco.rollout of the flat trials and the
-nondeterministic model's evaluate of the same 64 distinct policies on every terrain (fresh seeds, so with
-variants the trials spread over the fields). Prints each terrain's best round, its median ratio to flat over
-the rounds (issue 12's target: at least 0.9) and flat's ratio to the bare rollout.
+Two sets of distinct policies: near the start (one epsilon step in random directions; they walk about 2 m, much of
+it on the start patch) and near the crawls Hill Climbing 1 learned on bumps (the store's last policies, stepped
+the same way; they walk about 5 m, most of it over the bumps). Each ground gets its own Simulator; every round
+runs, in turn, a bare mujoco.rollout of the flat trials and the nondeterministic model's evaluate of the set on
+every ground (the same trial seeds on every ground, so with variants the trials spread over the fields). Prints
+each ground's best round, its median ratio to flat over the rounds (issue 12's target: at least 0.9), its
+contacts per step, and, for the cheaper variants of the 15 cm bumps, the mean change of a trial's score against
+the 5 cm field on the same seeds (what the cheaper ground costs in fidelity).
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass, field, replace
 
+import mujoco
 import numpy as np
 from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
+from quadlearn.experiments.store import load_grid
+from quadlearn.simulation.gait import FIELDS
 
-TERRAINS = {
-    "flat": ql.Terrain(),
-    "bumps 15 cm": ql.Terrain("bumps", height=0.15),
-    "bumps 15 cm, 8 variants": ql.Terrain("bumps", height=0.15, variants=8),
-    "step 10 cm": ql.Terrain("step", height=0.10, distance=1.0),
-    "bar 10 cm": ql.Terrain("bar", height=0.10, distance=1.0),
+BUMPS = ql.Terrain("bumps", height=0.15)
+
+
+@dataclass(frozen=True)
+class Ground:
+    """A ground to time: its terrain, and MuJoCo options set on the compiled model (`mjOption` field: value)."""
+
+    terrain: ql.Terrain
+    options: dict = field(default_factory=dict)
+
+
+GROUNDS = {
+    "flat": Ground(ql.Terrain()),
+    "bumps 15 cm": Ground(BUMPS),
+    "bumps 15 cm, 8 variants": Ground(ql.Terrain("bumps", height=0.15, variants=8)),
+    "bumps 15 cm, 10 cm grid": Ground(ql.Terrain("bumps", height=0.15, resolution=0.10)),
+    "bumps 15 cm, 20 cm grid": Ground(ql.Terrain("bumps", height=0.15, resolution=0.20)),
+    "bumps 15 cm, MPR (native CCD off)": Ground(BUMPS, {"disableflags": mujoco.mjtDisableBit.mjDSBL_NATIVECCD}),
+    "bumps 15 cm, multi-CCD off": Ground(BUMPS, {"disableflags": mujoco.mjtDisableBit.mjDSBL_MULTICCD}),
+    "bumps 15 cm, elliptic cones": Ground(BUMPS, {"cone": mujoco.mjtCone.mjCONE_ELLIPTIC}),
+    "step 10 cm": Ground(ql.Terrain("step", height=0.10, distance=1.0)),
+    "bar 10 cm": Ground(ql.Terrain("bar", height=0.10, distance=1.0)),
 }
+FIDELITY_REFERENCE = "bumps 15 cm"  # the same bumps on a coarser grid or other options are scored against it
+
+
+def simulator(ground: Ground) -> ql.Simulator:
+    """Return a Simulator on the ground, with its MuJoCo options set on every model it holds."""
+    if ground.options and ground.terrain.variants > 1:
+        raise ValueError("options are set on one model: give them a ground of one variant")
+    sim = ql.Simulator(terrain=ground.terrain)
+    for name, value in ground.options.items():
+        setattr(sim.model.opt, name, int(value))
+    return sim
+
+
+def learned_policies(store: str, count: int) -> np.ndarray:
+    """Return `count` distinct policies near the last policies of the store's Hill Climbing 1 runs (one epsilon
+    step each)."""
+    grid = load_grid(store)
+    grid = grid[grid.algorithm == "HC1"]
+    if grid.empty:
+        raise ValueError(f"no runs in {store}; run python -m quadlearn.experiments.rough_terrain first")
+    last = grid[grid.iteration == grid.groupby(["algorithm", "seed"]).iteration.transform("max")]
+    finals = last[list(FIELDS)].to_numpy(float)
+    steps = distinct_policies(count) - ql.GaitParams.initial().to_array()
+    return finals[np.arange(count) % len(finals)] + steps
+
+
+def contacts_per_step(sim: ql.Simulator, policy: np.ndarray) -> float:
+    """Return the mean number of contacts per step of one noiseless trial of `policy` on the Simulator's ground."""
+    plan = sim.plan(policy[None])
+    data = mujoco.MjData(sim.model)
+    mujoco.mj_setState(sim.model, data, plan.starts[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    counts = []
+    for control in plan.controls[0]:
+        data.ctrl[:] = control
+        mujoco.mj_step(sim.model, data)
+        counts.append(data.ncon)
+    return float(np.mean(counts))
+
+
+def benchmark(name: str, policies: np.ndarray, repeats: int) -> None:
+    """Time the policies on every ground against flat ground and print the table."""
+    sims = {ground_name: simulator(ground) for ground_name, ground in GROUNDS.items()}
+    scores = {}
+
+    def evaluate(ground_name):
+        def run():
+            scores[ground_name] = ql.NondeterministicModel(sims[ground_name], seed=0).evaluate(policies)
+        return run
+
+    times = round_times([bare_rollout(sims["flat"], policies)] + [evaluate(g) for g in GROUNDS], repeats)
+    rates = len(policies) / times.min(axis=0)
+    print(f"\n{name}: {len(policies)} distinct policies, best of {repeats} interleaved rounds, "
+          f"{sims['flat'].nthread} threads; flat ground's mean score {scores['flat'].mean():.0f} mm/s")
+    print(f"{'ground':36s}{'trials/s':>9s}{'of flat':>9s}{'of bare':>9s}{'contacts':>10s}{'score change':>22s}")
+    print(f"{'bare mujoco.rollout (flat)':36s}{rates[0]:9.2f}")
+    reference = scores[FIDELITY_REFERENCE]
+    for k, ground_name in enumerate(GROUNDS, start=1):
+        ratio = np.median(times[:, 1] / times[:, k])
+        change = scores[ground_name] - reference
+        cheaper = ground_name != FIDELITY_REFERENCE and replace(GROUNDS[ground_name].terrain, resolution=0.05) == BUMPS
+        fidelity = f"{change.mean():+7.1f} sd {change.std(ddof=1):5.1f} mm/s" if cheaper else ""
+        print(f"{ground_name:36s}{rates[k]:9.2f}{ratio:9.3f}{rates[k] / rates[0]:9.3f}"
+              f"{contacts_per_step(sims[ground_name], policies[0]):10.1f}{fidelity:>22s}")
+    for sim in sims.values():
+        sim.close()
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policies", type=int, default=64)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--store", default="figures/data/terrain/crawl_on_bumps")
     args = parser.parse_args()
-    policies = distinct_policies(args.policies)
-    sims = {name: ql.Simulator(terrain=terrain) for name, terrain in TERRAINS.items()}
-
-    def evaluate(sim):
-        model = ql.NondeterministicModel(sim, seed=0)
-        return lambda: model.evaluate(policies)
-
-    times = round_times([bare_rollout(sims["flat"], policies)] + [evaluate(sim) for sim in sims.values()],
-                        args.repeats)
-    for sim in sims.values():
-        sim.close()
-    rates = len(policies) / times.min(axis=0)
-    print(f"{len(policies)} distinct policies, best of {args.repeats} interleaved rounds, "
-          f"{sims['flat'].nthread} threads")
-    print(f"bare mujoco.rollout (flat): {rates[0]:7.2f} trials/s")
-    for k, name in enumerate(TERRAINS, start=1):
-        ratio = np.median(times[:, 1] / times[:, k])
-        print(f"{name:26s}{rates[k]:7.2f} trials/s  {ratio:.3f} of flat  "
-              f"({rates[k] / rates[0]:.3f} of the bare flat rollout)")
+    benchmark("near the start", distinct_policies(args.policies), args.repeats)
+    benchmark("near the crawls learned on bumps", learned_policies(args.store, args.policies), args.repeats)
 
 
 if __name__ == "__main__":

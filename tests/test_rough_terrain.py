@@ -1,4 +1,7 @@
-"""Rough ground's experiments and reports (notebook 08) on synthetic records with known answers."""
+"""Rough ground's experiments and reports (notebook 08) on synthetic records with known answers, and the
+learned optima read from the committed stores."""
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -54,6 +57,25 @@ def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
     assert verdicts["On bumps the crawl is faster than the trot (each learned there)"] == "inconclusive"
 
 
+def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
+    speeds = SPEEDS | {("crawl on bumps, PG1", "bumps"): 400, ("crawl on flat, PG1", "bumps"): 400,
+                       ("crawl on bumps, TPE", "bumps"): 440, ("crawl on flat, TPE", "bumps"): 300}
+    verdicts = terrain_results.terrain_claims(transfer_record(speeds)).set_index("claim").verdict
+    assert verdicts["On bumps Hill Climbing 1 beats Policy Gradient 1 (each learned there)"] == "reproduced"
+    assert verdicts["On bumps TPE beats Hill Climbing 1 (each learned there)"] == "not reproduced"
+    assert verdicts["Learning on bumps pays on bumps (TPE, against the flat-learned crawl)"] == "reproduced"
+    assert verdicts["Learning on bumps pays on bumps (Policy Gradient 1, against the flat-learned crawl)"] == (
+        "inconclusive")
+
+
+def test_each_bump_learners_flat_crawl_is_read_from_the_stores_that_have_it_a_missing_one_skipped(tmp_path):
+    data = Path(__file__).resolve().parents[1] / "figures" / "data"
+    optima = terrain_results.learned_optima([data / "grid", tmp_path / "no store", data / "learners"], {},
+                                            fresh_trials=1)
+    assert set(optima) == {f"crawl on flat, {name}" for name in rough_terrain.BUMP_LEARNERS}
+    assert all(len(runs) == 10 for runs in optima.values())
+
+
 def test_the_best_run_is_the_fastest_on_the_named_ground():
     data = transfer_record(SPEEDS)
     for row in data["rows"]:
@@ -76,3 +98,12 @@ def test_the_highest_lift_stays_reachable_and_raises_the_lift():
     with ql.Simulator(config.simulator) as sim:
         assert sim.demands(raised[None]).reachable[0]
     assert raised[2] > start[2] and np.array_equal(np.delete(raised, 2), np.delete(start, 2))
+
+
+def test_the_farthest_walker_is_chosen_on_the_ground_given():
+    config = ql.override(ql.default_config(), {"simulator.duration": 4.0})
+    policies = {"start": ql.GaitParams.initial().to_array().tolist(), "fast": [0.63, 1.6, 0.15, 0.15, 0.12, 0.30]}
+    assert rough_terrain.farthest_on(config, policies, ql.Terrain(), trials=2).tolist() == policies["fast"]
+    # the 12 cm step stops the fast gait at its face; the start's shorter, slower steps get further
+    assert rough_terrain.farthest_on(config, policies, rough_terrain.TRAINING_STEP, trials=2).tolist() == (
+        policies["start"])

@@ -25,8 +25,8 @@ def test_the_toes_stand_on_the_height_field_where_the_robot_walks():
         out = sim.run([ql.GaitParams.initial()], [0], record=True)
     toes = out.recording.toe_position[0]  # (T, 4, 3)
     heights = ground_near.heights()
-    column = np.clip(np.round((toes[..., 0] + terrain.HALF_SIZE) / terrain.RESOLUTION).astype(int), 0, len(heights) - 1)
-    row = np.clip(np.round((toes[..., 1] + terrain.HALF_SIZE) / terrain.RESOLUTION).astype(int), 0, len(heights) - 1)
+    column = np.clip(np.round((toes[..., 0] + terrain.HALF_SIZE) / ground_near.resolution).astype(int), 0, len(heights) - 1)
+    row = np.clip(np.round((toes[..., 1] + terrain.HALF_SIZE) / ground_near.resolution).astype(int), 0, len(heights) - 1)
     ground = heights[row, column]
     on_bumps = ground > 0.05  # toe over ground at least 5 cm above the floor
     assert on_bumps.sum() > 100  # the walk left the flat patch
@@ -53,6 +53,9 @@ def test_a_deterministic_model_on_rough_ground_repeats_bit_for_bit():
     ({"kind": "bar", "depth": 0.0}, "terrain.depth must be a bar's depth"),
     ({"kind": "bumps", "variants": 0}, "terrain.variants must be a positive integer"),
     ({"kind": "step", "variants": 2}, "only bumps come in variants, not 'step'"),
+    ({"kind": "bumps", "resolution": 0.07}, r"terrain.resolution must be a multiple of .* 0.05 m .* got 0.07"),
+    ({"kind": "bumps", "resolution": 0.35}, r"terrain.resolution must be a multiple .* divides the field's 30 m"),
+    ({"kind": "bumps", "resolution": True}, "terrain.resolution must be a multiple"),
 ])
 def test_bad_terrain_settings_name_the_value(settings, message):
     with pytest.raises(ValueError, match=message):
@@ -78,9 +81,20 @@ def test_an_obstacle_is_a_box_across_the_path_and_the_ground_height_says_where()
 def test_the_bumps_ground_height_interpolates_the_field_at_its_grid_points():
     heights = BUMPS.heights()
     i, j = 400, 450
-    x, y = -terrain.HALF_SIZE + j * terrain.RESOLUTION, -terrain.HALF_SIZE + i * terrain.RESOLUTION
+    x, y = -terrain.HALF_SIZE + j * BUMPS.resolution, -terrain.HALF_SIZE + i * BUMPS.resolution
     assert BUMPS.ground_height(x, y) == pytest.approx(heights[i, j])
-    assert BUMPS.ground_height(x + terrain.RESOLUTION / 2, y) == pytest.approx((heights[i, j] + heights[i, j + 1]) / 2)
+    assert BUMPS.ground_height(x + BUMPS.resolution / 2, y) == pytest.approx((heights[i, j] + heights[i, j + 1]) / 2)
+
+
+def test_a_coarser_field_samples_the_same_bumps_every_few_points_and_the_model_holds_that_grid():
+    coarse = ql.Terrain("bumps", height=0.2, scale=0.3, seed=4, resolution=0.2)
+    sampled = BUMPS.heights()[::4, ::4]
+    np.testing.assert_allclose(coarse.heights(), sampled * (0.2 / sampled.max()))
+    assert coarse.heights().shape == (151, 151) and coarse.heights().max() == pytest.approx(0.2)
+    x, y = -terrain.HALF_SIZE + 80 * 0.2, -terrain.HALF_SIZE + 70 * 0.2
+    assert coarse.ground_height(x, y) == pytest.approx(coarse.heights()[70, 80])
+    field = ql.Simulator(terrain=coarse).model.hfield("rough_ground")
+    assert (field.nrow[0], field.ncol[0]) == (151, 151)
 
 
 @pytest.mark.parametrize("kind", ["bar", "step"])

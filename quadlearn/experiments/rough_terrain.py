@@ -8,7 +8,8 @@ terrain"; here we measure it there.
   BUMP_LEARNERS, the trot by Hill Climbing 1. On bumps the training ground is TRAINING_BUMPS: 16 fields, a trial
   walking on the one its fresh seed picks, so a search cannot learn one field by heart. The crawl on flat ground
   is the runs of the chapter-5 grid and of the learners' store (issue 11), read to the same iteration, so every
-  group has the same budget.
+  group has the same budget. "crawl on a step" learns to climb TRAINING_STEP, the lowest step that no gait of
+  the first obstacle sweep crossed, to tell whether the limit there is the learner's or the gait space's.
 - `transfer`: learned optima walked on flat ground and on held-out bumps (fields the searches never saw); which
   optima, and the tables and claims made of them, are quadlearn.reporting.terrain_results's.
 - `obstacle_sweep`: the highest step and bar each gait crosses, and what stops it at the next height.
@@ -39,6 +40,10 @@ HELD_OUT_SEED = 1000  # evaluation fields start at this seed: none of them is a 
 _BUMPS = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": TRAINING_BUMPS.height,
           "simulator.terrain.variants": TRAINING_BUMPS.variants, "simulator.terrain.seed": TRAINING_BUMPS.seed}
 _TROT = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
+OBSTACLE_DISTANCE = 1.0  # [m] from the start to the near face
+TRAINING_STEP = Terrain("step", height=0.12, distance=OBSTACLE_DISTANCE)  # 0.17 leg lengths
+_STEP = {"simulator.terrain.kind": "step", "simulator.terrain.height": TRAINING_STEP.height,
+         "simulator.terrain.distance": TRAINING_STEP.distance}
 ITERATIONS = 100  # per run: 1000 trials
 _BASE = {"grid.models": ["nondeterministic"], "grid.learners": ["HC1"], "search.iterations": ITERATIONS}
 # Chapter 5's best two (Policy Gradient 1 does not lag Hill Climbing 1 there) and the best learner past the thesis
@@ -48,6 +53,7 @@ ROUGH_GRIDS = {  # name -> overrides of the chapter-5 config
     "crawl on bumps": _BASE | _BUMPS | {"grid.learners": list(BUMP_LEARNERS)},
     "trot on flat": _BASE | _TROT,
     "trot on bumps": _BASE | _TROT | _BUMPS,
+    "crawl on a step": _BASE | _STEP,
 }
 STORE_NAMES = {name: name.replace(" ", "_") for name in ROUGH_GRIDS}  # folder names under the terrain folder
 
@@ -150,9 +156,16 @@ def highest_lift(config: Config, policy: np.ndarray) -> np.ndarray:
 
 
 OBSTACLE_HEIGHTS = tuple(np.round(np.arange(0.04, 0.52, 0.04), 2))  # [m]: 0.06 to 0.68 leg lengths
-OBSTACLE_DISTANCE = 1.0  # [m] from the start to the near face
 BAR_DEPTH = 0.05  # [m]
 PAST = 0.7  # [m] beyond the far face: the torso's centre this far on, its hind feet are past too
+
+
+def farthest_on(config: Config, policies: dict[str, list], ground: Terrain, trials: int = 8, seed: int = 0
+                ) -> np.ndarray:
+    """Return the policy of `policies` (by name) that walks farthest on `ground`, mean over `trials` fresh trials."""
+    array = np.array(list(policies.values()), dtype=float)
+    distance = np.mean(_walk(config, ground, array, trials, np.random.default_rng(seed))["distance"], axis=1)
+    return array[int(np.argmax(distance))]
 
 
 def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBSTACLE_HEIGHTS, trials: int = 8,

@@ -35,7 +35,7 @@ SPACING = 2.5  # sideways distance between gaits shown together [m]
 FLOOR_HALF_SIZE = 12.0  # the floor drawn [m] (the model's plane is infinite)
 FLOOR_THICKNESS = 0.01
 FIELD_HALF_SIZE = 6.0  # the part of a height field drawn [m]: around the start, beyond a ten-second walk
-FIELD_STRIDE = 2  # draw every this many of the height field's grid points
+FIELD_SPACING = 0.1  # [m] between the drawn points of a height field (at most its own grid's)
 _Y_TO_Z = tf.rotation_matrix(np.pi / 2, [1, 0, 0])  # meshcat cylinders run along y, MuJoCo's along z
 
 
@@ -63,8 +63,9 @@ def height_field_mesh(model: mujoco.MjModel, geom: int) -> g.TriangularMeshGeome
     size = model.hfield_size[field]  # x and y half-sizes, the top's elevation, the base's depth
     heights = model.hfield_data[start:start + rows * columns].reshape(rows, columns) * size[2]
     x, y = np.linspace(-size[0], size[0], columns), np.linspace(-size[1], size[1], rows)
-    keep_x = np.flatnonzero(np.abs(x) <= FIELD_HALF_SIZE)[::FIELD_STRIDE]
-    keep_y = np.flatnonzero(np.abs(y) <= FIELD_HALF_SIZE)[::FIELD_STRIDE]
+    stride = max(1, round(FIELD_SPACING / (x[1] - x[0])))
+    keep_x = np.flatnonzero(np.abs(x) <= FIELD_HALF_SIZE)[::stride]
+    keep_y = np.flatnonzero(np.abs(y) <= FIELD_HALF_SIZE)[::stride]
     grid_x, grid_y = np.meshgrid(x[keep_x], y[keep_y])
     vertices = np.stack([grid_x, grid_y, heights[np.ix_(keep_y, keep_x)]], axis=-1).reshape(-1, 3)
     n = len(keep_x)

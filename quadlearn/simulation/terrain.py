@@ -3,7 +3,9 @@ chapter 6's rough terrain and obstacles).
 
 Bumps are a MuJoCo height field, as dm_control's escape task uses: white noise from the terrain's seed, smoothed
 by a Gaussian of the given spatial scale, scaled so its highest point is `height` above the floor, and blended
-to flat inside `start_patch` of the origin, where every trial starts. The floor plane stays under it (the field's
+to flat inside `start_patch` of the origin, where every trial starts. It is drawn on a 5 cm grid; a coarser
+`resolution` samples the same bumps every so many points, which MuJoCo collides faster (fewer triangles under a
+toe; benchmarks/terrain.py measures both the speed and what it does to a gait's score). The floor plane stays under it (the field's
 lowest point lies on it). An obstacle is a box across the whole path, its near face `distance` ahead of the
 start: a step (a platform `height` high that goes on to the field's end) or a bar (`height` high, `depth` deep).
 The terrain is part of the simulator's config, and a trial's ground is fixed by its trial seed as its noise
@@ -27,7 +29,8 @@ from quadlearn.validation import number, positive_int
 TERRAIN_KINDS = ("flat", "bumps", "step", "bar")
 OBSTACLES = ("step", "bar")
 HALF_SIZE = 15.0  # [m] the field spans +-15 m around the start: more than ten seconds of walking
-RESOLUTION = 0.05  # [m] between the field's grid points
+DRAWN_RESOLUTION = 0.05  # [m] between the grid points every field is drawn on
+_DRAWN_POINTS = round(2 * HALF_SIZE / DRAWN_RESOLUTION) + 1
 ROBOT_RADIUS = 1.0  # [m] the feet stand up to about this far from the torso's centre
 _NAME = "rough_ground"
 _OBSTACLE = "obstacle"
@@ -46,14 +49,21 @@ class Terrain:
     distance: float = 1.0  # step, bar: from the start (the torso's centre) to the obstacle's near face [m]
     depth: float = 0.05  # bar: its extent along the path [m]
     variants: int = 1  # bumps: how many fields (seeds seed, seed + 1, ...) the trials' seeds pick from
+    resolution: float = DRAWN_RESOLUTION  # bumps: between the field's grid points [m], a multiple of 5 cm
 
     def __post_init__(self) -> None:
         if self.kind not in TERRAIN_KINDS:
             raise ValueError(f"unknown terrain {self.kind!r}; the terrains are {list(TERRAIN_KINDS)}")
         object.__setattr__(self, "height", number("terrain.height", self.height, 0.0, above=True,
                                                   meaning="a positive height [m]"))
-        object.__setattr__(self, "scale", number("terrain.scale", self.scale, RESOLUTION,
-                                                 meaning=f"a length of at least the grid's {RESOLUTION} m"))
+        object.__setattr__(self, "scale", number("terrain.scale", self.scale, DRAWN_RESOLUTION,
+                                                 meaning=f"a length of at least the grid's {DRAWN_RESOLUTION} m"))
+        meaning = (f"a multiple of the drawn grid's {DRAWN_RESOLUTION} m that divides the field's "
+                   f"{2 * HALF_SIZE:g} m (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, ...)")
+        stride = number("terrain.resolution", self.resolution, DRAWN_RESOLUTION, meaning=meaning) / DRAWN_RESOLUTION
+        if abs(stride - round(stride)) > 1e-9 or (_DRAWN_POINTS - 1) % round(stride):
+            raise ValueError(f"terrain.resolution must be {meaning}, got {self.resolution!r}")
+        object.__setattr__(self, "resolution", round(stride) * DRAWN_RESOLUTION)
         object.__setattr__(self, "start_patch", number(
             "terrain.start_patch", self.start_patch, ROBOT_RADIUS,
             meaning=f"a radius [m] of at least the robot's {ROBOT_RADIUS} m, so that it starts on flat ground"))
@@ -87,8 +97,8 @@ class Terrain:
             far = HALF_SIZE if self.kind == "step" else self.distance + self.depth
             return np.where((x >= self.distance) & (x <= far) & (np.abs(y) <= HALF_SIZE), self.height, 0.0)
         heights = self.heights()
-        u = np.clip((x + HALF_SIZE) / RESOLUTION, 0, len(heights) - 1.000001)
-        v = np.clip((y + HALF_SIZE) / RESOLUTION, 0, len(heights) - 1.000001)
+        u = np.clip((x + HALF_SIZE) / self.resolution, 0, len(heights) - 1.000001)
+        v = np.clip((y + HALF_SIZE) / self.resolution, 0, len(heights) - 1.000001)
         i, j = v.astype(int), u.astype(int)
         a, b = v - i, u - j
         return ((1 - a) * (1 - b) * heights[i, j] + (1 - a) * b * heights[i, j + 1]
@@ -99,14 +109,14 @@ class Terrain:
         return _heights(self)
 
     def _draw_heights(self) -> np.ndarray:
-        points = round(2 * HALF_SIZE / RESOLUTION) + 1
-        noise = np.random.default_rng(self.seed).standard_normal((points, points))
-        smooth = gaussian_filter(noise, self.scale / RESOLUTION, mode="wrap")
+        noise = np.random.default_rng(self.seed).standard_normal((_DRAWN_POINTS, _DRAWN_POINTS))
+        smooth = gaussian_filter(noise, self.scale / DRAWN_RESOLUTION, mode="wrap")
         smooth -= smooth.min()
-        axis = np.linspace(-HALF_SIZE, HALF_SIZE, points)
+        axis = np.linspace(-HALF_SIZE, HALF_SIZE, _DRAWN_POINTS)
         radius = np.hypot(*np.meshgrid(axis, axis))
-        blend = np.clip((radius - self.start_patch) / max(self.scale, RESOLUTION), 0.0, 1.0)  # 0 flat .. 1 rough
-        ground = smooth * blend
+        blend = np.clip((radius - self.start_patch) / self.scale, 0.0, 1.0)  # 0 flat .. 1 rough
+        stride = round(self.resolution / DRAWN_RESOLUTION)
+        ground = (smooth * blend)[::stride, ::stride]
         return ground * (self.height / ground.max())
 
 
@@ -133,7 +143,7 @@ def add_to(root: etree._Element, terrain: Terrain) -> None:
             "size": f"{length / 2} {HALF_SIZE} {terrain.height / 2}",
             "pos": f"{terrain.distance + length / 2} 0 {terrain.height / 2}"})
         return
-    points = round(2 * HALF_SIZE / RESOLUTION) + 1
+    points = round(2 * HALF_SIZE / terrain.resolution) + 1
     asset = root.find("asset")
     etree.SubElement(asset, "hfield", {"name": _NAME, "nrow": str(points), "ncol": str(points),
                                        "size": f"{HALF_SIZE} {HALF_SIZE} {terrain.height} 0.1"})
