@@ -29,6 +29,14 @@ def test_the_highest_obstacle_crossed_and_what_stops_the_gait_at_the_next():
     assert table.loc["step", "highest crossed [m]"] == 0.2
     assert table.loc["bar", "highest crossed [leg lengths]"] == pytest.approx(0.2 / LEG_LENGTH)
     assert table.loc["bar", "next height [m]"] == 0.24 and table.loc["bar", "next: stopped in front (share)"] == 1
+    assert table.loc["bar", "next: past the near face only (share)"] == 0
+    astride = obstacle_record(0.2)
+    for row in astride["rows"]:
+        if row["height"] > 0.2:
+            row["distance"] = [rough_terrain.OBSTACLE_DISTANCE + 0.4] * 4  # front feet over, hind feet not
+    table = rough_terrain.obstacle_table(astride).set_index("obstacle")
+    assert table.loc["step", "next: past the near face only (share)"] == 1
+    assert table.loc["step", "next: stopped in front (share)"] == 0 and table.loc["step", "highest crossed [m]"] == 0.2
     assert rough_terrain.obstacle_table(obstacle_record(0.0)).loc[0, "highest crossed [m]"] == 0.0
 
 

@@ -188,12 +188,15 @@ def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBST
 
 def obstacle_table(data: dict) -> pd.DataFrame:
     """Return, per policy and obstacle, the highest height at least half its trials crossed (in metres and leg
-    lengths, against the thesis's goal of 2/3 of a leg length), and at the next height the share of trials that
-    stopped in front of it and that fell."""
+    lengths, against the thesis's goal of 2/3 of a leg length), and at the next height the shares of trials that
+    stopped with the torso in front of it, that got the torso past its near face but not across (the front feet
+    over, the hind feet not), and that fell."""
     frame = pd.DataFrame(data["rows"])
     far = OBSTACLE_DISTANCE + np.where(frame.kind == "bar", BAR_DEPTH, 0.0) + PAST
     frame["crossed"] = [np.mean(np.array(d) >= f) for d, f in zip(frame.distance, far)]
     frame["stopped"] = [np.mean(np.array(d) < OBSTACLE_DISTANCE) for d in frame.distance]
+    frame["past near face"] = [np.mean((np.array(d) >= OBSTACLE_DISTANCE) & (np.array(d) < f))
+                               for d, f in zip(frame.distance, far)]
     frame["fell share"] = frame.fell.map(np.mean)
     rows = []
     for (policy, kind), runs in frame.groupby(["policy", "kind"], sort=False):
@@ -206,6 +209,8 @@ def obstacle_table(data: dict) -> pd.DataFrame:
                      "highest crossed [leg lengths]": best / LEG_LENGTH, "thesis goal [leg lengths]": 2 / 3,
                      "next height [m]": above.height.iloc[0] if len(above) else np.nan,
                      "next: stopped in front (share)": above.stopped.iloc[0] if len(above) else np.nan,
+                     "next: past the near face only (share)": (above["past near face"].iloc[0] if len(above)
+                                                               else np.nan),
                      "next: fell (share)": above["fell share"].iloc[0] if len(above) else np.nan})
     return pd.DataFrame(rows)
 
