@@ -209,7 +209,9 @@ BUDGET_SHARE = 0.10
 # walked on the named ground (flat, or held-out bump fields), the mean over its fresh trials; "falls": the share
 # of those trials that fell. Groups "<gait> on <ground learned on>, <learner>/<ground walked>".
 # The rules of Policy Gradient 1 and TPE on bumps (rough_terrain.BUMP_LEARNERS) were added before their runs,
-# after Hill Climbing 1's; their flat crawls are the chapter-5 grid's and the learners' store's.
+# after Hill Climbing 1's; their flat crawls are the chapter-5 grid's and the learners' store's. TPE has Hill
+# Climbing 1's trials; Policy Gradient 1, as in chapter 5, its iterations (three evaluations per policy: about
+# three times the trials).
 TERRAIN_RULES = (
     Rule("The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)", "greater",
          "trot on flat, HC1/flat", "crawl on flat, HC1/flat", "speed", thesis="the trot's rationale: speed"),

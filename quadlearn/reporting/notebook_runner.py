@@ -73,17 +73,19 @@ def main(argv: list[str] | None = None) -> None:
 
 def write_run_times(seconds: dict[str, float]) -> None:
     """Record the main job's wall times per notebook, and the stores' own (the chapter-5 grid, the sweeps, the fall
-    regime; the modern learners per learner, as CMA-ES with noise handling ran after the others), in
-    figures/run_times.*."""
+    regime; the modern learners' and the rough-ground grids' per learner, as some learners ran after the others),
+    in figures/run_times.*."""
     rows = [{"what": f"notebook {name}", "wall time [min]": s / 60, "trials": ""} for name, s in seconds.items()]
     rows.append({"what": "main job, all notebooks", "wall time [min]": sum(seconds.values()) / 60, "trials": ""})
     data = FIGURES / "data"
     stores = {"chapter-5 grid": data / "grid", "fall regime": data / "fall_regime"}
     stores |= {f"sweep {path.name}": path for path in sorted((data / "sweeps").glob("*")) if path.is_dir()}
     parts = [(what, store, load_grid(store)) for what, store in stores.items() if store.is_dir()]
-    if (data / "learners").is_dir():
-        learners = load_grid(data / "learners")
-        parts += [(f"learner {name}", data / "learners", runs) for name, runs in learners.groupby("algorithm")]
+    per_learner = {"learner": data / "learners"}
+    per_learner |= {f"terrain {path.name},": path for path in sorted((data / "terrain").glob("*")) if path.is_dir()}
+    for what, store in per_learner.items():
+        if store.is_dir():
+            parts += [(f"{what} {name}", store, runs) for name, runs in load_grid(store).groupby("algorithm")]
     for what, store, grid in parts:
         if len(grid):
             last = grid.sort_values("iteration").groupby(["algorithm", "model", "seed"]).seconds.last()
