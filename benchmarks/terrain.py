@@ -5,12 +5,13 @@ the cheaper height fields and MuJoCo's collision settings buy.
 
 Two sets of distinct policies: near the start (one epsilon step in random directions; they walk about 2 m, much of
 it on the start patch) and near the crawls Hill Climbing 1 learned on bumps (the store's last policies, stepped
-the same way; they walk about 5 m, most of it over the bumps). Each ground gets its own Simulator; every round
-runs, in turn, a bare mujoco.rollout of the flat trials and the nondeterministic model's evaluate of the set on
-every ground (the same trial seeds on every ground, so with variants the trials spread over the fields). Prints
-each ground's best round, its median ratio to flat over the rounds (issue 12's target: at least 0.9), its
-contacts per step, and, for the cheaper variants of the 15 cm bumps, the mean change of a trial's score against
-the 5 cm field on the same seeds (what the cheaper ground costs in fidelity).
+the same way; they walk about 5 m, most of it over the bumps). Each ground gets its own Simulator. Every round
+runs, in turn, a bare mujoco.rollout of the trials on flat ground and on the 15 cm bumps (to tell MuJoCo's time
+there from quadlearn's), then the nondeterministic model's evaluate of the set on every ground (the same trial
+seeds on every ground, so with variants the trials spread over the fields). Prints each ground's best round, its
+median ratio to flat over the rounds (issue 12's target: at least 0.9), its contacts per step, and, for the
+cheaper variants of the 15 cm bumps, the mean change of a trial's score against the 5 cm field on the same seeds
+(what the cheaper ground costs in fidelity).
 """
 
 from __future__ import annotations
@@ -98,12 +99,17 @@ def benchmark(name: str, policies: np.ndarray, repeats: int) -> None:
             scores[ground_name] = ql.NondeterministicModel(sims[ground_name], seed=0).evaluate(policies)
         return run
 
-    times = round_times([bare_rollout(sims["flat"], policies)] + [evaluate(g) for g in GROUNDS], repeats)
+    bare = [bare_rollout(sims[name], policies) for name in ("flat", FIDELITY_REFERENCE)]
+    times = round_times(bare + [evaluate(g) for g in GROUNDS], repeats)
     rates = len(policies) / times.min(axis=0)
+    bare_bumps, times = rates[1], np.delete(times, 1, axis=1)
+    rates = np.delete(rates, 1)
     print(f"\n{name}: {len(policies)} distinct policies, best of {repeats} interleaved rounds, "
           f"{sims['flat'].nthread} threads; flat ground's mean score {scores['flat'].mean():.0f} mm/s")
     print(f"{'ground':36s}{'trials/s':>9s}{'of flat':>9s}{'of bare':>9s}{'contacts':>10s}{'score change':>22s}")
     print(f"{'bare mujoco.rollout (flat)':36s}{rates[0]:9.2f}")
+    print(f"{'bare mujoco.rollout (' + FIDELITY_REFERENCE + ')':36s}{bare_bumps:9.2f}   (evaluate there: "
+          f"{rates[1 + list(GROUNDS).index(FIDELITY_REFERENCE)] / bare_bumps:.3f} of it)")
     reference = scores[FIDELITY_REFERENCE]
     for k, ground_name in enumerate(GROUNDS, start=1):
         ratio = np.median(times[:, 1] / times[:, k])
