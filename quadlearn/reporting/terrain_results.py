@@ -18,7 +18,7 @@ from quadlearn.simulation.gait import FIELDS
 from quadlearn.simulation.trial import Simulator
 
 
-def learned_optima(flat_stores: list, stores: dict[str, Path], fresh_trials: int, seed: int = 0
+def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh_trials: int, seed: int = 0
                    ) -> dict[str, dict[str, list[float]]]:
     """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed: chapter 5's rule
     (its best held crawl, re-scored on its own training ground; a trot's best held policy, as a trot has two
