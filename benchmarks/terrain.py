@@ -41,9 +41,9 @@ class Ground:
 GROUNDS = {
     "flat": Ground(ql.Terrain()),
     "bumps 15 cm": Ground(BUMPS),
-    "bumps 15 cm, 8 variants": Ground(ql.Terrain("bumps", height=0.15, variants=8)),
-    "bumps 15 cm, 10 cm grid": Ground(ql.Terrain("bumps", height=0.15, resolution=0.10)),
-    "bumps 15 cm, 20 cm grid": Ground(ql.Terrain("bumps", height=0.15, resolution=0.20)),
+    "bumps 15 cm, 8 variants": Ground(replace(BUMPS, variants=8)),
+    "bumps 15 cm, 10 cm grid": Ground(replace(BUMPS, resolution=0.10)),
+    "bumps 15 cm, 20 cm grid": Ground(replace(BUMPS, resolution=0.20)),
     "bumps 15 cm, MPR (native CCD off)": Ground(BUMPS, {"disableflags": mujoco.mjtDisableBit.mjDSBL_NATIVECCD}),
     "bumps 15 cm, multi-CCD off": Ground(BUMPS, {"disableflags": mujoco.mjtDisableBit.mjDSBL_MULTICCD}),
     "bumps 15 cm, elliptic cones": Ground(BUMPS, {"cone": mujoco.mjtCone.mjCONE_ELLIPTIC}),
@@ -54,7 +54,7 @@ FIDELITY_REFERENCE = "bumps 15 cm"  # the same bumps on a coarser grid or other 
 
 
 def simulator(ground: Ground) -> ql.Simulator:
-    """Return a Simulator on the ground, with its MuJoCo options set on every model it holds."""
+    """Return a Simulator on the ground, with its MuJoCo options set on its model (a ground of one variant)."""
     if ground.options and ground.terrain.variants > 1:
         raise ValueError("options are set on one model: give them a ground of one variant")
     sim = ql.Simulator(terrain=ground.terrain)
@@ -70,7 +70,7 @@ def learned_policies(store: str, count: int) -> np.ndarray:
     grid = grid[grid.algorithm == "HC1"]
     if grid.empty:
         raise ValueError(f"no runs in {store}; run python -m quadlearn.experiments.rough_terrain first")
-    last = grid[grid.iteration == grid.groupby(["algorithm", "seed"]).iteration.transform("max")]
+    last = grid[grid.iteration == grid.groupby("seed").iteration.transform("max")]
     finals = last[list(FIELDS)].to_numpy(float)
     steps = distinct_policies(count) - ql.GaitParams.initial().to_array()
     return finals[np.arange(count) % len(finals)] + steps
@@ -102,19 +102,19 @@ def benchmark(name: str, policies: np.ndarray, repeats: int) -> None:
     bare = [bare_rollout(sims[name], policies) for name in ("flat", FIDELITY_REFERENCE)]
     times = round_times(bare + [evaluate(g) for g in GROUNDS], repeats)
     rates = len(policies) / times.min(axis=0)
-    bare_bumps, times = rates[1], np.delete(times, 1, axis=1)
-    rates = np.delete(rates, 1)
+    column = {ground_name: len(bare) + k for k, ground_name in enumerate(GROUNDS)}  # of times and rates
     print(f"\n{name}: {len(policies)} distinct policies, best of {repeats} interleaved rounds, "
           f"{sims['flat'].nthread} threads; flat ground's mean score {scores['flat'].mean():.0f} mm/s")
     print(f"{'ground':36s}{'trials/s':>9s}{'of flat':>9s}{'of bare':>9s}{'contacts':>10s}{'score change':>22s}")
     print(f"{'bare mujoco.rollout (flat)':36s}{rates[0]:9.2f}")
-    print(f"{'bare mujoco.rollout (' + FIDELITY_REFERENCE + ')':36s}{bare_bumps:9.2f}   (evaluate there: "
-          f"{rates[1 + list(GROUNDS).index(FIDELITY_REFERENCE)] / bare_bumps:.3f} of it)")
+    print(f"{'bare mujoco.rollout (' + FIDELITY_REFERENCE + ')':36s}{rates[1]:9.2f}   (evaluate there: "
+          f"{rates[column[FIDELITY_REFERENCE]] / rates[1]:.3f} of it)")
     reference = scores[FIDELITY_REFERENCE]
-    for k, ground_name in enumerate(GROUNDS, start=1):
-        ratio = np.median(times[:, 1] / times[:, k])
+    for ground_name, k in column.items():
+        ratio = np.median(times[:, column["flat"]] / times[:, k])
         change = scores[ground_name] - reference
-        cheaper = ground_name != FIDELITY_REFERENCE and replace(GROUNDS[ground_name].terrain, resolution=0.05) == BUMPS
+        cheaper = (ground_name != FIDELITY_REFERENCE
+                   and replace(GROUNDS[ground_name].terrain, resolution=BUMPS.resolution) == BUMPS)
         fidelity = f"{change.mean():+7.1f} sd {change.std(ddof=1):5.1f} mm/s" if cheaper else ""
         print(f"{ground_name:36s}{rates[k]:9.2f}{ratio:9.3f}{rates[k] / rates[0]:9.3f}"
               f"{contacts_per_step(sims[ground_name], policies[0]):10.1f}{fidelity:>22s}")
