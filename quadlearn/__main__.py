@@ -1,6 +1,85 @@
-"""The main job: `python -m quadlearn` runs every notebook through papermill (see quadlearn.reporting.notebook_runner)."""
+"""The project's command line.
 
-from quadlearn.reporting.notebook_runner import main
+    python -m quadlearn                          # the main job: every notebook through papermill, writing figures/
+    python -m quadlearn run STUDY [--setting V]  # run (resume) a study's grids, then make its missing measurements
+    python -m quadlearn run all                  # every study, in the order they read each other
+    python -m quadlearn status                   # every study: cells finished / partial / missing, measurements
+    python -m quadlearn report [NOTEBOOK ...]    # the notebooks through papermill (the main job names none)
+
+`run` takes every setting of the config as a flag (`--simulator.noise 0.05`); a study run with changed settings
+needs its own data folder (`--data runs/noise5`): a store made by another config is refused. Bad input prints one
+line naming it and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import typing
+
+from quadlearn.experiments.config import CELL_SETTINGS, PROFILES, default_config, setting_help, setting_types, settings
+from quadlearn.experiments.grid import DamagedCells
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> typing.NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def parser() -> argparse.ArgumentParser:
+    """Return the command line's parser: the subcommands run, status and report."""
+    from quadlearn.studies import DATA, STUDIES
+
+    top = _Parser(prog="python -m quadlearn", description=__doc__.splitlines()[0], allow_abbrev=False)
+    commands = top.add_subparsers(dest="command", parser_class=_Parser)
+    run = commands.add_parser("run", help="run (resume) a study, then make its missing measurements",
+                              allow_abbrev=False)
+    run.add_argument("study", help=f"one of {', '.join(STUDIES)}, or all")
+    run.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/data)")
+    run.add_argument("--profile", choices=list(PROFILES), default="full",
+                     help="'quick' shrinks the trial length, iterations and seeds (its overrides come first)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bars")
+    defaults, meanings = settings(default_config()), setting_help()
+    for name, kind in setting_types().items():
+        if name in CELL_SETTINGS:
+            continue  # a study sets them per cell (its grids' learners and models)
+        many = typing.get_origin(kind) is tuple
+        shown = " ".join(map(str, defaults[name])) if many else defaults[name]
+        run.add_argument(f"--{name}", nargs="+" if many else None, default=None, metavar="VALUE",
+                         help=f"{meanings[name]} (default: {shown})".lstrip())
+    status = commands.add_parser("status", help="every study's cells and measurements")
+    status.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/data)")
+    report = commands.add_parser("report", help="run notebooks through papermill")
+    report.add_argument("names", nargs="*", help="notebook stems (default: all, the main job)")
+    report.add_argument("--profile", choices=list(PROFILES), default="full")
+    top.add_argument("--profile", choices=list(PROFILES), default="full", help="the main job's profile")
+    return top
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Parse the command line and do what it says; bad input exits with status 2 and one line naming it."""
+    from quadlearn.reporting import notebook_runner
+    from quadlearn.studies import STUDIES, Unfinished, registry
+
+    parse = parser()
+    args = parse.parse_args(argv)
+    try:
+        if args.command == "run":
+            chosen = {name: value for name, value in vars(args).items() if "." in name and value is not None}
+            names = registry.in_reading_order() if args.study == "all" else [registry.study(args.study).name]
+            for name in names:
+                STUDIES[name].run(args.data, args.profile, chosen, progress=not args.no_progress)
+        elif args.command == "status":
+            print(registry.status_table(args.data).to_markdown(index=False))
+        else:
+            notebook_runner.main(getattr(args, "names", None) or [], args.profile)
+    except DamagedCells as error:
+        sys.exit(f"{parse.prog}: damaged cells (the others have run):\n{error}")
+    except Unfinished as error:
+        sys.exit(f"{parse.prog}: {error}")
+    except ValueError as error:
+        parse.error(str(error))
+
 
 if __name__ == "__main__":
     main()

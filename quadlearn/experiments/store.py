@@ -195,3 +195,48 @@ def load_traces(store: str | Path, iterations: int | None = None) -> dict[Cell, 
         if records:
             traces[cell] = trace_of(records[: None if iterations is None else iterations + 1])
     return traces
+
+
+# A study's measurements (the fresh trials and timings its tables are made of) lie beside its stores:
+#     <folder>/measurements/<name>.json      the data, exactly what the tables read
+#     <folder>/measurements/keys.json        per measurement: the key it was made for, commit, command, seconds
+# A measurement is written whole (atomically) and then its key, so an interrupted study resumes at the first
+# measurement whose key is missing or differs.
+MEASUREMENTS = "measurements"
+_KEYS = "keys.json"
+
+
+def measurement_path(folder: str | Path, name: str) -> Path:
+    """Return where a study's measurement lies."""
+    return Path(folder) / MEASUREMENTS / f"{name}.json"
+
+
+def measurement_keys(folder: str | Path) -> dict[str, dict]:
+    """Return every saved measurement's record (key, commit, command, seconds) by name."""
+    path = Path(folder) / MEASUREMENTS / _KEYS
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def save_measurement(folder: str | Path, name: str, data: dict, key: dict, seconds: float) -> Path:
+    """Write a measurement and then its key (what it was made from); return the data file's path."""
+    path = measurement_path(folder, name)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_atomically(path, json.dumps(data, indent=1))
+    keys = measurement_keys(folder)
+    keys[name] = {"key": key, "commit": code_version(), "command": command_line(), "seconds": round(seconds, 1),
+                  "written": datetime.now(UTC).isoformat(timespec="seconds")}
+    write_atomically(path.parent / _KEYS, json.dumps(dict(sorted(keys.items())), indent=1) + "\n")
+    return path
+
+
+def store_state(store: str | Path) -> dict[str, object]:
+    """Return what a store holds, for a measurement's key: its config and each cell's last journal digest."""
+    store = Path(store)
+    if not (store / CONFIG_FILE).exists():
+        return {}
+    cells = {}
+    for cell in stored_cells(store):
+        data = cell_path(store, cell).read_bytes()
+        complete = data[: data.rfind(b"\n")]  # an unfinished last line is not yet part of the cell
+        cells["__".join(map(str, cell))] = complete.rsplit(b"\n", 1)[-1].split(b" ", 1)[0].decode()
+    return {"config": hashlib.sha256((store / CONFIG_FILE).read_bytes()).hexdigest()[:16], "cells": cells}

@@ -18,11 +18,10 @@ import numpy as np
 
 from quadlearn.simulation.gait import FIELDS, as_array
 from quadlearn.simulation.reach import Demands
-from quadlearn.simulation.trial import Simulator
+from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.validation import positive_int
 
 MODEL_KINDS = ("deterministic", "nondeterministic")
-_SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
 
 
 @dataclass(frozen=True)
@@ -72,7 +71,7 @@ class DeterministicModel:
     def __init__(self, sim: Simulator, seed: int = 0, scenarios: int = ModelConfig.scenarios):
         scenarios = positive_int("scenarios", scenarios)
         self.sim, self.seed = sim, seed
-        self.scenario_seeds = np.random.default_rng(seed).integers(0, _SEED_BOUND, size=scenarios)
+        self.scenario_seeds = fresh_seeds(np.random.default_rng(seed), scenarios)
         self.table: dict[tuple[float, ...], tuple[float, float]] = {}  # policy -> (score, fraction that fell)
         self.trials_run = 0
         self.cache_hits = 0
@@ -130,7 +129,7 @@ class NondeterministicModel:
     def evaluate(self, policies) -> np.ndarray:
         """Return one noisy score [mm/s] per policy, each from its own fresh noise."""
         params = as_array(policies)
-        outcome = self.sim.run(params, self.rng.integers(0, _SEED_BOUND, size=len(params)))
+        outcome = self.sim.run(params, fresh_seeds(self.rng, len(params)))
         self.trials_run += len(params)
         self.falls += int(outcome.fell.sum())
         self.last_falls = outcome.fell.astype(float)

@@ -15,39 +15,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quadlearn.experiments.store import Cell
-from quadlearn.learning.search import SearchTrace
-from quadlearn.simulation.trial import Simulator, SimulatorConfig
-
-_SEED_BOUND = 2**63
-
-
-def sampled_iterations(iterations: int, every: int) -> list[int]:
-    """Return the iterations a curve re-scores: 0, every, 2 every, ... and always the last."""
-    return sorted({*range(0, iterations + 1, every), iterations})
-
-
-def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], every: int, trials: int,
-                   seed: int = 0) -> dict:
-    """Return, per cell, the sampled iterations, the search's trials simulated by then, and `trials` fresh
-    scores [mm/s] of the policy it held there (all cells' trials in one batched run)."""
-    rng = np.random.default_rng(seed)
-    plan, policies = [], []
-    for cell, trace in traces.items():
-        its = sampled_iterations(trace.iterations, every)
-        spent = np.cumsum(trace.new_trials)
-        plan.append((cell, its, [int(spent[i]) for i in its]))
-        policies += [trace.policies[i] for i in its for _ in range(trials)]
-    with Simulator(config) as sim:
-        scores = sim.run(np.array(policies), rng.integers(0, _SEED_BOUND, size=len(policies))).speed_mm_s
-    scores = scores.reshape(-1, trials)
-    curves, row = {}, 0
-    for (learner, model, cell_seed), its, spent in plan:
-        curves[f"{learner}/{model}/{cell_seed}"] = {"iterations": its, "trials_simulated": spent,
-                                                   "scores": scores[row:row + len(its)].tolist()}
-        row += len(its)
-    return {"curves": curves, "trials": trials, "every": every, "seed": seed}
-
 
 def curve_table(data: dict) -> pd.DataFrame:
     """Return the curves as a tidy table: algorithm, model, seed, iteration, trials simulated, re-scored speed."""

@@ -21,12 +21,10 @@ An interval that covers zero and reaches past the margin is "inconclusive": a ve
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
-
-from quadlearn.experiments.modern_learners import MODERN_LEARNERS, NONDETERMINISTIC_ONLY
-from quadlearn.experiments.sweeps import SWEEP_SEEDS
+import pandas as pd
 
 KINDS = ("greater", "equivalent", "not greater")
 VERDICTS = ("reproduced", "not reproduced", "inconclusive")
@@ -111,126 +109,76 @@ def compare(a, b, kind: str, margin: float = 0.0, paired: bool = False, seed: in
 
 
 @dataclass(frozen=True)
+class Group:
+    """A typed reference to the per-seed values a claim compares: the study that measures them, the learner and
+    model of its runs (or the study's own variant of them), and what each seed contributes. Each study builds its
+    groups with a `group(...)` function that refuses a learner, model or variant it does not run, so a rule that
+    names an unknown group raises where it is defined."""
+
+    study: str
+    learner: str
+    model: str
+    variant: str = ""
+    measure: str = "best"
+    label: str = field(default="", compare=False)  # how tables name it
+
+    def __str__(self) -> str:
+        return self.label
+
+
+@dataclass(frozen=True)
 class Rule:
     """A claim of the thesis and how it is decided: A against B, one number per seed each, and the margin."""
 
     claim: str
     kind: str
-    a: str  # the group whose per-seed values are A (what `measure` names, e.g. "HC1/nondeterministic")
-    b: str
+    a: Group  # the group whose per-seed values are A
+    b: Group
     measure: str  # what each seed contributes
     margin_share: float = 0.0  # the margin as a share of B's mean (0: any difference counts)
     thesis: str = ""  # the thesis's own magnitude, to print beside ours
     seeds: int = MIN_SEEDS  # the fewest seeds per group the rule accepts (a sweep: 5 on one model)
 
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"rule {self.claim!r}: unknown kind {self.kind!r}; the kinds are {list(KINDS)}")
+        for side in (self.a, self.b):
+            if not isinstance(side, Group):
+                raise TypeError(f"rule {self.claim!r} names {side!r}: name a group by its study's group(...), "
+                                f"not by a string")
 
-# Chapter 5's rules, fixed here before the 10-seed rerun in the reachable gait space that they will judge.
-#
-# Measures. "best": each run's best held policy (Table 5.1's) re-scored on fresh trials outside the search
-# budget, so the maximum of noisy scores does not bias it. "start": the initial gait re-scored the same way, one
-# value per re-scoring seed. "on the proxy": the same policies re-scored on the hardware proxy (PROXY). "distance":
-# the distance in epsilons (our Table 4.1) from a run's best policy to the mean of Hill Climbing 1's best policies
-# on the same model (a Hill Climbing 1 run's own policy left out of that mean). "seconds": the wall time of
-# Hill Climbing 1's first 50 iterations run alone (one search on the simulator, not batched with other cells).
-# "tilt": per run, the mean angle [deg] between the gradient estimated from all perturbations and from those that
-# did not fall, over the iterations where some fell; "tilt by chance": the same with as many perturbations left
-# out at random from those that did not fall.
-#
-# Groups. "<learner>/<model>" are the chapter-5 grid's cells (10 seeds, 200 iterations). The sweeps run Policy
-# Gradient 1 on 5 seeds: the learning rate on the deterministic model ("PG1/eta=k", beside the grid's eta 2),
-# the evaluations per policy on the nondeterministic model at an equal trial budget (6000 search trials: repeats
-# 1, 3, 5 for 600, 200, 120 iterations; "PG1/repeats=k"). "fall regime": HC1 and PG1 on the deterministic model
-# in a documented condition where at least 5% of perturbation trials fall, 10 seeds.
-#
+
 # Margin. 2% of the reference is the smallest speed difference we call a difference: about twice the 95th
 # percentile of the simulation's own error at the start (figures/eps_and_crn_quadruped.md: 6.9 mm/s of
 # 205 mm/s, 3.4%, for one trial; re-scoring averages several).
 SPEED_MARGIN = 0.02
-CHAPTER5_RULES = tuple(
-    [Rule(f"Hill Climbing 1 beats Policy Gradient 1 ({m})", "greater", f"HC1/{m}", f"PG1/{m}", "best",
-          thesis="267 vs 236 mm/s (nondeterministic), 266 vs 236 (deterministic)") for m in ("deterministic",
-                                                                                       "nondeterministic")]
-    + [Rule(f"The greedy version gets stuck: {v}1 beats {v}2 ({m})", "greater", f"{v}1/{m}", f"{v}2/{m}", "best",
-            thesis={"HC": "267 vs 126, 266 vs 200 mm/s", "PG": "236 vs 226, 236 vs 155 mm/s"}[v])
-       for v in ("HC", "PG") for m in ("deterministic", "nondeterministic")]
-    + [Rule(f"Policy gradient never finds the optimized region ({m})", "greater", f"PG1/{m} distance",
-            f"HC1/{m} distance", "distance", thesis="stated from the optima's parameters (Table 5.2)")
-       for m in ("deterministic", "nondeterministic")]
-    + [Rule("Both models reach the same score (Hill Climbing 1)", "equivalent", "HC1/deterministic",
-            "HC1/nondeterministic", "best", SPEED_MARGIN, thesis="266 vs 267 mm/s"),
-       Rule("Hill Climbing 1 improves on the start in simulation (thesis: +297%)", "greater",
-            "HC1/nondeterministic", "start", "best", thesis="+297% (67 -> 267 mm/s)"),
-       Rule("Hill Climbing 1 improves on the start on the hardware (proxy; thesis: +155%)", "greater",
-            "HC1/nondeterministic on the proxy", "start on the proxy", "best", thesis="+155% on the Aibo"),
-       Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
-            "HC1/deterministic on the proxy", "HC1/nondeterministic on the proxy", "best", SPEED_MARGIN,
-            thesis="Hill Climbing 1 found the same region with both")]
-    + [Rule(f"A higher learning rate does not help policy gradient (eta {k} against 2)", "not greater",
-            f"PG1/eta={k}", "PG1/eta=2", "best", SPEED_MARGIN, thesis="stated, not measured", seeds=SWEEP_SEEDS)
-       for k in (4, 8)]
-    + [Rule(f"{k} evaluation(s) per policy do no better than 3 (policy gradient, equal trials)", "not greater",
-            f"PG1/repeats={k}", "PG1/repeats=3", "best", SPEED_MARGIN, thesis="3 used, after Kohl and Stone",
-            seeds=SWEEP_SEEDS) for k in (1, 5)]
-    + [Rule("The memo table saves wall time (nondeterministic minus deterministic seconds, Hill Climbing 1)",
-            "greater", "HC1/nondeterministic seconds", "HC1/deterministic seconds", "seconds",
-            thesis="stated in trials, not measured in time"),
-       Rule("Where perturbations fall, Hill Climbing 1 beats Policy Gradient 1", "greater", "HC1/fall regime",
-            "PG1/fall regime", "best", thesis="the thesis's explanation of policy gradient's lag"),
-       Rule("Fallen perturbations tilt policy gradient's estimate more than as many others left out", "greater",
-            "PG1/fall regime tilt", "PG1/fall regime tilt by chance", "tilt", thesis="argued, not measured")])
 
 
-# Issue 11's rules, fixed here before the run of the learners past the thesis that they judge (the store
-# figures/data/learners: CMA-ES and TPE on both models, CMA-ES with noise handling on the nondeterministic one,
-# 10 seeds, hill climbing's budget of 200 x 10 trials; quadlearn.experiments.modern_learners). Beside them, the
-# trials each learner needs to reach Hill Climbing 1's score (below).
-#
-# "best" as chapter 5's: each run's optimum (its best held crawl) re-scored on fresh trials. Groups
-# "<learner>/<model>"; the thesis's four are the chapter-5 grid's runs.
-MODERN_RULES = tuple(
-    [Rule(f"{name} beats Hill Climbing 1 at its trial budget ({m})", "greater", f"{name}/{m}", f"HC1/{m}", "best",
-          thesis="past the thesis") for name in MODERN_LEARNERS for m in ("deterministic", "nondeterministic")
-     if m == "nondeterministic" or name not in NONDETERMINISTIC_ONLY]
-    + [Rule("Noise handling helps CMA-ES (nondeterministic)", "greater", "CMA-NH/nondeterministic",
-            "CMA/nondeterministic", "best", thesis="past the thesis")])
-# Trials to a score: per run, the trials the search had simulated when the policy it held first re-scored at
-# least SHARES of Hill Climbing 1's final re-scored score on the same model (the mean over its seeds of "best");
-# a run that never did counts as not reached (infinitely many). The target (issue 11): the median over seeds
-# within BUDGET_SHARE of Hill Climbing 1's trials. Decided by the 95% bootstrap interval of the median:
-# "reproduced" if it lies wholly at or below the limit, "not reproduced" if wholly above, else inconclusive.
-SHARES = (0.95, 1.0)
-BUDGET_SHARE = 0.10
+def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
+    """Return every claim of `rules` decided by its rule (fixed before the run), with the effect, its 95% interval,
+    Hedges' g and the thesis's magnitude; a rule whose groups were not measured says so."""
+    rows = []
+    for rule in rules:
+        row = {"claim": rule.claim, "A": rule.a.label, "B": rule.b.label, "measure": rule.measure, "kind": rule.kind}
+        missing = [name for name in (rule.a, rule.b) if name not in groups]
+        if missing:
+            rows.append(row | {"verdict": "not measured", "why": f"no runs of {' and '.join(map(str, missing))}",
+                               "thesis": rule.thesis})
+            continue
+        a, b = groups[rule.a], groups[rule.b]
+        if min(len(a), len(b)) < rule.seeds:
+            rows.append(row | {"verdict": "not measured", "why": f"{len(a)} and {len(b)} values; the rule needs "
+                               f"{rule.seeds} each", "thesis": rule.thesis})
+            continue
+        margin = rule.margin_share * abs(b.mean())
+        result = compare(a, b, rule.kind, margin, min_seeds=rule.seeds)
+        rows.append(row | {
+            "verdict": result.verdict, "why": "", "A mean": a.mean(), "B mean": b.mean(),
+            "difference (A - B)": result.difference, "95% interval, low": result.low, "95% interval, high": result.high,
+            "relative to B": result.difference / b.mean() if b.mean() else np.nan, "Hedges g": result.hedges_g,
+            "margin": margin, "n (A, B)": f"{result.n_a}, {result.n_b}", "thesis": rule.thesis})
+    return pd.DataFrame(rows)
 
-
-# Issue 12's rules, fixed here before the rough-ground grids they judge (quadlearn.experiments.rough_terrain:
-# Hill Climbing 1 learning the crawl and the diagonal trot on flat ground and on 15 cm bumps, 10 seeds each of
-# rough_terrain.ITERATIONS iterations (every group read to that budget), the
-# nondeterministic model; the crawl on flat ground is the chapter-5 grid's). Measure "speed": each run's optimum
-# walked on the named ground (flat, or held-out bump fields), the mean over its fresh trials; "falls": the share
-# of those trials that fell. Groups "<gait> on <ground learned on>, <learner>/<ground walked>".
-# The rules of Policy Gradient 1 and TPE on bumps (rough_terrain.BUMP_LEARNERS) were added before their runs,
-# after Hill Climbing 1's; their flat crawls are the chapter-5 grid's and the learners' store's. TPE has Hill
-# Climbing 1's trials; Policy Gradient 1, as in chapter 5, its iterations (three evaluations per policy: about
-# three times the trials).
-TERRAIN_RULES = (
-    Rule("The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)", "greater",
-         "trot on flat, HC1/flat", "crawl on flat, HC1/flat", "speed", thesis="the trot's rationale: speed"),
-    Rule("On bumps the crawl is faster than the trot (each learned there)", "greater",
-         "crawl on bumps, HC1/bumps", "trot on bumps, HC1/bumps", "speed",
-         thesis="the crawl's rationale: three feet down on rough ground"),
-    Rule("On bumps the trot falls more than the crawl (each learned there)", "greater",
-         "trot on bumps, HC1/bumps falls", "crawl on bumps, HC1/bumps falls", "falls",
-         thesis="the crawl's rationale: balance"),
-    *(Rule(f"Learning on bumps pays on bumps ({name}, against the flat-learned crawl)", "greater",
-           f"crawl on bumps, {learner}/bumps", f"crawl on flat, {learner}/bumps", "speed",
-           thesis="future work (chapter 6)")
-      for learner, name in (("HC1", "Hill Climbing 1"), ("PG1", "Policy Gradient 1"), ("TPE", "TPE"))),
-    Rule("On bumps Hill Climbing 1 beats Policy Gradient 1 (each learned there)", "greater",
-         "crawl on bumps, HC1/bumps", "crawl on bumps, PG1/bumps", "speed",
-         thesis="chapter 5's claim, where perturbations may fall"),
-    Rule("On bumps TPE beats Hill Climbing 1 (each learned there)", "greater", "crawl on bumps, TPE/bumps",
-         "crawl on bumps, HC1/bumps", "speed", thesis="past the thesis"),
-)
 
 
 def median_within(values, limit: float, seed: int = 0, resamples: int = RESAMPLES,

@@ -11,7 +11,7 @@ result tables in README.md (`quadlearn.reporting.readme`).
 
 from __future__ import annotations
 
-import argparse
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -23,6 +23,7 @@ from quadlearn.experiments.store import load_grid
 from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme
 from quadlearn.reporting.artifacts import Artifacts, prune_manifest
+from quadlearn.studies import STUDIES, Unfinished, registry
 
 NOTEBOOK_DIR = ROOT / "notebooks"
 FIGURES = ROOT / "figures"
@@ -53,22 +54,49 @@ def run_notebook(path: Path, output_dir: Path, profile: str = "full", executed_d
     return executed
 
 
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description="Run the quadlearn notebooks with papermill.")
-    parser.add_argument("names", nargs="*", help="notebook stems to run (default: all)")
-    parser.add_argument("--profile", choices=PROFILES, default="full")
-    args = parser.parse_args(argv)
-    output_dir = FIGURES if args.profile == "full" else Path(tempfile.mkdtemp(prefix="quadlearn-quick-"))
+def main(names: list[str] | None = None, profile: str = "full") -> None:
+    """Run the named notebooks (default: all, the main job) under a profile; the full profile writes figures/ and
+    first checks that every study the notebooks read is finished (raising Unfinished with the commands if not)."""
+    if profile not in PROFILES:
+        raise ValueError(f"profile must be one of {PROFILES}, got {profile!r}")
+    paths = notebook_paths(names)
+    if profile == "full":
+        check_studies([path.stem for path in paths])
+    output_dir = FIGURES if profile == "full" else Path(tempfile.mkdtemp(prefix="quadlearn-quick-"))
     seconds = {}
-    for path in notebook_paths(args.names):
+    for path in paths:
         start = time.perf_counter()
-        run_notebook(path, output_dir, args.profile)
+        run_notebook(path, output_dir, profile)
         seconds[path.stem] = time.perf_counter() - start
         print(f"{path.name}: {seconds[path.stem]:.0f} s -> {output_dir}", flush=True)
-    if args.profile == "full" and not args.names:
+    if profile == "full" and not names:
         write_run_times(seconds)
         prune_manifest(FIGURES)
         readme.main()  # the README's result tables follow figures/
+
+
+def check_studies(notebooks: list[str]) -> None:
+    """Raise Unfinished naming every unfinished cell and stale measurement of the studies these notebooks read,
+    with the command that finishes each study."""
+    problems = []
+    for name in registry.in_reading_order():
+        study = STUDIES[name]
+        if not set(study.notebooks) & set(notebooks):
+            continue
+        state = study.status()
+        for store, row in state["stores"].items():
+            for kind in ("partial", "missing"):
+                if row[kind]:
+                    problems.append(f"{name}: {len(row[kind])} {kind} cells in {store or study.folder} "
+                                    f"({', '.join('/'.join(map(str, c)) for c in row[kind][:4])}"
+                                    f"{', ...' if len(row[kind]) > 4 else ''})")
+        for measurement, value in state["measurements"].items():
+            if value != "up to date":
+                problems.append(f"{name}: measurement {measurement} is {value}")
+        if problems and problems[-1].startswith(f"{name}:"):
+            problems.append(f"  finish it with: {study.command()}")
+    if problems:
+        raise Unfinished("the notebooks read unfinished studies:\n" + "\n".join(problems))
 
 
 def write_run_times(seconds: dict[str, float]) -> None:
@@ -96,4 +124,4 @@ def write_run_times(seconds: dict[str, float]) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

@@ -11,14 +11,14 @@ from quadlearn.simulation import gait
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
 
-_CYCLE = np.arange(240) / 240
+_CYCLE = np.arange(gait.CYCLE_SAMPLES) / gait.CYCLE_SAMPLES
 _COLOURS = {"front_left": "tab:blue", "front_right": "tab:orange", "back_right": "tab:green",
             "back_left": "tab:red"}
 
 
 def step_order(ax, cycles: float = 2.0, design: gait.GaitDesign = gait.DESIGN) -> None:
     """Draw when each leg swings (bars) over `cycles` gait cycles, numbered in swing order (our Fig. 4-2, left)."""
-    c = np.arange(0, cycles, 1 / 240)
+    c = np.arange(0, cycles, 1 / gait.CYCLE_SAMPLES)
     swinging = gait.in_swing(c, design)
     legs = sorted(LEGS, key=design.step_of)
     for row, leg in enumerate(legs):

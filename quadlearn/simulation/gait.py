@@ -24,6 +24,7 @@ import numpy as np
 
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
 
+CYCLE_SAMPLES = 240  # samples per gait cycle (IK, plots); a multiple of 8 so every phase event lies on a sample
 # The neutral foot point sits this far ahead of a front hip (behind a rear hip) [m] and `leg_width` to its side:
 # about where the splayed legs reach the ground at rest.
 NEUTRAL_REACH = 0.3
@@ -85,6 +86,11 @@ class GaitDesign:
     def swing_fraction(self) -> float:
         """Return the part of a cycle each leg spends in the air: one step of the swing order."""
         return 1.0 / len(self.swing_order)
+
+    @property
+    def single_step(self) -> bool:
+        """Return whether one leg swings at a time (the thesis's crawl: three feet always down)."""
+        return len(self.swing_order) == len(LEGS)
 
     def step_of(self, leg: str) -> int:
         """Return the index of the step of the swing order in which `leg` swings."""

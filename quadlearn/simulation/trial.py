@@ -19,7 +19,7 @@ import numpy as np
 from mujoco import rollout
 
 from quadlearn.simulation import robot
-from quadlearn.simulation.gait import GaitDesign, as_array, foot_targets, gait_cycles
+from quadlearn.simulation.gait import CYCLE_SAMPLES, GaitDesign, as_array, foot_targets, gait_cycles
 from quadlearn.simulation.kinematics import (
     IK_TOLERANCE,
     TOE_RADIUS,
@@ -34,9 +34,14 @@ from quadlearn.validation import number
 
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
-CYCLE_SAMPLES = 240  # IK samples per gait cycle; a multiple of 8 so every phase event lies on a sample
 MAX_BATCH = 64  # trials per rollout call: bounds the memory of the trajectories (~100 MB, kept and reused)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
+SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
+
+
+def fresh_seeds(rng: np.random.Generator, n: int) -> np.ndarray:
+    """Return `n` trial seeds drawn from `rng`: fresh noise for each trial."""
+    return rng.integers(0, SEED_BOUND, size=n)
 
 
 @dataclass(frozen=True)

@@ -6,22 +6,26 @@ parameter, kept inside the reachable space) and walked once each.
 
 None of the conditions on our splayed legs makes 5% fall. `FALL_REGIME` does: an Aibo-like narrow track (the
 feet at most 14 cm outside the hips, as the Aibo's legs stand under its body) on 30 cm bumps, searched from a
-slow narrow gait. `run_fall_regime` runs Hill Climbing 1 and Policy Gradient 1 there, on the deterministic
-model, 10 seeds, into a store of its own."""
+slow narrow gait. The study runs Hill Climbing 1 and Policy Gradient 1 there, on the deterministic model, 10 seeds,
+into a store of its own, then re-scores their best policies and curves; its probe is the search for the regime.
+
+    python -m quadlearn run fall_regime      # run (or resume) into figures/data/fall_regime, then measure
+"""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from quadlearn.experiments.config import PROFILES, Config, override
-from quadlearn.experiments.grid import run_grid
+from quadlearn.experiments.config import Config, override
+from quadlearn.experiments.store import load_grid, store_config
 from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.search import SearchLoop
+from quadlearn.reporting.decisions import Group
 from quadlearn.simulation.gait import GaitParams
-from quadlearn.simulation.trial import Simulator
+from quadlearn.simulation.trial import Simulator, fresh_seeds
+from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.rescoring import best_policy, finished_traces, rescore_curves, store_trials
 
 FALL_REGIME_SHARE = 0.05  # the share of perturbation trials that must fall for a condition to be a fall regime
 CONDITIONS = {
@@ -44,17 +48,8 @@ NARROW_START = (0.70, 0.6, 0.15, 0.13, -0.10, 0.14)  # a slow gait on a narrow t
 FALL_REGIME = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.30,
                "search.upper": [*GaitParams.UPPER.to_array()[:-1].tolist(), 0.14], "search.start": list(NARROW_START),
                "grid.learners": ["HC1", "PG1"], "grid.models": ["deterministic"], "grid.seeds": list(range(10))}
-
-
-def fall_regime_config(config: Config, profile: str = "full") -> Config:
-    """Return the fall regime's config: the chapter-5 `config` with FALL_REGIME, then the profile's overrides."""
-    return override(override(config, FALL_REGIME), PROFILES[profile])
-
-
-def run_fall_regime(config: Config, store: str | Path, profile: str = "full", progress: bool = True) -> Path:
-    """Run (or resume) the fall regime's grid into `store`; return the store."""
-    run_grid(fall_regime_config(config, profile), store, progress=progress)
-    return Path(store)
+STORE = "fall regime"  # the store's name in the re-scored trials
+MEASURES = ("best", "tilt", "tilt by chance")
 
 
 def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: int = 32, seed: int = 0,
@@ -70,7 +65,7 @@ def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: i
                 draw = SearchLoop(space, policy, 1, perturbations, int(rng.integers(2**32)), config.search.epsilon,
                                   config.search.lower, config.search.upper)
                 candidates, _ = draw.perturb(np.asarray(policy, dtype=float))
-                out = sim.run(candidates, rng.integers(0, 2**63, size=len(candidates)))
+                out = sim.run(candidates, fresh_seeds(rng, len(candidates)))
                 rows.append({"condition": name, "policy": label, "perturbations": len(candidates),
                              "fell": int(out.fell.sum()), "speed_mm_s": float(out.speed_mm_s.mean())})
     return {"rows": rows, "threshold": FALL_REGIME_SHARE}
@@ -85,9 +80,42 @@ def fall_probe_table(data: dict) -> pd.DataFrame:
     return table.rename(columns={"speed_mm_s": "speed, mean [mm/s]"})
 
 
-if __name__ == "__main__":  # python -m quadlearn.experiments.fall_probe [store]: run (or resume) the fall regime
-    import sys
 
-    from quadlearn.experiments.config import default_config
+def group(learner: str, measure: str = "best") -> Group:
+    """Return the claim group of a learner's fall-regime runs, by what each seed contributes (MEASURES)."""
+    if learner not in FALL_REGIME["grid.learners"] or measure not in MEASURES:
+        raise ValueError(f"the fall regime has no group {learner!r}, {measure!r}; its learners are "
+                         f"{FALL_REGIME['grid.learners']} and its measures {list(MEASURES)}")
+    label = f"{learner}/fall regime" + ("" if measure == "best" else f" {measure}")
+    return Group("fall_regime", learner, "deterministic", measure=measure, label=label)
 
-    run_fall_regime(default_config(), sys.argv[1] if len(sys.argv) > 1 else "figures/data/fall_regime")
+
+def claim_groups(trials: dict) -> dict[Group, np.ndarray]:
+    """Return each learner's per-seed re-scored best in the fall regime, by group."""
+    return {group(learner): np.array([np.mean(per_seed[seed]) for seed in sorted(per_seed, key=int)])
+            for learner, per_seed in trials.get(STORE, {}).items()}
+
+
+def _trials(context: Context, trials: int, seed: int) -> dict:
+    return store_trials({STORE: context.store("fall_regime")}, trials, seed)
+
+
+def _curves(context: Context, every: int, trials: int, seed: int) -> dict:
+    store = context.store("fall_regime")
+    return rescore_curves(store_config(store).simulator, finished_traces(store), every, trials, seed)
+
+
+def _probe(context: Context, perturbations: int, seed: int) -> dict:
+    """The search for a fall regime, around the start and chapter 5's best Hill Climbing 1 policy."""
+    optimum, _ = best_policy(load_grid(context.store("chapter5")), algorithm="HC1")
+    policies = {"start": np.array(context.config.search.start), "chapter 5 optimum": optimum.to_array()}
+    return fall_probe(context.config, policies, perturbations, seed)
+
+
+FALL_REGIME_STUDY = register(Study(
+    "fall_regime", "Where perturbations fall: a narrow track on 30 cm bumps (section 5.2.1)", "fall_regime",
+    lambda config: {"": (override(config, FALL_REGIME),)},
+    (Measurement("trials", _trials, {"trials": 8, "seed": 0}, {"trials": 2}),
+     Measurement("curves", _curves, {"every": 10, "trials": 4, "seed": 0}, {"every": 1, "trials": 2}),
+     Measurement("probe", _probe, {"perturbations": 32, "seed": 0}, {"perturbations": 2}, reads=("chapter5",))),
+    notebooks=("06_analysis",)))

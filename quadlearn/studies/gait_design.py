@@ -12,9 +12,7 @@ import pandas as pd
 
 from quadlearn.simulation.gait import FIELDS, GaitDesign
 from quadlearn.simulation.kinematics import LEGS, TOE_RADIUS
-from quadlearn.simulation.trial import AIR_GAP, Simulator, SimulatorConfig
-
-_SEED_BOUND = 2**63
+from quadlearn.simulation.trial import AIR_GAP, Simulator, SimulatorConfig, fresh_seeds
 
 
 def alternating_orders() -> list[tuple[str, ...]]:
@@ -42,7 +40,7 @@ def order_study(config: SimulatorConfig, start: np.ndarray, rates: list[float], 
         policies = np.repeat(start[None], len(rates) * seeds, axis=0)
         policies[:, FIELDS.index("speed")] = np.repeat(rates, seeds)
         trials = _trials(config, dataclasses.replace(config.gait, swing_order=order), policies,
-                         rng.integers(0, _SEED_BOUND, size=len(policies)))
+                         fresh_seeds(rng, len(policies)))
         rows.append({"order": list(order), "rates": np.repeat(rates, seeds).tolist(), **trials})
     return {"rows": rows, "chosen": list(config.gait.swing_order)}
 
@@ -71,7 +69,7 @@ def sway_study(config: SimulatorConfig, policies: dict[str, np.ndarray], sways: 
         for sway in sways:
             fixed = dataclasses.replace(config.gait, sway=sway, sway_acceleration=None)
             trials = _trials(config, fixed, np.repeat(policy[None], seeds, axis=0),
-                             rng.integers(0, _SEED_BOUND, size=seeds))
+                             fresh_seeds(rng, seeds))
             rows.append({"policy": name, "sway": sway, "speed_hz": float(policy[FIELDS.index("speed")]), **trials})
     ours = {name: float(config.gait.sway_at(policy[FIELDS.index("speed")])) for name, policy in policies.items()}
     return {"rows": rows, "ours": ours, "cap": config.gait.sway_acceleration}

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.simulation.gait import FIELDS, UNITS, GaitParams
-from quadlearn.simulation.trial import Simulator
+from quadlearn.simulation.trial import Simulator, fresh_seeds
 
 # Step sizes tried per parameter, smallest first [m, Hz].
 _LENGTHS = (0.002, 0.005, 0.01, 0.02, 0.04, 0.08)
@@ -40,7 +40,7 @@ def measure_epsilons(sim: Simulator, start: GaitParams, trials: int = 8, start_t
         x = x0.copy()
         x[FIELDS.index(name)] += sign * step
         policies += [x] * trials
-    seeds = np.random.default_rng(seed).integers(0, 2**63, size=len(policies))
+    seeds = fresh_seeds(np.random.default_rng(seed), len(policies))
     scores = sim.run(np.array(policies), seeds).speed_mm_s
     return {"start": x0.tolist(), "probes": probes, "threshold": threshold, "base": scores[:start_trials].tolist(),
             "probed": scores[start_trials:].reshape(len(probes), trials).tolist()}

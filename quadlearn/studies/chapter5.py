@@ -1,0 +1,393 @@
+"""The chapter-5 study: the thesis's four learners on both models, 10 seeds of 200 iterations (figures/data/grid).
+
+Its measurements are the fresh trials its tables are made of (`fresh_trials`: the start and every run's optimum
+re-scored, the limits around each optimum, the transfer to the hardware proxy), the re-scored learning curves
+and the memo table's wall time. Its tables and claims (CHAPTER5_RULES) are computed from the store and those
+saved measurements only, so a test can recompute every committed table. The thesis's numbers are kept here as
+constants, beside ours, never mixed into them.
+
+    python -m quadlearn run chapter5      # run (or resume) the grid, then make its missing measurements
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from quadlearn.experiments.config import Config, with_cell
+from quadlearn.experiments.grid import cell_seeds
+from quadlearn.experiments.store import load_grid, load_traces, store_config
+from quadlearn.learning.learners import LEARNERS, THESIS_LEARNERS, learner
+from quadlearn.learning.models import MODEL_KINDS as MODELS
+from quadlearn.learning.models import make_model
+from quadlearn.reporting.decisions import SPEED_MARGIN, Group, Rule, claims, mean_interval
+from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.simulation.robot import LEG_LENGTH
+from quadlearn.simulation.trial import Simulator, fresh_seeds
+from quadlearn.studies import fall_regime, proxy, search_analysis, space, sweeps
+from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.rescoring import _key, best_policy, finished_traces, optima, rescore_curves, rescored_optima
+
+MM_PER_INCH = 25.4
+THESIS_INITIAL_MM_S = 67.0  # simulated Aibo, hand-tuned gait (section 5.1.1)
+THESIS_TABLE_5_1 = {("HC1", "nondeterministic"): 267, ("HC1", "deterministic"): 266,
+                    ("PG1", "nondeterministic"): 236, ("PG1", "deterministic"): 236,
+                    ("HC2", "nondeterministic"): 126, ("HC2", "deterministic"): 200,
+                    ("PG2", "nondeterministic"): 226, ("PG2", "deterministic"): 155}
+# Table 5.2 in the thesis's units (Aibo controller units) and the direction our parameter moved if we read it the
+# same way: lower body, faster cycle, lower lift, longer fore step, slightly longer aft step, wider stance.
+THESIS_TABLE_5_2 = {"shoulder_height": (130, 112, "lower"), "speed": (2000, 11000, "higher"),
+                    "lift_height": (57, 33, "lower"), "fore_step": (-20, -34, "longer"),
+                    "aft_step": (4, 5, "longer"), "leg_width": (6, 40, "wider")}
+THESIS_TABLE_5_3 = {"initial": (41.0, 1.622, 0.26), "optimized": (105.0, 4.138, 0.75)}  # mm/s, inches/s, LL/s
+_DIRECTION_WORDS = {"shoulder_height": ("higher", "lower"), "speed": ("higher", "lower"),
+                    "lift_height": ("higher", "lower"), "fore_step": ("longer", "shorter"),
+                    "aft_step": ("longer", "shorter"), "leg_width": ("wider", "narrower")}
+
+
+ALGORITHMS = {name: LEARNERS[name].title for name in THESIS_LEARNERS}  # chapter 5's tables and claims
+
+
+
+
+
+
+
+
+
+
+def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
+    """Return Table 5.1: per algorithm and model, the held score of each run's optimum (`optima`: its best held
+    policy that is a crawl) over seeds and those optima re-scored
+    on fresh trials (`fresh_trials`), with 95% bootstrap intervals over seeds, beside the thesis."""
+    initial = float(np.mean(trials["start"]))
+    best = optima(grid, trials)
+    rows = []
+    for algorithm, title in ALGORITHMS.items():
+        for model in MODELS:
+            runs = best[(best.algorithm == algorithm) & (best.model == model)]
+            if runs.empty:
+                continue
+            keys = [_key(row) for row in runs.itertuples()]
+            fresh = np.array([np.mean(trials["reevaluated"][key]) for key in keys])
+            up = np.array([np.mean(trials["two_feet_up"][key]) for key in keys])
+            low, high = mean_interval(fresh) if len(fresh) > 1 else (np.nan, np.nan)
+            thesis = THESIS_TABLE_5_1[(algorithm, model)]
+            rows.append({
+                "algorithm": title, "model": model, "seeds": len(runs),
+                "held score, mean [mm/s]": runs.score.mean(), "sd": runs.score.std(ddof=1),
+                "min": runs.score.min(), "max": runs.score.max(),
+                "re-scored, mean [mm/s]": fresh.mean(), "95% interval, low": low, "95% interval, high": high,
+                "re-scored sd": fresh.std(ddof=1), "re-scored [leg lengths/s]": fresh.mean() / 1000 / LEG_LENGTH,
+                "leg lengths/s, low": low / 1000 / LEG_LENGTH, "leg lengths/s, high": high / 1000 / LEG_LENGTH,
+                "improvement over start (re-scored)": fresh.mean() / initial,
+                "two or more feet up, worst run": up.max(), "runs whose best held policy is not a crawl":
+                    sum(key in trials["not a crawl"] for key in keys), "thesis [mm/s]": thesis,
+                "thesis improvement": thesis / THESIS_INITIAL_MM_S})
+    return pd.DataFrame(rows)
+
+
+def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams) -> pd.DataFrame:
+    """Return Table 5.2: the initial and the optimal parameters of Hill Climbing 1 on both models, with the
+    direction of each change in every seed beside the thesis's."""
+    best = optima(grid, trials)
+    best = best[best.algorithm == "HC1"]
+    rows = []
+    for j, name in enumerate(FIELDS):
+        row = {"parameter": name, "initial": initial.to_array()[j]}
+        for model in MODELS:
+            values = best[best.model == model][name].to_numpy()
+            if len(values):
+                row[f"optimal, {model} (mean)"] = values.mean()
+                row[f"sd, {model}"] = values.std(ddof=1) if len(values) > 1 else np.nan
+        values = best[name].to_numpy()
+        up, down = _DIRECTION_WORDS[name]
+        moved = np.sign(np.round((values - initial.to_array()[j]) / GaitParams.EPSILON.to_array()[j], 6))
+        row["ours"] = f"{up} in {int((moved > 0).sum())}, {down} in {int((moved < 0).sum())} of {len(values)} runs"
+        row["thesis"] = "{} ({} -> {})".format(THESIS_TABLE_5_2[name][2], *THESIS_TABLE_5_2[name][:2])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def table_5_3(trials: dict) -> pd.DataFrame:
+    """Return Table 5.3 on the simulated hardware proxy: the start against the best Hill Climbing 1 policy (its
+    speed cut), in three units."""
+    rows = []
+    for policy, scores in (("initial", trials["proxy_start"]), ("optimized", trials["proxy_runs"][trials["optimum_run"]])):
+        scores = np.array(scores)
+        thesis = THESIS_TABLE_5_3[policy]
+        rows.append({"policy (simulated hardware proxy)": policy, "trials": len(scores),
+                     "mm/s": scores.mean(), "sd [mm/s]": scores.std(ddof=1), "inches/s": scores.mean() / MM_PER_INCH,
+                     "leg lengths/s": scores.mean() / 1000 / LEG_LENGTH, "thesis mm/s (Aibo)": thesis[0],
+                     "thesis inches/s": thesis[1], "thesis leg lengths/s": thesis[2]})
+    table = pd.DataFrame(rows)
+    table["improvement"] = table["mm/s"] / table["mm/s"].iloc[0] - 1
+    table["thesis improvement"] = table["thesis mm/s (Aibo)"] / table["thesis mm/s (Aibo)"].iloc[0] - 1
+    return table
+
+
+def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
+    """Return, per algorithm, model and parameter, in how many runs the best policy cannot move a quarter
+    epsilon down or up without leaving the space, and what stops it (reach, control range, the box)."""
+    best = optima(grid, trials)
+    rows = []
+    for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
+        for field in FIELDS:
+            row = {"algorithm": algorithm, "model": model, "parameter": field, "runs": len(runs)}
+            for direction in ("down", "up"):
+                stops = Counter(trials["limits"][_key(r)][field][direction] for r in runs.itertuples())
+                stops.pop("", None)
+                row[f"stopped {direction}"] = sum(stops.values())
+                row[f"{direction}: by"] = ", ".join(f"{name} ({count})" for name, count in stops.most_common())
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+MEASURES = ("best", "on the proxy", "distance", "seconds")  # what a seed contributes (CHAPTER5_RULES)
+
+
+def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
+    """Return the claim group of a chapter-5 learner's runs on a model ("start": the initial gait, no model), by
+    what each seed contributes (MEASURES)."""
+    if learner_name == "start":
+        if model or measure not in ("best", "on the proxy"):
+            raise ValueError(f"the start is one group per measure 'best' or 'on the proxy', got {model!r}, {measure!r}")
+        return Group("chapter5", "start", "", measure=measure, label="start" + ("" if measure == "best" else
+                                                                                 f" {measure}"))
+    if learner_name not in THESIS_LEARNERS or model not in MODELS or measure not in MEASURES:
+        raise ValueError(f"chapter 5 has no group {learner_name!r}, {model!r}, {measure!r}: its learners are "
+                         f"{list(THESIS_LEARNERS)}, models {list(MODELS)}, measures {list(MEASURES)}")
+    label = f"{learner_name}/{model}" + ("" if measure == "best" else f" {measure}")
+    return Group("chapter5", learner_name, model, measure=measure, label=label)
+
+
+def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarray] | None = None,
+                 memo_time: dict | None = None, fall_traces: dict | None = None) -> dict[Group, np.ndarray]:
+    """Return the per-seed values each rule of CHAPTER5_RULES compares, by group: from the grid and its fresh
+    trials, the other studies' groups (`others`: the sweeps', the fall regime's), the memo-table timing, and the
+    fall regime's traces (for the tilt of policy gradient's step)."""
+    best = optima(grid, trials)
+    eps = GaitParams.EPSILON.to_array()
+    groups = {group("start"): np.array(trials["start"]), group("start", measure="on the proxy"):
+              np.array(trials["proxy_start"])}
+    for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
+        runs = runs.sort_values("seed")
+        groups[group(algorithm, model)] = np.array([np.mean(trials["reevaluated"][_key(r)]) for r in runs.itertuples()])
+        if algorithm == "HC1":
+            groups[group("HC1", model, "on the proxy")] = np.array([np.mean(trials["proxy_runs"][_key(r)])
+                                                                     for r in runs.itertuples()])
+    for model in MODELS:
+        hc1 = best[(best.algorithm == "HC1") & (best.model == model)][list(FIELDS)].to_numpy() / eps
+        if len(hc1) < 2:
+            continue
+        for algorithm in ("HC1", "PG1"):
+            runs = best[(best.algorithm == algorithm) & (best.model == model)].sort_values("seed")
+            points = runs[list(FIELDS)].to_numpy() / eps
+            if algorithm == "HC1":  # each run against the mean of the others
+                centres = (hc1.sum(axis=0) - points) / (len(hc1) - 1)
+            else:
+                centres = hc1.mean(axis=0)
+            groups[group(algorithm, model, "distance")] = np.linalg.norm(points - centres, axis=1)
+    for name, (algorithm, model, seeds) in sweeps.GRID_REFERENCES.items():
+        runs = best[(best.algorithm == algorithm) & (best.model == model) & best.seed.isin(seeds)].sort_values("seed")
+        if len(runs):
+            groups[sweeps.group(name)] = np.array([np.mean(trials["reevaluated"][_key(r)]) for r in runs.itertuples()])
+    groups |= others or {}
+    tilts = [search_analysis.gradient_tilt(trace, np.array(trace.settings["epsilon"]), seed)
+             for (algorithm, _, seed), trace in sorted((fall_traces or {}).items()) if algorithm == "PG1"]
+    if tilts:
+        groups[fall_regime.group("PG1", "tilt")] = np.array([tilt for tilt, _, _ in tilts])
+        groups[fall_regime.group("PG1", "tilt by chance")] = np.array([chance for _, chance, _ in tilts])
+    if memo_time is not None:
+        frame = pd.DataFrame(memo_time["rows"])
+        for model, rows in frame.groupby("model"):
+            groups[group(memo_time["learner"], model, "seconds")] = rows.sort_values("seed").seconds.to_numpy()
+    return groups
+
+
+def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, proxy_trials: int | None = None) -> dict:
+    """Return fresh trials of the start (4 x `trials`) and of every run's optimum (`trials` each): speed, the time
+    with two or more feet up, falls; what a small step from each optimum runs into (the limits active there); and
+    on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every Hill Climbing 1 run's
+    optimum, its speed cut as the thesis cut it. A run's optimum is its best held policy that is a crawl
+    (`rescored_optima`)."""
+    proxy_trials = 2 * trials if proxy_trials is None else proxy_trials
+    rng = np.random.default_rng(seed)
+    initial = GaitParams(*config.search.start)
+    with Simulator(config.simulator) as sim:
+        start = sim.run([initial] * (4 * trials), fresh_seeds(rng, 4 * trials)).speed_mm_s
+        chosen = rescored_optima(sim, grid, trials, rng)
+        best = optima(grid, chosen)
+        keys = [_key(row) for row in best.itertuples()]
+        limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, best[list(FIELDS)].to_numpy())}
+    hc1 = best[best.algorithm == "HC1"]
+    cut = np.array([proxy.proxy_speed(GaitParams(*p), initial).to_array() for p in hc1[list(FIELDS)].to_numpy()])
+    with Simulator(proxy.hardware_proxy(config).simulator) as proxy_sim:
+        transfer = proxy_sim.run(np.concatenate([np.repeat(initial.to_array()[None], proxy_trials, axis=0),
+                                                 np.repeat(cut, proxy_trials, axis=0)]),
+                                 fresh_seeds(rng, (1 + len(cut)) * proxy_trials))
+    on_proxy = transfer.speed_mm_s.reshape(-1, proxy_trials)
+    proxy_falls = transfer.fell.reshape(-1, proxy_trials).sum(axis=1)
+    optimum, optimum_row = best_policy(hc1)
+    hc1_keys = [_key(row) for row in hc1.itertuples()]
+    return {"start": start.tolist(), **chosen, "limits": limits, "proxy_start": on_proxy[0].tolist(),
+            "proxy_runs": dict(zip(hc1_keys, on_proxy[1:].tolist())),
+            "proxy_falls": {"start": int(proxy_falls[0]), **dict(zip(hc1_keys, proxy_falls[1:].tolist()))},
+            "proxy_policies": dict(zip(hc1_keys, cut.tolist())), "optimum": optimum.to_array().tolist(),
+            "optimum_run": _key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
+
+
+
+
+
+
+
+
+def chapter5_tables(store: str | Path, trials: dict) -> dict[str, pd.DataFrame]:
+    """Return section 5.1's tables (notebook 05) by file name, from the grid store and its fresh trials."""
+    grid = load_grid(store)
+    return {"table5-1_best_scores": table_5_1(grid, trials),
+            "table5-2_parameters": table_5_2(grid, trials, GaitParams(*store_config(store).search.start)),
+            "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials)}
+
+
+
+
+def analysis_tables(store: str | Path, trials: dict, others: dict[Group, np.ndarray] | None = None,
+                    memo_time: dict | None = None, fall_store: str | Path | None = None) -> dict[str, pd.DataFrame]:
+    """Return section 5.2's tables (notebook 06) by file name, from the grid store, its fresh trials, the other
+    studies' claim groups (the sweeps', the fall regime's), the memo-table timing (whose own table is
+    `memo_wall_time_table`) and the fall regime's store; the claims are decided by CHAPTER5_RULES."""
+    grid, traces = load_grid(store), load_traces(store)
+    epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
+    fall_traces = {} if fall_store is None else finished_traces(fall_store)
+    groups = claim_groups(grid, trials, others, memo_time, fall_traces)
+    tables = {"falls_during_search": search_analysis.falls_during_search(traces),
+              "gradient_tilt_from_falls": search_analysis.gradient_tilt_from_falls(traces, epsilon),
+              "space_boundary": search_analysis.space_boundary(traces),
+              "learning_speed": search_analysis.learning_speed(grid),
+              "memo_table_savings": search_analysis.memo_table_savings(grid),
+              "policy_gradient_sweeps": sweeps.sweep_table(groups), "claims": claims(groups, CHAPTER5_RULES)}
+    if fall_traces:
+        tables["fall_regime_falls"] = search_analysis.falls_during_search(fall_traces)
+        tables["fall_regime_tilt"] = search_analysis.gradient_tilt_from_falls(fall_traces, epsilon)
+    return tables
+
+
+# Chapter 5's rules, fixed here before the 10-seed rerun in the reachable gait space that they will judge.
+#
+# Measures. "best": each run's best held policy (Table 5.1's) re-scored on fresh trials outside the search
+# budget, so the maximum of noisy scores does not bias it. "start": the initial gait re-scored the same way, one
+# value per re-scoring seed. "on the proxy": the same policies re-scored on the hardware proxy (PROXY). "distance":
+# the distance in epsilons (our Table 4.1) from a run's best policy to the mean of Hill Climbing 1's best policies
+# on the same model (a Hill Climbing 1 run's own policy left out of that mean). "seconds": the wall time of
+# Hill Climbing 1's first 50 iterations run alone (one search on the simulator, not batched with other cells).
+# "tilt": per run, the mean angle [deg] between the gradient estimated from all perturbations and from those that
+# did not fall, over the iterations where some fell; "tilt by chance": the same with as many perturbations left
+# out at random from those that did not fall.
+#
+# Groups. "<learner>/<model>" are the chapter-5 grid's cells (10 seeds, 200 iterations). The sweeps run Policy
+# Gradient 1 on 5 seeds: the learning rate on the deterministic model ("PG1/eta=k", beside the grid's eta 2),
+# the evaluations per policy on the nondeterministic model at an equal trial budget (6000 search trials: repeats
+# 1, 3, 5 for 600, 200, 120 iterations; "PG1/repeats=k"). "fall regime": HC1 and PG1 on the deterministic model
+# in a documented condition where at least 5% of perturbation trials fall, 10 seeds.
+CHAPTER5_RULES = tuple(
+    [Rule(f"Hill Climbing 1 beats Policy Gradient 1 ({m})", "greater", group("HC1", m), group("PG1", m), "best",
+          thesis="267 vs 236 mm/s (nondeterministic), 266 vs 236 (deterministic)") for m in ("deterministic",
+                                                                                       "nondeterministic")]
+    + [Rule(f"The greedy version gets stuck: {v}1 beats {v}2 ({m})", "greater", group(f"{v}1", m), group(f"{v}2", m),
+            "best",
+            thesis={"HC": "267 vs 126, 266 vs 200 mm/s", "PG": "236 vs 226, 236 vs 155 mm/s"}[v])
+       for v in ("HC", "PG") for m in ("deterministic", "nondeterministic")]
+    + [Rule(f"Policy gradient never finds the optimized region ({m})", "greater", group("PG1", m, "distance"),
+            group("HC1", m, "distance"), "distance", thesis="stated from the optima's parameters (Table 5.2)")
+       for m in ("deterministic", "nondeterministic")]
+    + [Rule("Both models reach the same score (Hill Climbing 1)", "equivalent", group("HC1", "deterministic"),
+            group("HC1", "nondeterministic"), "best", SPEED_MARGIN, thesis="266 vs 267 mm/s"),
+       Rule("Hill Climbing 1 improves on the start in simulation (thesis: +297%)", "greater",
+            group("HC1", "nondeterministic"), group("start"), "best", thesis="+297% (67 -> 267 mm/s)"),
+       Rule("Hill Climbing 1 improves on the start on the hardware (proxy; thesis: +155%)", "greater",
+            group("HC1", "nondeterministic", "on the proxy"), group("start", measure="on the proxy"), "best",
+            thesis="+155% on the Aibo"),
+       Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
+            group("HC1", "deterministic", "on the proxy"), group("HC1", "nondeterministic", "on the proxy"), "best",
+            SPEED_MARGIN,
+            thesis="Hill Climbing 1 found the same region with both")]
+    + [Rule(f"A higher learning rate does not help policy gradient (eta {k} against 2)", "not greater",
+            sweeps.group(f"eta={k}"), sweeps.group("eta=2"), "best", SPEED_MARGIN, thesis="stated, not measured",
+            seeds=sweeps.SWEEP_SEEDS)
+       for k in (4, 8)]
+    + [Rule(f"{k} evaluation(s) per policy do no better than 3 (policy gradient, equal trials)", "not greater",
+            sweeps.group(f"repeats={k}"), sweeps.group("repeats=3"), "best", SPEED_MARGIN,
+            thesis="3 used, after Kohl and Stone", seeds=sweeps.SWEEP_SEEDS) for k in (1, 5)]
+    + [Rule("The memo table saves wall time (nondeterministic minus deterministic seconds, Hill Climbing 1)",
+            "greater", group("HC1", "nondeterministic", "seconds"), group("HC1", "deterministic", "seconds"), "seconds",
+            thesis="stated in trials, not measured in time"),
+       Rule("Where perturbations fall, Hill Climbing 1 beats Policy Gradient 1", "greater", fall_regime.group("HC1"),
+            fall_regime.group("PG1"), "best", thesis="the thesis's explanation of policy gradient's lag"),
+       Rule("Fallen perturbations tilt policy gradient's estimate more than as many others left out", "greater",
+            fall_regime.group("PG1", "tilt"), fall_regime.group("PG1", "tilt by chance"), "tilt", thesis="argued, not measured")])
+
+
+# What the memo table saves in wall time, not only in trials: Hill Climbing 1 run alone on each model, one search
+# at a time on one Simulator, the two models alternating seed by seed so that the machine's drift falls on both.
+MEMO_LEARNER = "HC1"
+
+
+def memo_wall_time(config: Config, seeds, iterations: int = 50) -> dict:
+    """Return, per seed and model, the wall time [s], trials simulated and memo hits of Hill Climbing 1's first
+    `iterations` iterations run alone (the cell's own seeds, as in the grid)."""
+    rows = []
+    with Simulator(config.simulator) as sim:
+        for seed in seeds:
+            for kind in MODELS:
+                run = with_cell(config, MEMO_LEARNER, kind)
+                model_seed, search_seed = cell_seeds(seed)
+                model = make_model(sim, run.model, model_seed)
+                began = time.perf_counter()
+                learner(MEMO_LEARNER).run(model, dataclasses.replace(run.search, iterations=iterations), search_seed)
+                rows.append({"model": kind, "seed": int(seed), "seconds": time.perf_counter() - began,
+                             "trials": model.trials_run, "memo_hits": model.cache_hits})
+    return {"learner": MEMO_LEARNER, "iterations": iterations, "threads": sim.nthread, "rows": rows}
+
+
+def memo_wall_time_table(data: dict) -> pd.DataFrame:
+    """Return, per model, the mean wall time, trials simulated and memo hits of the timed runs."""
+    frame = pd.DataFrame(data["rows"])
+    table = frame.groupby("model", sort=False).agg(runs=("seed", "size"), seconds=("seconds", "mean"),
+                                                   sd=("seconds", "std"), trials=("trials", "mean"),
+                                                   memo_hits=("memo_hits", "mean")).reset_index()
+    table["seconds per trial simulated"] = table.seconds / table.trials
+    table.insert(0, "learner", data["learner"])
+    table.insert(1, "iterations", data["iterations"])
+    return table.rename(columns={"seconds": "wall time, mean [s]", "sd": "wall time sd [s]",
+                                 "trials": "trials simulated, mean", "memo_hits": "memo hits, mean"})
+
+
+def _trials(context: Context, fresh_trials: int, proxy_trials: int, seed: int) -> dict:
+    grid = load_grid(context.store("chapter5"), context.config.search.iterations)
+    return fresh_trials_of(context.config, grid, fresh_trials, seed, proxy_trials)
+
+
+def _curves(context: Context, every: int, trials: int, seed: int) -> dict:
+    traces = load_traces(context.store("chapter5"), context.config.search.iterations)
+    return rescore_curves(context.config.simulator, traces, every, trials, seed)
+
+
+def _memo_wall_time(context: Context, seeds: int, iterations: int) -> dict:
+    return memo_wall_time(context.config, range(seeds), iterations)
+
+
+CHAPTER5 = register(Study(
+    "chapter5", "Chapter 5: the thesis's four learners on both models", "grid", lambda config: {"": (config,)},
+    (Measurement("trials", _trials, {"fresh_trials": 8, "proxy_trials": 16, "seed": 0},
+                 {"fresh_trials": 2, "proxy_trials": 2}),
+     Measurement("curves", _curves, {"every": 10, "trials": 4, "seed": 0}, {"every": 1, "trials": 2}),
+     Measurement("memo_wall_time", _memo_wall_time, {"seeds": 10, "iterations": 50}, {"seeds": 2, "iterations": 2},
+                 timing=True)),
+    notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain")))

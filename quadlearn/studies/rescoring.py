@@ -1,0 +1,154 @@
+"""Fresh trials outside a search's budget, shared by the studies' measurements: each run's optimum re-scored
+(`rescored_optima`), the learning curves re-scored (`rescore_curves`) and other stores' best policies
+(`store_trials`). A study's measurements call these once, when its runs finish, and save what they return
+beside its stores (quadlearn.studies.registry); tables read the saved data.
+
+Learning curves use one estimator for every learner: the search's current policy, re-scored on fresh trials,
+against the trials the search itself simulated. A search's own held score is not comparable across learners
+(hill climbing holds the maximum of noisy scores, policy gradient a mean of repeats, the deterministic model a
+fixed scenario); here every sampled iteration's current policy gets `trials` fresh nondeterministic trials, and
+the x axis is the cumulative count of simulations the search ran (memo-table answers and record-only
+measurements excluded).
+"""
+
+from __future__ import annotations
+
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from quadlearn.experiments.store import Cell, load_grid, load_traces, store_config
+from quadlearn.learning.search import SearchTrace
+from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.simulation.trial import Simulator, SimulatorConfig, fresh_seeds
+
+
+def best_per_run(grid: pd.DataFrame) -> pd.DataFrame:
+    """Return one row per (algorithm, model, seed): the iteration with the highest held score."""
+    rows = grid.loc[grid.groupby(["algorithm", "model", "seed"]).score.idxmax()]
+    return rows.reset_index(drop=True)
+
+
+# A single-step crawl keeps three feet on the ground: a policy the chapter calls a run's optimum must have two or
+# more feet up less than this share of the time in its re-scoring trials (`rescored_optima` applies it).
+CRAWL_LIMIT = 0.05
+
+
+def _key(row) -> str:
+    return f"{row.algorithm}/{row.model}/{row.seed}"
+
+
+def _ranked(run: pd.DataFrame) -> list[int]:
+    """Return a run's iterations in descending held score, one per distinct policy (the first time it was held)."""
+    distinct = run.sort_values("iteration").drop_duplicates(list(FIELDS))
+    return distinct.sort_values(["score", "iteration"], ascending=[False, True]).iteration.tolist()
+
+
+def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.random.Generator,
+                    crawl_limit: float = CRAWL_LIMIT) -> dict:
+    """Return every run's optimum and its `trials` fresh trials: its best held policy that is a crawl, found by
+    re-scoring held policies in descending held score until one has two or more feet up less than `crawl_limit`
+    of the time (a run with none keeps its last; a limit above 1 takes the best held policy of any gait).
+    Keys: "optimum_iteration", "not a crawl" (those passed over), "reevaluated" [mm/s], "two_feet_up", "fell"
+    and "trial_seeds" (those trials' seeds, so a reader can simulate any of them again), each by run
+    "<learner>/<model>/<seed>"."""
+    runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
+    ranked = {key: _ranked(run) for key, run in runs.items()}
+    chosen, passed_over, per_run = {}, {}, {"reevaluated": {}, "two_feet_up": {}, "fell": {}, "trial_seeds": {}}
+    for rank in range(max(map(len, ranked.values()))):
+        pending = [key for key in runs if key not in chosen and rank < len(ranked[key])]
+        if not pending:
+            break
+        policies = np.array([runs[key].set_index("iteration").loc[ranked[key][rank], list(FIELDS)].to_numpy(float)
+                             for key in pending])
+        seeds = fresh_seeds(rng, len(pending) * trials)
+        out = sim.run(np.repeat(policies, trials, axis=0), seeds)
+        for k, key in enumerate(pending):
+            part = slice(k * trials, (k + 1) * trials)
+            up = out.airborne_fraction[part]
+            if up.mean() < crawl_limit or rank == len(ranked[key]) - 1:
+                chosen[key] = ranked[key][rank]
+                for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
+                                    ("fell", "fell")):
+                    per_run[name][key] = getattr(out, field)[part].tolist()
+                per_run["trial_seeds"][key] = seeds[part].tolist()
+            else:
+                passed_over.setdefault(key, []).append({"iteration": ranked[key][rank], "two_feet_up": up.mean()})
+    return {"optimum_iteration": chosen, "not a crawl": passed_over, **per_run}
+
+
+def finished_runs(store: str | Path) -> pd.DataFrame:
+    """Return the `load_grid` table of the store's runs that reached its config's iteration count."""
+    grid = load_grid(store)
+    last = grid.groupby(["algorithm", "model", "seed"]).iteration.transform("max")
+    return grid[last == store_config(store).search.iterations]
+
+
+def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, dict[str, list]]]:
+    """Return, for each store (name -> path), learner and seed, `trials` fresh trials [mm/s] of every finished run's
+    best held policy, on the store's own simulator settings: {store name: {learner: {seed: scores}}}. Each store
+    draws from a stream of its own (`seed` and its name), so adding a store changes no other's trials."""
+    result = {}
+    for name, store in stores.items():
+        rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
+        best = best_per_run(finished_runs(store))
+        if best.empty:
+            continue
+        with Simulator(store_config(store).simulator) as sim:
+            scores = sim.run(np.repeat(best[list(FIELDS)].to_numpy(), trials, axis=0),
+                             fresh_seeds(rng, len(best) * trials)).speed_mm_s.reshape(-1, trials)
+        for row, values in zip(best.itertuples(), scores.tolist()):
+            result.setdefault(name, {}).setdefault(row.algorithm, {})[str(row.seed)] = values
+    return result
+
+
+def finished_traces(store: str | Path) -> dict:
+    """Return the traces of the store's runs that reached its config's iteration count."""
+    iterations = store_config(store).search.iterations
+    return {cell: trace for cell, trace in load_traces(store).items() if trace.iterations == iterations}
+
+
+
+def sampled_iterations(iterations: int, every: int) -> list[int]:
+    """Return the iterations a curve re-scores: 0, every, 2 every, ... and always the last."""
+    return sorted({*range(0, iterations + 1, every), iterations})
+
+
+def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], every: int, trials: int,
+                   seed: int = 0) -> dict:
+    """Return, per cell, the sampled iterations, the search's trials simulated by then, and `trials` fresh
+    scores [mm/s] of the policy it held there (all cells' trials in one batched run)."""
+    rng = np.random.default_rng(seed)
+    plan, policies = [], []
+    for cell, trace in traces.items():
+        its = sampled_iterations(trace.iterations, every)
+        spent = np.cumsum(trace.new_trials)
+        plan.append((cell, its, [int(spent[i]) for i in its]))
+        policies += [trace.policies[i] for i in its for _ in range(trials)]
+    with Simulator(config) as sim:
+        scores = sim.run(np.array(policies), fresh_seeds(rng, len(policies))).speed_mm_s
+    scores = scores.reshape(-1, trials)
+    curves, row = {}, 0
+    for (learner, model, cell_seed), its, spent in plan:
+        curves[f"{learner}/{model}/{cell_seed}"] = {"iterations": its, "trials_simulated": spent,
+                                                   "scores": scores[row:row + len(its)].tolist()}
+        row += len(its)
+    return {"curves": curves, "trials": trials, "every": every, "seed": seed}
+def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
+    """Return the policy with the highest held score in a `load_grid` table (optionally filtered, e.g.
+    algorithm="HC1", model="deterministic") and its row."""
+    for column, value in where.items():
+        table = table[table[column] == value]
+    if table.empty:
+        raise ValueError(f"no rows match {where}")
+    row = table.loc[table.score.idxmax()]
+    return GaitParams(*row[list(FIELDS)].astype(float).tolist()), row
+def optima(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
+    """Return one row per run: its optimum, the held policy `fresh_trials` chose (the highest held score that is
+    a crawl, rescoring.CRAWL_LIMIT)."""
+    chosen = trials["optimum_iteration"]
+    keys = grid.algorithm + "/" + grid.model + "/" + grid.seed.astype(str)
+    rows = grid[grid.iteration.to_numpy() == keys.map(chosen).to_numpy()]
+    return rows.sort_values(["algorithm", "model", "seed"]).reset_index(drop=True)

@@ -1,0 +1,416 @@
+"""Rough ground and obstacles (issue 12, notebook 08): the thesis designs its crawl "for future use in rough
+terrain"; here we measure it there.
+
+- `bump_sweep`: named gaits on bumps of increasing height, over held-out terrains and noise seeds.
+- `ROUGH_GRIDS`: learning on rough ground, and the diagonal trot beside the crawl, each a grid of chapter 5's
+  config (iterations of 10 trials, 10 seeds, the nondeterministic model) in a store of its own, at ITERATIONS,
+  half chapter 5's 200, which is what this project's 2 cores allow. The crawl on bumps is learned by
+  BUMP_LEARNERS, the trot by Hill Climbing 1. On bumps the training ground is TRAINING_BUMPS: 16 fields, a trial
+  walking on the one its fresh seed picks, so a search cannot learn one field by heart. The crawl on flat ground
+  is the runs of the chapter-5 grid and of the learners' store (issue 11), read to the same iteration, so every
+  group has the same budget. "crawl on a step" learns to climb TRAINING_STEP, the lowest step that no gait of
+  the first obstacle sweep crossed, to tell whether the limit there is the learner's or the gait space's.
+- `transfer`: learned optima (`learned_optima`: each run's best held crawl, or a trot's best held policy) walked
+  on flat ground and on held-out bumps (fields the searches never saw), with the claims of TERRAIN_RULES.
+- `obstacle_sweep`: the highest step and bar each gait crosses, and what stops it at the next height.
+
+- `search_falls`: the falls of the searches' own perturbations on their training ground.
+
+    python -m quadlearn run terrain      # run (or resume) into figures/data/terrain, then measure
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from quadlearn.experiments.config import Config, override
+from quadlearn.experiments.store import CONFIG_FILE, load_grid, store_config
+from quadlearn.learning.learners import LEARNERS
+from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
+from quadlearn.simulation.gait import FIELDS, TROT, GaitDesign
+from quadlearn.simulation.reach import project_along
+from quadlearn.simulation.robot import LEG_LENGTH
+from quadlearn.simulation.terrain import Terrain
+from quadlearn.simulation.trial import Simulator, fresh_seeds
+from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.rescoring import CRAWL_LIMIT, finished_runs, finished_traces, optima, rescored_optima
+from quadlearn.studies.search_analysis import falls_during_search
+
+BUMP_HEIGHTS = (0.05, 0.10, 0.15, 0.20, 0.25)  # [m]: 0.07 to 0.36 leg lengths
+TRAINING_BUMPS = Terrain("bumps", height=0.15, variants=16, seed=0)  # 0.21 leg lengths, issue 12's target height
+HELD_OUT_SEED = 1000  # evaluation fields start at this seed: none of them is a training field
+_BUMPS = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": TRAINING_BUMPS.height,
+          "simulator.terrain.variants": TRAINING_BUMPS.variants, "simulator.terrain.seed": TRAINING_BUMPS.seed}
+_TROT = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
+OBSTACLE_DISTANCE = 1.0  # [m] from the start to the near face
+TRAINING_STEP = Terrain("step", height=0.12, distance=OBSTACLE_DISTANCE)  # 0.17 leg lengths
+_STEP = {"simulator.terrain.kind": "step", "simulator.terrain.height": TRAINING_STEP.height,
+         "simulator.terrain.distance": TRAINING_STEP.distance}
+ITERATIONS = 100  # per run: 1000 trials
+_BASE = {"grid.models": ["nondeterministic"], "grid.learners": ["HC1"], "search.iterations": ITERATIONS}
+# Chapter 5's best two (Policy Gradient 1 does not lag Hill Climbing 1 there) and the best learner past the thesis
+# (TPE: nearest Hill Climbing 1's score on both models, notebook 07).
+BUMP_LEARNERS = ("HC1", "PG1", "TPE")
+ROUGH_GRIDS = {  # name -> overrides of the chapter-5 config
+    "crawl on bumps": _BASE | _BUMPS | {"grid.learners": list(BUMP_LEARNERS)},
+    "trot on flat": _BASE | _TROT,
+    "trot on bumps": _BASE | _TROT | _BUMPS,
+    "crawl on a step": _BASE | _STEP,
+}
+STORE_NAMES = {name: name.replace(" ", "_") for name in ROUGH_GRIDS}  # folder names under the terrain folder
+FLAT_CRAWL = "crawl on flat"  # the flat-learned crawls: the chapter-5 grid's and the learners' store's runs
+GROUNDS = ("flat", "bumps")  # where `transfer` walks the learned optima
+
+
+def held_out(height: float, fields: int) -> Terrain:
+    """Return `fields` bump fields of peak `height` that no search trained on."""
+    return Terrain("bumps", height=height, variants=fields, seed=HELD_OUT_SEED)
+
+
+def _walk(config: Config, ground: Terrain, policies: np.ndarray, trials: int, rng: np.random.Generator,
+          gait=None) -> dict[str, list]:
+    """Return `trials` fresh trials of each policy (P, 6) on `ground`: speed [mm/s], fell, heading drift [deg],
+    distance [m], per policy."""
+    simulator = dataclasses.replace(config.simulator, terrain=ground, gait=gait or config.simulator.gait)
+    with Simulator(simulator) as sim:
+        out = sim.run(np.repeat(policies, trials, axis=0), fresh_seeds(rng, len(policies) * trials))
+    return {name: getattr(out, field).reshape(len(policies), trials).tolist()
+            for name, field in (("speed", "speed_mm_s"), ("fell", "fell"), ("drift", "heading_drift"),
+                                ("distance", "distance"))}
+
+
+def bump_sweep(config: Config, policies: dict[str, np.ndarray], heights=BUMP_HEIGHTS, fields: int = 8,
+               trials: int = 16, seed: int = 0) -> dict:
+    """Return `trials` fresh trials of each named policy on flat ground and on `fields` held-out bump fields of
+    each height (a trial's fresh seed picks its field)."""
+    rng = np.random.default_rng(seed)
+    array = np.array(list(policies.values()), dtype=float)
+    grounds = {0.0: Terrain()} | {h: held_out(h, fields) for h in heights}
+    rows = []
+    for height, ground in grounds.items():
+        walked = _walk(config, ground, array, trials, rng)
+        for k, name in enumerate(policies):
+            rows.append({"policy": name, "height": height, **{key: value[k] for key, value in walked.items()}})
+    return {"rows": rows, "fields": fields, "trials": trials, "seed": seed}
+
+
+def bump_sweep_table(data: dict) -> pd.DataFrame:
+    """Return, per policy and bump height, the mean speed, its share of the same policy's flat speed, the falls
+    and the mean absolute heading drift."""
+    rows = []
+    flat = {row["policy"]: np.mean(row["speed"]) for row in data["rows"] if row["height"] == 0.0}
+    for row in data["rows"]:
+        speed = np.array(row["speed"])
+        rows.append({"policy": row["policy"], "bump height [m]": row["height"],
+                     "bump height [leg lengths]": row["height"] / LEG_LENGTH, "trials": len(speed),
+                     "speed, mean [mm/s]": speed.mean(), "sd": speed.std(ddof=1),
+                     "share of its flat speed": speed.mean() / flat[row["policy"]],
+                     "fell (share)": np.mean(row["fell"]), "|heading drift|, mean [deg]": np.abs(row["drift"]).mean()})
+    return pd.DataFrame(rows)
+
+
+def transfer(config: Config, learned: dict, fields: int = 16, trials: int = 8, seed: int = 0) -> dict:
+    """Return fresh trials of learned optima (`learned_optima`) on flat ground and on `fields` held-out bump fields of
+    the training height, each group walking the gait it was learned with."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for group, runs in learned["policies"].items():
+        gait = GaitDesign(**learned["designs"][group])
+        policies = np.array(list(runs.values()), dtype=float)
+        for ground_name, ground in (("flat", Terrain()), ("bumps", held_out(TRAINING_BUMPS.height, fields))):
+            walked = _walk(config, ground, policies, trials, rng, gait)
+            for k, run in enumerate(runs):
+                rows.append({"group": group, "seed": int(run), "ground": ground_name,
+                             **{key: value[k] for key, value in walked.items()}})
+    return {"rows": rows, "policies": learned["policies"], "fields": fields, "trials": trials, "seed": seed}
+
+
+def highest_lift(config: Config, policy: np.ndarray) -> np.ndarray:
+    """Return `policy` with its lift height raised as far as the box and the reachable space allow (to 1/4096 of
+    the way to the box's bound)."""
+    policy = np.asarray(policy, dtype=float)
+    raised = policy.copy()
+    raised[FIELDS.index("lift_height")] = config.search.upper[FIELDS.index("lift_height")]
+    with Simulator(config.simulator) as sim:
+        return project_along(policy, raised[None], sim.demands, steps=4096)[0][0]
+
+
+OBSTACLE_HEIGHTS = tuple(np.round(np.arange(0.04, 0.52, 0.04), 2))  # [m]: 0.06 to 0.68 leg lengths
+BAR_DEPTH = 0.05  # [m]
+PAST = 0.7  # [m] beyond the far face: the torso's centre this far on, its hind feet are past too
+
+
+def farthest_on(config: Config, policies: dict[str, list], ground: Terrain, trials: int = 8, seed: int = 0
+                ) -> np.ndarray:
+    """Return the policy of `policies` (by name) that walks farthest on `ground`, mean over `trials` fresh trials."""
+    array = np.array(list(policies.values()), dtype=float)
+    distance = np.mean(_walk(config, ground, array, trials, np.random.default_rng(seed))["distance"], axis=1)
+    return array[int(np.argmax(distance))]
+
+
+def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBSTACLE_HEIGHTS, trials: int = 8,
+                   seed: int = 0) -> dict:
+    """Return `trials` fresh trials of each named policy against a step and a bar of each height, OBSTACLE_DISTANCE
+    ahead: the distance walked, and whether it fell."""
+    rng = np.random.default_rng(seed)
+    array = np.array(list(policies.values()), dtype=float)
+    rows = []
+    for kind in ("step", "bar"):
+        for height in heights:
+            ground = Terrain(kind, height=float(height), distance=OBSTACLE_DISTANCE, depth=BAR_DEPTH)
+            walked = _walk(config, ground, array, trials, rng)
+            for k, name in enumerate(policies):
+                rows.append({"policy": name, "kind": kind, "height": float(height),
+                             "distance": walked["distance"][k], "fell": walked["fell"][k]})
+    return {"rows": rows, "policies": {name: list(map(float, p)) for name, p in policies.items()}, "trials": trials,
+            "seed": seed}
+
+
+def obstacle_table(data: dict) -> pd.DataFrame:
+    """Return, per policy and obstacle, the highest height at least half its trials crossed (in metres and leg
+    lengths, against the thesis's goal of 2/3 of a leg length), and at the next height the shares of trials that
+    stopped with the torso in front of it, that got the torso past its near face but not across (the front feet
+    over, the hind feet not), and that fell."""
+    frame = pd.DataFrame(data["rows"])
+    far = OBSTACLE_DISTANCE + np.where(frame.kind == "bar", BAR_DEPTH, 0.0) + PAST
+    frame["crossed"] = [np.mean(np.array(d) >= f) for d, f in zip(frame.distance, far)]
+    frame["stopped"] = [np.mean(np.array(d) < OBSTACLE_DISTANCE) for d in frame.distance]
+    frame["past near face"] = [np.mean((np.array(d) >= OBSTACLE_DISTANCE) & (np.array(d) < f))
+                               for d, f in zip(frame.distance, far)]
+    frame["fell share"] = frame.fell.map(np.mean)
+    rows = []
+    for (policy, kind), runs in frame.groupby(["policy", "kind"], sort=False):
+        runs = runs.sort_values("height")
+        passed = runs[runs.crossed >= 0.5]
+        best = passed.height.max() if len(passed) else 0.0
+        above = runs[runs.height > best].head(1)
+        lift = data["policies"][policy][FIELDS.index("lift_height")]
+        rows.append({"policy": policy, "obstacle": kind, "lift height [m]": lift, "highest crossed [m]": best,
+                     "highest crossed [leg lengths]": best / LEG_LENGTH, "thesis goal [leg lengths]": 2 / 3,
+                     "next height [m]": above.height.iloc[0] if len(above) else np.nan,
+                     "next: stopped in front (share)": above.stopped.iloc[0] if len(above) else np.nan,
+                     "next: past the near face only (share)": (above["past near face"].iloc[0] if len(above)
+                                                               else np.nan),
+                     "next: fell (share)": above["fell share"].iloc[0] if len(above) else np.nan})
+    return pd.DataFrame(rows)
+
+
+def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh_trials: int, seed: int = 0) -> dict:
+    """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed ("policies"), and the
+    gait design each group walks ("designs"): chapter 5's rule (its best held crawl, re-scored on its own training
+    ground; a gait that swings two legs at once, its best held policy, as it has two feet up by design).
+    "crawl on flat, <learner>" is that learner's nondeterministic runs from the first of
+    `flat_stores` (the chapter-5 grid, then the learners' store; a missing one is skipped) that has them, for each
+    of rough_terrain.BUMP_LEARNERS, read to the rough-ground grids' iteration count (rough_terrain.ITERATIONS
+    where none exists yet)."""
+    rng = np.random.default_rng(seed)
+    budget = min((store_config(path).search.iterations for path in stores.values()), default=ITERATIONS)
+    sources, taken = [], set()
+    for path in flat_stores:
+        if not (Path(path) / CONFIG_FILE).exists():
+            continue
+        flat = load_grid(path, budget)
+        flat = flat[(flat.model == "nondeterministic") & flat.algorithm.isin(set(BUMP_LEARNERS) - taken)]
+        flat = flat[flat.groupby(["algorithm", "seed"]).iteration.transform("max") == budget]  # got that far
+        taken |= set(flat.algorithm)
+        sources.append((FLAT_CRAWL, store_config(path), flat))
+    sources += [(name, store_config(path), finished_runs(path)) for name, path in stores.items()]
+    learned, designs = {}, {}
+    for name, config, grid in sources:
+        if grid.empty:
+            continue
+        gait = config.simulator.gait
+        with Simulator(config.simulator) as sim:
+            chosen = rescored_optima(sim, grid, fresh_trials, rng, CRAWL_LIMIT if gait.single_step else np.inf)
+        for row in optima(grid, chosen).itertuples():
+            learned.setdefault(group_name(name, row.algorithm), {})[str(row.seed)] = [getattr(row, f) for f in FIELDS]
+            designs[group_name(name, row.algorithm)] = dataclasses.asdict(gait)
+    return {"policies": learned, "designs": designs}
+
+
+def group_name(grid: str, learner: str) -> str:
+    """Return the name of a learned group: the rough-ground grid (or FLAT_CRAWL) and its learner."""
+    if grid != FLAT_CRAWL and grid not in ROUGH_GRIDS or learner not in LEARNERS:
+        raise ValueError(f"no learned group {grid!r}, {learner!r}; the grids are {[FLAT_CRAWL, *ROUGH_GRIDS]}")
+    return f"{grid}, {learner}"
+
+
+def group(grid: str, learner: str, walked: str, measure: str = "speed") -> Group:
+    """Return the claim group of a learned group's optima walked on `walked` (GROUNDS), by what each seed gives:
+    "speed" (the mean over its trials) or "falls" (the share that fell)."""
+    if walked not in GROUNDS or measure not in ("speed", "falls"):
+        raise ValueError(f"a terrain group walks on {list(GROUNDS)} and measures 'speed' or 'falls', got "
+                         f"{walked!r}, {measure!r}")
+    label = f"{group_name(grid, learner)}/{walked}" + (" falls" if measure == "falls" else "")
+    return Group("terrain", learner, "nondeterministic", variant=f"{grid}/{walked}", measure=measure, label=label)
+
+
+def best_run(data: dict, group: str, ground: str) -> np.ndarray:
+    """Return the optimum of `group` whose mean speed on `ground` ("flat" or "bumps") was highest in `transfer`."""
+    rows = [row for row in data["rows"] if row["group"] == group and row["ground"] == ground]
+    if not rows:
+        raise ValueError(f"no runs of {group!r} on {ground!r}; the groups are {sorted(data['policies'])}")
+    best = max(rows, key=lambda row: np.mean(row["speed"]))
+    return np.array(data["policies"][group][str(best["seed"])])
+
+
+def learned_parameters_table(data: dict) -> pd.DataFrame:
+    """Return, per group, the mean and sd over runs of each optimum parameter: what learning on bumps changes."""
+    rows = []
+    for group, runs in data["policies"].items():
+        policies = np.array(list(runs.values()))
+        rows.append({"group": group, "runs": len(policies), **dict(zip(FIELDS, policies.mean(axis=0))),
+                     **{f"{name} sd": value for name, value in zip(FIELDS, policies.std(axis=0, ddof=1))}})
+    return pd.DataFrame(rows)
+
+
+def transfer_table(data: dict) -> pd.DataFrame:
+    """Return, per group, each run's optimum on flat ground and on held-out bumps: speeds (mean over runs of the
+    mean over trials, with 95% bootstrap intervals), the share kept on bumps, and the falls."""
+    frame = pd.DataFrame(data["rows"])
+    frame["mean speed"] = frame.speed.map(np.mean)
+    frame["fell share"] = frame.fell.map(np.mean)
+    rows = []
+    for group, runs in frame.groupby("group", sort=False):
+        row = {"group": group, "runs": runs.seed.nunique()}
+        for ground in ("flat", "bumps"):
+            speeds = runs[runs.ground == ground].sort_values("seed")["mean speed"].to_numpy()
+            low, high = mean_interval(speeds)
+            row |= {f"{ground}, mean [mm/s]": speeds.mean(), f"{ground}, low": low, f"{ground}, high": high,
+                    f"{ground}: fell (share)": runs[runs.ground == ground]["fell share"].mean()}
+        row["kept on bumps (share of flat)"] = row["bumps, mean [mm/s]"] / row["flat, mean [mm/s]"]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def transfer_groups(data: dict) -> dict[Group, np.ndarray]:
+    """Return per-seed values of `transfer`'s runs by TERRAIN_RULES's groups: the mean speed and the share of
+    trials that fell, per learned group and ground walked."""
+    frame = pd.DataFrame(data["rows"]).sort_values("seed")
+    names = {group_name(grid, learner): (grid, learner) for grid in (FLAT_CRAWL, *ROUGH_GRIDS) for learner in LEARNERS}
+    groups = {}
+    for (name, ground), runs in frame.groupby(["group", "ground"], sort=False):
+        groups[group(*names[name], ground)] = runs.speed.map(np.mean).to_numpy()
+        groups[group(*names[name], ground, "falls")] = runs.fell.map(np.mean).to_numpy()
+    return groups
+
+
+def terrain_claims(data: dict) -> pd.DataFrame:
+    """Return the claims of TERRAIN_RULES (fixed before the runs) decided on `transfer`'s runs."""
+    return claims(transfer_groups(data), TERRAIN_RULES)
+
+
+def search_falls(stores: dict[str, Path]) -> dict:
+    """Return, per finished run of the rough-ground grids, its perturbations scored, the share that fell and the
+    iterations with a fall (`search_analysis.falls_during_search` of that run)."""
+    rows = []
+    for name, path in stores.items():
+        for cell, trace in finished_traces(path).items():
+            row = falls_during_search({cell: trace}).iloc[0].to_dict()
+            rows.append({"grid": name, "seed": int(cell[2]), **row})
+    return {"rows": rows}
+
+
+def search_falls_table(data: dict) -> pd.DataFrame:
+    """Return, per rough-ground grid and learner, the perturbations its runs scored and the share that fell."""
+    frame = pd.DataFrame(data["rows"])
+    if frame.empty:
+        return pd.DataFrame(columns=["grid", "algorithm", "runs", "perturbations", "fell (share)"])
+    frame["fell"] = frame["fell (share)"] * frame.perturbations
+    table = frame.groupby(["grid", "algorithm"], sort=False).agg(
+        runs=("seed", "size"), perturbations=("perturbations", "sum"), fell=("fell", "sum"),
+        iterations_with_a_fall=("iterations with a fall", "sum")).reset_index()
+    table["fell (share)"] = table.fell / table.perturbations
+    return table.drop(columns="fell").rename(columns={"iterations_with_a_fall": "iterations with a fall"})
+
+
+# Issue 12's rules, fixed here before the rough-ground grids they judge (this module:
+# Hill Climbing 1 learning the crawl and the diagonal trot on flat ground and on 15 cm bumps, 10 seeds each of
+# rough_terrain.ITERATIONS iterations (every group read to that budget), the
+# nondeterministic model; the crawl on flat ground is the chapter-5 grid's). Measure "speed": each run's optimum
+# walked on the named ground (flat, or held-out bump fields), the mean over its fresh trials; "falls": the share
+# of those trials that fell. Groups "<gait> on <ground learned on>, <learner>/<ground walked>".
+# The rules of Policy Gradient 1 and TPE on bumps (rough_terrain.BUMP_LEARNERS) were added before their runs,
+# after Hill Climbing 1's; their flat crawls are the chapter-5 grid's and the learners' store's. TPE has Hill
+# Climbing 1's trials; Policy Gradient 1, as in chapter 5, its iterations (three evaluations per policy: about
+# three times the trials).
+TERRAIN_RULES = (
+    Rule("The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)", "greater",
+         group("trot on flat", "HC1", "flat"), group(FLAT_CRAWL, "HC1", "flat"), "speed",
+         thesis="the trot's rationale: speed"),
+    Rule("On bumps the crawl is faster than the trot (each learned there)", "greater",
+         group("crawl on bumps", "HC1", "bumps"), group("trot on bumps", "HC1", "bumps"), "speed",
+         thesis="the crawl's rationale: three feet down on rough ground"),
+    Rule("On bumps the trot falls more than the crawl (each learned there)", "greater",
+         group("trot on bumps", "HC1", "bumps", "falls"), group("crawl on bumps", "HC1", "bumps", "falls"), "falls",
+         thesis="the crawl's rationale: balance"),
+    *(Rule(f"Learning on bumps pays on bumps ({name}, against the flat-learned crawl)", "greater",
+           group("crawl on bumps", learner, "bumps"), group(FLAT_CRAWL, learner, "bumps"), "speed",
+           thesis="future work (chapter 6)")
+      for learner, name in (("HC1", "Hill Climbing 1"), ("PG1", "Policy Gradient 1"), ("TPE", "TPE"))),
+    Rule("On bumps Hill Climbing 1 beats Policy Gradient 1 (each learned there)", "greater",
+         group("crawl on bumps", "HC1", "bumps"), group("crawl on bumps", "PG1", "bumps"), "speed",
+         thesis="chapter 5's claim, where perturbations may fall"),
+    Rule("On bumps TPE beats Hill Climbing 1 (each learned there)", "greater", group("crawl on bumps", "TPE", "bumps"),
+         group("crawl on bumps", "HC1", "bumps"), "speed", thesis="past the thesis"),
+)
+
+
+def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
+    return {STORE_NAMES[name]: (override(config, changes),) for name, changes in ROUGH_GRIDS.items()}
+
+
+def rough_stores(context: Context) -> dict[str, Path]:
+    """Return the rough-ground grids' stores that exist, by grid name."""
+    stores = context.stores("terrain")
+    return {name: stores[STORE_NAMES[name]] for name in ROUGH_GRIDS if STORE_NAMES[name] in stores}
+
+
+def _optima(context: Context, fresh_trials: int, seed: int) -> dict:
+    flat = [context.store("chapter5"), context.store("learners")]
+    return learned_optima(flat, rough_stores(context), fresh_trials, seed)
+
+
+def _transfer(context: Context, fields: int, trials: int, seed: int) -> dict:
+    return transfer(context.config, context.load("terrain", "optima"), fields, trials, seed)
+
+
+def named_gaits(config: Config, walked: dict) -> dict[str, np.ndarray]:
+    """Return the gaits the bump and obstacle sweeps walk: the start, and the best flat and bumps optima of HC1."""
+    gaits = {"start": np.array(config.search.start), "flat optimum (HC1)": best_run(walked, group_name(FLAT_CRAWL, "HC1"),
+                                                                                    "flat")}
+    if group_name("crawl on bumps", "HC1") in walked["policies"]:
+        gaits["bumps optimum (HC1)"] = best_run(walked, group_name("crawl on bumps", "HC1"), "bumps")
+    return gaits
+
+
+def _bump_sweep(context: Context, fields: int, trials: int, seed: int) -> dict:
+    gaits = named_gaits(context.config, context.load("terrain", "transfer"))
+    return bump_sweep(context.config, gaits, fields=fields, trials=trials, seed=seed)
+
+
+def _obstacles(context: Context, trials: int, seed: int) -> dict:
+    config = context.config
+    gaits = named_gaits(config, context.load("terrain", "transfer"))
+    climbers = gaits | {f"{name}, highest reachable lift": highest_lift(config, gaits[name])
+                        for name in ("start", "flat optimum (HC1)")}
+    on_step = context.load("terrain", "optima")["policies"].get(group_name("crawl on a step", "HC1"))
+    if on_step:
+        climbers["step optimum (HC1)"] = farthest_on(config, on_step, TRAINING_STEP, trials, seed)
+    return obstacle_sweep(config, climbers, trials=trials, seed=seed)
+
+
+TERRAIN_STUDY = register(Study(
+    "terrain", "Rough ground and obstacles (chapter 6's future work)", "terrain", _grids,
+    (Measurement("optima", _optima, {"fresh_trials": 8, "seed": 0}, {"fresh_trials": 2}, reads=("chapter5", "learners")),
+     Measurement("transfer", _transfer, {"fields": 16, "trials": 8, "seed": 0}, {"fields": 2, "trials": 2},
+                 reads=("chapter5", "learners"), uses=("optima",)),
+     Measurement("bump_sweep", _bump_sweep, {"fields": 8, "trials": 16, "seed": 0}, {"fields": 2, "trials": 2},
+                 reads=("chapter5", "learners"), uses=("transfer",)),
+     Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("chapter5", "learners"),
+                 uses=("optima", "transfer"))),
+    notebooks=("08_rough_terrain",)))
