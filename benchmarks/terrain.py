@@ -69,7 +69,7 @@ def learned_policies(store: str, count: int) -> np.ndarray:
     grid = load_grid(store)
     grid = grid[grid.algorithm == "HC1"]
     if grid.empty:
-        raise ValueError(f"no runs in {store}; run python -m quadlearn.experiments.rough_terrain first")
+        raise ValueError(f"no runs in {store}; run python -m quadlearn run terrain first")
     last = grid[grid.iteration == grid.groupby("seed").iteration.transform("max")]
     finals = last[list(FIELDS)].to_numpy(float)
     steps = distinct_policies(count) - ql.GaitParams.initial().to_array()

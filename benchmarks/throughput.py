@@ -2,8 +2,9 @@
 
     python benchmarks/throughput.py [--policies 64] [--repeats 5]
 
-Both sides simulate the same 64 distinct ten-second trials (same model, start states and noisy controls) on
-the same number of threads, timed in alternation. The printed rates are each side's best round; the ratio is
+Two sets of policies: walking gaits (one epsilon step around the start) and random policies of the box (many of
+them stumble, fall or ask beyond the legs' reach). For each, both sides simulate the same 64 distinct ten-second
+trials (same model, start states and noisy controls) on the same number of threads, timed in alternation. The printed rates are each side's best round; the ratio is
 the median over rounds of the two timings taken side by side, which a drifting host speed does not bias. It
 says how much of the time goes to the physics rather than to quadlearn's Python (gait, IK, noise, scoring), and
 so does the share of evaluate's wall time that cProfile finds inside the rollout call.
@@ -31,6 +32,12 @@ def distinct_policies(count: int, seed: int = 0) -> np.ndarray:
     steps = rng.integers(-1, 2, size=(count, 6)) * ql.GaitParams.EPSILON.to_array()
     steps[:, 1] += np.arange(count) * 1e-4  # distinct even where the random steps coincide
     return ql.GaitParams.initial().to_array() + steps
+
+
+def random_policies(count: int, seed: int = 0) -> np.ndarray:
+    """Return `count` policies drawn uniformly from the box (GaitParams.LOWER to UPPER)."""
+    low, high = ql.GaitParams.LOWER.to_array(), ql.GaitParams.UPPER.to_array()
+    return np.random.default_rng(seed).uniform(low, high, size=(count, len(low)))
 
 
 def round_times(functions: list, repeats: int) -> np.ndarray:
@@ -77,28 +84,35 @@ def main() -> None:
     args = parser.parse_args()
 
     sim = ql.Simulator(duration=10.0, noise=0.03)
-    policies = distinct_policies(args.policies)
+    print(f"trials: {args.policies} distinct policies x 1 scenario, {sim.nstep} steps each "
+          f"({sim.config.settle:.1f} s settle + {sim.duration:.0f} s trial at {sim.timestep * 1000:.0f} ms), "
+          f"{sim.nthread} threads, best of {args.repeats} interleaved rounds")
+    for name, policies in (("walking gaits", distinct_policies(args.policies)),
+                           ("random policies of the box", random_policies(args.policies))):
+        compare(sim, name, policies, args.repeats)
+    sim.close()
+
+
+def compare(sim: ql.Simulator, name: str, policies: np.ndarray, repeats: int) -> None:
+    """Time evaluate against the bare rollout of the same trials and print the rates, their ratio and the share."""
 
     def evaluate() -> None:
         model = ql.DeterministicModel(sim, seed=0, scenarios=1)  # empty memo table: every policy is simulated
         model.evaluate(policies)
         assert model.trials_run == len(policies) and model.cache_hits == 0
 
-    times = round_times([bare_rollout(sim, policies), evaluate], args.repeats)
+    times = round_times([bare_rollout(sim, policies), evaluate], repeats)
     bare_rate, evaluate_rate = len(policies) / times.min(axis=0)
     ratios = times[:, 0] / times[:, 1]  # per round: the two measured side by side
     share = rollout_share(evaluate, 2)
-    sim.close()
-
-    print(f"trials: {len(policies)} distinct policies x 1 scenario, {sim.nstep} steps each "
-          f"({sim.config.settle:.1f} s settle + {sim.duration:.0f} s trial at {sim.timestep * 1000:.0f} ms), "
-          f"{sim.nthread} threads, best of {args.repeats} interleaved rounds")
-    print(f"bare mujoco.rollout:        {bare_rate:7.2f} trials/s  {bare_rate * sim.nstep:9.0f} steps/s")
-    print(f"DeterministicModel.evaluate:{evaluate_rate:7.2f} trials/s  {evaluate_rate * sim.nstep:9.0f} steps/s")
-    print(f"ratio evaluate / bare:      {np.median(ratios):7.3f}  median of {args.repeats} rounds "
+    print(f"{name}:")
+    print(f"  bare mujoco.rollout:         {bare_rate:7.2f} trials/s  {bare_rate * sim.nstep:9.0f} steps/s")
+    print(f"  DeterministicModel.evaluate: {evaluate_rate:7.2f} trials/s  {evaluate_rate * sim.nstep:9.0f} steps/s")
+    print(f"  ratio evaluate / bare:       {np.median(ratios):7.3f}  median of {repeats} rounds "
           f"(range {ratios.min():.3f} to {ratios.max():.3f}; target >= 0.9)")
-    print(f"share of evaluate's wall time inside mujoco.rollout: {share:.3f} (the rest is quadlearn's Python)")
-    print(f"thesis grid ({THESIS_GRID_TRIALS} trials) projected: {THESIS_GRID_TRIALS / evaluate_rate / 60:.1f} min")
+    print(f"  share of evaluate's wall time inside mujoco.rollout: {share:.3f} (the rest is quadlearn's Python; "
+          f"target >= 0.95)")
+    print(f"  thesis grid ({THESIS_GRID_TRIALS} trials) projected: {THESIS_GRID_TRIALS / evaluate_rate / 60:.1f} min")
 
 
 if __name__ == "__main__":

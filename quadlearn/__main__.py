@@ -58,7 +58,6 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> None:
     """Parse the command line and do what it says; bad input exits with status 2 and one line naming it."""
-    from quadlearn.reporting import notebook_runner
     from quadlearn.studies import STUDIES, Unfinished, registry
 
     parse = parser()
@@ -67,11 +66,16 @@ def main(argv: list[str] | None = None) -> None:
         if args.command == "run":
             chosen = {name: value for name, value in vars(args).items() if "." in name and value is not None}
             names = registry.in_reading_order() if args.study == "all" else [registry.study(args.study).name]
+            for name in names:  # every study's runs and fresh trials, then every timing on an otherwise idle machine
+                STUDIES[name].run(args.data, args.profile, chosen, progress=not args.no_progress, measure=False)
+                STUDIES[name].measure(args.data, args.profile, chosen, progress=not args.no_progress, timing=False)
             for name in names:
-                STUDIES[name].run(args.data, args.profile, chosen, progress=not args.no_progress)
+                STUDIES[name].measure(args.data, args.profile, chosen, progress=not args.no_progress, timing=True)
         elif args.command == "status":
             print(registry.status_table(args.data).to_markdown(index=False))
         else:
+            from quadlearn.reporting import notebook_runner  # papermill: the "reports" extra
+
             notebook_runner.main(getattr(args, "names", None) or [], args.profile)
     except DamagedCells as error:
         sys.exit(f"{parse.prog}: damaged cells (the others have run):\n{error}")

@@ -1,15 +1,29 @@
-"""Checks of settings that every layer shares; each raises ValueError naming the setting, the value and what is
-allowed, and returns the value in its canonical type."""
+"""Settings that every layer shares: `setting` declares a config field with its meaning, and the checks raise
+ValueError naming the setting, the value and what is allowed, and return the value in its canonical type."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
+
+
+def setting(default, meaning: str):
+    """Return a dataclass field for a config setting: its default and what it means (the command line's help)."""
+    return dataclasses.field(default=default, metadata={"help": meaning})
 
 
 def positive_int(name: str, value) -> int:
     """Return `value` as an int if it is a whole number above zero (bool is not)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value <= 0:
         raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def non_negative_int(name: str, value) -> int:
+    """Return `value` as an int if it is a whole number of zero or more (bool is not): a seed, an index."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
     return int(value)
 
 

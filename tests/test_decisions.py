@@ -3,18 +3,21 @@
 import numpy as np
 import pytest
 
-from quadlearn.reporting import results
 from quadlearn.reporting.decisions import (
-    CHAPTER5_RULES,
     KINDS,
-    MODERN_RULES,
-    TERRAIN_RULES,
+    Group,
+    Rule,
     bootstrap_interval,
+    claims,
     compare,
     hedges_g,
     median_within,
     verdict,
 )
+from quadlearn.studies import chapter5, learners, sweeps, terrain
+from quadlearn.studies.chapter5 import CHAPTER5_RULES
+from quadlearn.studies.learners import MODERN_RULES
+from quadlearn.studies.terrain import TERRAIN_RULES
 
 RNG = np.random.default_rng(12)
 
@@ -107,10 +110,12 @@ def test_the_rules_are_well_formed_and_each_claim_is_decided_once(rules):
 
 def test_the_chapter_5_claims_on_synthetic_groups_with_known_effects():
     rng = np.random.default_rng(5)
-    groups = {"HC1/deterministic": 500 + rng.normal(0, 5, 10), "PG1/deterministic": 450 + rng.normal(0, 5, 10),
-              "HC1/nondeterministic": 500 + rng.normal(0, 5, 10), "PG1/nondeterministic": 500 + rng.normal(0, 5, 10),
-              "PG1/eta=4": 450 + rng.normal(0, 5, 5), "PG1/eta=2": 450 + rng.normal(0, 5, 5)}
-    table = results.claims(groups).set_index("claim")
+    groups = {chapter5.group("HC1", "deterministic"): 500 + rng.normal(0, 5, 10),
+              chapter5.group("PG1", "deterministic"): 450 + rng.normal(0, 5, 10),
+              chapter5.group("HC1", "nondeterministic"): 500 + rng.normal(0, 5, 10),
+              chapter5.group("PG1", "nondeterministic"): 500 + rng.normal(0, 5, 10),
+              sweeps.group("eta=4"): 450 + rng.normal(0, 5, 5), sweeps.group("eta=2"): 450 + rng.normal(0, 5, 5)}
+    table = claims(groups, CHAPTER5_RULES).set_index("claim")
     verdicts = table.verdict
     assert verdicts["Hill Climbing 1 beats Policy Gradient 1 (deterministic)"] == "reproduced"
     # the same distribution on both sides: the interval covers zero and reaches past the margin of 0
@@ -120,16 +125,18 @@ def test_the_chapter_5_claims_on_synthetic_groups_with_known_effects():
     assert row["95% interval, low"] > 40 and row["95% interval, high"] < 60 and row["Hedges g"] > 5
     missing = table.loc["The memo table saves wall time (nondeterministic minus deterministic seconds, Hill Climbing 1)"]
     assert missing.verdict == "not measured" and "HC1/nondeterministic seconds" in missing.why
-    few = results.claims(groups | {"PG1/eta=8": groups["PG1/eta=4"][:3]}).set_index("claim").loc[
+    few = claims(groups | {sweeps.group("eta=8"): groups[sweeps.group("eta=4")][:3]}, CHAPTER5_RULES).set_index(
+        "claim").loc[
         "A higher learning rate does not help policy gradient (eta 8 against 2)"]
     assert few.verdict == "not measured" and "needs 5" in few.why
 
 
 def test_the_modern_learners_claims_on_synthetic_groups_with_known_effects():
     rng = np.random.default_rng(2)
-    groups = {f"{name}/{m}": mean + rng.normal(0, 5, 10) for m in ("deterministic", "nondeterministic")
-              for name, mean in (("HC1", 500), ("CMA", 540), ("TPE", 500), ("CMA-NH", 540))}
-    verdicts = results.claims(groups, MODERN_RULES).set_index("claim").verdict
+    groups = {learners.group(name, m): mean + rng.normal(0, 5, 10) for m in ("deterministic", "nondeterministic")
+              for name, mean in (("HC1", 500), ("CMA", 540), ("TPE", 500), ("CMA-NH", 540))
+              if m == "nondeterministic" or name != "CMA-NH"}
+    verdicts = claims(groups, MODERN_RULES).set_index("claim").verdict
     assert verdicts["CMA beats Hill Climbing 1 at its trial budget (deterministic)"] == "reproduced"
     assert verdicts["TPE beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "inconclusive"
     assert verdicts["Noise handling helps CMA-ES (nondeterministic)"] == "inconclusive"
@@ -144,3 +151,20 @@ def test_the_modern_learners_claims_on_synthetic_groups_with_known_effects():
 def test_the_median_trials_to_a_score_is_decided_by_its_interval(values, expected):
     median, low, high, verdict_ = median_within(values, 200)
     assert verdict_ == expected and low <= median <= high
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: chapter5.group("HC3", "deterministic"), "chapter 5 has no group 'HC3'"),
+    (lambda: chapter5.group("HC1", "determinstic"), "chapter 5 has no group 'HC1', 'determinstic'"),
+    (lambda: sweeps.group("eta=3"), "unknown sweep setting 'eta=3'"),
+    (lambda: learners.group("CMA-NH", "deterministic"), "no runs of 'CMA-NH' on 'deterministic'"),
+    (lambda: terrain.group("crawl on ice", "HC1", "flat"), "no learned group 'crawl on ice'")])
+def test_a_claim_group_that_no_study_measures_raises_where_it_is_named(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def test_a_rule_refuses_a_group_named_by_a_string():
+    with pytest.raises(TypeError, match="name a group by its study's group"):
+        Rule("HC1 beats PG1", "greater", "HC1/deterministic", chapter5.group("PG1", "deterministic"), "best")
+    assert isinstance(CHAPTER5_RULES[0].a, Group) and CHAPTER5_RULES[0].a.label == "HC1/deterministic"

@@ -74,6 +74,7 @@ def test_growing_the_iterations_continues_every_cell_bit_for_bit(tmp_path):
     assert all(trace.iterations == 2 for trace in fewer.values())
 
 
+@pytest.mark.slow
 def test_dask_executor_gives_the_same_traces_as_the_local_run(tmp_path):
     distributed = pytest.importorskip("distributed")
     run_grid(CONFIG, tmp_path / "local", progress=False)

@@ -2,12 +2,18 @@
 
 import json
 
+import papermill
 import pytest
 
 from quadlearn.reporting import notebook_runner as notebooks
 from quadlearn.reporting.artifacts import MANIFEST
+from quadlearn.simulation.trial import NO_SIMULATION
+from quadlearn.studies import DATA, STUDIES
+
+READERS = sorted({name for study in STUDIES.values() for name in study.notebooks})  # notebooks 05 to 08
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", notebooks.notebook_paths(), ids=lambda p: p.stem)
 def test_notebook_runs_under_the_quick_profile(path, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -39,3 +45,18 @@ def test_ci_runs_exactly_the_readmes_test_command():
     assert len(commands) == 2, "README.md must give exactly two set-up-and-go commands"
     test_command = next(c for c in commands if c.endswith("-m pytest"))
     assert test_command in (notebooks.ROOT / ".ci" / "run").read_text().splitlines()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", READERS)
+def test_the_chapter_5_to_8_notebooks_read_the_committed_studies_without_simulating(name, tmp_path, monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setenv(NO_SIMULATION, "1")  # the kernel inherits it: any Simulator.run there raises
+    path = notebooks.NOTEBOOK_DIR / f"{name}.ipynb"
+    papermill.execute_notebook(str(path), str(tmp_path / path.name), cwd=str(path.parent), kernel_name="python3",
+                               parameters={"output_dir": str(tmp_path / "figures"), "data_dir": str(DATA)},
+                               progress_bar=False)
+    written = {p.name for p in (tmp_path / "figures").glob("*.csv")}
+    assert written and written <= {p.name for p in notebooks.FIGURES.glob("*.csv")}
+    for table in written - {"run_times.csv"}:
+        assert (tmp_path / "figures" / table).read_text() == (notebooks.FIGURES / table).read_text(), table

@@ -40,6 +40,7 @@ def robot_pixels(image):
     return (red > 90) & (red - blue > 50) & (green > blue)
 
 
+@pytest.mark.slow
 def test_the_page_shows_the_robot_and_it_moves(page, tmp_path):
     early, late = screenshot(page, 1000, tmp_path), screenshot(page, 3500, tmp_path)
     assert robot_pixels(early).sum() > 300, "no robot-coloured pixels: blank or error page"
@@ -48,6 +49,7 @@ def test_the_page_shows_the_robot_and_it_moves(page, tmp_path):
     assert moved > 50, "two moments of the animation look the same"
 
 
+@pytest.mark.slow
 def test_the_page_loads_nothing_from_the_network(page):
     text = page.read_text()
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text)
@@ -129,6 +131,7 @@ def test_a_height_field_is_drawn_as_a_mesh_of_the_ground_the_robot_walks_on(on_b
     assert vertices[:, 2].max() > 0.1 and len(mesh.faces) == 2 * (np.sqrt(len(vertices)) - 1) ** 2
 
 
+@pytest.mark.slow
 def test_the_page_on_rough_ground_shows_the_robot_and_the_ground(on_bumps, tmp_path):
     _, model, gaits = on_bumps
     page = playback.export_html(model, gaits, tmp_path / "bumps.html")

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import inspect
-import re
 import types
 import typing
 from collections.abc import Mapping
@@ -25,15 +23,17 @@ from quadlearn.learning.learners import THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS, ModelConfig
 from quadlearn.learning.search import SearchConfig
 from quadlearn.simulation.trial import SimulatorConfig
+from quadlearn.validation import non_negative_int, setting
 
 
 @dataclass(frozen=True)
 class GridConfig:
     """The runs of a grid: every learner on every model with every seed (thesis chapter 5: 4 x 2, 200 iterations)."""
 
-    learners: tuple[str, ...] = THESIS_LEARNERS  # names in the learner registry (learning.learners.LEARNERS)
-    models: tuple[str, ...] = MODEL_KINDS  # model kinds: deterministic, nondeterministic
-    seeds: tuple[int, ...] = tuple(range(10))  # one run per seed (a decision needs 10); cell seeds derive from it
+    learners: tuple[str, ...] = setting(THESIS_LEARNERS, "names in the learner registry (learning.learners.LEARNERS)")
+    models: tuple[str, ...] = setting(MODEL_KINDS, "model kinds: deterministic, nondeterministic")
+    seeds: tuple[int, ...] = setting(
+        tuple(range(10)), "one run per seed (a decision needs 10); cell seeds derive from it")
 
     def __post_init__(self) -> None:
         for name in ("learners", "models", "seeds"):
@@ -45,7 +45,7 @@ class GridConfig:
             learner(name)
         for kind in self.models:
             ModelConfig(kind=kind)
-        object.__setattr__(self, "seeds", tuple(_seed(s) for s in self.seeds))
+        object.__setattr__(self, "seeds", tuple(non_negative_int("a seed of grid.seeds", s) for s in self.seeds))
 
 
 @dataclass(frozen=True)
@@ -59,12 +59,6 @@ class Config:
 
     def __post_init__(self) -> None:
         learner(self.search.learner)
-
-
-def _seed(value) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ValueError(f"a seed must be a non-negative integer, got {value!r}")
-    return value
 
 
 def default_config() -> Config:
@@ -98,22 +92,17 @@ def setting_types(config_class: type = Config) -> dict[str, object]:
     return _walk(config_class, lambda owner, f, kind: kind)
 
 
-@functools.cache
-def _comments(config_class: type) -> dict[str, str]:
-    """Return the comment beside each field in the dataclass's source, by field name."""
-    matches = (re.match(r"\s+(\w+): [^#]*#\s*(.*)$", line) for line in inspect.getsource(config_class).splitlines())
-    return {m.group(1): m.group(2) for m in matches if m}
-
-
 def setting_help(config_class: type = Config) -> dict[str, str]:
-    """Return what each setting means by its dotted name: the comment beside its field in the dataclass."""
-    return _walk(config_class, lambda owner, f, kind: _comments(owner).get(f.name, ""))
+    """Return what each setting means by its dotted name: its field's "help" (quadlearn.validation.setting)."""
+    return _walk(config_class, lambda owner, f, kind: f.metadata.get("help", ""))
 
 
 def override(config, overrides: Mapping[str, object], prefix: str = ""):
-    """Return `config` with the named settings changed; an unknown name or a bad value raises ValueError."""
+    """Return `config` with the named settings changed; an unknown name or a bad value raises ValueError. A name may
+    also be a whole component, given as an instance of its class (`{"simulator.terrain": Terrain("step")}`)."""
     types_ = setting_types(type(config))
-    unknown = sorted(set(overrides) - set(types_))
+    components = _components(type(config))
+    unknown = sorted(set(overrides) - set(types_) - set(components))
     if unknown:
         raise ValueError(f"unknown setting {prefix + unknown[0]!r}; the settings are "
                          f"{', '.join(prefix + name for name in types_)}")
@@ -121,13 +110,31 @@ def override(config, overrides: Mapping[str, object], prefix: str = ""):
     changes = {}
     for name, value in overrides.items():
         head, _, rest = name.partition(".")
-        if rest:
+        if name in components:
+            if not isinstance(value, components[name]):
+                raise ValueError(f"{prefix + name} must be a {components[name].__name__}, got {value!r}")
+            if rest:
+                nested.setdefault(head, {})[rest] = value
+            else:
+                changes[head] = value
+        elif rest:
             nested.setdefault(head, {})[rest] = value
         else:
             changes[head] = parse(prefix + name, types_[name], value)
     for head, inner in nested.items():
-        changes[head] = override(getattr(config, head), inner, f"{prefix}{head}.")
+        changes[head] = override(changes.get(head, getattr(config, head)), inner, f"{prefix}{head}.")
     return dataclasses.replace(config, **changes)
+
+
+def _components(config_class: type) -> dict[str, type]:
+    """Return every component (a nested config class) of a config class by its dotted name."""
+    hints = typing.get_type_hints(config_class)
+    found = {}
+    for f in dataclasses.fields(config_class):
+        if dataclasses.is_dataclass(hints[f.name]):
+            found[f.name] = hints[f.name]
+            found |= {f"{f.name}.{name}": kind for name, kind in _components(hints[f.name]).items()}
+    return found
 
 
 def parse(name: str, kind, value):

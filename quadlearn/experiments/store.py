@@ -16,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -162,6 +163,23 @@ class Journal:
         self._last = _digest(self._last, text)
         with open(self.path, "a") as file:
             file.write(f"{self._last} {text}\n")
+
+
+_COUNTS = {name: re.compile(rb'"%s": ([-+0-9.eE]+)' % name.encode()) for name in ("new_trials", "measure_trials",
+                                                                                   "seconds")}
+
+
+def cell_summary(store: str | Path, cell: Cell) -> tuple[int, int, float]:
+    """Return a cell's iterations stored, the trials it simulated (search and measurement) and its wall time [s],
+    read without decoding its records (a status look; `Journal.read` checks them)."""
+    path = cell_path(store, cell)
+    if not path.exists():
+        return -1, 0, 0.0
+    data = path.read_bytes()
+    complete = data[: data.rfind(b"\n") + 1]
+    trials = sum(int(n) for name in ("new_trials", "measure_trials") for n in _COUNTS[name].findall(complete))
+    seconds = _COUNTS["seconds"].findall(complete)
+    return complete.count(b"\n") - 1, trials, float(seconds[-1]) if seconds else 0.0
 
 
 def trace_of(records: list[dict]) -> SearchTrace:

@@ -30,7 +30,7 @@ import cma
 import numpy as np
 
 from quadlearn.learning.models import Model
-from quadlearn.learning.search import SearchLoop, SearchTrace, Step
+from quadlearn.learning.search import Candidates, SearchLoop, SearchTrace, Step
 from quadlearn.simulation.gait import FIELDS
 from quadlearn.validation import number, positive_int
 
@@ -77,7 +77,7 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
     noise = cma.NoiseHandler(len(FIELDS), maxevals=1, reevals=REEVALUATIONS, epsilon=0)  # one trial per score
     again = np.arange(REEVALUATIONS if noise_handling else 0)  # the candidates re-evaluated, of each generation
 
-    def ask(held: np.ndarray) -> np.ndarray:
+    def ask(held: np.ndarray) -> Candidates:
         """Return the next generation's candidates (popsize, 6) in parameter units, inside the space."""
         return search.keep_inside(held, np.array(es.ask()) * search.epsilon)
 
@@ -92,21 +92,16 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
             noise.update_measure()  # pycma's measure of how far the re-scores moved the ranks
             es.sigma *= noise.treat()
 
-    def begin() -> Step:
-        score, new, _ = search.evaluate(search.start[None])
-        return Step(search.start, score[0], 0, 0, measure_trials=new)
-
     def step(policy: np.ndarray, score: float) -> Step:
         candidates = ask(policy)
-        evaluated = np.r_[:popsize, again]  # every candidate, then the re-evaluated ones again
-        search.last_kept, search.last_asked = search.last_kept[evaluated], search.last_asked[evaluated]
-        scores, new, hits = search.evaluate(candidates[evaluated])
-        search.note_last_perturbations(trace, np.zeros((0, len(policy)), dtype=int), scores)
-        tell(candidates, scores)
-        best = int(np.argmax(scores[:popsize]))
-        return Step(candidates[best], scores[best], new, hits)
+        evaluated = candidates[np.r_[:popsize, again]]  # every candidate, then the re-evaluated ones again
+        evaluation = search.evaluate(evaluated.policies)
+        search.note_perturbations(trace, evaluated, evaluation)
+        tell(candidates.policies, evaluation.scores)
+        best = int(np.argmax(evaluation.scores[:popsize]))
+        return Step(candidates.policies[best], evaluation.scores[best], evaluation.new_trials, evaluation.memo_hits)
 
     if resume:  # replay the recorded generations: the same draws and scores rebuild pycma's state exactly
         for held, record in pairwise(resume):
-            tell(ask(np.array(held["entry"]["policies"])), record["entry"]["perturbation_scores"])
-    return search.run(trace, begin, step, resume, on_iteration)
+            tell(ask(np.array(held["entry"]["policies"])).policies, record["entry"]["perturbation_scores"])
+    return search.run(trace, search.score_start, step, resume, on_iteration)

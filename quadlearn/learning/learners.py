@@ -1,6 +1,7 @@
 """The registry of learners: a short name (as the thesis's chapter 5 abbreviates them) -> how to run it.
 
-Every learner runs the same way, `LEARNERS[name].run(model, search_config, seed, resume, on_iteration)`, and
+CMA-ES and TPE load pycma and optuna (the package's "learners" extra) only when they run. Every learner runs the
+same way, `LEARNERS[name].run(model, search_config, seed, resume, on_iteration)`, and
 returns a SearchTrace; a new learner is one entry here.
 """
 
@@ -9,10 +10,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from quadlearn.learning.cma import REEVALUATIONS, cma_es
 from quadlearn.learning.models import Model
 from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, policy_gradient
-from quadlearn.learning.tpe import tpe
 
 
 @dataclass(frozen=True)
@@ -43,6 +42,8 @@ def _cma_es(noise_handling: bool) -> Callable:
     def run(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
         """CMA-ES for `iterations` generations of `perturbations` trials, hill climbing's budget: with noise
         handling, REEVALUATIONS of each generation's trials are re-evaluations, so its population is smaller."""
+        from quadlearn.learning.cma import REEVALUATIONS, cma_es  # pycma: the "learners" extra
+
         popsize = search.perturbations - (REEVALUATIONS if noise_handling else 0)
         if popsize < 2:
             raise ValueError(f"perturbations = {search.perturbations} leaves a population of {popsize}; CMA-ES needs "
@@ -55,6 +56,8 @@ def _cma_es(noise_handling: bool) -> Callable:
 
 def _tpe(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
     """TPE with `perturbations` proposals per generation for `iterations` generations: hill climbing's trials."""
+    from quadlearn.learning.tpe import tpe  # optuna: the "learners" extra
+
     return tpe(model, search.start, search.iterations * search.perturbations, search.perturbations, seed,
                epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
                on_iteration=on_iteration)

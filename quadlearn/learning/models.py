@@ -19,7 +19,7 @@ import numpy as np
 from quadlearn.simulation.gait import FIELDS, as_array
 from quadlearn.simulation.reach import Demands
 from quadlearn.simulation.trial import Simulator, fresh_seeds
-from quadlearn.validation import positive_int
+from quadlearn.validation import positive_int, setting
 
 MODEL_KINDS = ("deterministic", "nondeterministic")
 
@@ -28,8 +28,9 @@ MODEL_KINDS = ("deterministic", "nondeterministic")
 class ModelConfig:
     """Which model scores the policies, and the deterministic model's number of scenarios m (eq. 3.2)."""
 
-    kind: str = "deterministic"  # deterministic (fixed scenarios, memo table) or nondeterministic (fresh noise)
-    scenarios: int = 1  # m, the deterministic model's fixed noise scenarios per policy (eq. 3.2)
+    kind: str = setting(
+        "deterministic", "deterministic (fixed scenarios, memo table) or nondeterministic (fresh noise)")
+    scenarios: int = setting(1, "m, the deterministic model's fixed noise scenarios per policy (eq. 3.2)")
 
     def __post_init__(self) -> None:
         if self.kind not in MODEL_KINDS:

@@ -29,7 +29,7 @@ import numpy as np
 from quadlearn.learning.models import Model
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.reach import Demands, project_along
-from quadlearn.validation import number, positive_int
+from quadlearn.validation import number, positive_int, setting
 
 
 def check_inside(start: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
@@ -44,15 +44,18 @@ def check_inside(start: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> Non
 class SearchConfig:
     """A search's settings: which learner, how long, its perturbations and steps, where it starts, its box."""
 
-    learner: str = "HC1"  # a name in quadlearn.learning.learners.LEARNERS
-    iterations: int = 200  # iterations per search (thesis chapter 5: 200)
-    perturbations: int = 10  # t, policies sampled around the current one per iteration (thesis: 10)
-    eta: float = 2.0  # policy gradient's learning rate, in epsilon units (thesis: 2)
-    repeats: int = 3  # evaluations per policy for policy gradient (Kohl's recommended 3)
-    start: tuple[float, ...] = tuple(GaitParams.initial().to_array().tolist())  # the policy searches start from
-    epsilon: tuple[float, ...] = tuple(GaitParams.EPSILON.to_array().tolist())  # perturbation sizes, our Table 4.1
-    lower: tuple[float, ...] = tuple(GaitParams.LOWER.to_array().tolist())  # the box's lower bounds, per field (searches stay inside)
-    upper: tuple[float, ...] = tuple(GaitParams.UPPER.to_array().tolist())  # the box's upper bounds, per field
+    learner: str = setting("HC1", "a name in quadlearn.learning.learners.LEARNERS")
+    iterations: int = setting(200, "iterations per search (thesis chapter 5: 200)")
+    perturbations: int = setting(10, "t, policies sampled around the current one per iteration (thesis: 10)")
+    eta: float = setting(2.0, "policy gradient's learning rate, in epsilon units (thesis: 2)")
+    repeats: int = setting(3, "evaluations per policy for policy gradient (Kohl's recommended 3)")
+    start: tuple[float, ...] = setting(
+        tuple(GaitParams.initial().to_array().tolist()), "the policy searches start from")
+    epsilon: tuple[float, ...] = setting(
+        tuple(GaitParams.EPSILON.to_array().tolist()), "perturbation sizes, our Table 4.1")
+    lower: tuple[float, ...] = setting(
+        tuple(GaitParams.LOWER.to_array().tolist()), "the box's lower bounds, per field (searches stay inside)")
+    upper: tuple[float, ...] = setting(tuple(GaitParams.UPPER.to_array().tolist()), "the box's upper bounds, per field")
 
     def __post_init__(self) -> None:
         for name in ("iterations", "perturbations", "repeats"):
@@ -89,6 +92,32 @@ class Step:
     memo_hits: int  # scores the memo table answered
     measure_trials: int = 0  # simulations run only to record a score (outside the search budget)
     step_kept: float = 1.0  # share of policy gradient's step kept inside the space
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Scores of some policies and what they cost: per policy its score (the mean over its repeats) and the share
+    of its trials that fell; the simulations the model ran and the scores its memo table answered."""
+
+    scores: np.ndarray
+    falls: np.ndarray
+    new_trials: int
+    memo_hits: int
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """Policies kept inside the space: per policy the share of its move kept and what it asked beyond the space, and
+    for perturbations their signs as evaluated (none for learners that propose points: CMA-ES, TPE)."""
+
+    policies: np.ndarray
+    kept: np.ndarray
+    asked: Demands
+    signs: np.ndarray
+
+    def __getitem__(self, rows) -> Candidates:
+        signs = self.signs[rows] if len(self.signs) else self.signs
+        return Candidates(self.policies[rows], self.kept[rows], self.asked[rows], signs)
 
 
 @dataclass
@@ -182,8 +211,6 @@ class SearchLoop:
         check_inside(self.start, self.lower, self.upper)
         check_reachable(self.start, model.demands(self.start[None]))
         self.rng = np.random.default_rng(seed)
-        self.last_falls = np.zeros(0)  # per policy of the last evaluation: the fraction of its trials that fell
-        self.last_kept, self.last_asked = np.ones(0), Demands.none(0)  # of the last `keep_inside`: shares, demands
         self._clock = time.perf_counter()
         self._offset = 0.0
 
@@ -192,37 +219,41 @@ class SearchLoop:
         return {"perturbations": self.perturbations, **more, "epsilon": self.epsilon.tolist(),
                 "lower": self.lower.tolist(), "upper": self.upper.tolist()}
 
-    def perturb(self, policy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Return t perturbed policies (t, N) kept inside the space, and their signs as evaluated (t, N)."""
+    def perturb(self, policy: np.ndarray) -> Candidates:
+        """Return t perturbed policies (t, N) kept inside the space, with their signs as evaluated (t, N)."""
         signs = self.rng.integers(-1, 2, size=(self.perturbations, len(policy)))
-        candidates = self.keep_inside(policy, policy + signs * self.epsilon)
-        return candidates, np.sign(candidates - policy).astype(int)
+        inside = self.keep_inside(policy, policy + signs * self.epsilon)
+        return Candidates(inside.policies, inside.kept, inside.asked, np.sign(inside.policies - policy).astype(int))
 
-    def keep_inside(self, origin: np.ndarray, candidates: np.ndarray) -> np.ndarray:
+    def keep_inside(self, origin: np.ndarray, candidates: np.ndarray) -> Candidates:
         """Return candidates (C, N) clipped to the box, then moved back toward the reachable `origin` as far as
-        they ask beyond the space (`project_along`); keep the shares kept and the demands for the record."""
+        they ask beyond the space (`project_along`), with the shares kept and the demands for the record."""
         boxed = np.clip(np.atleast_2d(candidates), self.lower, self.upper)
-        inside, self.last_kept, self.last_asked = project_along(origin, boxed, self.model.demands)
-        return inside
+        inside, kept, asked = project_along(origin, boxed, self.model.demands)
+        return Candidates(inside, kept, asked, np.zeros((0, len(self.start)), dtype=int))
 
-    def evaluate(self, policies: np.ndarray) -> tuple[np.ndarray, int, int]:
-        """Return scores and the (new simulations, memo hits) the model spent on them; keep the falls."""
+    def evaluate(self, policies: np.ndarray, repeats: int = 1) -> Evaluation:
+        """Return each policy's score, the mean of `repeats` evaluations, its falls, and what the model spent."""
         trials, hits = self.model.trials_run, self.model.cache_hits
-        scores = np.asarray(self.model.evaluate(policies), dtype=float)
-        self.last_falls = np.asarray(self.model.last_falls, dtype=float)
-        return scores, self.model.trials_run - trials, self.model.cache_hits - hits
+        scores = np.asarray(self.model.evaluate(np.repeat(policies, repeats, axis=0)), dtype=float)
+        falls = np.asarray(self.model.last_falls, dtype=float)
+        if repeats > 1:
+            scores = scores.reshape(len(policies), repeats).mean(axis=1)
+            falls = falls.reshape(len(policies), repeats).mean(axis=1)
+        return Evaluation(scores, falls, self.model.trials_run - trials, self.model.cache_hits - hits)
 
-    def note_perturbations(self, trace: SearchTrace, signs: np.ndarray, scores: np.ndarray, falls: np.ndarray,
-                           kept: np.ndarray, asked: Demands) -> None:
-        """Keep this iteration's perturbations for the record (appended before `record`)."""
-        trace.perturbation_signs.append(signs.tolist())
-        for name, values in (("scores", scores), ("falls", falls), ("kept", kept),
-                             ("reach_asked", asked.reach_excess), ("control_asked", asked.control_excess)):
+    def score_start(self, repeats: int = 1) -> Step:
+        """Return the first step: the start, scored (its trials are measurements, outside the search budget)."""
+        evaluation = self.evaluate(self.start[None], repeats)
+        return Step(self.start, evaluation.scores[0], 0, 0, measure_trials=evaluation.new_trials)
+
+    def note_perturbations(self, trace: SearchTrace, candidates: Candidates, evaluation: Evaluation) -> None:
+        """Keep this iteration's evaluated candidates for the record (appended before `record`)."""
+        trace.perturbation_signs.append(candidates.signs.tolist())
+        for name, values in (("scores", evaluation.scores), ("falls", evaluation.falls), ("kept", candidates.kept),
+                             ("reach_asked", candidates.asked.reach_excess),
+                             ("control_asked", candidates.asked.control_excess)):
             getattr(trace, f"perturbation_{name}").append([float(v) for v in values])
-
-    def note_last_perturbations(self, trace: SearchTrace, signs: np.ndarray, scores: np.ndarray) -> None:
-        """Keep the perturbations just drawn by `perturb` and scored, with the falls of their evaluation."""
-        self.note_perturbations(trace, signs, scores, self.last_falls, self.last_kept, self.last_asked)
 
     def run(self, trace: SearchTrace, begin: Callable[[], Step], step: Callable[[np.ndarray, float], Step],
             resume: list[dict] | None, on_iteration: Callable | None) -> SearchTrace:
@@ -231,8 +262,9 @@ class SearchLoop:
             self.restore(trace, resume)
         else:
             none = np.zeros(0)
-            self.note_perturbations(trace, np.zeros((0, len(self.start)), dtype=int), none, none, none,
-                                    Demands.none(0))
+            self.note_perturbations(trace, Candidates(np.zeros((0, len(self.start))), none, Demands.none(0),
+                                                      np.zeros((0, len(self.start)), dtype=int)),
+                                    Evaluation(none, none, 0, 0))
             self.record(trace, begin(), on_iteration)
         while trace.iterations < self.iterations:
             self.record(trace, step(np.array(trace.policies[-1]), trace.scores[-1]), on_iteration)
@@ -288,20 +320,17 @@ def hill_climbing(model: Model, start, iterations: int = DEFAULT.iterations,
     trace = SearchTrace("hill_climbing_2" if greedy else "hill_climbing_1",
                         search.settings(greedy=greedy, seed=seed))
 
-    def begin() -> Step:
-        score, new, _ = search.evaluate(search.start[None])
-        return Step(search.start, score[0], 0, 0, measure_trials=new)
-
     def step(policy: np.ndarray, score: float) -> Step:
-        candidates, signs = search.perturb(policy)
-        scores, new, hits = search.evaluate(candidates)
-        search.note_last_perturbations(trace, signs, scores)
+        candidates = search.perturb(policy)
+        evaluation = search.evaluate(candidates.policies)
+        search.note_perturbations(trace, candidates, evaluation)
+        scores, new, hits = evaluation.scores, evaluation.new_trials, evaluation.memo_hits
         best = int(np.argmax(scores))
         if greedy and scores[best] <= score:
             return Step(policy, score, new, hits)
-        return Step(candidates[best], scores[best], new, hits)
+        return Step(candidates.policies[best], scores[best], new, hits)
 
-    return search.run(trace, begin, step, resume, on_iteration)
+    return search.run(trace, search.score_start, step, resume, on_iteration)
 
 
 def gradient_step(scores: np.ndarray, signs: np.ndarray, epsilon: np.ndarray, eta: float) -> np.ndarray:
@@ -345,26 +374,20 @@ def policy_gradient(model: Model, start, iterations: int = DEFAULT.iterations,
     trace = SearchTrace("policy_gradient_2" if greedy else "policy_gradient_1",
                         search.settings(eta=eta, greedy=greedy, repeats=repeats, seed=seed))
 
-    def mean_score(policies: np.ndarray) -> tuple[np.ndarray, int, int]:
-        scores, new, hits = search.evaluate(np.repeat(policies, repeats, axis=0))
-        search.last_falls = search.last_falls.reshape(len(policies), repeats).mean(axis=1)
-        return scores.reshape(len(policies), repeats).mean(axis=1), new, hits
-
-    def begin() -> Step:
-        score, new, _ = mean_score(search.start[None])
-        return Step(search.start, score[0], 0, 0, measure_trials=new)
-
     def step(policy: np.ndarray, score: float) -> Step:
-        candidates, signs = search.perturb(policy)
-        scores, new, hits = mean_score(candidates)
-        search.note_last_perturbations(trace, signs, scores)
-        stepped = search.keep_inside(policy, policy + gradient_step(scores, signs, search.epsilon, eta))[0]
-        kept = float(search.last_kept[0])
-        stepped_score, step_new, step_hits = mean_score(stepped[None])
+        candidates = search.perturb(policy)
+        evaluation = search.evaluate(candidates.policies, repeats)
+        search.note_perturbations(trace, candidates, evaluation)
+        new, hits = evaluation.new_trials, evaluation.memo_hits
+        moved = search.keep_inside(policy, policy + gradient_step(evaluation.scores, candidates.signs, search.epsilon,
+                                                                  eta))
+        stepped, kept = moved.policies[0], float(moved.kept[0])
+        stepped_score = search.evaluate(stepped[None], repeats)
+        step_new, step_hits = stepped_score.new_trials, stepped_score.memo_hits
         if not greedy:  # version 1 moves regardless; its new score is only measured for the record
-            return Step(stepped, stepped_score[0], new, hits, measure_trials=step_new, step_kept=kept)
-        if stepped_score[0] > score:
-            return Step(stepped, stepped_score[0], new + step_new, hits + step_hits, step_kept=kept)
+            return Step(stepped, stepped_score.scores[0], new, hits, measure_trials=step_new, step_kept=kept)
+        if stepped_score.scores[0] > score:
+            return Step(stepped, stepped_score.scores[0], new + step_new, hits + step_hits, step_kept=kept)
         return Step(policy, score, new + step_new, hits + step_hits, step_kept=kept)
 
-    return search.run(trace, begin, step, resume, on_iteration)
+    return search.run(trace, lambda: search.score_start(repeats), step, resume, on_iteration)

@@ -24,7 +24,7 @@ import numpy as np
 import optuna
 
 from quadlearn.learning.models import Model
-from quadlearn.learning.search import SearchLoop, SearchTrace, Step
+from quadlearn.learning.search import Candidates, SearchLoop, SearchTrace, Step
 from quadlearn.simulation.gait import FIELDS
 from quadlearn.validation import positive_int
 
@@ -46,7 +46,7 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
              for name, lo, hi in zip(FIELDS, search.lower, search.upper)}
     incumbent = {"policy": search.start, "score": -np.inf}
 
-    def generation() -> tuple[np.ndarray, list]:
+    def generation() -> tuple[Candidates, list]:
         """Ask one generation: its candidates kept inside the space, and optuna's trials for them."""
         asked = [study.ask(space) for _ in range(batch)]
         proposals = np.array([[trial.params[name] for name in FIELDS] for trial in asked])
@@ -65,20 +65,20 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
             add(candidate, score)
 
     def begin() -> Step:
-        score, new, _ = search.evaluate(search.start[None])
-        add(search.start, score[0])
-        return Step(search.start, score[0], 0, 0, measure_trials=new)
+        start = search.score_start()
+        add(search.start, start.score)
+        return start
 
     def step(policy: np.ndarray, score: float) -> Step:
         candidates, asked = generation()
-        scores, new, hits = search.evaluate(candidates)
-        search.note_last_perturbations(trace, np.zeros((0, len(policy)), dtype=int), scores)
-        tell(asked, candidates, scores)
-        return Step(incumbent["policy"], incumbent["score"], new, hits)
+        evaluation = search.evaluate(candidates.policies)
+        search.note_perturbations(trace, candidates, evaluation)
+        tell(asked, candidates.policies, evaluation.scores)
+        return Step(incumbent["policy"], incumbent["score"], evaluation.new_trials, evaluation.memo_hits)
 
     if resume:  # replay: the same asks and scores rebuild the study exactly
         add(search.start, resume[0]["entry"]["scores"])
         for record in resume[1:]:
             candidates, asked = generation()
-            tell(asked, candidates, record["entry"]["perturbation_scores"])
+            tell(asked, candidates.policies, record["entry"]["perturbation_scores"])
     return search.run(trace, begin, step, resume, on_iteration)

@@ -8,6 +8,7 @@ time it was written and the seconds since the notebook started.
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Callable
 from datetime import UTC, datetime
@@ -46,14 +47,17 @@ class Artifacts:
         return self._record(csv, **recompute)
 
     def derived_table(self, name: str, function: Callable[[dict], pd.DataFrame], data: dict,
-                      data_name: str | None = None, floatfmt: str = ".3g") -> pd.DataFrame:
-        """Save `data` as `data/<data_name or name>.json`, then the table `function(data)` as `<name>.csv` and `.md`;
-        the manifest names the function, so the table can be recomputed from the saved data alone. Return it."""
-        data_name = data_name or name
-        self.data(data, data_name)
+                      data_name: str | None = None, floatfmt: str = ".3g", source: str | Path | None = None
+                      ) -> pd.DataFrame:
+        """Save the table `function(data)` as `<name>.csv` and `.md` and return it; the manifest names the function
+        and the data's file, so the table can be recomputed from the saved data alone. The data is a study's saved
+        measurement at `source`, or else is saved here as `data/<data_name or name>.json`."""
+        if source is None:
+            source = self.data(data, data_name or name)
         table = function(json.loads(json.dumps(data)))  # exactly what a later reader of the file gets
+        relative = Path(os.path.relpath(Path(source).resolve(), self.output_dir.resolve())).as_posix()
         self.table(table, name, floatfmt, computed_by=f"{function.__module__}:{function.__qualname__}",
-                   source=f"data/{data_name}.json")
+                   source=relative)
         return table
 
     def data(self, obj, name: str) -> Path:

@@ -1,8 +1,8 @@
-"""The main job: run the numbered notebooks headless with papermill.
+"""The main job: run the numbered notebooks headless with papermill (`python -m quadlearn`, or `report`).
 
-    python -m quadlearn.reporting.notebook_runner                  # every notebook, full profile, products into figures/
-    python -m quadlearn.reporting.notebook_runner --profile quick  # small loops, products into a temporary folder
-    python -m quadlearn.reporting.notebook_runner 04_controller    # only the named notebooks
+    python -m quadlearn                          # every notebook, full profile, products into figures/
+    python -m quadlearn --profile quick          # small loops, products into a temporary folder
+    python -m quadlearn report 04_controller     # only the named notebooks
 
 Each notebook has a cell tagged `parameters` with `profile` and `output_dir`; the executed copies go to
 `build/notebooks/` (ignored by git). Only a full-profile run writes into `figures/`, and it then refreshes the
@@ -11,7 +11,6 @@ result tables in README.md (`quadlearn.reporting.readme`).
 
 from __future__ import annotations
 
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -19,15 +18,15 @@ from pathlib import Path
 import pandas as pd
 import papermill
 
-from quadlearn.experiments.store import load_grid
+from quadlearn.experiments import store
+from quadlearn.experiments.config import PROFILES
 from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme
 from quadlearn.reporting.artifacts import Artifacts, prune_manifest
-from quadlearn.studies import STUDIES, Unfinished, registry
+from quadlearn.studies import DATA, STUDIES, Unfinished, registry
 
 NOTEBOOK_DIR = ROOT / "notebooks"
 FIGURES = ROOT / "figures"
-PROFILES = ("full", "quick")
 
 
 def notebook_paths(names: list[str] | None = None) -> list[Path]:
@@ -44,7 +43,7 @@ def notebook_paths(names: list[str] | None = None) -> list[Path]:
 def run_notebook(path: Path, output_dir: Path, profile: str = "full", executed_dir: Path | None = None) -> Path:
     """Execute one notebook with papermill and return the path of the executed copy."""
     if profile not in PROFILES:
-        raise ValueError(f"profile must be one of {PROFILES}, got {profile!r}")
+        raise ValueError(f"profile must be one of {list(PROFILES)}, got {profile!r}")
     executed_dir = Path(executed_dir or ROOT / "build" / "notebooks")
     executed_dir.mkdir(parents=True, exist_ok=True)
     executed = executed_dir / path.name
@@ -58,7 +57,7 @@ def main(names: list[str] | None = None, profile: str = "full") -> None:
     """Run the named notebooks (default: all, the main job) under a profile; the full profile writes figures/ and
     first checks that every study the notebooks read is finished (raising Unfinished with the commands if not)."""
     if profile not in PROFILES:
-        raise ValueError(f"profile must be one of {PROFILES}, got {profile!r}")
+        raise ValueError(f"profile must be one of {list(PROFILES)}, got {profile!r}")
     paths = notebook_paths(names)
     if profile == "full":
         check_studies([path.stem for path in paths])
@@ -84,10 +83,10 @@ def check_studies(notebooks: list[str]) -> None:
         if not set(study.notebooks) & set(notebooks):
             continue
         state = study.status()
-        for store, row in state["stores"].items():
+        for row in state["stores"].values():
             for kind in ("partial", "missing"):
                 if row[kind]:
-                    problems.append(f"{name}: {len(row[kind])} {kind} cells in {store or study.folder} "
+                    problems.append(f"{name}: {len(row[kind])} {kind} cells in {row['path']} "
                                     f"({', '.join('/'.join(map(str, c)) for c in row[kind][:4])}"
                                     f"{', ...' if len(row[kind]) > 4 else ''})")
         for measurement, value in state["measurements"].items():
@@ -100,28 +99,23 @@ def check_studies(notebooks: list[str]) -> None:
 
 
 def write_run_times(seconds: dict[str, float]) -> None:
-    """Record the main job's wall times per notebook, and the stores' own (the chapter-5 grid, the sweeps, the fall
-    regime; the modern learners' and the rough-ground grids' per learner, as some learners ran after the others),
+    """Record the main job's wall times per notebook, and every registered study's own: per store and learner the
+    runs' wall time (all cells of a run batched together) and trials, per measurement the time it took when made,
     in figures/run_times.*."""
     rows = [{"what": f"notebook {name}", "wall time [min]": s / 60, "trials": ""} for name, s in seconds.items()]
     rows.append({"what": "main job, all notebooks", "wall time [min]": sum(seconds.values()) / 60, "trials": ""})
-    data = FIGURES / "data"
-    stores = {"chapter-5 grid": data / "grid", "fall regime": data / "fall_regime"}
-    stores |= {f"sweep {path.name}": path for path in sorted((data / "sweeps").glob("*")) if path.is_dir()}
-    parts = [(what, store, load_grid(store)) for what, store in stores.items() if store.is_dir()]
-    per_learner = {"learner": data / "learners"}
-    per_learner |= {f"terrain {path.name},": path for path in sorted((data / "terrain").glob("*")) if path.is_dir()}
-    for what, store in per_learner.items():
-        if store.is_dir():
-            parts += [(f"{what} {name}", store, runs) for name, runs in load_grid(store).groupby("algorithm")]
-    for what, store, grid in parts:
-        if len(grid):
-            last = grid.sort_values("iteration").groupby(["algorithm", "model", "seed"]).seconds.last()
-            rows.append({"what": f"{what} ({store.relative_to(FIGURES.parent).as_posix()}), all runs batched together",
-                         "wall time [min]": last.max() / 60,
-                         "trials": int(grid.new_trials.sum() + grid.measure_trials.sum())})
+    for name in registry.in_reading_order():
+        study = STUDIES[name]
+        for path in study.stores().values():
+            if not (path / store.CONFIG_FILE).exists():
+                continue
+            where = path.relative_to(FIGURES.parent).as_posix()
+            for learner, runs in store.load_grid(path).groupby("algorithm", sort=False):
+                last = runs.sort_values("iteration").groupby(["model", "seed"]).seconds.last()
+                rows.append({"what": f"study {name}: {learner} runs ({where}), batched together",
+                             "wall time [min]": last.max() / 60,
+                             "trials": int(runs.new_trials.sum() + runs.measure_trials.sum())})
+        for measurement, record in store.measurement_keys(DATA / study.folder).items():
+            rows.append({"what": f"study {name}: measurement {measurement}", "wall time [min]": record["seconds"] / 60,
+                         "trials": ""})
     Artifacts(FIGURES, "quadlearn.reporting.notebook_runner", {"profile": "full"}).table(pd.DataFrame(rows), "run_times")
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])

@@ -23,6 +23,7 @@ from typing import ClassVar
 import numpy as np
 
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
+from quadlearn.validation import number, setting
 
 CYCLE_SAMPLES = 240  # samples per gait cycle (IK, plots); a multiple of 8 so every phase event lies on a sample
 # The neutral foot point sits this far ahead of a front hip (behind a rear hip) [m] and `leg_width` to its side:
@@ -45,12 +46,16 @@ class GaitDesign:
 
     # The lateral-sequence crawl: front and back steps alternate, each side steps twice in a row while the body
     # leans over the other side.
-    swing_order: tuple[str, ...] = ("back_left", "front_left", "back_right", "front_right")  # one per quarter cycle
-    sway: float = 0.15  # sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m]
-    sway_lead: float = 0.125  # the sway leads the steps by this part of a cycle (each foot lifts at the same lean)
+    swing_order: tuple[str, ...] = setting(
+        ("back_left", "front_left", "back_right", "front_right"), "one per quarter cycle")
+    sway: float = setting(
+        0.15, "sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m]")
+    sway_lead: float = setting(
+        0.125, "the sway leads the steps by this part of a cycle (each foot lifts at the same lean)")
     # Above this commanded sideways acceleration the sway rocks stance feet off the ground (a crawl keeps three
     # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
-    sway_acceleration: float | None = 5.0  # cap on the sway's commanded sideways acceleration [m/s^2] (None: no cap)
+    sway_acceleration: float | None = setting(
+        5.0, "cap on the sway's commanded sideways acceleration [m/s^2] (None: no cap)")
 
     def __post_init__(self) -> None:
         order = tuple(self.swing_order)
@@ -59,21 +64,12 @@ class GaitDesign:
             raise ValueError(f"swing_order must name each of {list(LEGS)} once (legs that swing together joined "
                              f"by '+'), got {list(order)}")
         object.__setattr__(self, "swing_order", order)
-        for name in ("sway", "sway_lead"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-                    or not np.isfinite(value):
-                raise ValueError(f"{name} must be a finite number, got {value!r}")
-        if self.sway < 0:
-            raise ValueError(f"sway must be a non-negative distance [m], got {self.sway!r}")
-        object.__setattr__(self, "sway", float(self.sway))
-        object.__setattr__(self, "sway_lead", float(self.sway_lead))
+        object.__setattr__(self, "sway", number("sway", self.sway, 0.0, meaning="a non-negative distance [m]"))
+        object.__setattr__(self, "sway_lead", number("sway_lead", self.sway_lead, meaning="a finite number"))
         if self.sway_acceleration is not None:
-            value = self.sway_acceleration
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-                    or not value > 0 or not np.isfinite(value):
-                raise ValueError(f"sway_acceleration must be a positive number [m/s^2] or None (no cap), got {value!r}")
-            object.__setattr__(self, "sway_acceleration", float(value))
+            object.__setattr__(self, "sway_acceleration", number(
+                "sway_acceleration", self.sway_acceleration, 0.0, above=True,
+                meaning="a positive number [m/s^2] or None (no cap)"))
 
     def sway_at(self, speed: np.ndarray) -> np.ndarray:
         """Return the sway amplitude [m] at cycle rates `speed` [Hz]: `sway`, capped by `sway_acceleration`."""
@@ -166,7 +162,7 @@ BOUND_REASONS = {
     ("leg_width", "lower"): "a foot inside the line of its hip would swing its leg under the torso"}
 _INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
 # Table 4.1, ours: the smallest change per parameter that still moves the score measurably at the start, measured
-# by quadlearn.experiments.sensitivity.measure_epsilons in notebook 04 (speed 0.025 Hz, fore and aft step 0.01 m, leg width
+# by quadlearn.studies.epsilon_probes.measure_epsilons in notebook 04 (speed 0.025 Hz, fore and aft step 0.01 m, leg width
 # 0.02 m). Shoulder height moves the score by no measurable amount up to 8 cm and lift height only at 8 cm, so
 # those two take the 1 cm of the other lengths rather than a step as large as half their range.
 _EPSILON = (0.01, 0.025, 0.01, 0.01, 0.01, 0.02)

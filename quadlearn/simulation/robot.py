@@ -25,7 +25,7 @@ finally:
 from quadlearn.simulation import terrain
 from quadlearn.simulation.kinematics import LEGS, actuator_lengths, ankle_angle
 from quadlearn.simulation.terrain import FLAT, Terrain
-from quadlearn.validation import number
+from quadlearn.validation import number, setting
 
 LEG_LENGTH = 0.704  # hip joint to toe centre at the zero pose [m]; speeds are also reported in leg lengths/s
 FLOOR_HALF_SIZE = 50.0  # [m]: planes collide everywhere, this only sets what a renderer draws
@@ -50,10 +50,11 @@ TOE_SLICE, ACTUATOR_FORCE_SLICE, JOINT_TORQUE_SLICE = slice(0, 12), slice(12, 24
 class RobotConfig:
     """Changes to the quadruped's physics; the defaults leave the model exactly as dm_control builds it."""
 
-    toe_friction: float | None = None  # sliding friction of the toes on the floor (None: the model's, 1.5)
-    torso_mass_factor: float = 1.0  # the torso's mass and inertia are multiplied by this
-    stiffness_factor: float = 1.0  # the position actuators' kp (gain and bias) is multiplied by this
-    filter_time_constant: float | None = None  # [s] of the actuators' activation filter (None: the model's, 0.1)
+    toe_friction: float | None = setting(None, "sliding friction of the toes on the floor (None: the model's, 1.5)")
+    torso_mass_factor: float = setting(1.0, "the torso's mass and inertia are multiplied by this")
+    stiffness_factor: float = setting(1.0, "the position actuators' kp (gain and bias) is multiplied by this")
+    filter_time_constant: float | None = setting(
+        None, "[s] of the actuators' activation filter (None: the model's, 0.1)")
 
     def __post_init__(self) -> None:
         for name in ("toe_friction", "torso_mass_factor", "stiffness_factor", "filter_time_constant"):

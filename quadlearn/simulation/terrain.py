@@ -24,10 +24,8 @@ import numpy as np
 from lxml import etree
 from scipy.ndimage import gaussian_filter
 
-from quadlearn.validation import number, positive_int
+from quadlearn.validation import non_negative_int, number, positive_int, setting
 
-TERRAIN_KINDS = ("flat", "bumps", "step", "bar")
-OBSTACLES = ("step", "bar")
 HALF_SIZE = 15.0  # [m] the field spans +-15 m around the start: more than ten seconds of walking
 DRAWN_RESOLUTION = 0.05  # [m] between the grid points every field is drawn on
 _DRAWN_POINTS = round(2 * HALF_SIZE / DRAWN_RESOLUTION) + 1
@@ -41,19 +39,19 @@ class Terrain:
     """Flat ground; bumps of a peak `height` [m] and spatial `scale` [m] drawn from `seed`, flat near the start;
     or a step or a bar `height` high across the path, `distance` ahead of the start."""
 
-    kind: str = "flat"  # flat, bumps (a smooth random height field), step or bar (an obstacle across the path)
-    height: float = 0.15  # bumps: the highest point above the floor; step, bar: the obstacle's height [m]
-    scale: float = 0.3  # bumps: the Gaussian smoothing length of the noise, the bumps' size [m]
-    seed: int = 0  # bumps: the seed of the noise
-    start_patch: float = 1.5  # bumps: radius of the flat ground around the start [m]
-    distance: float = 1.0  # step, bar: from the start (the torso's centre) to the obstacle's near face [m]
-    depth: float = 0.05  # bar: its extent along the path [m]
-    variants: int = 1  # bumps: how many fields (seeds seed, seed + 1, ...) the trials' seeds pick from
-    resolution: float = DRAWN_RESOLUTION  # bumps: between the field's grid points [m], a multiple of 5 cm
+    kind: str = setting("flat", "flat, bumps (a smooth random height field), step or bar (an obstacle across the path)")
+    height: float = setting(0.15, "bumps: the highest point above the floor; step, bar: the obstacle's height [m]")
+    scale: float = setting(0.3, "bumps: the Gaussian smoothing length of the noise, the bumps' size [m]")
+    seed: int = setting(0, "bumps: the seed of the noise")
+    start_patch: float = setting(1.5, "bumps: radius of the flat ground around the start [m]")
+    distance: float = setting(1.0, "step, bar: from the start (the torso's centre) to the obstacle's near face [m]")
+    depth: float = setting(0.05, "bar: its extent along the path [m]")
+    variants: int = setting(1, "bumps: how many fields (seeds seed, seed + 1, ...) the trials' seeds pick from")
+    resolution: float = setting(DRAWN_RESOLUTION, "bumps: between the field's grid points [m], a multiple of 5 cm")
 
     def __post_init__(self) -> None:
-        if self.kind not in TERRAIN_KINDS:
-            raise ValueError(f"unknown terrain {self.kind!r}; the terrains are {list(TERRAIN_KINDS)}")
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown terrain {self.kind!r}; the terrains are {list(KINDS)}")
         object.__setattr__(self, "height", number("terrain.height", self.height, 0.0, above=True,
                                                   meaning="a positive height [m]"))
         object.__setattr__(self, "scale", number("terrain.scale", self.scale, DRAWN_RESOLUTION,
@@ -67,8 +65,7 @@ class Terrain:
         object.__setattr__(self, "start_patch", number(
             "terrain.start_patch", self.start_patch, ROBOT_RADIUS,
             meaning=f"a radius [m] of at least the robot's {ROBOT_RADIUS} m, so that it starts on flat ground"))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
-            raise ValueError(f"terrain.seed must be a non-negative integer, got {self.seed!r}")
+        object.__setattr__(self, "seed", non_negative_int("terrain.seed", self.seed))
         object.__setattr__(self, "distance", number(
             "terrain.distance", self.distance, ROBOT_RADIUS, HALF_SIZE - 1.0,
             meaning=f"a distance [m] from the robot's {ROBOT_RADIUS} m clear of the start to 1 m short of the "
@@ -76,7 +73,7 @@ class Terrain:
         object.__setattr__(self, "depth", number("terrain.depth", self.depth, 0.0, 1.0, above=True,
                                                  meaning="a bar's depth along the path, above 0 and at most 1 m"))
         object.__setattr__(self, "variants", positive_int("terrain.variants", self.variants))
-        if self.variants > 1 and self.kind != "bumps":
+        if self.variants > 1 and not KINDS[self.kind].varies:
             raise ValueError(f"terrain.variants = {self.variants}: only bumps come in variants, not {self.kind!r}")
 
     def variant(self, k: int) -> Terrain:
@@ -90,19 +87,13 @@ class Terrain:
     def ground_height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Return the ground's height [m] above the floor at world points (x, y) (any matching shapes):
         the height field interpolated bilinearly, or the obstacle's top over its footprint."""
-        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-        if self.kind == "flat":
-            return np.zeros(np.broadcast(x, y).shape)
-        if self.kind in OBSTACLES:
-            far = HALF_SIZE if self.kind == "step" else self.distance + self.depth
-            return np.where((x >= self.distance) & (x <= far) & (np.abs(y) <= HALF_SIZE), self.height, 0.0)
-        heights = self.heights()
-        u = np.clip((x + HALF_SIZE) / self.resolution, 0, len(heights) - 1.000001)
-        v = np.clip((y + HALF_SIZE) / self.resolution, 0, len(heights) - 1.000001)
-        i, j = v.astype(int), u.astype(int)
-        a, b = v - i, u - j
-        return ((1 - a) * (1 - b) * heights[i, j] + (1 - a) * b * heights[i, j + 1]
-                + a * (1 - b) * heights[i + 1, j] + a * b * heights[i + 1, j + 1])
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        return KINDS[self.kind].ground_height(self, x, y)
+
+    @property
+    def far_edge(self) -> float:
+        """Return where an obstacle ends along the path [m]: a bar's far face, a step's edge (it goes on)."""
+        return KINDS[self.kind].far_edge(self)
 
     def heights(self) -> np.ndarray:
         """Return the ground's height [m] on the field's grid (rows along y, columns along x), 0 where flat."""
@@ -120,9 +111,6 @@ class Terrain:
         return ground * (self.height / ground.max())
 
 
-FLAT = Terrain()  # the thesis's ground
-
-
 @lru_cache(maxsize=8)
 def _heights(terrain: Terrain) -> np.ndarray:
     """Return a terrain's height field, drawn once per terrain (read-only: it is shared)."""
@@ -131,35 +119,96 @@ def _heights(terrain: Terrain) -> np.ndarray:
     return heights
 
 
-def add_to(root: etree._Element, terrain: Terrain) -> None:
-    """Add the terrain's height field or obstacle to a model's MJCF (nothing for flat ground)."""
-    if terrain.kind == "flat":
-        return
-    floor = root.find("worldbody/geom[@name='floor']")
-    if terrain.kind in OBSTACLES:
-        length = HALF_SIZE - terrain.distance if terrain.kind == "step" else terrain.depth
+class _Flat:
+    """The floor alone."""
+
+    varies = False
+    geoms = ("floor",)
+
+    def ground_height(self, terrain: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.zeros(x.shape)
+
+    def far_edge(self, terrain: Terrain) -> float:
+        raise ValueError(f"a {terrain.kind!r} terrain has no obstacle, so no far edge")
+
+    def add_to(self, root: etree._Element, terrain: Terrain) -> None:
+        pass
+
+    def fill(self, model: mujoco.MjModel, terrain: Terrain) -> None:
+        pass
+
+
+class _Bumps(_Flat):
+    """A height field of smooth random bumps, in variants a trial's seed picks."""
+
+    varies = True
+    geoms = ("floor", _NAME)
+
+    def ground_height(self, terrain: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        heights = terrain.heights()
+        u = np.clip((x + HALF_SIZE) / terrain.resolution, 0, len(heights) - 1.000001)
+        v = np.clip((y + HALF_SIZE) / terrain.resolution, 0, len(heights) - 1.000001)
+        i, j = v.astype(int), u.astype(int)
+        a, b = v - i, u - j
+        return ((1 - a) * (1 - b) * heights[i, j] + (1 - a) * b * heights[i, j + 1]
+                + a * (1 - b) * heights[i + 1, j] + a * b * heights[i + 1, j + 1])
+
+    def add_to(self, root: etree._Element, terrain: Terrain) -> None:
+        points = round(2 * HALF_SIZE / terrain.resolution) + 1
+        floor = root.find("worldbody/geom[@name='floor']")
+        etree.SubElement(root.find("asset"), "hfield", {"name": _NAME, "nrow": str(points), "ncol": str(points),
+                                                        "size": f"{HALF_SIZE} {HALF_SIZE} {terrain.height} 0.1"})
+        etree.SubElement(root.find("worldbody"), "geom", {
+            "name": _NAME, "type": "hfield", "hfield": _NAME, "material": floor.get("material", "")})
+
+    def fill(self, model: mujoco.MjModel, terrain: Terrain) -> None:
+        field = model.hfield(_NAME)
+        start, size = int(model.hfield_adr[field.id]), int(field.nrow[0] * field.ncol[0])
+        model.hfield_data[start:start + size] = (terrain.heights() / terrain.height).ravel()
+
+
+class _Obstacle(_Flat):
+    """A box across the path, `distance` ahead: a step goes on to the field's end, a bar is `depth` deep."""
+
+    geoms = ("floor", _OBSTACLE)
+
+    def __init__(self, goes_on: bool):
+        self.goes_on = goes_on
+
+    def length(self, terrain: Terrain) -> float:
+        return HALF_SIZE - terrain.distance if self.goes_on else terrain.depth
+
+    def ground_height(self, terrain: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        far = terrain.distance + self.length(terrain)
+        return np.where((x >= terrain.distance) & (x <= far) & (np.abs(y) <= HALF_SIZE), terrain.height, 0.0)
+
+    def far_edge(self, terrain: Terrain) -> float:
+        return terrain.distance + (0.0 if self.goes_on else terrain.depth)
+
+    def add_to(self, root: etree._Element, terrain: Terrain) -> None:
+        length = self.length(terrain)
+        floor = root.find("worldbody/geom[@name='floor']")
         etree.SubElement(root.find("worldbody"), "geom", {
             "name": _OBSTACLE, "type": "box", "material": floor.get("material", ""),
             "size": f"{length / 2} {HALF_SIZE} {terrain.height / 2}",
             "pos": f"{terrain.distance + length / 2} 0 {terrain.height / 2}"})
-        return
-    points = round(2 * HALF_SIZE / terrain.resolution) + 1
-    asset = root.find("asset")
-    etree.SubElement(asset, "hfield", {"name": _NAME, "nrow": str(points), "ncol": str(points),
-                                       "size": f"{HALF_SIZE} {HALF_SIZE} {terrain.height} 0.1"})
-    etree.SubElement(root.find("worldbody"), "geom", {
-        "name": _NAME, "type": "hfield", "hfield": _NAME, "material": floor.get("material", "")})
+
+
+# Each kind of terrain, by name: how high its ground is, what it adds to the model, and what the feet walk on.
+KINDS = {"flat": _Flat(), "bumps": _Bumps(), "step": _Obstacle(goes_on=True), "bar": _Obstacle(goes_on=False)}
+FLAT = Terrain()  # the thesis's ground
+
+
+def add_to(root: etree._Element, terrain: Terrain) -> None:
+    """Add the terrain's height field or obstacle to a model's MJCF (nothing for flat ground)."""
+    KINDS[terrain.kind].add_to(root, terrain)
 
 
 def ground_geoms(terrain: Terrain) -> list[str]:
     """Return the names of the geoms the feet walk on."""
-    return {"flat": ["floor"], "bumps": ["floor", _NAME]}.get(terrain.kind, ["floor", _OBSTACLE])
+    return list(KINDS[terrain.kind].geoms)
 
 
 def fill(model: mujoco.MjModel, terrain: Terrain) -> None:
     """Write the terrain's heights into a compiled model's height field (nothing without one)."""
-    if terrain.kind != "bumps":
-        return
-    field = model.hfield(_NAME)
-    start, size = int(model.hfield_adr[field.id]), int(field.nrow[0] * field.ncol[0])
-    model.hfield_data[start:start + size] = (terrain.heights() / terrain.height).ravel()
+    KINDS[terrain.kind].fill(model, terrain)

@@ -30,13 +30,15 @@ from quadlearn.simulation.kinematics import (
 from quadlearn.simulation.reach import Demands
 from quadlearn.simulation.robot import RobotConfig
 from quadlearn.simulation.terrain import Terrain
-from quadlearn.validation import number
+from quadlearn.validation import number, setting
 
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
 MAX_BATCH = 64  # trials per rollout call: bounds the memory of the trajectories (~100 MB, kept and reused)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
 SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
+# Set (to anything) to make every `Simulator.run` raise: how a test shows that a report reads and never simulates.
+NO_SIMULATION = "QUADLEARN_NO_SIMULATION"
 
 
 def fresh_seeds(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -48,12 +50,12 @@ def fresh_seeds(rng: np.random.Generator, n: int) -> np.ndarray:
 class SimulatorConfig:
     """What a trial is: its scored length, the joint noise, the settling before it, and the robot's physics."""
 
-    duration: float = 10.0  # scored part of a trial [s] (thesis section 4.3)
-    noise: float = 0.03  # joint noise: Gaussian sigma as a fraction of each actuator's control range
-    settle: float = 0.5  # time the robot stands in the gait's first pose before the scored part starts [s]
-    robot: RobotConfig = field(default_factory=RobotConfig)  # changes to the robot's physics
-    gait: GaitDesign = field(default_factory=GaitDesign)  # the crawl's fixed swing order and sway
-    terrain: Terrain = field(default_factory=Terrain)  # the ground: flat, or bumps (a height field)
+    duration: float = setting(10.0, "scored part of a trial [s] (thesis section 4.3)")
+    noise: float = setting(0.03, "joint noise: Gaussian sigma as a fraction of each actuator's control range")
+    settle: float = setting(0.5, "time the robot stands in the gait's first pose before the scored part starts [s]")
+    robot: RobotConfig = field(default_factory=RobotConfig, metadata={"help": "changes to the robot's physics"})
+    gait: GaitDesign = field(default_factory=GaitDesign, metadata={"help": "the crawl's fixed swing order and sway"})
+    terrain: Terrain = field(default_factory=Terrain, metadata={"help": "the ground: flat, or bumps (a height field)"})
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "duration", number("duration", self.duration, 0.0, above=True,
@@ -251,6 +253,8 @@ class Simulator:
 
     def run(self, policies, seeds, record: bool = False) -> Outcome:
         """Simulate one trial per (policy, seed) pair and return their Outcome (with a Recording if asked)."""
+        if os.environ.get(NO_SIMULATION):
+            raise RuntimeError(f"simulation is switched off here ({NO_SIMULATION} is set): this should only read")
         params = as_array(policies)
         seeds = _check_seeds(seeds, len(params))
         parts = [self._run_batch(params[i : i + MAX_BATCH], seeds[i : i + MAX_BATCH], record)

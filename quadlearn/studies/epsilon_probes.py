@@ -67,6 +67,6 @@ def smallest_measurable(data: dict) -> pd.Series:
 
 def table_4_1(data: dict) -> pd.DataFrame:
     """Return our Table 4.1: per parameter its unit, initial value, epsilon and smallest measurable step (the
-    bounds and their reasons are `quadlearn.experiments.space.bounds_table`)."""
+    bounds and their reasons are `quadlearn.studies.space.bounds_table`)."""
     return pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data["start"],
                          "epsilon": GaitParams.EPSILON.to_array(), "smallest measurable step": smallest_measurable(data).to_numpy()})

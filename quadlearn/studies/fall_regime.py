@@ -64,7 +64,7 @@ def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: i
             for label, policy in policies.items():
                 draw = SearchLoop(space, policy, 1, perturbations, int(rng.integers(2**32)), config.search.epsilon,
                                   config.search.lower, config.search.upper)
-                candidates, _ = draw.perturb(np.asarray(policy, dtype=float))
+                candidates = draw.perturb(np.asarray(policy, dtype=float)).policies
                 out = sim.run(candidates, fresh_seeds(rng, len(candidates)))
                 rows.append({"condition": name, "policy": label, "perturbations": len(candidates),
                              "fell": int(out.fell.sum()), "speed_mm_s": float(out.speed_mm_s.mean())})

@@ -86,6 +86,10 @@ class Study:
     measurements: tuple[Measurement, ...] = ()
     notebooks: tuple[str, ...] = ()  # the notebooks that read it (`report` checks it is finished first)
 
+    def at(self, data: str | Path = DATA, profile: str = "full", overrides: Mapping | None = None) -> StudyData:
+        """Return the study's stores and measurements under a data folder, profile and overrides (a notebook's view)."""
+        return StudyData(self, Path(data), profile, dict(overrides or {}))
+
     def configs(self, config: Config, profile: str = "full") -> dict[str, tuple[Config, ...]]:
         """Return each store's configs: the study's overrides of `config`, then the profile's."""
         return {name: tuple(override(part, PROFILES[profile]) for part in parts)
@@ -106,21 +110,25 @@ class Study:
 
     def run(self, data: str | Path = DATA, profile: str = "full", overrides: Mapping | None = None,
             progress: bool = True, measure: bool = True) -> None:
-        """Run (or resume) every grid of the study into its stores, then make its missing or stale measurements."""
+        """Run (or resume) every grid of the study into its stores, then make its missing or stale measurements
+        (the timings last, when nothing else of the study runs beside them)."""
         config = base_config(profile, overrides)
         paths = self.stores(data, config, profile)
         for name, parts in self.configs(config, profile).items():
             for part in parts:
                 run_grid(part, paths[name], progress=progress)
         if measure:
-            self.measure(data, profile, overrides, progress=progress)
+            for timing in (False, True):
+                self.measure(data, profile, overrides, progress=progress, timing=timing)
 
     def measure(self, data: str | Path = DATA, profile: str = "full", overrides: Mapping | None = None,
-                names=None, progress: bool = True) -> list[str]:
-        """Make the named measurements (default: those missing or stale) and save them; return the names made."""
+                names=None, progress: bool = True, timing: bool | None = None) -> list[str]:
+        """Make the named measurements (default: those missing or stale; only the timings, or none of them, if
+        `timing` says so) and save them; return the names made."""
         context = Context(Path(data), profile, base_config(profile, overrides))
         chosen = [self.measurement(name) for name in names] if names is not None else [
-            m for m in self.measurements if self._state(context, m) != "up to date"]
+            m for m in self.measurements if self._state(context, m) != "up to date"
+            and (timing is None or m.timing == timing)]
         for measurement in tqdm(chosen, desc=f"{self.name}: measurements", disable=not progress or not chosen):
             began = time.perf_counter()
             data_made = measurement.compute(context, **measurement.settings(profile))
@@ -148,17 +156,18 @@ class Study:
         result = {"stores": {}, "measurements": {}}
         for name, parts in self.configs(config, profile).items():
             path = paths[name]
-            traces = stores.load_traces(path) if (path / stores.CONFIG_FILE).exists() else {}
             row = {"path": path, "finished": [], "partial": [], "missing": [], "trials": 0, "minutes": 0.0}
+            stored = set(stores.stored_cells(path)) if (path / stores.CONFIG_FILE).exists() else set()
+            for cell in stored:
+                _, trials, seconds = stores.cell_summary(path, cell)
+                row["trials"] += trials
+                row["minutes"] = max(row["minutes"], seconds / 60)
             for part in parts:
                 for cell in cells(part):
-                    trace = traces.get(cell)
-                    state = ("missing" if trace is None else "finished"
-                             if trace.iterations >= part.search.iterations else "partial")
+                    iterations = stores.cell_summary(path, cell)[0] if cell in stored else -1
+                    state = ("missing" if iterations < 0 else "finished" if iterations >= part.search.iterations
+                             else "partial")
                     row[state].append(cell)
-            for trace in traces.values():
-                row["trials"] += int(sum(trace.new_trials) + sum(trace.measure_trials))
-                row["minutes"] = max(row["minutes"], trace.seconds[-1] / 60)
             result["stores"][name] = row
         context = Context(Path(data), profile, config)
         result["measurements"] = {m.name: self._state(context, m) for m in self.measurements}
@@ -194,6 +203,41 @@ class Study:
         if record is None or not stores.measurement_path(self._folder(context), measurement.name).exists():
             return "missing"
         return "up to date" if record["key"] == _json(self._key(context, measurement)) else "stale"
+
+
+@dataclass(frozen=True)
+class StudyData:
+    """A study under one data folder, profile and overrides: what a notebook reads."""
+
+    study: Study
+    data: Path
+    profile: str
+    overrides: dict
+
+    @property
+    def config(self) -> Config:
+        """Return the base config (the profile's and the overrides' changes applied)."""
+        return base_config(self.profile, self.overrides)
+
+    def run(self, progress: bool = False) -> None:
+        """Run (or resume) the study's grids and make its missing measurements."""
+        self.study.run(self.data, self.profile, self.overrides, progress=progress)
+
+    def load(self, name: str) -> dict:
+        """Return a saved measurement (raise Unfinished if it is missing or stale)."""
+        return self.study.load(self.data, name, self.profile, self.overrides)
+
+    def source(self, name: str) -> Path:
+        """Return where a measurement is saved."""
+        return stores.measurement_path(self.data / self.study.folder, self.study.measurement(name).name)
+
+    def stores(self) -> dict[str, Path]:
+        """Return the study's stores that exist, by name."""
+        return Context(self.data, self.profile, self.config).stores(self.study.name)
+
+    def store(self, name: str = "") -> Path:
+        """Return one of the study's stores (its only one by default)."""
+        return self.study.stores(self.data, self.config, self.profile)[name]
 
 
 def _digest(value) -> str:

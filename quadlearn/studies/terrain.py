@@ -43,13 +43,11 @@ from quadlearn.studies.search_analysis import falls_during_search
 BUMP_HEIGHTS = (0.05, 0.10, 0.15, 0.20, 0.25)  # [m]: 0.07 to 0.36 leg lengths
 TRAINING_BUMPS = Terrain("bumps", height=0.15, variants=16, seed=0)  # 0.21 leg lengths, issue 12's target height
 HELD_OUT_SEED = 1000  # evaluation fields start at this seed: none of them is a training field
-_BUMPS = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": TRAINING_BUMPS.height,
-          "simulator.terrain.variants": TRAINING_BUMPS.variants, "simulator.terrain.seed": TRAINING_BUMPS.seed}
-_TROT = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
+_BUMPS = {"simulator.terrain": TRAINING_BUMPS}
+_TROT = {"simulator.gait": TROT}
 OBSTACLE_DISTANCE = 1.0  # [m] from the start to the near face
 TRAINING_STEP = Terrain("step", height=0.12, distance=OBSTACLE_DISTANCE)  # 0.17 leg lengths
-_STEP = {"simulator.terrain.kind": "step", "simulator.terrain.height": TRAINING_STEP.height,
-         "simulator.terrain.distance": TRAINING_STEP.distance}
+_STEP = {"simulator.terrain": TRAINING_STEP}
 ITERATIONS = 100  # per run: 1000 trials
 _BASE = {"grid.models": ["nondeterministic"], "grid.learners": ["HC1"], "search.iterations": ITERATIONS}
 # Chapter 5's best two (Policy Gradient 1 does not lag Hill Climbing 1 there) and the best learner past the thesis
@@ -152,6 +150,11 @@ def farthest_on(config: Config, policies: dict[str, list], ground: Terrain, tria
     return array[int(np.argmax(distance))]
 
 
+def obstacle(kind: str, height: float) -> Terrain:
+    """Return the sweep's obstacle of a kind ("step" or "bar") and height, OBSTACLE_DISTANCE ahead."""
+    return Terrain(kind, height=height, distance=OBSTACLE_DISTANCE, depth=BAR_DEPTH)
+
+
 def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBSTACLE_HEIGHTS, trials: int = 8,
                    seed: int = 0) -> dict:
     """Return `trials` fresh trials of each named policy against a step and a bar of each height, OBSTACLE_DISTANCE
@@ -161,7 +164,7 @@ def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBST
     rows = []
     for kind in ("step", "bar"):
         for height in heights:
-            ground = Terrain(kind, height=float(height), distance=OBSTACLE_DISTANCE, depth=BAR_DEPTH)
+            ground = obstacle(kind, float(height))
             walked = _walk(config, ground, array, trials, rng)
             for k, name in enumerate(policies):
                 rows.append({"policy": name, "kind": kind, "height": float(height),
@@ -176,7 +179,7 @@ def obstacle_table(data: dict) -> pd.DataFrame:
     stopped with the torso in front of it, that got the torso past its near face but not across (the front feet
     over, the hind feet not), and that fell."""
     frame = pd.DataFrame(data["rows"])
-    far = OBSTACLE_DISTANCE + np.where(frame.kind == "bar", BAR_DEPTH, 0.0) + PAST
+    far = [obstacle(kind, height).far_edge + PAST for kind, height in zip(frame.kind, frame.height)]
     frame["crossed"] = [np.mean(np.array(d) >= f) for d, f in zip(frame.distance, far)]
     frame["stopped"] = [np.mean(np.array(d) < OBSTACLE_DISTANCE) for d in frame.distance]
     frame["past near face"] = [np.mean((np.array(d) >= OBSTACLE_DISTANCE) & (np.array(d) < f))
@@ -205,7 +208,7 @@ def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh
     ground; a gait that swings two legs at once, its best held policy, as it has two feet up by design).
     "crawl on flat, <learner>" is that learner's nondeterministic runs from the first of
     `flat_stores` (the chapter-5 grid, then the learners' store; a missing one is skipped) that has them, for each
-    of rough_terrain.BUMP_LEARNERS, read to the rough-ground grids' iteration count (rough_terrain.ITERATIONS
+    of BUMP_LEARNERS, read to the rough-ground grids' iteration count (ITERATIONS
     where none exists yet)."""
     rng = np.random.default_rng(seed)
     budget = min((store_config(path).search.iterations for path in stores.values()), default=ITERATIONS)
@@ -330,11 +333,11 @@ def search_falls_table(data: dict) -> pd.DataFrame:
 
 # Issue 12's rules, fixed here before the rough-ground grids they judge (this module:
 # Hill Climbing 1 learning the crawl and the diagonal trot on flat ground and on 15 cm bumps, 10 seeds each of
-# rough_terrain.ITERATIONS iterations (every group read to that budget), the
+# ITERATIONS iterations (every group read to that budget), the
 # nondeterministic model; the crawl on flat ground is the chapter-5 grid's). Measure "speed": each run's optimum
 # walked on the named ground (flat, or held-out bump fields), the mean over its fresh trials; "falls": the share
 # of those trials that fell. Groups "<gait> on <ground learned on>, <learner>/<ground walked>".
-# The rules of Policy Gradient 1 and TPE on bumps (rough_terrain.BUMP_LEARNERS) were added before their runs,
+# The rules of Policy Gradient 1 and TPE on bumps (BUMP_LEARNERS) were added before their runs,
 # after Hill Climbing 1's; their flat crawls are the chapter-5 grid's and the learners' store's. TPE has Hill
 # Climbing 1's trials; Policy Gradient 1, as in chapter 5, its iterations (three evaluations per policy: about
 # three times the trials).

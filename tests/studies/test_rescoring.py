@@ -3,7 +3,9 @@ import pandas as pd
 
 import quadlearn as ql
 from quadlearn.learning.models import FunctionModel
-from quadlearn.reporting.curves import curve_table, on_common_trials, rescore_curves, sampled_iterations
+from quadlearn.reporting.curves import curve_table, on_common_trials
+from quadlearn.simulation.trial import fresh_seeds
+from quadlearn.studies.rescoring import rescore_curves, sampled_iterations
 
 
 def test_sampled_iterations_include_the_start_and_the_last():
@@ -17,7 +19,7 @@ def test_a_curve_rescores_the_policy_held_at_each_sampled_iteration_against_the_
     curve = data["curves"]["PG1/deterministic/0"]
     assert curve["iterations"] == [0, 2, 3]
     assert curve["trials_simulated"] == np.cumsum(trace.new_trials)[[0, 2, 3]].tolist() == [0, 20, 30]
-    seeds = np.random.default_rng(5).integers(0, 2**63, size=9)
+    seeds = fresh_seeds(np.random.default_rng(5), 9)
     policies = np.repeat([trace.policies[i] for i in (0, 2, 3)], 3, axis=0)
     np.testing.assert_array_equal(np.array(curve["scores"]).ravel(), short_sim.run(policies, seeds).speed_mm_s)
     table = curve_table(data)

@@ -7,25 +7,24 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn.experiments import rough_terrain
-from quadlearn.reporting import terrain_results
 from quadlearn.simulation.robot import LEG_LENGTH
+from quadlearn.studies import terrain
 
 
 def obstacle_record(crossed_up_to: float) -> dict:
     """Every trial crosses each obstacle up to `crossed_up_to` [m] high and stops in front of a higher one."""
     rows = []
     for kind in ("step", "bar"):
-        far = rough_terrain.OBSTACLE_DISTANCE + (rough_terrain.BAR_DEPTH if kind == "bar" else 0) + rough_terrain.PAST
-        for height in rough_terrain.OBSTACLE_HEIGHTS:
-            distance = far + 0.1 if height <= crossed_up_to else rough_terrain.OBSTACLE_DISTANCE - 0.3
+        far = terrain.OBSTACLE_DISTANCE + (terrain.BAR_DEPTH if kind == "bar" else 0) + terrain.PAST
+        for height in terrain.OBSTACLE_HEIGHTS:
+            distance = far + 0.1 if height <= crossed_up_to else terrain.OBSTACLE_DISTANCE - 0.3
             rows.append({"policy": "gait", "kind": kind, "height": float(height), "distance": [distance] * 4,
                          "fell": [False] * 4})
     return {"rows": rows, "policies": {"gait": [0.6, 1.0, 0.2, 0.1, 0.1, 0.3]}, "trials": 4, "seed": 0}
 
 
 def test_the_highest_obstacle_crossed_and_what_stops_the_gait_at_the_next():
-    table = rough_terrain.obstacle_table(obstacle_record(0.2)).set_index("obstacle")
+    table = terrain.obstacle_table(obstacle_record(0.2)).set_index("obstacle")
     assert table.loc["step", "highest crossed [m]"] == 0.2
     assert table.loc["bar", "highest crossed [leg lengths]"] == pytest.approx(0.2 / LEG_LENGTH)
     assert table.loc["bar", "next height [m]"] == 0.24 and table.loc["bar", "next: stopped in front (share)"] == 1
@@ -33,11 +32,11 @@ def test_the_highest_obstacle_crossed_and_what_stops_the_gait_at_the_next():
     astride = obstacle_record(0.2)
     for row in astride["rows"]:
         if row["height"] > 0.2:
-            row["distance"] = [rough_terrain.OBSTACLE_DISTANCE + 0.4] * 4  # front feet over, hind feet not
-    table = rough_terrain.obstacle_table(astride).set_index("obstacle")
+            row["distance"] = [terrain.OBSTACLE_DISTANCE + 0.4] * 4  # front feet over, hind feet not
+    table = terrain.obstacle_table(astride).set_index("obstacle")
     assert table.loc["step", "next: past the near face only (share)"] == 1
     assert table.loc["step", "next: stopped in front (share)"] == 0 and table.loc["step", "highest crossed [m]"] == 0.2
-    assert rough_terrain.obstacle_table(obstacle_record(0.0)).loc[0, "highest crossed [m]"] == 0.0
+    assert terrain.obstacle_table(obstacle_record(0.0)).loc[0, "highest crossed [m]"] == 0.0
 
 
 def transfer_record(speeds: dict[tuple[str, str], float], seeds: int = 10) -> dict:
@@ -57,9 +56,9 @@ SPEEDS = {("crawl on flat, HC1", "flat"): 500, ("crawl on flat, HC1", "bumps"): 
 
 def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
     data = transfer_record(SPEEDS)
-    table = terrain_results.transfer_table(data).set_index("group")
+    table = terrain.transfer_table(data).set_index("group")
     assert table.loc["crawl on flat, HC1", "kept on bumps (share of flat)"] == pytest.approx(0.7, abs=0.02)
-    verdicts = terrain_results.terrain_claims(data).set_index("claim").verdict
+    verdicts = terrain.terrain_claims(data).set_index("claim").verdict
     assert verdicts["The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)"] == "reproduced"
     assert verdicts["Learning on bumps pays on bumps (Hill Climbing 1, against the flat-learned crawl)"] == "reproduced"
     assert verdicts["On bumps the crawl is faster than the trot (each learned there)"] == "inconclusive"
@@ -68,7 +67,7 @@ def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
 def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
     speeds = SPEEDS | {("crawl on bumps, PG1", "bumps"): 400, ("crawl on flat, PG1", "bumps"): 400,
                        ("crawl on bumps, TPE", "bumps"): 440, ("crawl on flat, TPE", "bumps"): 300}
-    verdicts = terrain_results.terrain_claims(transfer_record(speeds)).set_index("claim").verdict
+    verdicts = terrain.terrain_claims(transfer_record(speeds)).set_index("claim").verdict
     assert verdicts["On bumps Hill Climbing 1 beats Policy Gradient 1 (each learned there)"] == "reproduced"
     assert verdicts["On bumps TPE beats Hill Climbing 1 (each learned there)"] == "not reproduced"
     assert verdicts["Learning on bumps pays on bumps (TPE, against the flat-learned crawl)"] == "reproduced"
@@ -76,12 +75,13 @@ def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
         "inconclusive")
 
 
+@pytest.mark.slow
 def test_each_bump_learners_flat_crawl_is_read_from_the_stores_that_have_it_a_missing_one_skipped(tmp_path):
-    data = Path(__file__).resolve().parents[1] / "figures" / "data"
-    optima = terrain_results.learned_optima([data / "grid", tmp_path / "no store", data / "learners"], {},
-                                            fresh_trials=1)
-    assert set(optima) == {f"crawl on flat, {name}" for name in rough_terrain.BUMP_LEARNERS}
-    assert all(len(runs) == 10 for runs in optima.values())
+    data = Path(__file__).resolve().parents[2] / "figures" / "data"
+    learned = terrain.learned_optima([data / "grid", tmp_path / "no store", data / "learners"], {}, fresh_trials=1)
+    assert set(learned["policies"]) == {f"crawl on flat, {name}" for name in terrain.BUMP_LEARNERS}
+    assert all(len(runs) == 10 for runs in learned["policies"].values())
+    assert all(ql.GaitDesign(**design).single_step for design in learned["designs"].values())
 
 
 def test_the_best_run_is_the_fastest_on_the_named_ground():
@@ -89,20 +89,22 @@ def test_the_best_run_is_the_fastest_on_the_named_ground():
     for row in data["rows"]:
         if row["group"] == "crawl on bumps, HC1" and row["ground"] == "bumps" and row["seed"] == 7:
             row["speed"] = [900.0] * 4
-    assert terrain_results.best_run(data, "crawl on bumps, HC1", "bumps")[1] == pytest.approx(1.07)
+    assert terrain.best_run(data, "crawl on bumps, HC1", "bumps")[1] == pytest.approx(1.07)
     with pytest.raises(ValueError, match="no runs of 'trot on flat, HC1' on 'bumps'"):
-        terrain_results.best_run(data, "trot on flat, HC1", "bumps")
+        terrain.best_run(data, "trot on flat, HC1", "bumps")
 
 
-def test_an_unknown_rough_ground_grid_names_the_grids():
-    with pytest.raises(ValueError, match="unknown rough-ground grid 'ice'; they are"):
-        rough_terrain.rough_config(ql.default_config(), "ice")
+def test_an_unknown_group_names_the_grids_and_grounds():
+    with pytest.raises(ValueError, match="no learned group 'ice', 'HC1'; the grids are"):
+        terrain.group("ice", "HC1", "flat")
+    with pytest.raises(ValueError, match="walks on \\['flat', 'bumps'\\]"):
+        terrain.group("crawl on bumps", "HC1", "mud")
 
 
 def test_the_highest_lift_stays_reachable_and_raises_the_lift():
     config = ql.default_config()
     start = np.array(config.search.start)
-    raised = rough_terrain.highest_lift(config, start)
+    raised = terrain.highest_lift(config, start)
     with ql.Simulator(config.simulator) as sim:
         assert sim.demands(raised[None]).reachable[0]
     assert raised[2] > start[2] and np.array_equal(np.delete(raised, 2), np.delete(start, 2))
@@ -111,7 +113,7 @@ def test_the_highest_lift_stays_reachable_and_raises_the_lift():
 def test_the_farthest_walker_is_chosen_on_the_ground_given():
     config = ql.override(ql.default_config(), {"simulator.duration": 4.0})
     policies = {"start": ql.GaitParams.initial().to_array().tolist(), "fast": [0.63, 1.6, 0.15, 0.15, 0.12, 0.30]}
-    assert rough_terrain.farthest_on(config, policies, ql.Terrain(), trials=2).tolist() == policies["fast"]
+    assert terrain.farthest_on(config, policies, ql.Terrain(), trials=2).tolist() == policies["fast"]
     # the 12 cm step stops the fast gait at its face; the start's shorter, slower steps get further
-    assert rough_terrain.farthest_on(config, policies, rough_terrain.TRAINING_STEP, trials=2).tolist() == (
+    assert terrain.farthest_on(config, policies, terrain.TRAINING_STEP, trials=2).tolist() == (
         policies["start"])

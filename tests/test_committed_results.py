@@ -1,0 +1,131 @@
+"""The committed results are what the committed stores, measurements and code give: nothing in figures/ is edited
+by hand, every store belongs to a study, and the saved fresh trials are what the simulator gives again."""
+
+import importlib
+import io
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import quadlearn as ql
+from quadlearn.experiments import store
+from quadlearn.experiments.config import override
+from quadlearn.experiments.grid import run_cell
+from quadlearn.experiments.store import load_grid, load_traces, open_store, store_config
+from quadlearn.provenance import ROOT
+from quadlearn.reporting import readme
+from quadlearn.reporting.notebook_runner import FIGURES
+from quadlearn.simulation.gait import BOUND_REASONS, FIELDS
+from quadlearn.simulation.trial import fresh_seeds
+from quadlearn.studies import STUDIES, chapter5, fall_regime, registry, sweeps
+
+pytestmark = pytest.mark.slow  # reads the committed stores (tens of megabytes)
+
+DATA = FIGURES / "data"
+MANIFEST = json.loads((FIGURES / "manifest.json").read_text())
+DERIVED = {name: entry for name, entry in MANIFEST.items() if "computed_by" in entry}
+
+
+@pytest.fixture(scope="module")
+def trials():
+    return STUDIES["chapter5"].load(DATA, "trials")
+
+
+@pytest.fixture(scope="module")
+def chapter5_tables(trials):
+    others = (sweeps.claim_groups(STUDIES["sweeps"].load(DATA, "trials"))
+              | fall_regime.claim_groups(STUDIES["fall_regime"].load(DATA, "trials")))
+    memo = STUDIES["chapter5"].load(DATA, "memo_wall_time")
+    return chapter5.chapter5_tables(DATA / "grid", trials) | chapter5.analysis_tables(
+        DATA / "grid", trials, others, memo, DATA / "fall_regime")
+
+
+def test_every_chapter_5_table_recomputes_from_the_committed_data(chapter5_tables):
+    for name, table in chapter5_tables.items():
+        committed = pd.read_csv(FIGURES / f"{name}.csv")
+        recomputed = pd.read_csv(io.StringIO(table.to_csv(index=False)))  # as a CSV reads it back
+        pd.testing.assert_frame_equal(recomputed, committed, check_dtype=False, rtol=1e-12, obj=name)
+
+
+@pytest.mark.parametrize("name", sorted(DERIVED))
+def test_every_derived_table_recomputes_from_its_saved_data(name):
+    module, function = DERIVED[name]["computed_by"].split(":")
+    data = json.loads((FIGURES / DERIVED[name]["source"]).read_text())
+    table = getattr(importlib.import_module(module), function)(data)
+    assert table.to_csv(index=False) == (FIGURES / name).read_text(), f"{name} differs from what its data gives"
+
+
+def test_every_committed_table_is_recomputed_by_a_test(chapter5_tables):
+    tables = {name.removesuffix(".csv") for name in MANIFEST if name.endswith(".csv")}
+    recomputed = {name.removesuffix(".csv") for name in DERIVED} | set(chapter5_tables)
+    assert tables - recomputed == {"run_times"}  # wall times of the main job: a measurement, not derived
+
+
+def test_the_manifest_and_the_artifacts_match_one_to_one():
+    for name, entry in MANIFEST.items():
+        assert (FIGURES / name).is_file(), f"manifest names a missing file: {name}"
+        assert {"notebook", "parameters", "seeds", "commit", "seconds_since_start"} <= set(entry)
+        assert entry["parameters"]["profile"] == "full"
+    on_disk = {p.relative_to(FIGURES).as_posix() for p in FIGURES.rglob("*") if p.is_file()}
+    # each store's cells are described by its config and runs files, its measurements by their keys file
+    described = {name for name in on_disk if f"/{store.CELLS}/" in name or f"/{store.MEASUREMENTS}/" in name}
+    assert on_disk - described - {"manifest.json"} == set(MANIFEST)
+
+
+def test_every_store_belongs_to_a_registered_study_and_every_study_is_finished():
+    assert registry.unowned_stores(DATA) == []
+    for name, study in STUDIES.items():
+        assert study.finished(DATA), f"{name}: {study.status(DATA)['measurements']} (run {study.command()})"
+
+
+def test_the_saved_fresh_trials_are_what_the_simulator_gives_again(trials):
+    """A sample of the saved re-scoring trials, simulated again from their saved seeds, bit for bit."""
+    grid = load_grid(DATA / "grid")
+    config = store_config(DATA / "grid")
+    runs = sorted(trials["optimum_iteration"])[::37][:3]
+    rows = [grid[(grid.algorithm + "/" + grid.model + "/" + grid.seed.astype(str) == run)
+                 & (grid.iteration == trials["optimum_iteration"][run])].iloc[0] for run in runs]
+    policies = np.repeat(np.array([row[list(FIELDS)].to_numpy(float) for row in rows]), 2, axis=0)
+    seeds = np.array([seed for run in runs for seed in trials["trial_seeds"][run][:2]])
+    with ql.Simulator(config.simulator) as sim:
+        again = sim.run(policies, seeds).speed_mm_s.reshape(-1, 2)
+    for run, scores in zip(runs, again):
+        assert scores.tolist() == trials["reevaluated"][run][:2], run
+    curves = STUDIES["chapter5"].load(DATA, "curves")
+    first = next(iter(curves["curves"]))  # the first cell's first point: the first seeds its stream drew
+    seeds = fresh_seeds(np.random.default_rng(curves["seed"]), curves["trials"])
+    start = load_traces(DATA / "grid")[tuple(first.split("/")[:2]) + (int(first.split("/")[2]),)].policies[0]
+    with ql.Simulator(config.simulator) as sim:
+        assert sim.run(np.repeat([start], curves["trials"], axis=0), seeds).speed_mm_s.tolist() == (
+            curves["curves"][first]["scores"][0])
+
+
+def test_no_chapter_5_optimum_sits_at_a_bound_that_is_not_physical(trials):
+    for run, limits in trials["limits"].items():
+        for field, sides in limits.items():
+            for direction, stop in sides.items():
+                bound = {"down": "lower", "up": "upper"}[direction]
+                assert stop != "the box" or (field, bound) in BOUND_REASONS, f"{run} sits at the box's {bound} {field}"
+
+
+def test_every_chapter_5_optimum_is_a_crawl_with_two_feet_up_less_than_5_percent_of_the_time(trials):
+    worst = {run: sum(up) / len(up) for run, up in trials["two_feet_up"].items()}
+    assert max(worst.values()) < 0.05, max(worst.items(), key=lambda item: item[1])
+
+
+def test_the_readme_tables_are_the_committed_ones():
+    text = (ROOT / "README.md").read_text()
+    assert "<!-- figures/table5-1_best_scores.md -->" in text
+    assert readme.refresh(text) == text, "README.md differs from figures/: run python -m quadlearn.reporting.readme"
+
+
+def test_the_current_code_reproduces_the_committed_store_bit_for_bit(tmp_path):
+    config = override(store_config(DATA / "grid"), {"search.iterations": 2})
+    open_store(tmp_path, config)
+    for cell in [("HC1", "deterministic", 0), ("PG2", "nondeterministic", 1)]:
+        again = run_cell(tmp_path, config, cell)
+        stored = load_traces(DATA / "grid", iterations=2)[cell]
+        assert again.policies == stored.policies and again.scores == stored.scores
+        assert again.perturbation_scores == stored.perturbation_scores

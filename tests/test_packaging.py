@@ -1,0 +1,47 @@
+"""The package declares what it imports, and the fast subset of the tests leaves the slow ones out."""
+
+import ast
+import re
+import subprocess
+import sys
+import tomllib
+from importlib.metadata import packages_distributions
+
+from quadlearn.provenance import ROOT
+
+
+def declared_distributions() -> set[str]:
+    """Return the distributions pyproject.toml names, in its dependencies and its extras (lower case)."""
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    names = project["dependencies"] + [name for extra in project["optional-dependencies"].values() for name in extra]
+    return {normal(re.split(r"[<>=\[ ]", name)[0]) for name in names}
+
+
+def normal(name: str) -> str:
+    """Return a distribution's name as the package index compares them."""
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def test_every_third_party_import_of_the_package_is_declared_in_pyproject():
+    modules = set()
+    for path in (ROOT / "quadlearn").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                modules |= {alias.name.split(".")[0] for alias in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                modules.add(node.module.split(".")[0])
+    third_party = modules - set(sys.stdlib_module_names) - {"quadlearn", "__future__"}
+    owners = packages_distributions()
+    undeclared = {module: owners.get(module) for module in third_party
+                  if not {normal(d) for d in owners.get(module, [module])} & declared_distributions()}
+    assert not undeclared, f"imported but not declared in pyproject.toml: {undeclared}"
+
+
+def test_the_fast_subset_leaves_out_the_notebooks_the_browser_the_cluster_and_the_committed_stores():
+    listed = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-m", "not slow"], cwd=ROOT,
+                            capture_output=True, text=True, check=True).stdout
+    tests = [line for line in listed.splitlines() if "::" in line]
+    assert len(tests) > 100
+    for slow in ("test_notebook_runs_under_the_quick_profile", "test_the_page_shows_the_robot", "test_dask_executor",
+                 "test_committed_results.py", "read_the_committed_studies_without_simulating"):
+        assert not any(slow in test for test in tests), f"{slow} is in the fast subset"
