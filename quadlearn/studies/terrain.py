@@ -367,15 +367,14 @@ def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
     return {STORE_NAMES[name]: (override(config, changes),) for name, changes in ROUGH_GRIDS.items()}
 
 
-def rough_stores(context: Context) -> dict[str, Path]:
-    """Return the rough-ground grids' stores that exist, by grid name."""
-    stores = context.stores("terrain")
+def rough_stores(stores: dict[str, Path]) -> dict[str, Path]:
+    """Return the rough-ground grids' stores among the terrain study's existing `stores`, by grid name."""
     return {name: stores[STORE_NAMES[name]] for name in ROUGH_GRIDS if STORE_NAMES[name] in stores}
 
 
 def _optima(context: Context, fresh_trials: int, seed: int) -> dict:
     flat = [context.store("chapter5"), context.store("learners")]
-    return learned_optima(flat, rough_stores(context), fresh_trials, seed)
+    return learned_optima(flat, rough_stores(context.stores("terrain")), fresh_trials, seed)
 
 
 def _transfer(context: Context, fields: int, trials: int, seed: int) -> dict:
