@@ -66,7 +66,7 @@ def test_scenarios_must_be_a_positive_integer(short_sim, scenarios):
 
 
 def test_models_report_which_policies_fell_and_the_memo_table_remembers_it(sim):
-    from test_trial import UNSTABLE
+    from tests.test_trial import UNSTABLE
     model = ql.DeterministicModel(sim, seed=0, scenarios=6)
     model.evaluate([UNSTABLE, GaitParams.initial()])
     fraction = model.last_falls[0]
