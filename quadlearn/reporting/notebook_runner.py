@@ -74,15 +74,15 @@ def main(names: list[str] | None = None, profile: str = "full") -> None:
         readme.main()  # the README's result tables follow figures/
 
 
-def check_studies(notebooks: list[str]) -> None:
-    """Raise Unfinished naming every unfinished cell and stale measurement of the studies these notebooks read,
-    with the command that finishes each study."""
+def check_studies(notebooks: list[str], data: str | Path = DATA) -> None:
+    """Raise Unfinished naming every unfinished cell and stale measurement of the studies these notebooks read
+    (in the data folder `data`), with the command that finishes each study."""
     problems = []
     for name in registry.in_reading_order():
         study = STUDIES[name]
         if not set(study.notebooks) & set(notebooks):
             continue
-        state = study.status()
+        state = study.status(data)
         for row in state["stores"].values():
             for kind in ("partial", "missing"):
                 if row[kind]:
@@ -93,7 +93,7 @@ def check_studies(notebooks: list[str]) -> None:
             if value != "up to date":
                 problems.append(f"{name}: measurement {measurement} is {value}")
         if problems and problems[-1].startswith(f"{name}:"):
-            problems.append(f"  finish it with: {study.command()}")
+            problems.append(f"  finish it with: {study.command(data)}")
     if problems:
         raise Unfinished("the notebooks read unfinished studies:\n" + "\n".join(problems))
 

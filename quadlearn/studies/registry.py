@@ -91,8 +91,10 @@ class Study:
         return StudyData(self, Path(data), profile, dict(overrides or {}))
 
     def configs(self, config: Config, profile: str = "full") -> dict[str, tuple[Config, ...]]:
-        """Return each store's configs: the study's overrides of `config`, then the profile's."""
-        return {name: tuple(override(part, PROFILES[profile]) for part in parts)
+        """Return each store's configs: the study's overrides of the base `config`, then the profile's, then the
+        settings in which `config` differs from the profile's base (a user's overrides win)."""
+        mine = _overrides_of(config, profile)
+        return {name: tuple(override(override(part, PROFILES[profile]), mine) for part in parts)
                 for name, parts in self.grids(config).items()}
 
     def stores(self, data: str | Path = DATA, config: Config | None = None, profile: str = "full") -> dict[str, Path]:

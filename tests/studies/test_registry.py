@@ -1,0 +1,54 @@
+"""The registry of studies and the command line on tiny data folders: bad input, status, unfinished studies."""
+
+import pytest
+
+from quadlearn.__main__ import main
+from quadlearn.experiments.config import default_config
+from quadlearn.experiments.store import open_store
+from quadlearn.reporting.notebook_runner import check_studies
+from quadlearn.studies import STUDIES, Unfinished, registry
+
+
+def test_run_of_an_unknown_study_names_the_known_ones_and_exits_2(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["run", "chapter6"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "unknown study 'chapter6'" in err and all(name in err for name in STUDIES)
+
+
+def test_status_lists_a_store_that_belongs_to_no_study(tmp_path, capsys):
+    open_store(tmp_path / "stray", default_config())
+    main(["status", "--data", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert "belongs to no study" in out and "stray" in out
+    assert registry.unowned_stores(tmp_path) == [tmp_path / "stray"]
+
+
+def test_report_of_an_unfinished_study_names_the_missing_cells_and_the_command(tmp_path):
+    with pytest.raises(Unfinished) as error:
+        check_studies(["05_results"], tmp_path)
+    message = str(error.value)
+    assert "chapter5: 80 missing cells" in message and "HC1/deterministic/0" in message
+    assert f"python -m quadlearn run chapter5 --data {tmp_path}" in message
+
+
+def test_a_missing_measurement_is_refused_with_the_command_that_makes_it(tmp_path):
+    with pytest.raises(Unfinished, match="measurement 'trials' is missing; make it with: python -m quadlearn run"):
+        STUDIES["sweeps"].load(tmp_path, "trials")
+    with pytest.raises(ValueError, match="has no measurement 'nothing'"):
+        STUDIES["sweeps"].load(tmp_path, "nothing")
+
+
+def test_a_users_overrides_win_over_the_profiles_and_a_grown_store_makes_its_measurements_stale(tmp_path):
+    study = STUDIES["chapter5"]
+    small = {"grid.learners": ["HC1"], "grid.models": ["deterministic"], "simulator.duration": 0.5}
+    study.run(tmp_path, "quick", small, progress=False, measure=False)
+    study.measure(tmp_path, "quick", small, names=["curves"], progress=False)
+    assert study.status(tmp_path, "quick", small)["measurements"]["curves"] == "up to date"
+    longer = small | {"search.iterations": 3}  # the quick profile's is 2: the override wins
+    configs = study.configs(registry.base_config("quick", longer), "quick")[""]
+    assert configs[0].search.iterations == 3 and configs[0].simulator.duration == 0.5
+    study.run(tmp_path, "quick", longer, progress=False, measure=False)
+    assert study.status(tmp_path, "quick", longer)["measurements"]["curves"] == "stale"
+    assert study.status(tmp_path, "quick", longer)["stores"][""]["finished"] == [("HC1", "deterministic", 0)]
