@@ -55,9 +55,8 @@ class Artifacts:
         if source is None:
             source = self.data(data, data_name or name)
         table = function(json.loads(json.dumps(data)))  # exactly what a later reader of the file gets
-        relative = Path(os.path.relpath(Path(source).resolve(), self.output_dir.resolve())).as_posix()
         self.table(table, name, floatfmt, computed_by=f"{function.__module__}:{function.__qualname__}",
-                   source=relative)
+                   source=self._relative(source))
         return table
 
     def data(self, obj, name: str) -> Path:
@@ -71,10 +70,15 @@ class Artifacts:
         """Record a file written some other way (a playback page, a video) in the manifest; return its path."""
         return self._record(Path(path))
 
+    def _relative(self, path: str | Path) -> str:
+        """Return a file's name as the manifest keeps it: relative to the output folder (a store's file in another
+        data folder with "../")."""
+        return Path(os.path.relpath(Path(path).resolve(), self.output_dir.resolve())).as_posix()
+
     def _record(self, path: Path, **extra: str) -> Path:
         manifest_path = self.output_dir / MANIFEST
         manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
-        manifest[path.resolve().relative_to(self.output_dir.resolve()).as_posix()] = {
+        manifest[self._relative(path)] = {
             "notebook": self.notebook, "parameters": self.parameters, "seeds": self.seeds, "commit": self.commit,
             "written": datetime.now(UTC).isoformat(timespec="seconds"),
             "seconds_since_start": round(time.perf_counter() - self._started, 1), **extra}
