@@ -9,9 +9,6 @@ simulations the search ran (memo-table answers and record-only measurements excl
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
@@ -37,11 +34,3 @@ def on_common_trials(table: pd.DataFrame, points: int = 60) -> tuple[np.ndarray,
         index = np.searchsorted(run["trials simulated"].to_numpy(), axis, side="right") - 1
         held.append(run["re-scored [mm/s]"].to_numpy()[np.clip(index, 0, None)])
     return axis, np.array(held)
-
-
-CURVES = "chapter5_curves"  # data/chapter5_curves.json beside the figures: what notebook 05 re-scored
-
-
-def load_curves(output_dir: str | Path) -> pd.DataFrame:
-    """Return the curve table of the re-scored curves notebook 05 saved beside its figures."""
-    return curve_table(json.loads((Path(output_dir) / "data" / f"{CURVES}.json").read_text()))

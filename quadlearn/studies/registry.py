@@ -282,15 +282,6 @@ def study(name: str) -> Study:
     return _REGISTRY[name]
 
 
-def owner(path: str | Path, data: str | Path = DATA) -> str | None:
-    """Return the name of the study one of whose stores lies at `path`, or None."""
-    path = Path(path).resolve()
-    for name, entry in _REGISTRY.items():
-        if any(p.resolve() == path for p in entry.stores(data).values()):
-            return name
-    return None
-
-
 def in_reading_order() -> list[str]:
     """Return every study's name, each after the studies its measurements read."""
     order: list[str] = []
