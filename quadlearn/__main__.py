@@ -15,23 +15,18 @@ from __future__ import annotations
 
 import argparse
 import sys
-import typing
 
-from quadlearn.experiments.config import CELL_SETTINGS, PROFILES, default_config, setting_help, setting_types, settings
+from quadlearn.experiments.__main__ import Parser, add_setting_flags
+from quadlearn.experiments.config import PROFILES
 from quadlearn.experiments.grid import DamagedCells
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> typing.NoReturn:
-        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def parser() -> argparse.ArgumentParser:
     """Return the command line's parser: the subcommands run, status and report."""
     from quadlearn.studies import DATA, STUDIES
 
-    top = _Parser(prog="python -m quadlearn", description=__doc__.splitlines()[0], allow_abbrev=False)
-    commands = top.add_subparsers(dest="command", parser_class=_Parser)
+    top = Parser(prog="python -m quadlearn", description=__doc__.splitlines()[0], allow_abbrev=False)
+    commands = top.add_subparsers(dest="command", parser_class=Parser)
     run = commands.add_parser("run", help="run (resume) a study, then make its missing measurements",
                               allow_abbrev=False)
     run.add_argument("study", help=f"one of {', '.join(STUDIES)}, or all")
@@ -39,14 +34,7 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--profile", choices=list(PROFILES), default="full",
                      help="'quick' shrinks the trial length, iterations and seeds (its overrides come first)")
     run.add_argument("--no-progress", action="store_true", help="no progress bars")
-    defaults, meanings = settings(default_config()), setting_help()
-    for name, kind in setting_types().items():
-        if name in CELL_SETTINGS:
-            continue  # a study sets them per cell (its grids' learners and models)
-        many = typing.get_origin(kind) is tuple
-        shown = " ".join(map(str, defaults[name])) if many else defaults[name]
-        run.add_argument(f"--{name}", nargs="+" if many else None, default=None, metavar="VALUE",
-                         help=f"{meanings[name]} (default: {shown})".lstrip())
+    add_setting_flags(run)
     status = commands.add_parser("status", help="every study's cells and measurements")
     status.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/data)")
     report = commands.add_parser("report", help="run notebooks through papermill")

@@ -25,28 +25,34 @@ from quadlearn.experiments.config import (
 from quadlearn.experiments.grid import DamagedCells, run_grid
 
 
-class _Parser(argparse.ArgumentParser):
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line and exit status 2."""
+
     def error(self, message: str) -> typing.NoReturn:
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def add_setting_flags(parse: argparse.ArgumentParser) -> None:
+    """Add one flag per setting of the config (but those a grid sets per cell), with its meaning and default."""
+    defaults, meanings = settings(default_config()), setting_help()
+    for name, kind in setting_types().items():
+        if name in CELL_SETTINGS:
+            continue  # the grid sets them per cell (--grid.learners, --grid.models)
+        many = typing.get_origin(kind) is tuple
+        shown = " ".join(map(str, defaults[name])) if many else defaults[name]
+        parse.add_argument(f"--{name}", nargs="+" if many else None, default=None, metavar="VALUE",
+                           help=f"{meanings[name]} (default: {shown})".lstrip())
+
+
 def parser() -> argparse.ArgumentParser:
     """Return the command line's parser: --store, --profile, --threads and one flag per setting."""
-    defaults, meanings = settings(default_config()), setting_help()
-    parse = _Parser(prog="python -m quadlearn.experiments", description=__doc__.splitlines()[0], allow_abbrev=False)
+    parse = Parser(prog="python -m quadlearn.experiments", description=__doc__.splitlines()[0], allow_abbrev=False)
     parse.add_argument("--store", required=True, help="the store folder (created, or resumed if it exists)")
     parse.add_argument("--profile", choices=list(PROFILES), default="full",
                        help="'quick' shrinks the trial length, iterations and seeds (its overrides come first)")
     parse.add_argument("--threads", type=int, default=None, help="simulation threads (default: every core)")
     parse.add_argument("--no-progress", action="store_true", help="no progress bar")
-    for name, kind in setting_types().items():
-        if name in CELL_SETTINGS:
-            continue  # the grid sets them per cell (--grid.learners, --grid.models)
-        many = typing.get_origin(kind) is tuple
-        default = defaults[name]
-        shown = " ".join(map(str, default)) if many else default
-        parse.add_argument(f"--{name}", nargs="+" if many else None, default=None, metavar="VALUE",
-                           help=f"{meanings[name]} (default: {shown})".lstrip())
+    add_setting_flags(parse)
     return parse
 
 

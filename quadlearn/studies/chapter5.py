@@ -31,7 +31,7 @@ from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies import fall_regime, proxy, search_analysis, space, sweeps
 from quadlearn.studies.registry import Context, Measurement, Study, register
-from quadlearn.studies.rescoring import _key, best_policy, finished_traces, optima, rescore_curves, rescored_optima
+from quadlearn.studies.rescoring import best_policy, finished_traces, optima, rescore_curves, rescored_optima, run_key
 
 MM_PER_INCH = 25.4
 THESIS_INITIAL_MM_S = 67.0  # simulated Aibo, hand-tuned gait (section 5.1.1)
@@ -73,7 +73,7 @@ def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
             runs = best[(best.algorithm == algorithm) & (best.model == model)]
             if runs.empty:
                 continue
-            keys = [_key(row) for row in runs.itertuples()]
+            keys = [run_key(row) for row in runs.itertuples()]
             fresh = np.array([np.mean(trials["reevaluated"][key]) for key in keys])
             up = np.array([np.mean(trials["two_feet_up"][key]) for key in keys])
             low, high = mean_interval(fresh) if len(fresh) > 1 else (np.nan, np.nan)
@@ -140,7 +140,7 @@ def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
         for field in FIELDS:
             row = {"algorithm": algorithm, "model": model, "parameter": field, "runs": len(runs)}
             for direction in ("down", "up"):
-                stops = Counter(trials["limits"][_key(r)][field][direction] for r in runs.itertuples())
+                stops = Counter(trials["limits"][run_key(r)][field][direction] for r in runs.itertuples())
                 stops.pop("", None)
                 row[f"stopped {direction}"] = sum(stops.values())
                 row[f"{direction}: by"] = ", ".join(f"{name} ({count})" for name, count in stops.most_common())
@@ -177,9 +177,9 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarra
               np.array(trials["proxy_start"])}
     for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
         runs = runs.sort_values("seed")
-        groups[group(algorithm, model)] = np.array([np.mean(trials["reevaluated"][_key(r)]) for r in runs.itertuples()])
+        groups[group(algorithm, model)] = np.array([np.mean(trials["reevaluated"][run_key(r)]) for r in runs.itertuples()])
         if algorithm == "HC1":
-            groups[group("HC1", model, "on the proxy")] = np.array([np.mean(trials["proxy_runs"][_key(r)])
+            groups[group("HC1", model, "on the proxy")] = np.array([np.mean(trials["proxy_runs"][run_key(r)])
                                                                      for r in runs.itertuples()])
     for model in MODELS:
         hc1 = best[(best.algorithm == "HC1") & (best.model == model)][list(FIELDS)].to_numpy() / eps
@@ -196,7 +196,7 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarra
     for name, (algorithm, model, seeds) in sweeps.GRID_REFERENCES.items():
         runs = best[(best.algorithm == algorithm) & (best.model == model) & best.seed.isin(seeds)].sort_values("seed")
         if len(runs):
-            groups[sweeps.group(name)] = np.array([np.mean(trials["reevaluated"][_key(r)]) for r in runs.itertuples()])
+            groups[sweeps.group(name)] = np.array([np.mean(trials["reevaluated"][run_key(r)]) for r in runs.itertuples()])
     groups |= others or {}
     tilts = [search_analysis.gradient_tilt(trace, np.array(trace.settings["epsilon"]), seed)
              for (algorithm, _, seed), trace in sorted((fall_traces or {}).items()) if algorithm == "PG1"]
@@ -223,7 +223,7 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, 
         start = sim.run([initial] * (4 * trials), fresh_seeds(rng, 4 * trials)).speed_mm_s
         chosen = rescored_optima(sim, grid, trials, rng)
         best = optima(grid, chosen)
-        keys = [_key(row) for row in best.itertuples()]
+        keys = [run_key(row) for row in best.itertuples()]
         limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, best[list(FIELDS)].to_numpy())}
     hc1 = best[best.algorithm == "HC1"]
     cut = np.array([proxy.proxy_speed(GaitParams(*p), initial).to_array() for p in hc1[list(FIELDS)].to_numpy()])
@@ -234,12 +234,12 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, 
     on_proxy = transfer.speed_mm_s.reshape(-1, proxy_trials)
     proxy_falls = transfer.fell.reshape(-1, proxy_trials).sum(axis=1)
     optimum, optimum_row = best_policy(hc1)
-    hc1_keys = [_key(row) for row in hc1.itertuples()]
+    hc1_keys = [run_key(row) for row in hc1.itertuples()]
     return {"start": start.tolist(), **chosen, "limits": limits, "proxy_start": on_proxy[0].tolist(),
             "proxy_runs": dict(zip(hc1_keys, on_proxy[1:].tolist())),
             "proxy_falls": {"start": int(proxy_falls[0]), **dict(zip(hc1_keys, proxy_falls[1:].tolist()))},
             "proxy_policies": dict(zip(hc1_keys, cut.tolist())), "optimum": optimum.to_array().tolist(),
-            "optimum_run": _key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
+            "optimum_run": run_key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
 
 
 

@@ -36,7 +36,8 @@ def best_per_run(grid: pd.DataFrame) -> pd.DataFrame:
 CRAWL_LIMIT = 0.05
 
 
-def _key(row) -> str:
+def run_key(row) -> str:
+    """Return how measurements name a run: "<learner>/<model>/<seed>"."""
     return f"{row.algorithm}/{row.model}/{row.seed}"
 
 
