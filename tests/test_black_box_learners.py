@@ -44,7 +44,7 @@ def parzen(model, trials, size=None, seed=0, **more):
 LEARNERS = {"CMA": cma, "CMA-NH": cma_noise_handling, "TPE": parzen}
 
 
-@pytest.mark.parametrize("name, seed", [("CMA", 3), ("CMA-NH", 0), ("TPE", 0)])
+@pytest.mark.parametrize("name, seed", [("CMA", 3), ("CMA-NH", 0), pytest.param("TPE", 0, marks=pytest.mark.slow)])
 def test_each_gets_within_two_epsilon_of_a_known_optimum_in_400_evaluations(name, seed):
     trace = LEARNERS[name](bowl(), 400, seed=seed)
     assert (np.abs(trace.best_policy.to_array() - PEAK) <= 2 * EPS).all()
@@ -96,6 +96,7 @@ def test_cells_batched_together_in_a_grid_give_the_traces_they_give_alone(name, 
     assert (ql.load_grid(tmp_path / "together").algorithm == name).all()
 
 
+@pytest.mark.slow
 def test_the_parzen_estimator_models_the_points_it_evaluated_where_most_of_the_box_is_out_of_reach():
     def ball(policies):  # reachable within 10 epsilons of the start; the peak lies inside, the box far outside
         return Demands(np.maximum(np.linalg.norm((policies - START) / EPS, axis=1) - 10, 0) * 0.01,

@@ -1,4 +1,5 @@
 import json
+import shutil
 import subprocess
 import sys
 
@@ -17,6 +18,18 @@ CONFIG = override(default_config(), {"grid.learners": ["HC2", "PG1"], "grid.seed
 
 def table(path):
     return load_grid(path).drop(columns="seconds")
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """CONFIG's grid run once (its store and its traces); a test that changes it works on a copy."""
+    path = tmp_path_factory.mktemp("finished")
+    return path, run_grid(CONFIG, path, progress=False)
+
+
+def copy_of(finished, path):
+    shutil.copytree(finished[0], path, dirs_exist_ok=True)
+    return path
 
 
 def test_overrides_change_exactly_the_named_settings():
@@ -45,8 +58,7 @@ def test_bad_settings_name_the_value_and_what_is_allowed(overrides, message):
         override(default_config(), overrides)
 
 
-def test_grid_interrupted_and_resumed_equals_the_uninterrupted_grid(tmp_path, monkeypatch):
-    run_grid(CONFIG, tmp_path / "whole", progress=False)
+def test_grid_interrupted_and_resumed_equals_the_uninterrupted_grid(tmp_path, monkeypatch, finished):
     original, writes = store.Journal.append, []
 
     def interrupting(self, record):
@@ -59,15 +71,16 @@ def test_grid_interrupted_and_resumed_equals_the_uninterrupted_grid(tmp_path, mo
     with pytest.raises(KeyboardInterrupt):
         run_grid(CONFIG, tmp_path / "resumed", progress=False)
     monkeypatch.setattr(store.Journal, "append", original)
-    assert 0 < len(load_grid(tmp_path / "resumed")) < len(load_grid(tmp_path / "whole"))
+    assert 0 < len(load_grid(tmp_path / "resumed")) < len(load_grid(finished[0]))
     run_grid(CONFIG, tmp_path / "resumed", progress=False)
-    pd.testing.assert_frame_equal(table(tmp_path / "resumed"), table(tmp_path / "whole"))
+    pd.testing.assert_frame_equal(table(tmp_path / "resumed"), table(finished[0]))
 
 
-def test_growing_the_iterations_continues_every_cell_bit_for_bit(tmp_path):
+@pytest.mark.slow
+def test_growing_the_iterations_continues_every_cell_bit_for_bit(tmp_path, finished):
     longer = override(CONFIG, {"search.iterations": 5})
     run_grid(longer, tmp_path / "long", progress=False)
-    run_grid(CONFIG, tmp_path / "grown", progress=False)
+    copy_of(finished, tmp_path / "grown")
     run_grid(longer, tmp_path / "grown", progress=False)
     pd.testing.assert_frame_equal(table(tmp_path / "grown"), table(tmp_path / "long"))
     fewer = run_grid(override(CONFIG, {"search.iterations": 2}), tmp_path / "grown", progress=False)
@@ -84,8 +97,8 @@ def test_dask_executor_gives_the_same_traces_as_the_local_run(tmp_path):
     pd.testing.assert_frame_equal(table(tmp_path / "dask"), table(tmp_path / "local"))
 
 
-def test_a_store_of_another_config_is_refused_and_left_untouched(tmp_path):
-    run_grid(CONFIG, tmp_path, progress=False)
+def test_a_store_of_another_config_is_refused_and_left_untouched(tmp_path, finished):
+    copy_of(finished, tmp_path)
     before = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
     assert store.store_key(CONFIG) == store.store_key(override(CONFIG, {"grid.seeds": [4], "search.iterations": 9}))
     with pytest.raises(ValueError, match=r"made by another config \(differs in simulator.noise: 0.03 there, 0.05 here"):
@@ -93,20 +106,19 @@ def test_a_store_of_another_config_is_refused_and_left_untouched(tmp_path):
     assert {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()} == before
 
 
-def test_a_finished_grid_runs_no_more_trials(tmp_path, monkeypatch):
-    first = run_grid(CONFIG, tmp_path, progress=False)
+def test_a_finished_grid_runs_no_more_trials(tmp_path, monkeypatch, finished):
+    copy_of(finished, tmp_path)
     monkeypatch.setattr(grid, "Simulator", None)  # building a simulator would now fail
-    assert run_grid(CONFIG, tmp_path, progress=False) == first
+    assert run_grid(CONFIG, tmp_path, progress=False) == finished[1]
 
 
-def test_an_unfinished_last_line_is_dropped_and_that_iteration_runs_again(tmp_path):
-    whole = run_grid(CONFIG, tmp_path / "whole", progress=False)
-    run_grid(CONFIG, tmp_path / "torn", progress=False)
+def test_an_unfinished_last_line_is_dropped_and_that_iteration_runs_again(tmp_path, finished):
+    copy_of(finished, tmp_path / "torn")
     path = store.cell_path(tmp_path / "torn", ("HC2", "deterministic", 0))
     lines = path.read_bytes().splitlines(keepends=True)
     path.write_bytes(b"".join(lines[:-1]) + lines[-1][:40])  # the last write stopped half-way
     again = run_grid(CONFIG, tmp_path / "torn", progress=False)
-    assert [t.scores for t in again.values()] == [t.scores for t in whole.values()]
+    assert [t.scores for t in again.values()] == [t.scores for t in finished[1].values()]
 
 
 def test_a_damaged_cell_is_reported_with_its_path_and_rebuild_command_and_the_others_run(tmp_path):
@@ -124,8 +136,8 @@ def test_a_damaged_cell_is_reported_with_its_path_and_rebuild_command_and_the_ot
         load_grid(tmp_path)
 
 
-def test_load_grid_is_a_tidy_table_with_one_row_per_iteration(tmp_path):
-    run_grid(CONFIG, tmp_path, progress=False)
+def test_load_grid_is_a_tidy_table_with_one_row_per_iteration(finished):
+    tmp_path = finished[0]
     frame = load_grid(tmp_path)
     assert len(frame) == 4 * (CONFIG.search.iterations + 1)
     assert {"algorithm", "model", "seed", "iteration", "score", "best_score", "shoulder_height"} <= set(frame.columns)
@@ -148,8 +160,9 @@ def test_the_command_line_reports_a_bad_setting_in_one_line_and_exits_2(tmp_path
     assert err.count("\n") == 1 and message in err and "Traceback" not in err
 
 
-def test_the_command_line_refuses_a_store_of_another_config_and_lists_every_setting(tmp_path):
-    run_grid(CONFIG, tmp_path, progress=False)
+@pytest.mark.slow
+def test_the_command_line_refuses_a_store_of_another_config_and_lists_every_setting(tmp_path, finished):
+    copy_of(finished, tmp_path)
     command = [sys.executable, "-m", "quadlearn.experiments", "--store", str(tmp_path), "--no-progress",
                "--simulator.duration", "2.0", "--grid.learners", "HC2", "PG1", "--grid.seeds", "0"]
     result = subprocess.run(command, capture_output=True, text=True, check=False)

@@ -10,7 +10,7 @@ from quadlearn.reporting.artifacts import MANIFEST
 from quadlearn.simulation.trial import NO_SIMULATION
 from quadlearn.studies import DATA, STUDIES
 
-READERS = sorted({name for study in STUDIES.values() for name in study.notebooks})  # notebooks 05 to 08
+READERS = sorted({name for study in STUDIES.values() for name in study.notebooks})  # notebooks 03 to 08
 
 
 @pytest.mark.slow
@@ -49,7 +49,7 @@ def test_ci_runs_exactly_the_readmes_test_command():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", READERS)
-def test_the_chapter_5_to_8_notebooks_read_the_committed_studies_without_simulating(name, tmp_path, monkeypatch):
+def test_the_reading_notebooks_read_the_committed_studies_without_simulating(name, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.setenv(NO_SIMULATION, "1")  # the kernel inherits it: any Simulator.run there raises
     path = notebooks.NOTEBOOK_DIR / f"{name}.ipynb"

@@ -7,6 +7,8 @@ import sys
 import tomllib
 from importlib.metadata import packages_distributions
 
+import pytest
+
 from quadlearn.provenance import ROOT
 
 
@@ -37,6 +39,7 @@ def test_every_third_party_import_of_the_package_is_declared_in_pyproject():
     assert not undeclared, f"imported but not declared in pyproject.toml: {undeclared}"
 
 
+@pytest.mark.slow
 def test_the_fast_subset_leaves_out_the_notebooks_the_browser_the_cluster_and_the_committed_stores():
     listed = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-m", "not slow"], cwd=ROOT,
                             capture_output=True, text=True, check=True).stdout

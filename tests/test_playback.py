@@ -89,6 +89,7 @@ def test_capsules_are_a_cylinder_and_two_spheres(recorded):
     assert type(torso[0][0]).__name__ == "Ellipsoid"
 
 
+@pytest.mark.slow
 def test_rendered_frames_show_the_robot():
     code = ("import quadlearn as ql, numpy as np\n"
             "from quadlearn.reporting import playback, render\n"
@@ -104,6 +105,7 @@ def test_rendered_frames_show_the_robot():
     assert int(count) == 2 and float(spread) > 5
 
 
+@pytest.mark.slow
 def test_importing_quadlearn_leaves_mujoco_gl_as_it_was():
     code = "import os, quadlearn.simulation.trial; print(os.environ.get('MUJOCO_GL', 'unset'))"
     for value in (None, "osmesa"):
@@ -141,6 +143,7 @@ def test_the_page_on_rough_ground_shows_the_robot_and_the_ground(on_bumps, tmp_p
     assert lower.std() > 8
 
 
+@pytest.mark.slow
 def test_rendered_frames_show_the_ground_as_it_is():
     code = ("import quadlearn as ql, numpy as np\n"
             "from quadlearn.reporting import playback, render\n"

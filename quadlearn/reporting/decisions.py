@@ -180,7 +180,6 @@ def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-
 def median_within(values, limit: float, seed: int = 0, resamples: int = RESAMPLES,
                   level: float = LEVEL) -> tuple[float, float, float, str]:
     """Return the median of `values` (one per seed; inf for "not reached"), its percentile bootstrap interval,

@@ -53,14 +53,6 @@ _DIRECTION_WORDS = {"shoulder_height": ("higher", "lower"), "speed": ("higher", 
 ALGORITHMS = {name: LEARNERS[name].title for name in THESIS_LEARNERS}  # chapter 5's tables and claims
 
 
-
-
-
-
-
-
-
-
 def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
     """Return Table 5.1: per algorithm and model, the held score of each run's optimum (`optima`: its best held
     policy that is a crawl) over seeds and those optima re-scored
@@ -242,20 +234,12 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, 
             "optimum_run": run_key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
 
 
-
-
-
-
-
-
 def chapter5_tables(store: str | Path, trials: dict) -> dict[str, pd.DataFrame]:
     """Return section 5.1's tables (notebook 05) by file name, from the grid store and its fresh trials."""
     grid = load_grid(store)
     return {"table5-1_best_scores": table_5_1(grid, trials),
             "table5-2_parameters": table_5_2(grid, trials, GaitParams(*store_config(store).search.start)),
             "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials)}
-
-
 
 
 def analysis_tables(store: str | Path, trials: dict, others: dict[Group, np.ndarray] | None = None,

@@ -319,6 +319,8 @@ def status_table(data: str | Path = DATA):
                          "missing": len(row["missing"]), "trials": row["trials"],
                          "wall time [min]": round(row["minutes"], 1), "measurements": made})
             made = ""
+        if not state["stores"]:
+            rows.append({"study": name, "store": "(no grid)", "measurements": made})
     for path in unowned_stores(data):
         rows.append({"study": "(none: belongs to no study)", "store": path.relative_to(Path(data)).as_posix()})
     return pd.DataFrame(rows)

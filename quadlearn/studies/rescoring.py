@@ -111,7 +111,6 @@ def finished_traces(store: str | Path) -> dict:
     return {cell: trace for cell, trace in load_traces(store).items() if trace.iterations == iterations}
 
 
-
 def sampled_iterations(iterations: int, every: int) -> list[int]:
     """Return the iterations a curve re-scores: 0, every, 2 every, ... and always the last."""
     return sorted({*range(0, iterations + 1, every), iterations})
@@ -137,6 +136,8 @@ def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], eve
                                                    "scores": scores[row:row + len(its)].tolist()}
         row += len(its)
     return {"curves": curves, "trials": trials, "every": every, "seed": seed}
+
+
 def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
     """Return the policy with the highest held score in a `load_grid` table (optionally filtered, e.g.
     algorithm="HC1", model="deterministic") and its row."""
@@ -146,6 +147,8 @@ def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
         raise ValueError(f"no rows match {where}")
     row = table.loc[table.score.idxmax()]
     return GaitParams(*row[list(FIELDS)].astype(float).tolist()), row
+
+
 def optima(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
     """Return one row per run: its optimum, the held policy `fresh_trials` chose (the highest held score that is
     a crawl, rescoring.CRAWL_LIMIT)."""

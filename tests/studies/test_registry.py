@@ -52,3 +52,14 @@ def test_a_users_overrides_win_over_the_profiles_and_a_grown_store_makes_its_mea
     study.run(tmp_path, "quick", longer, progress=False, measure=False)
     assert study.status(tmp_path, "quick", longer)["measurements"]["curves"] == "stale"
     assert study.status(tmp_path, "quick", longer)["stores"][""]["finished"] == [("HC1", "deterministic", 0)]
+
+
+def test_a_study_without_a_grid_is_listed_by_status_and_its_measurement_goes_stale_with_the_settings(tmp_path, capsys):
+    study = STUDIES["controller"]
+    study.measure(tmp_path, "quick", {"simulator.duration": 0.5}, names=["initial_gait"], progress=False)
+    data = study.load(tmp_path, "initial_gait", "quick", {"simulator.duration": 0.5})
+    assert len(data["speed_mm_s"]) == 4 and not any(data["fell"])
+    assert study.status(tmp_path, "quick", {"simulator.duration": 0.6})["measurements"]["initial_gait"] == "stale"
+    main(["status", "--data", str(tmp_path)])
+    row = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("| controller"))
+    assert "(no grid)" in row and "epsilon_probes (missing)" in row

@@ -1,0 +1,129 @@
+"""The controller's measurements (chapter 4, and chapter 3's check on the quadruped): the epsilons of Table 4.1,
+the reachable space's extent, the spread of scores under joint noise, the swing orders and the sway, each
+simulated once and saved, so notebooks 03 and 04 read them instead of simulating them on every main job.
+
+    python -m quadlearn run controller       # make (or remake) the missing measurements in figures/data/controller
+
+The study runs no grid; the sway measurement also walks chapter 5's best Hill Climbing 1 gait.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from quadlearn.experiments.config import Config
+from quadlearn.experiments.store import load_grid
+from quadlearn.learning.models import DeterministicModel, NondeterministicModel
+from quadlearn.simulation import gait
+from quadlearn.simulation.trial import Simulator
+from quadlearn.studies import epsilon_probes, gait_design, space
+from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.rescoring import best_policy
+
+BEST_HC1 = "best HC1 gait of chapter 5"  # the walked policy that comes from the chapter-5 grid
+
+
+def walked_policies(config: Config, grid_store: Path | None) -> dict[str, np.ndarray]:
+    """Return the policies the sway and the reachable intervals are measured at: the start, and chapter 5's best
+    Hill Climbing 1 gait where its grid store is given."""
+    policies = {"start": np.array(config.search.start, dtype=float)}
+    if grid_store is not None:
+        policies[BEST_HC1] = best_policy(load_grid(grid_store), algorithm="HC1")[0].to_array()
+    return policies
+
+
+def _epsilon_probes(context: Context, trials: int, start_trials: int, ladder_steps: list[int] | None,
+                    seed: int) -> dict:
+    ladders = epsilon_probes.LADDERS if ladder_steps is None else {
+        name: steps[slice(*ladder_steps)] for name, steps in epsilon_probes.LADDERS.items()}
+    with Simulator(context.config.simulator) as sim:
+        return epsilon_probes.measure_epsilons(sim, gait.GaitParams(*context.config.search.start), trials=trials,
+                                               start_trials=start_trials, ladders=ladders, seed=seed)
+
+
+def _reachable_extent(context: Context, steps: int, seed: int) -> dict:
+    with Simulator(context.config.simulator) as sim:
+        return space.reachable_extent(sim, np.array(context.config.search.start), steps=steps, seed=seed)
+
+
+def initial_gait_trials(sim: Simulator, start, trials: int) -> dict:
+    """Return `trials` trials of the start (seeds 0, 1, ...): speed in both units, heading drift and falls."""
+    out = sim.run([start] * trials, seeds=list(range(trials)))
+    return {"speed_mm_s": out.speed_mm_s.tolist(), "leg_lengths_per_s": out.leg_lengths_per_s.tolist(),
+            "heading_drift": out.heading_drift.tolist(), "fell": out.fell.tolist()}
+
+
+def noise_spread_trials(sim: Simulator, start, trials: int, scenario_counts: list[int], model_seeds: int,
+                        seed: int) -> dict:
+    """Return one nondeterministic trial each of `trials` copies of the start, and its score under `model_seeds`
+    deterministic models (seeds seed, seed + 1, ...) of each scenario count; check the memo table on the way."""
+    fresh = NondeterministicModel(sim, seed=seed).evaluate([start] * trials)
+    estimates = {}
+    for m in scenario_counts:
+        models = [DeterministicModel(sim, seed=seed + k, scenarios=m) for k in range(model_seeds)]
+        estimates[str(m)] = [float(model.evaluate([start])[0]) for model in models]
+        if models[0].evaluate([start])[0] != estimates[str(m)][0] or models[0].cache_hits != 1:
+            raise AssertionError("the deterministic model's memo table did not return the scored policy")
+    return {"fresh": fresh.tolist(), "deterministic": estimates}
+
+
+def _initial_gait(context: Context, trials: int) -> dict:
+    with Simulator(context.config.simulator) as sim:
+        return initial_gait_trials(sim, gait.GaitParams(*context.config.search.start), trials)
+
+
+def _noise_spread(context: Context, trials: int, scenario_counts: list[int], model_seeds: int, seed: int) -> dict:
+    with Simulator(context.config.simulator) as sim:
+        return noise_spread_trials(sim, gait.GaitParams(*context.config.search.start), trials, scenario_counts,
+                                   model_seeds, seed)
+
+
+def _swing_orders(context: Context, rates: list[float], trials: int, seed: int) -> dict:
+    return gait_design.order_study(context.config.simulator, np.array(context.config.search.start), rates, trials, seed)
+
+
+def _sway(context: Context, rates: list[float], sways: list[float], trials: int, seed: int) -> dict:
+    start = np.array(context.config.search.start, dtype=float)
+    policies = {f"start at {rate:g} Hz": np.where(np.arange(6) == gait.FIELDS.index("speed"), rate, start)
+                for rate in rates}
+    walked = walked_policies(context.config, context.stores("chapter5").get(""))
+    policies |= {name: policy for name, policy in walked.items() if name != "start"}
+    return gait_design.sway_study(context.config.simulator, policies, sways, trials, seed)
+
+
+def common_noise_trials(sim: Simulator, start, trials: int, seed: int) -> dict:
+    """Return chapter 3's check on the quadruped: the deterministic score (m = 1), fresh trials, and the start
+    and a neighbour one fore-step epsilon further walked on shared noise seeds (a, b) and on other seeds (a_other)."""
+    deterministic = DeterministicModel(sim, seed=seed, scenarios=1).evaluate([start])[0]
+    fresh = NondeterministicModel(sim, seed=seed).evaluate([start] * trials)
+    neighbour = start.to_array() + gait.GaitParams.EPSILON.to_array() * [0, 0, 0, 1, 0, 0]
+    shared_seeds, other_seeds = np.random.default_rng(seed).integers(0, 2**63, size=(2, trials))
+    out = sim.run([start] * (2 * trials) + [neighbour] * trials, np.concatenate([shared_seeds, other_seeds, shared_seeds]))
+    a, a_other, b = np.split(out.speed_mm_s, 3)
+    return {"deterministic": float(deterministic), "fresh": fresh.tolist(), "a": a.tolist(),
+            "a_other": a_other.tolist(), "b": b.tolist()}
+
+
+def _common_noise(context: Context, trials: int, seed: int) -> dict:
+    with Simulator(context.config.simulator) as sim:
+        return common_noise_trials(sim, gait.GaitParams(*context.config.search.start), trials, seed)
+
+
+CONTROLLER_STUDY = register(Study(
+    "controller", "The controller's epsilons, reachable space, noise and fixed choices (chapters 3 and 4)",
+    "controller", lambda config: {},
+    (Measurement("epsilon_probes", _epsilon_probes, {"trials": 8, "start_trials": 16, "ladder_steps": None, "seed": 0},
+                 {"trials": 2, "start_trials": 4, "ladder_steps": [2, 5]}),
+     Measurement("reachable_extent", _reachable_extent, {"steps": 1000, "seed": 0}, {"steps": 100}),
+     Measurement("initial_gait", _initial_gait, {"trials": 64}, {"trials": 4}),
+     Measurement("noise_spread", _noise_spread, {"trials": 64, "scenario_counts": [1, 4, 16], "model_seeds": 32, "seed": 0},
+                 {"trials": 4, "scenario_counts": [1, 4], "model_seeds": 2}),
+     Measurement("swing_orders", _swing_orders, {"rates": [0.5, 1.0, 1.5, 2.0], "trials": 6, "seed": 0},
+                 {"rates": [0.5, 1.0, 1.5], "trials": 2}),
+     Measurement("sway", _sway, {"rates": [0.8, 1.0, 1.2, 1.35], "sways": [0.0, 0.05, 0.075, 0.10, 0.125, 0.15, 0.20],
+                                 "trials": 6, "seed": 0},
+                 {"rates": [1.0, 1.35], "sways": [0.0, 0.10, 0.15], "trials": 2}, reads=("chapter5",)),
+     Measurement("common_noise", _common_noise, {"trials": 64, "seed": 0}, {"trials": 8})),
+    notebooks=("03_policy_search_by_dp", "04_controller")))
