@@ -8,9 +8,14 @@ import dataclasses
 import numpy as np
 
 
-def setting(default, meaning: str):
-    """Return a dataclass field for a config setting: its default and what it means (the command line's help)."""
-    return dataclasses.field(default=default, metadata={"help": meaning})
+NOT_ADDED = object()  # a setting's `before` when it has been there since the first stores
+
+
+def setting(default, meaning: str, before=NOT_ADDED):
+    """Return a dataclass field for a config setting: its default and what it means (the command line's help). A
+    setting added after results were saved gives `before`, the value that reproduces what was made without it:
+    at that value it is left out of the saved measurements' keys, so they stay valid (config.key_settings)."""
+    return dataclasses.field(default=default, metadata={"help": meaning, "before": before})
 
 
 def positive_int(name: str, value) -> int:

@@ -175,3 +175,12 @@ def test_the_command_line_refuses_a_store_of_another_config_and_lists_every_sett
         assert meanings[name], f"{name} has no comment beside its field to explain it"
         if name not in ("search.learner", "model.kind"):
             assert f"--{name}" in helped
+
+
+def test_a_setting_added_after_the_stores_leaves_their_keys_alone_at_the_value_that_reproduces_them():
+    from quadlearn.experiments.config import key_settings
+
+    base = key_settings(default_config())
+    assert "search.redraws" not in base and "simulator.control_limit" not in base
+    changed = key_settings(override(default_config(), {"search.redraws": 20, "simulator.control_limit": None}))
+    assert changed == base | {"search.redraws": 20, "simulator.control_limit": None}

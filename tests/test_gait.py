@@ -109,14 +109,16 @@ def test_the_design_decides_who_swings_when_and_how_far_the_body_sways():
     swaying = gait.foot_targets(GaitParams.initial().to_array()[None], cycles)[0, :, :, 1]
     start = GaitParams.initial()
     assert np.ptp(still, axis=0).max() == 0
-    assert np.ptp(swaying, axis=0).min() == pytest.approx(2 * gait.DESIGN.sway_at(start.speed))
+    assert np.ptp(swaying, axis=0).min() == pytest.approx(2 * gait.DESIGN.sway_at(start.to_array())[0])
 
 
 def test_the_sway_shrinks_above_the_cycle_rate_where_its_acceleration_reaches_the_cap():
     design = gait.GaitDesign(sway=0.15, sway_acceleration=5.0)
     corner = np.sqrt(5.0 / 0.15) / (2 * np.pi)  # Hz: full sway below, capped above
-    slow, fast = design.sway_at(np.array([0.5 * corner, 2 * corner]))
+    policies = np.repeat(GaitParams.initial().to_array()[None], 2, axis=0)
+    policies[:, 1] = 0.5 * corner, 2 * corner
+    slow, fast = design.sway_at(policies)
     assert slow == 0.15 and fast == pytest.approx(5.0 / (2 * np.pi * 2 * corner) ** 2) and fast < 0.15
-    assert gait.GaitDesign(sway=0.15, sway_acceleration=None).sway_at(np.array([3.0]))[0] == 0.15
+    assert gait.GaitDesign(sway=0.15, sway_acceleration=None).sway_at(policies)[1] == 0.15
     with pytest.raises(ValueError, match="sway_acceleration must be a positive number"):
         gait.GaitDesign(sway_acceleration=0.0)

@@ -23,7 +23,7 @@ from quadlearn.learning.learners import THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS, ModelConfig
 from quadlearn.learning.search import SearchConfig
 from quadlearn.simulation.trial import SimulatorConfig
-from quadlearn.validation import non_negative_int, setting
+from quadlearn.validation import NOT_ADDED, non_negative_int, setting
 
 
 @dataclass(frozen=True)
@@ -90,6 +90,14 @@ def settings(config) -> dict[str, object]:
 def setting_types(config_class: type = Config) -> dict[str, object]:
     """Return the type of every setting by its dotted name."""
     return _walk(config_class, lambda owner, f, kind: kind)
+
+
+def key_settings(config) -> dict[str, object]:
+    """Return the settings that identify what a config makes: every setting, less those added after results were
+    saved that are at the value reproducing them (their field's `before`, quadlearn.validation.setting)."""
+    before = _walk(type(config), lambda owner, f, kind: f.metadata.get("before", NOT_ADDED))
+    return {name: value for name, value in settings(config).items()
+            if before[name] is NOT_ADDED or value != before[name]}
 
 
 def setting_help(config_class: type = Config) -> dict[str, str]:

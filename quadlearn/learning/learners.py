@@ -25,8 +25,8 @@ class Learner:
 def _hill_climbing(greedy: bool) -> Callable:
     def run(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
         return hill_climbing(model, search.start, search.iterations, search.perturbations, greedy, seed,
-                             epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
-                             on_iteration=on_iteration)
+                             epsilon=search.epsilon, lower=search.lower, upper=search.upper, redraws=search.redraws,
+                             resume=resume, on_iteration=on_iteration)
     return run
 
 
@@ -34,7 +34,7 @@ def _policy_gradient(greedy: bool) -> Callable:
     def run(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
         return policy_gradient(model, search.start, search.iterations, search.perturbations, search.eta, greedy,
                                search.repeats, seed, epsilon=search.epsilon, lower=search.lower, upper=search.upper,
-                               resume=resume, on_iteration=on_iteration)
+                               redraws=search.redraws, resume=resume, on_iteration=on_iteration)
     return run
 
 

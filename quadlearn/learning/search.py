@@ -3,12 +3,15 @@
 
 Both work on any `Model` (quadlearn.learning.models; `FunctionModel` wraps an analytic test function). Every
 perturbation adds, in each dimension independently, one of -eps, 0, +eps. Every policy a search evaluates or
-holds is reachable (quadlearn.simulation.reach): a perturbation or a step is first clipped to the box (the
-reachable set's bounding box), then, if it asks beyond the legs' reach or the controls' range, moved back along
-the move to its last reachable point (`project_along`); how far each perturbation asked and the share of its move
-kept are in the trace, and policy gradient groups the perturbations by their signs as evaluated (a move kept at
-share 0 is the current policy, all zeros). Version 1 always moves (to the best perturbation, or along the
-gradient); version 2 ("greedy") moves only when the new policy scores higher than the current one.
+holds is reachable (quadlearn.simulation.reach). With `redraws` > 0 the perturbations are the thesis's moves: the
+all-zero move is never drawn, and a perturbation that leaves the box or the reachable space is drawn again, up to
+`redraws` times (one still outside after that is left out of the iteration; the trace counts both). With
+`redraws` = 0 (the earlier rule) a perturbation is clipped to the box and moved back along its move to its last
+reachable point (`project_along`), so it may end as the current policy. Policy gradient's step is always clipped
+and moved back that way. How far each perturbation asked and the share of its move kept are in the trace, and
+policy gradient groups the perturbations by their signs as evaluated. Version 1 always moves (to the best
+perturbation, even when it scores below the current policy, or along the gradient); version 2 ("greedy") moves
+only when the new policy scores higher than the current one.
 
 A search can stop and resume: `on_iteration(trace, record)` receives one record after the start is scored and one
 after every iteration (that iteration's trace entries, the search's random state and the model's checkpoint), and
@@ -29,7 +32,7 @@ import numpy as np
 from quadlearn.learning.models import Model
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.reach import Demands, project_along
-from quadlearn.validation import number, positive_int, setting
+from quadlearn.validation import non_negative_int, number, positive_int, setting
 
 
 def check_inside(start: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
@@ -49,6 +52,9 @@ class SearchConfig:
     perturbations: int = setting(10, "t, policies sampled around the current one per iteration (thesis: 10)")
     eta: float = setting(2.0, "policy gradient's learning rate, in epsilon units (thesis: 2)")
     repeats: int = setting(3, "evaluations per policy for policy gradient (Kohl's recommended 3)")
+    redraws: int = setting(0, "times a perturbation that leaves the space is drawn again (the thesis's moves); 0: "
+                              "it is cut back along its move to the space's boundary instead (the earlier rule)",
+                      before=0)
     start: tuple[float, ...] = setting(
         tuple(GaitParams.initial().to_array().tolist()), "the policy searches start from")
     epsilon: tuple[float, ...] = setting(
@@ -60,6 +66,7 @@ class SearchConfig:
     def __post_init__(self) -> None:
         for name in ("iterations", "perturbations", "repeats"):
             object.__setattr__(self, name, positive_int(name, getattr(self, name)))
+        object.__setattr__(self, "redraws", non_negative_int("redraws", self.redraws))
         object.__setattr__(self, "eta", number("eta", self.eta, 0.0, above=True, meaning="a positive learning rate"))
         for name in ("start", "epsilon", "lower", "upper"):
             values = tuple(float(v) for v in getattr(self, name))
@@ -114,10 +121,13 @@ class Candidates:
     kept: np.ndarray
     asked: Demands
     signs: np.ndarray
+    redraws: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))  # per policy, with redraws
+    left_out: int = 0  # perturbations left out: still outside the space after every redraw
 
     def __getitem__(self, rows) -> Candidates:
         signs = self.signs[rows] if len(self.signs) else self.signs
-        return Candidates(self.policies[rows], self.kept[rows], self.asked[rows], signs)
+        redraws = self.redraws[rows] if len(self.redraws) else self.redraws
+        return Candidates(self.policies[rows], self.kept[rows], self.asked[rows], signs, redraws, self.left_out)
 
 
 @dataclass
@@ -151,6 +161,10 @@ class SearchTrace:
     perturbation_kept: list = field(default_factory=list)
     perturbation_reach_asked: list = field(default_factory=list)
     perturbation_control_asked: list = field(default_factory=list)
+    # Per iteration, with redraws: per perturbation evaluated the times it was drawn again, and how many were left
+    # out because they stayed outside the space after every redraw (empty and 0 under the earlier rule).
+    perturbation_redraws: list = field(default_factory=list)
+    perturbations_left_out: list = field(default_factory=list)
 
     @property
     def iterations(self) -> int:
@@ -175,33 +189,40 @@ class SearchTrace:
         return {name: getattr(self, name)[i] for name in PER_ITERATION}
 
     def append(self, entry: dict) -> None:
-        """Add one iteration's values (as `entry` returns them)."""
+        """Add one iteration's values (as `entry` returns them; a record written before the redraw fields existed
+        has none, and gets their empty values)."""
         for name in PER_ITERATION:
-            getattr(self, name).append(entry[name])
+            getattr(self, name).append(entry.get(name, _ADDED_LATER.get(name)))
+
+    @classmethod
+    def from_json(cls, text: str) -> SearchTrace:
+        data = json.loads(text)
+        iterations = len(data["scores"])
+        return cls(**{name: [_ADDED_LATER[name]] * iterations for name in _ADDED_LATER} | data)
 
     def to_json(self) -> str:
         return json.dumps(asdict(self))
 
-    @classmethod
-    def from_json(cls, text: str) -> SearchTrace:
-        return cls(**json.loads(text))
-
 
 PER_ITERATION = ("policies", "scores", "best_scores", "new_trials", "memo_hits", "measure_trials", "seconds",
                  "step_kept", "perturbation_signs", "perturbation_scores", "perturbation_falls", "perturbation_kept",
-                 "perturbation_reach_asked", "perturbation_control_asked")
+                 "perturbation_reach_asked", "perturbation_control_asked", "perturbation_redraws",
+                 "perturbations_left_out")
+_ADDED_LATER = {"perturbation_redraws": [], "perturbations_left_out": 0}  # per-iteration fields newer than stores
 
 
 class SearchLoop:
     """Shared machinery: the random perturbations, bounds, bookkeeping and checkpoints."""
 
-    def __init__(self, model: Model, start, iterations: int, perturbations: int, seed: int, epsilon, lower, upper):
+    def __init__(self, model: Model, start, iterations: int, perturbations: int, seed: int, epsilon, lower, upper,
+                 redraws: int = 0):
         if not isinstance(model, Model):
             raise TypeError(f"model must implement quadlearn.learning.models.Model (evaluate, counters, checkpoint, "
                             f"restore); wrap a plain function in FunctionModel. Got {type(model).__name__}")
         self.model = model
         self.iterations = positive_int("iterations", iterations)
         self.perturbations = positive_int("perturbations", perturbations)
+        self.redraws = non_negative_int("redraws", redraws)
         self.epsilon = np.asarray(DEFAULT.epsilon if epsilon is None else epsilon, dtype=float)
         self.lower = np.asarray(DEFAULT.lower if lower is None else lower, dtype=float)
         self.upper = np.asarray(DEFAULT.upper if upper is None else upper, dtype=float)
@@ -217,13 +238,46 @@ class SearchLoop:
     def settings(self, **more) -> dict:
         """Return the search's settings as a trace keeps them (the iteration count is not one: it may grow)."""
         return {"perturbations": self.perturbations, **more, "epsilon": self.epsilon.tolist(),
-                "lower": self.lower.tolist(), "upper": self.upper.tolist()}
+                "lower": self.lower.tolist(), "upper": self.upper.tolist(),
+                **({"redraws": self.redraws} if self.redraws else {})}
 
     def perturb(self, policy: np.ndarray) -> Candidates:
-        """Return t perturbed policies (t, N) kept inside the space, with their signs as evaluated (t, N)."""
+        """Return up to t perturbed policies (t, N) inside the space, with their signs as evaluated (t, N): the
+        thesis's moves, drawn again where they leave the space (`redraws` > 0), or cut back to it (`redraws` = 0)."""
+        if self.redraws:
+            return self._redrawn(policy)
         signs = self.rng.integers(-1, 2, size=(self.perturbations, len(policy)))
         inside = self.keep_inside(policy, policy + signs * self.epsilon)
         return Candidates(inside.policies, inside.kept, inside.asked, np.sign(inside.policies - policy).astype(int))
+
+    def _moves(self, count: int, dimensions: int) -> np.ndarray:
+        """Return `count` random moves (count, N) in {-1, 0, 1}, none of them all zero."""
+        signs = self.rng.integers(-1, 2, size=(count, dimensions))
+        while (still := ~signs.any(axis=1)).any():
+            signs[still] = self.rng.integers(-1, 2, size=(int(still.sum()), dimensions))
+        return signs
+
+    def _redrawn(self, policy: np.ndarray) -> Candidates:
+        """Return the thesis's moves from `policy`, each drawn again while it leaves the box or the reachable space
+        (at most `redraws` times; one still outside is left out), with the redraws per move kept."""
+        signs = self._moves(self.perturbations, len(policy))
+        redrawn = np.zeros(self.perturbations, dtype=int)
+        inside = np.zeros(self.perturbations, dtype=bool)
+        pending = np.arange(self.perturbations)
+        for attempt in range(self.redraws + 1):
+            if attempt:
+                signs[pending] = self._moves(len(pending), len(policy))
+                redrawn[pending] += 1
+            candidates = policy + signs[pending] * self.epsilon
+            boxed = ((candidates >= self.lower) & (candidates <= self.upper)).all(axis=1)
+            boxed[boxed] = self.model.demands(candidates[boxed]).reachable
+            inside[pending[boxed]] = True
+            pending = pending[~boxed]
+            if not len(pending):
+                break
+        policies = policy + signs[inside] * self.epsilon
+        return Candidates(policies, np.ones(len(policies)), self.model.demands(policies), signs[inside],
+                          redraws=redrawn[inside], left_out=int((~inside).sum()))
 
     def keep_inside(self, origin: np.ndarray, candidates: np.ndarray) -> Candidates:
         """Return candidates (C, N) clipped to the box, then moved back toward the reachable `origin` as far as
@@ -234,6 +288,8 @@ class SearchLoop:
 
     def evaluate(self, policies: np.ndarray, repeats: int = 1) -> Evaluation:
         """Return each policy's score, the mean of `repeats` evaluations, its falls, and what the model spent."""
+        if not len(policies):
+            return Evaluation(np.zeros(0), np.zeros(0), 0, 0)
         trials, hits = self.model.trials_run, self.model.cache_hits
         scores = np.asarray(self.model.evaluate(np.repeat(policies, repeats, axis=0)), dtype=float)
         falls = np.asarray(self.model.last_falls, dtype=float)
@@ -250,6 +306,8 @@ class SearchLoop:
     def note_perturbations(self, trace: SearchTrace, candidates: Candidates, evaluation: Evaluation) -> None:
         """Keep this iteration's evaluated candidates for the record (appended before `record`)."""
         trace.perturbation_signs.append(candidates.signs.tolist())
+        trace.perturbation_redraws.append(candidates.redraws.tolist())
+        trace.perturbations_left_out.append(candidates.left_out)
         for name, values in (("scores", evaluation.scores), ("falls", evaluation.falls), ("kept", candidates.kept),
                              ("reach_asked", candidates.asked.reach_excess),
                              ("control_asked", candidates.asked.control_excess)):
@@ -309,14 +367,14 @@ class SearchLoop:
 
 def hill_climbing(model: Model, start, iterations: int = DEFAULT.iterations,
                   perturbations: int = DEFAULT.perturbations, greedy: bool = False, seed: int = 0, *, epsilon=None,
-                  lower=None, upper=None, resume: list[dict] | None = None,
+                  lower=None, upper=None, redraws: int = DEFAULT.redraws, resume: list[dict] | None = None,
                   on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of Hill Climbing 1 (greedy=False) or 2 (greedy=True), Algorithm 2 of the thesis.
 
-    Each iteration scores `perturbations` random neighbours once each and moves to the best; version 2 moves
-    only if the best scores higher than the current policy's held score.
+    Each iteration scores `perturbations` random neighbours once each and moves to the best, also when it scores
+    below the current policy; version 2 moves only if the best scores higher than the current policy's held score.
     """
-    search = SearchLoop(model, start, iterations, perturbations, seed, epsilon, lower, upper)
+    search = SearchLoop(model, start, iterations, perturbations, seed, epsilon, lower, upper, redraws)
     trace = SearchTrace("hill_climbing_2" if greedy else "hill_climbing_1",
                         search.settings(greedy=greedy, seed=seed))
 
@@ -325,6 +383,8 @@ def hill_climbing(model: Model, start, iterations: int = DEFAULT.iterations,
         evaluation = search.evaluate(candidates.policies)
         search.note_perturbations(trace, candidates, evaluation)
         scores, new, hits = evaluation.scores, evaluation.new_trials, evaluation.memo_hits
+        if not len(scores):  # every perturbation stayed outside the space: nothing to move to
+            return Step(policy, score, new, hits)
         best = int(np.argmax(scores))
         if greedy and scores[best] <= score:
             return Step(policy, score, new, hits)
@@ -361,7 +421,8 @@ def gradient_step(scores: np.ndarray, signs: np.ndarray, epsilon: np.ndarray, et
 def policy_gradient(model: Model, start, iterations: int = DEFAULT.iterations,
                     perturbations: int = DEFAULT.perturbations, eta: float = DEFAULT.eta, greedy: bool = False,
                     repeats: int = DEFAULT.repeats, seed: int = 0, *, epsilon=None, lower=None, upper=None,
-                    resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
+                    redraws: int = DEFAULT.redraws, resume: list[dict] | None = None,
+                    on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of Policy Gradient 1 (greedy=False) or 2 (greedy=True), Algorithm 3 of the thesis.
 
     Each perturbation's score is the mean of `repeats` evaluations (on the deterministic model the memo table
@@ -370,7 +431,7 @@ def policy_gradient(model: Model, start, iterations: int = DEFAULT.iterations,
     """
     eta = number("eta", eta, 0.0, above=True, meaning="a positive learning rate")
     repeats = positive_int("repeats", repeats)
-    search = SearchLoop(model, start, iterations, perturbations, seed, epsilon, lower, upper)
+    search = SearchLoop(model, start, iterations, perturbations, seed, epsilon, lower, upper, redraws)
     trace = SearchTrace("policy_gradient_2" if greedy else "policy_gradient_1",
                         search.settings(eta=eta, greedy=greedy, repeats=repeats, seed=seed))
 

@@ -56,7 +56,7 @@ def leg_parameters(ax_side, ax_front, params: GaitParams) -> None:
     j = LEGS.index("front_left")
     targets = gait.foot_targets(params.to_array()[None], _CYCLE)[0, :, j]
     hip = HIP_POSITIONS[j]
-    neutral_x = hip[0] + gait.NEUTRAL_REACH
+    neutral_x = hip[0] + gait.DESIGN.neutral_at(params.to_array()[None])[0]
     ground = 0.0
     height = params.shoulder_height
     ax_side.plot(targets[:, 0], targets[:, 2] + height - TOE_RADIUS, color="tab:blue")

@@ -9,8 +9,13 @@ ground. Front feet land `fore_step` ahead of their neutral point and lift off `a
 use the two mirrored (land `aft_step` ahead, lift `fore_step` behind), so the walk is front-to-back symmetric.
 The body sways sideways away from the stepping side, which keeps the crawl statically balanced; at fast cycle
 rates its amplitude shrinks so that the commanded sideways acceleration stays below the one that rocks the stance
-feet off the ground (notebook 04). The order and the sway are the gait's fixed design (`GaitDesign`, part of the
-simulator's config), not searched parameters.
+feet off the ground (notebook 04). The order, the sway and the neutral foot point are the gait's fixed design
+(`GaitDesign`, part of the simulator's config), not searched parameters. The sway and the neutral point are either
+set by hand or derived per policy by a physical rule that never looks at the score: the neutral point at the
+middle of the leg's reachable stride at the stance height and width (`neutral_reach`); the sway's phase so that
+the body leans furthest from a side midway through that side's swings (which maximises the static stability
+margin, `stability_margins`), and its amplitude half the way from the hips' centre line to the feet's
+(`leaning_sway`), capped by the sideways acceleration that rocks stance feet up.
 The ideal ground speed is (fore_step + aft_step) * speed / (1 - swing fraction): 4/3 of stride times cycle rate
 for the crawl, twice it for the trot. This module knows nothing of MuJoCo.
 """
@@ -22,13 +27,16 @@ from typing import ClassVar
 
 import numpy as np
 
-from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
+from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS, inverse_kinematics
+from quadlearn.simulation.reach import REACH_TOLERANCE
 from quadlearn.validation import number, setting
 
 CYCLE_SAMPLES = 240  # samples per gait cycle (IK, plots); a multiple of 8 so every phase event lies on a sample
-# The neutral foot point sits this far ahead of a front hip (behind a rear hip) [m] and `leg_width` to its side:
-# about where the splayed legs reach the ground at rest.
+# The hand-set neutral foot point: this far ahead of a front hip (behind a rear hip) [m] and `leg_width` to its
+# side, about where the splayed legs reach the ground at rest (the chapter-5 grid of ec8b70a used it).
 NEUTRAL_REACH = 0.3
+BALANCE_PHASES = 48  # phases per cycle at which `stability_margins` checks the support triangle
+LEAN_SHARE = 0.5  # a derived sway leans the body this share of the way from the hips' centre line to the feet's
 UNITS = {"shoulder_height": "m", "speed": "Hz", "lift_height": "m", "fore_step": "m", "aft_step": "m",
          "leg_width": "m"}
 
@@ -48,14 +56,20 @@ class GaitDesign:
     # leans over the other side.
     swing_order: tuple[str, ...] = setting(
         ("back_left", "front_left", "back_right", "front_right"), "one per quarter cycle")
-    sway: float = setting(
-        0.15, "sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m]")
-    sway_lead: float = setting(
-        0.125, "the sway leads the steps by this part of a cycle (each foot lifts at the same lean)")
+    sway: float | None = setting(
+        0.15, "sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m] (None: "
+              "LEAN_SHARE of the way from the hips' centre line to the feet's, per policy)")
+    sway_lead: float | None = setting(
+        0.125, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; None: "
+               "the body leans furthest from a side midway through that side's swings)")
     # Above this commanded sideways acceleration the sway rocks stance feet off the ground (a crawl keeps three
     # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
     sway_acceleration: float | None = setting(
         5.0, "cap on the sway's commanded sideways acceleration [m/s^2] (None: no cap)")
+    neutral_reach: float | None = setting(
+        NEUTRAL_REACH, "the neutral foot point's distance ahead of a front hip (behind a rear hip) [m] (None: the "
+                       "middle of the leg's reachable stride at the stance height and width, per policy)",
+        before=NEUTRAL_REACH)
 
     def __post_init__(self) -> None:
         order = tuple(self.swing_order)
@@ -64,19 +78,49 @@ class GaitDesign:
             raise ValueError(f"swing_order must name each of {list(LEGS)} once (legs that swing together joined "
                              f"by '+'), got {list(order)}")
         object.__setattr__(self, "swing_order", order)
-        object.__setattr__(self, "sway", number("sway", self.sway, 0.0, meaning="a non-negative distance [m]"))
-        object.__setattr__(self, "sway_lead", number("sway_lead", self.sway_lead, meaning="a finite number"))
+        if self.sway is None or self.sway_lead is None:
+            if len(order) != len(LEGS):
+                raise ValueError("a derived sway (sway or sway_lead None) needs a single-step crawl, which leans "
+                                 f"away from each side's swings; swing_order {list(order)} swings legs together")
+        if self.sway is not None:
+            object.__setattr__(self, "sway", number("sway", self.sway, 0.0,
+                                                    meaning="a non-negative distance [m] or None (derived)"))
+        if self.sway_lead is not None:
+            object.__setattr__(self, "sway_lead", number("sway_lead", self.sway_lead,
+                                                         meaning="a finite number or None (derived)"))
         if self.sway_acceleration is not None:
             object.__setattr__(self, "sway_acceleration", number(
                 "sway_acceleration", self.sway_acceleration, 0.0, above=True,
                 meaning="a positive number [m/s^2] or None (no cap)"))
+        if self.neutral_reach is not None:
+            object.__setattr__(self, "neutral_reach", number(
+                "neutral_reach", self.neutral_reach, meaning="a distance [m] or None (the middle of the reach)"))
 
-    def sway_at(self, speed: np.ndarray) -> np.ndarray:
-        """Return the sway amplitude [m] at cycle rates `speed` [Hz]: `sway`, capped by `sway_acceleration`."""
-        speed = np.asarray(speed, dtype=float)
+    def sway_at(self, params: np.ndarray) -> np.ndarray:
+        """Return the sway amplitude [m] of policies (P, 6): `sway` (or `leaning_sway`), capped by
+        `sway_acceleration` at each policy's cycle rate."""
+        params = np.atleast_2d(params)
+        amplitude = leaning_sway(params) if self.sway is None else np.full(len(params), self.sway)
         if self.sway_acceleration is None:
-            return np.full(speed.shape, self.sway)
-        return np.minimum(self.sway, self.sway_acceleration / (2 * np.pi * np.maximum(speed, 1e-12)) ** 2)
+            return amplitude
+        speed = params[:, FIELDS.index("speed")]
+        return np.minimum(amplitude, self.sway_acceleration / (2 * np.pi * np.maximum(speed, 1e-12)) ** 2)
+
+    def neutral_at(self, params: np.ndarray) -> np.ndarray:
+        """Return the neutral foot point's distance ahead of a front hip [m] for policies (P, 6)."""
+        params = np.atleast_2d(params)
+        return neutral_reach(params) if self.neutral_reach is None else np.full(len(params), self.neutral_reach)
+
+    @property
+    def lead(self) -> float:
+        """Return the sway's lead [cycles]: `sway_lead`, or where None the one that puts the body's furthest lean
+        from the left side midway through the left legs' swings (and from the right midway through the right's)."""
+        if self.sway_lead is not None:
+            return self.sway_lead
+        left = [k for k, leg in enumerate(LEGS) if _SIDE[k] > 0]
+        middles = 2 * np.pi * (self.lift_off()[left] + self.swing_fraction / 2)
+        centre = np.arctan2(np.sin(middles).sum(), np.cos(middles).sum()) / (2 * np.pi)
+        return float((0.25 - centre) % 1.0)
 
     @property
     def swing_fraction(self) -> float:
@@ -210,14 +254,9 @@ def in_swing(cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
     return _leg_phase(cycles, design) < design.swing_fraction
 
 
-def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
-    """Return toe-centre targets (P, T, 4, 3) in the torso frame for policies (P, 6) at cycle positions (P or 1, T).
-
-    `cycles` counts gait cycles since the walk began (see `gait_cycles`). The torso is taken to be level with the
-    hips `shoulder_height` above the ground.
-    """
+def _footholds(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, neutral: np.ndarray) -> tuple:
+    """Return the toe targets' x, y (without the sway) and z (P, T, 4) in the torso frame."""
     height, _, lift, fore, aft, width = (params[:, i, None, None] for i in range(len(FIELDS)))
-    cycles = np.atleast_2d(cycles)
     phase = _leg_phase(cycles, design)
     touchdown = np.where(_FRONT, fore, aft)
     liftoff = -np.where(_FRONT, aft, fore)
@@ -227,8 +266,92 @@ def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DE
     stance = (phase - fraction) / (1.0 - fraction)
     along = np.where(swinging, liftoff + swing * (touchdown - liftoff), touchdown + stance * (liftoff - touchdown))
     rise = np.where(swinging, 4.0 * lift * swing * (1.0 - swing), 0.0)
-    x = HIP_POSITIONS[:, 0] + _FORE * NEUTRAL_REACH + along
-    sway = design.sway_at(params[:, FIELDS.index("speed")])[:, None, None]
-    y = HIP_POSITIONS[:, 1] + _SIDE * width + sway * np.sin(2 * np.pi * (cycles[..., None] + design.sway_lead))
+    x = HIP_POSITIONS[:, 0] + _FORE * neutral[:, None, None] + along
+    y = HIP_POSITIONS[:, 1] + _SIDE * width
     z = TOE_RADIUS - height + rise
+    return np.broadcast_arrays(x, y, z)
+
+
+def _sway_shape(cycles: np.ndarray, design: GaitDesign) -> np.ndarray:
+    """Return the sway's offset of the feet per unit amplitude at cycle positions `cycles`."""
+    return np.sin(2 * np.pi * (cycles + design.lead))
+
+
+def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
+    """Return toe-centre targets (P, T, 4, 3) in the torso frame for policies (P, 6) at cycle positions (P or 1, T).
+
+    `cycles` counts gait cycles since the walk began (see `gait_cycles`). The torso is taken to be level with the
+    hips `shoulder_height` above the ground.
+    """
+    cycles = np.atleast_2d(cycles)
+    x, y, z = _footholds(params, cycles, design, design.neutral_at(params))
+    y = y + design.sway_at(params)[:, None, None] * _sway_shape(cycles, design)[..., None]
     return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
+
+
+def stability_margins(params: np.ndarray, design: GaitDesign, amplitude: np.ndarray) -> np.ndarray:
+    """Return the crawl's static stability margin [m] of policies (P, 6) swaying by `amplitude` (P, ...): the least
+    distance, over BALANCE_PHASES phases of the cycle, from the centre of mass (the torso frame's origin) to an edge
+    of the triangle of the three stance feet, negative where it lies outside."""
+    d0, slope = _support_edges(params, design)  # (P, K, 3) each: margin = d0 - amplitude * slope
+    amplitude = np.asarray(amplitude, dtype=float)
+    shape = (len(params),) + (1,) * (amplitude.ndim - 1)
+    margins = d0.reshape(*shape, -1) - amplitude[..., None] * slope.reshape(*shape, -1)
+    return margins.min(axis=-1)
+
+
+def _support_edges(params: np.ndarray, design: GaitDesign) -> tuple[np.ndarray, np.ndarray]:
+    """Return per policy, phase and edge of the support triangle the centre of mass's inward distance to the edge
+    without sway (P, K, 3), and how much one metre of sway amplitude takes from it there (P, K, 3)."""
+    cycles = (np.arange(BALANCE_PHASES) + 0.5) / BALANCE_PHASES
+    x, y, _ = _footholds(params, cycles[None], design, design.neutral_at(params))
+    stance = np.array([np.flatnonzero(~row) for row in in_swing(cycles, design)])  # (K, 3)
+    phases = np.arange(BALANCE_PHASES)[:, None]
+    corners = np.stack([x[:, phases, stance], y[:, phases, stance]], axis=-1)  # (P, K, 3, 2)
+    edge = np.roll(corners, -1, axis=2) - corners
+    turning = np.sign(edge[..., 0, 0] * edge[..., 1, 1] - edge[..., 0, 1] * edge[..., 1, 0])[..., None]
+    normal = turning[..., None] * np.stack([-edge[..., 1], edge[..., 0]], axis=-1)
+    normal /= np.linalg.norm(normal, axis=-1, keepdims=True)  # inward, whichever way the corners turn
+    d0 = -(normal * corners).sum(axis=-1)
+    return d0, _sway_shape(cycles, design)[None, :, None] * normal[..., 1]
+
+
+def leaning_sway(params: np.ndarray) -> np.ndarray:
+    """Return the derived sway amplitude [m] of policies (P, 6): LEAN_SHARE of the way from the hips' centre line
+    to the line of the feet, |hip y| + leg_width out."""
+    return LEAN_SHARE * (abs(HIP_POSITIONS[0, 1]) + params[:, FIELDS.index("leg_width")])
+
+
+def neutral_reach(params: np.ndarray, grid: int = 61, halvings: int = 10) -> np.ndarray:
+    """Return, per policy (P, 6), the middle of the leg's reachable stride at the stance height and width: the
+    midpoint of the longest run of foot positions along x (ahead of a front hip, behind a rear one) at the
+    policy's shoulder height and leg width that every leg reaches (IK within REACH_TOLERANCE), each end found by
+    bisection; NEUTRAL_REACH where no position on the grid is reached."""
+    height, width = params[:, FIELDS.index("shoulder_height")], params[:, FIELDS.index("leg_width")]
+
+    def reached(reach: np.ndarray) -> np.ndarray:  # reach (P, n) -> (P, n) every leg reaches there
+        x = HIP_POSITIONS[:, 0] + _FORE * reach[..., None]
+        y = np.broadcast_to(HIP_POSITIONS[:, 1] + _SIDE * width[:, None, None], x.shape)
+        z = np.broadcast_to((TOE_RADIUS - height)[:, None, None], x.shape)
+        return (inverse_kinematics(np.stack([x, y, z], axis=-1)).error <= REACH_TOLERANCE).all(axis=-1)
+
+    line = np.linspace(-0.3, 0.9, grid)
+    fine = reached(np.broadcast_to(line, (len(params), grid)))
+    runs = np.cumsum(~fine, axis=1)  # points of one run share a count of unreached points before them
+    length = np.array([np.bincount(r[f], minlength=grid + 1) if f.any() else np.zeros(grid + 1, int)
+                       for r, f in zip(runs, fine)])
+    found = fine.any(axis=1)
+    run = length.argmax(axis=1)
+    first = np.array([np.flatnonzero(f & (r == k))[0] if ok else 0 for r, f, k, ok in zip(runs, fine, run, found)])
+    last = first + length[np.arange(len(params)), run] - 1
+    ends = []
+    for inside_index, step in ((first, -1), (last, 1)):
+        inside = line[inside_index]
+        outside = line[np.clip(inside_index + step, 0, grid - 1)]
+        edge = (inside_index + step < 0) | (inside_index + step >= grid)
+        for _ in range(halvings):
+            middle = (inside + outside) / 2
+            ok = reached(middle[:, None])[:, 0]
+            inside, outside = np.where(ok, middle, inside), np.where(ok, outside, middle)
+        ends.append(np.where(edge, line[inside_index], inside))
+    return np.where(found, (ends[0] + ends[1]) / 2, NEUTRAL_REACH)

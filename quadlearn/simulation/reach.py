@@ -1,9 +1,11 @@
 """The reachable gait space (issue 10): the policies whose parameters mean what they say.
 
 A policy is reachable when, over its whole gait cycle, every foot target lies within REACH_TOLERANCE of a toe
-position the leg can take (its segment lengths and joint ranges), and the feed-forward controls that make the
-actuators' activation follow those targets stay inside the actuators' control range (so the legs trace the
-commanded arcs at the commanded rate, noise aside). `Demands` says how far a batch of policies asks beyond each.
+position the leg can take (its segment lengths and joint ranges): then its parameters mean what they say. The
+feed-forward controls that make the actuators' activation follow those targets may leave the actuators' control
+range; by default that is physics (the controls are clipped in simulation, and the trial records the share of
+saturated samples and how far the toes lag their targets), and a config may make it a limit too
+(`SimulatorConfig.control_limit`, the earlier rule). `Demands` says how far a batch of policies asks beyond each.
 
 Every search keeps to this space by one rule, `project_along`: a move from a reachable policy toward a candidate
 that is not reachable is cut back along the straight segment between them to a reachable point on the space's
@@ -19,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 REACH_TOLERANCE = 0.002  # [m]: a foot target this close to the toe position the IK reaches counts as reached
-CONTROL_TOLERANCE = 0.0  # share of a control's range the feed-forward may exceed it by
 PROJECTION_STEPS = 16  # a projected move stops on a multiple of 1/16 of its length (a power of 2)
 
 
@@ -29,11 +30,13 @@ class Demands:
 
     reach_excess: np.ndarray  # (P,) the largest distance between a foot target and the toe position reached [m]
     control_excess: np.ndarray  # (P,) the largest excursion of a control beyond its range, as a share of the range
+    control_limit: float | None = None  # the control excess a reachable policy may ask (None: no limit)
 
     @property
     def reachable(self) -> np.ndarray:
-        """Return, per policy, whether it keeps within both limits (the tolerances above)."""
-        return (self.reach_excess <= REACH_TOLERANCE) & (self.control_excess <= CONTROL_TOLERANCE)
+        """Return, per policy, whether its targets are reached (and its controls within `control_limit`, if set)."""
+        reached = self.reach_excess <= REACH_TOLERANCE
+        return reached if self.control_limit is None else reached & (self.control_excess <= self.control_limit)
 
     @classmethod
     def none(cls, count: int) -> Demands:
@@ -41,7 +44,7 @@ class Demands:
         return cls(np.zeros(count), np.zeros(count))
 
     def __getitem__(self, index) -> Demands:
-        return Demands(self.reach_excess[index], self.control_excess[index])
+        return Demands(self.reach_excess[index], self.control_excess[index], self.control_limit)
 
 
 DemandsOf = Callable[[np.ndarray], Demands]

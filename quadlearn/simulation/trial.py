@@ -34,6 +34,7 @@ from quadlearn.validation import number, setting
 
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
+TRACKING_EVERY = 4  # the toes' tracking error is measured every 4 physics steps (20 ms)
 MAX_BATCH = 64  # trials per rollout call: bounds the memory of the trajectories (~100 MB, kept and reused)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
 SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
@@ -53,6 +54,10 @@ class SimulatorConfig:
     duration: float = setting(10.0, "scored part of a trial [s] (thesis section 4.3)")
     noise: float = setting(0.03, "joint noise: Gaussian sigma as a fraction of each actuator's control range")
     settle: float = setting(0.5, "time the robot stands in the gait's first pose before the scored part starts [s]")
+    control_limit: float | None = setting(
+        0.0, "how far the noise-free feed-forward may leave the actuators' control range (share of the range) for a "
+             "policy to count as reachable (None: no limit; the controls are clipped in simulation and scored)",
+        before=0.0)
     robot: RobotConfig = field(default_factory=RobotConfig, metadata={"help": "changes to the robot's physics"})
     gait: GaitDesign = field(default_factory=GaitDesign, metadata={"help": "the crawl's fixed swing order and sway"})
     terrain: Terrain = field(default_factory=Terrain, metadata={"help": "the ground: flat, or bumps (a height field)"})
@@ -64,6 +69,9 @@ class SimulatorConfig:
                                                  meaning="a non-negative fraction of the control range"))
         object.__setattr__(self, "settle", number("settle", self.settle, 0.0,
                                                   meaning="a non-negative number of seconds"))
+        if self.control_limit is not None:
+            object.__setattr__(self, "control_limit", number(
+                "control_limit", self.control_limit, 0.0, meaning="a non-negative share of the range or None"))
         if not isinstance(self.robot, RobotConfig) or not isinstance(self.gait, GaitDesign) \
                 or not isinstance(self.terrain, Terrain):
             raise TypeError(f"robot, gait and terrain must be a RobotConfig, a GaitDesign and a Terrain, got "
@@ -74,6 +82,7 @@ class SimulatorConfig:
 class Plan:
     """What a batch of policies asks of the robot before any noise: controls, start states, and what is out of reach."""
 
+    params: np.ndarray  # (P, 6) the policies
     controls: np.ndarray  # (P, nstep, 12) feed-forward actuator controls, not yet clipped to their range
     starts: np.ndarray  # (P, nstate) full-physics start states
     ik_clipped: np.ndarray  # (P,) foot targets over one cycle the legs could not reach exactly
@@ -108,6 +117,9 @@ class Outcome:
     ik_clipped: np.ndarray  # foot targets (cycle samples x legs) the legs could not reach exactly
     reach_excess: np.ndarray  # how far the farthest foot target lies beyond the leg's reach [m] (0: all reached)
     control_excess: np.ndarray  # how far the noise-free controls leave their range, as a share of it (0: inside)
+    saturated: np.ndarray  # share of the scored part's control samples (noise included) clipped to their range
+    tracking_rms_mm: np.ndarray  # RMS distance of the toes from their targets (torso frame) up to a fall [mm]
+    tracking_max_mm: np.ndarray  # the largest such distance [mm]
     recording: Recording | None = None
 
     @classmethod
@@ -206,7 +218,8 @@ class Simulator:
         span = self._ctrl_high - self._ctrl_low
         beyond = np.maximum((controls.max(axis=1) - self._ctrl_high) / span,
                             (self._ctrl_low - controls.min(axis=1)) / span)
-        return solution, lengths, Demands(solution.error.max(axis=(1, 2)), np.maximum(beyond.max(axis=1), 0.0))
+        return solution, lengths, Demands(solution.error.max(axis=(1, 2)), np.maximum(beyond.max(axis=1), 0.0),
+                                          self.config.control_limit)
 
     def plan(self, params: np.ndarray) -> Plan:
         """Return the Plan of policies (P, 6): noise-free controls, start states, and how far out of reach they ask.
@@ -229,7 +242,7 @@ class Simulator:
         path += above  # = below's lengths * (1 - weight) + above's * weight, without temporaries
         controls = feedforward_controls(path, self.timestep, self._tau)
         starts = robot.initial_states(self.model, solution.joints[:, 0], params[:, 0])
-        return Plan(controls, starts, np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2)), demands)
+        return Plan(params, controls, starts, np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2)), demands)
 
     def noise_draws(self, seeds: np.ndarray) -> np.ndarray:
         """Return the joint noise of each trial seed per noise period (P, periods, 12): Gaussian, sigma = noise x
@@ -266,6 +279,8 @@ class Simulator:
         controls = plan.controls
         if self.noise > 0:
             self.add_noise(controls, seeds)
+        scored = controls[:, self.settle_steps:]
+        saturated = ((scored < self._ctrl_low) | (scored > self._ctrl_high)).mean(axis=(1, 2))
         np.clip(controls, self._ctrl_low, self._ctrl_high, out=controls)
         n = len(params)
         grounds = self.config.terrain.variant_of(seeds)
@@ -273,9 +288,9 @@ class Simulator:
         # chunk_size 1: a thread that finishes early takes the next single trial, so no core idles at the end.
         state, sensors = self._pool.rollout(models, self._datas, plan.starts, controls, chunk_size=1,
                                             state=self._state[:n], sensordata=self._sensors[:n])
-        return self._score(state, sensors, plan, grounds, record)
+        return self._score(state, sensors, plan, grounds, saturated, record)
 
-    def _score(self, state: np.ndarray, sensors: np.ndarray, plan: Plan, grounds: np.ndarray,
+    def _score(self, state: np.ndarray, sensors: np.ndarray, plan: Plan, grounds: np.ndarray, saturated: np.ndarray,
                record: bool) -> Outcome:
         qpos = state[:, self.first_scored_step:, self._slices["qpos"]]
         position, quaternion = robot.torso_position(qpos), robot.torso_quaternion(qpos)
@@ -304,13 +319,32 @@ class Simulator:
         heading_end = robot.torso_heading(quaternion[np.arange(len(first)), last_good])
         drift = np.rad2deg((heading_end - heading0 + np.pi) % (2 * np.pi) - np.pi)
         speed = distance / self.duration
+        rms, largest = self._tracking(plan.params, position, quaternion, toes, first)
         return Outcome(
             distance=distance, speed_mm_s=1000.0 * speed, leg_lengths_per_s=speed / robot.LEG_LENGTH, fell=fell,
             fall_time=np.where(fell, first * self.timestep, np.nan),
             airborne_fraction=(airborne & within).sum(axis=1) / within.sum(axis=1), heading_drift=drift,
             diverged=diverged, ik_clipped=plan.ik_clipped, reach_excess=plan.demands.reach_excess,
-            control_excess=plan.demands.control_excess,
-            recording=self._recording(state, sensors) if record else None)
+            control_excess=plan.demands.control_excess, saturated=saturated, tracking_rms_mm=rms,
+            tracking_max_mm=largest, recording=self._recording(state, sensors) if record else None)
+
+    def _tracking(self, params: np.ndarray, position: np.ndarray, quaternion: np.ndarray, toes: np.ndarray,
+                  first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return per trial the RMS and the largest distance [mm] between the toes and their commanded targets in the
+        torso frame, every TRACKING_EVERY steps of the scored part up to its first fallen step."""
+        rows = np.arange(0, position.shape[1], TRACKING_EVERY)
+        targets = foot_targets(params, gait_cycles(params, rows * self.timestep), self.config.gait)
+        w, x, y, z = np.moveaxis(quaternion[:, rows], -1, 0)
+        rotation = np.stack([  # torso to world, (P, T, 3, 3)
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1)], axis=-2)
+        achieved = np.einsum("ptji,ptlj->ptli", rotation, toes[:, rows] - position[:, rows, None, :])
+        error = np.linalg.norm(np.nan_to_num(achieved) - targets, axis=-1)  # (P, T, 4)
+        within = (rows[None, :] <= first[:, None])[..., None]
+        counted = within.sum(axis=(1, 2)) * error.shape[-1]
+        rms = np.sqrt(np.where(within, error**2, 0.0).sum(axis=(1, 2)) / counted)
+        return 1000.0 * rms, 1000.0 * np.where(within, error, 0.0).max(axis=(1, 2))
 
     def _recording(self, state: np.ndarray, sensors: np.ndarray) -> Recording:
         qpos = state[:, self.first_scored_step:, self._slices["qpos"]]

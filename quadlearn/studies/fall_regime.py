@@ -63,7 +63,7 @@ def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: i
             space = FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands)
             for label, policy in policies.items():
                 draw = SearchLoop(space, policy, 1, perturbations, int(rng.integers(2**32)), config.search.epsilon,
-                                  config.search.lower, config.search.upper)
+                                  config.search.lower, config.search.upper, config.search.redraws)
                 candidates = draw.perturb(np.asarray(policy, dtype=float)).policies
                 out = sim.run(candidates, fresh_seeds(rng, len(candidates)))
                 rows.append({"condition": name, "policy": label, "perturbations": len(candidates),

@@ -71,7 +71,7 @@ def sway_study(config: SimulatorConfig, policies: dict[str, np.ndarray], sways: 
             trials = _trials(config, fixed, np.repeat(policy[None], seeds, axis=0),
                              fresh_seeds(rng, seeds))
             rows.append({"policy": name, "sway": sway, "speed_hz": float(policy[FIELDS.index("speed")]), **trials})
-    ours = {name: float(config.gait.sway_at(policy[FIELDS.index("speed")])) for name, policy in policies.items()}
+    ours = {name: float(config.gait.sway_at(policy[None])[0]) for name, policy in policies.items()}
     return {"rows": rows, "ours": ours, "cap": config.gait.sway_acceleration}
 
 

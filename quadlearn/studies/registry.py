@@ -25,7 +25,7 @@ from types import MappingProxyType
 from tqdm.auto import tqdm
 
 from quadlearn.experiments import store as stores
-from quadlearn.experiments.config import PROFILES, Config, default_config, override, settings
+from quadlearn.experiments.config import PROFILES, Config, default_config, key_settings, override, settings
 from quadlearn.experiments.grid import cells, run_grid
 from quadlearn.provenance import ROOT
 
@@ -197,7 +197,7 @@ class Study:
                 state[f"{study}/{name}"] = stores.store_state(path)
         used = stores.measurement_keys(self._folder(context))
         return {"profile": context.profile, "parameters": measurement.settings(context.profile),
-                "config": _digest(settings(context.config)), "stores": _digest(state),
+                "config": _digest(key_settings(context.config)), "stores": _digest(state),
                 "uses": _digest({name: used.get(name, {}).get("key") for name in measurement.uses})}
 
     def _state(self, context: Context, measurement: Measurement) -> str:

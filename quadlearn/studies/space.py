@@ -1,7 +1,8 @@
-"""Where the gait's parameters stop meaning what they say (issue 10): the legs' reach and the actuators' control
-range. For a policy, each parameter is scanned across the box with the others held, and the interval around the
-policy's own value is found where the policy stays reachable (quadlearn.simulation.reach: every foot target
-reached over the whole cycle, the feed-forward controls inside their range); each end says which limit ends it."""
+"""Where the gait's parameters stop meaning what they say (issue 10): the legs' reach, and the actuators' control
+range where the simulator makes it a limit (`SimulatorConfig.control_limit`; by default it is physics, and only
+recorded). For a policy, each parameter is scanned across the box with the others held, and the interval around
+the policy's own value is found where the policy stays reachable (quadlearn.simulation.reach); each end says which
+limit ends it, and the scan keeps how far the feed-forward asks beyond the control range at every value."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.simulation.gait import BOUND_REASONS, ENCLOSES, FIELDS, UNITS, GaitParams
-from quadlearn.simulation.reach import CONTROL_TOLERANCE, REACH_TOLERANCE
+from quadlearn.simulation.reach import REACH_TOLERANCE
 from quadlearn.simulation.trial import Simulator
 
 
@@ -32,7 +33,12 @@ def limits_study(sim: Simulator, policies: dict[str, np.ndarray], points: int = 
         row["reach_excess"] = demands.reach_excess[start:start + n].tolist()
         row["control_excess"] = demands.control_excess[start:start + n].tolist()
         start += n
-    return {"rows": rows, "reach_tolerance": REACH_TOLERANCE, "control_tolerance": CONTROL_TOLERANCE}
+    return {"rows": rows, "reach_tolerance": REACH_TOLERANCE, "control_tolerance": sim.config.control_limit}
+
+
+def _beyond(control_excess, limit: float | None):
+    """Return where a control excess breaks the control limit (nowhere if there is none)."""
+    return np.asarray(control_excess) > (np.inf if limit is None else limit)
 
 
 def _end(values, fine, own: int, step: int, reach, control, data) -> tuple[float, str]:
@@ -45,7 +51,7 @@ def _end(values, fine, own: int, step: int, reach, control, data) -> tuple[float
         return values[k], "box"
     beyond = k + step
     reasons = [name for name, bad in (("reach", reach[beyond] > data["reach_tolerance"]),
-                                      ("control range", control[beyond] > data["control_tolerance"])) if bad]
+                                      ("control range", _beyond(control[beyond], data["control_tolerance"]))) if bad]
     return values[k], " and ".join(reasons)
 
 
@@ -55,7 +61,7 @@ def limits_table(data: dict) -> pd.DataFrame:
     rows = []
     for row in data["rows"]:
         values, reach, control = (np.array(row[k]) for k in ("values", "reach_excess", "control_excess"))
-        fine = (reach <= data["reach_tolerance"]) & (control <= data["control_tolerance"])
+        fine = (reach <= data["reach_tolerance"]) & ~_beyond(control, data["control_tolerance"])
         own = int(np.flatnonzero(values == row["own"])[0])
         entry = {"policy": row["policy"], "parameter": row["parameter"], "unit": UNITS[row["parameter"]],
                  "own value": row["own"], "own value reachable and in range": bool(fine[own])}
@@ -118,7 +124,7 @@ def limits_at(sim: Simulator, policy: np.ndarray) -> dict[str, dict[str, str]]:
         else:
             reason = " and ".join(name for name, bad in (
                 ("reach", demands.reach_excess[k] > REACH_TOLERANCE),
-                ("control range", demands.control_excess[k] > CONTROL_TOLERANCE)) if bad)
+                ("control range", _beyond(demands.control_excess[k], sim.config.control_limit))) if bad)
         limits.setdefault(FIELDS[j], {})[direction] = reason
     return limits
 
