@@ -7,7 +7,6 @@ import dataclasses
 
 import numpy as np
 
-
 NOT_ADDED = object()  # a setting's `before` when it has been there since the first stores
 
 

@@ -78,10 +78,9 @@ class GaitDesign:
             raise ValueError(f"swing_order must name each of {list(LEGS)} once (legs that swing together joined "
                              f"by '+'), got {list(order)}")
         object.__setattr__(self, "swing_order", order)
-        if self.sway is None or self.sway_lead is None:
-            if len(order) != len(LEGS):
-                raise ValueError("a derived sway (sway or sway_lead None) needs a single-step crawl, which leans "
-                                 f"away from each side's swings; swing_order {list(order)} swings legs together")
+        if (self.sway is None or self.sway_lead is None) and len(order) != len(LEGS):
+            raise ValueError("a derived sway (sway or sway_lead None) needs a single-step crawl, which leans "
+                             f"away from each side's swings; swing_order {list(order)} swings legs together")
         if self.sway is not None:
             object.__setattr__(self, "sway", number("sway", self.sway, 0.0,
                                                     meaning="a non-negative distance [m] or None (derived)"))
