@@ -34,6 +34,7 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--profile", choices=list(PROFILES), default="full",
                      help="'quick' shrinks the trial length, iterations and seeds (its overrides come first)")
     run.add_argument("--no-progress", action="store_true", help="no progress bars")
+    run.add_argument("--runs-only", action="store_true", help="run (resume) the grids only, no measurement")
     add_setting_flags(run)
     status = commands.add_parser("status", help="every study's cells and measurements")
     status.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/data)")
@@ -56,8 +57,9 @@ def main(argv: list[str] | None = None) -> None:
             names = registry.in_reading_order() if args.study == "all" else [registry.study(args.study).name]
             for name in names:  # every study's runs and fresh trials, then every timing on an otherwise idle machine
                 STUDIES[name].run(args.data, args.profile, chosen, progress=not args.no_progress, measure=False)
-                STUDIES[name].measure(args.data, args.profile, chosen, progress=not args.no_progress, timing=False)
-            for name in names:
+                if not args.runs_only:
+                    STUDIES[name].measure(args.data, args.profile, chosen, progress=not args.no_progress, timing=False)
+            for name in [] if args.runs_only else names:
                 STUDIES[name].measure(args.data, args.profile, chosen, progress=not args.no_progress, timing=True)
         elif args.command == "status":
             print(registry.status_table(args.data).to_markdown(index=False))
