@@ -57,14 +57,15 @@ def test_a_large_difference_is_not_equivalence_and_a_real_gain_is_not_no_help():
 
 
 def test_the_verdict_table_at_its_boundaries():
-    assert verdict("greater", 0.1, 9.0, 1.0) == "reproduced"
-    assert verdict("greater", -0.1, 0.9, 1.0) == "not reproduced"
+    assert verdict("greater", 1.1, 9.0, 1.0) == "reproduced"
+    assert verdict("greater", 0.1, 9.0, 1.0) == "inconclusive"  # above 0, not above the margin
+    assert verdict("greater", 0.1, 0.9, 1.0) == "not reproduced"  # better, by less than matters
     assert verdict("greater", -0.1, 1.0, 1.0) == "inconclusive"
     assert verdict("equivalent", -0.9, 0.9, 1.0) == "reproduced"
     assert verdict("equivalent", 1.0, 3.0, 1.0) == "not reproduced"
     assert verdict("not greater", 0.5, 0.9, 1.0) == "reproduced"
-    assert verdict("not greater", 0.5, 1.5, 1.0) == "not reproduced"
-    assert verdict("not greater", -0.5, 1.5, 1.0) == "inconclusive"
+    assert verdict("not greater", 1.5, 2.5, 1.0) == "not reproduced"
+    assert verdict("not greater", 0.5, 1.5, 1.0) == "inconclusive"
 
 
 def test_the_bootstrap_interval_covers_the_true_difference_about_95_percent_of_the_time():
@@ -104,8 +105,7 @@ def test_bad_comparisons_are_refused(arguments, message):
 def test_the_rules_are_well_formed_and_each_claim_is_decided_once(rules):
     assert len({rule.claim for rule in rules}) == len(rules) >= 4
     for rule in rules:
-        assert rule.kind in KINDS and rule.margin_share >= 0 and rule.a != rule.b
-        assert rule.kind == "greater" or rule.margin_share > 0, f"{rule.claim}: an equivalence needs a margin"
+        assert rule.kind in KINDS and rule.margin_share > 0 and rule.a != rule.b
 
 
 def test_the_chapter_5_claims_on_synthetic_groups_with_known_effects():
@@ -118,8 +118,8 @@ def test_the_chapter_5_claims_on_synthetic_groups_with_known_effects():
     table = claims(groups, CHAPTER5_RULES).set_index("claim")
     verdicts = table.verdict
     assert verdicts["Hill Climbing 1 beats Policy Gradient 1 (deterministic)"] == "reproduced"
-    # the same distribution on both sides: the interval covers zero and reaches past the margin of 0
-    assert verdicts["Hill Climbing 1 beats Policy Gradient 1 (nondeterministic)"] == "inconclusive"
+    # the same distribution on both sides: the interval lies below the 2% margin (10 mm/s) of B
+    assert verdicts["Hill Climbing 1 beats Policy Gradient 1 (nondeterministic)"] == "not reproduced"
     assert verdicts["A higher learning rate does not help policy gradient (eta 4 against 2)"] == "reproduced"
     row = table.loc["Hill Climbing 1 beats Policy Gradient 1 (deterministic)"]
     assert row["95% interval, low"] > 40 and row["95% interval, high"] < 60 and row["Hedges g"] > 5
@@ -138,8 +138,9 @@ def test_the_modern_learners_claims_on_synthetic_groups_with_known_effects():
               if m == "nondeterministic" or name != "CMA-NH"}
     verdicts = claims(groups, MODERN_RULES).set_index("claim").verdict
     assert verdicts["CMA beats Hill Climbing 1 at its trial budget (deterministic)"] == "reproduced"
-    assert verdicts["TPE beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "inconclusive"
-    assert verdicts["Noise handling helps CMA-ES (nondeterministic)"] == "inconclusive"
+    # equal means, sd 5: the interval lies below the 2% margin (10 mm/s)
+    assert verdicts["TPE beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "not reproduced"
+    assert verdicts["Noise handling helps CMA-ES (nondeterministic)"] == "not reproduced"
     assert "CMA-NH beats Hill Climbing 1 at its trial budget (deterministic)" not in verdicts
 
 
@@ -168,3 +169,25 @@ def test_a_rule_refuses_a_group_named_by_a_string():
     with pytest.raises(TypeError, match="name a group by its study's group"):
         Rule("HC1 beats PG1", "greater", "HC1/deterministic", chapter5.group("PG1", "deterministic"), "best")
     assert isinstance(CHAPTER5_RULES[0].a, Group) and CHAPTER5_RULES[0].a.label == "HC1/deterministic"
+
+
+def test_a_paired_rule_with_a_known_effect_below_the_margin_is_not_reproduced_and_above_it_is():
+    shared = 50 * RNG.standard_normal(10)  # the seeds' common part: runs that share a seed share it
+    b = 500 + shared + RNG.standard_normal(10)
+    below, above = b + 5 + RNG.standard_normal(10), b + 20 + RNG.standard_normal(10)  # margin: 2% of 500 = 10
+    rule = Rule("A beats B", "greater", chapter5.group("HC1", "deterministic"), chapter5.group("PG1", "deterministic"),
+                "best", paired=True, thesis_a=266, thesis_b=236)
+    for a, expected in ((below, "not reproduced"), (above, "reproduced")):
+        row = claims({rule.a: a, rule.b: b}, [rule]).iloc[0]
+        assert row.verdict == expected and row.paired
+        assert row["thesis relative to B"] == pytest.approx(30 / 236)
+    assert claims({rule.a: above, rule.b: b}, [rule]).iloc[0]["agrees within x2"] == bool(
+        0.5 <= (above.mean() / b.mean() - 1) / (30 / 236) <= 2)
+
+
+def test_a_rule_needs_a_positive_margin_and_both_thesis_values_or_neither():
+    a, b = chapter5.group("HC1", "deterministic"), chapter5.group("PG1", "deterministic")
+    with pytest.raises(ValueError, match="margin_share must be a positive share of B, got 0"):
+        Rule("x", "greater", a, b, "best", margin_share=0)
+    with pytest.raises(ValueError, match="give both thesis_a and thesis_b"):
+        Rule("x", "greater", a, b, "best", thesis_a=3.0)

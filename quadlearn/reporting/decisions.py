@@ -3,20 +3,21 @@ bootstrap intervals, and one of three verdicts.
 
 A comparison takes one number per seed for each of two groups (for example each run's re-scored final best
 policy, HC1 against PG1) and estimates the difference of their means, A - B, with a percentile bootstrap
-interval (seeds resampled with replacement, within each group, or as pairs when the runs share their seeds'
-noise). Beside it stand Hedges' g (the difference in pooled standard deviations, small-sample corrected) and
-the groups' sizes. `margin` is the smallest difference that matters (in the groups' unit), fixed with the claim.
-The verdict follows from where the interval lies, by the claim's kind:
+interval (seeds resampled with replacement, within each group, or as pairs where the runs share their seeds: the
+same grid seed, re-scored on the same fresh trial seeds). Beside it stand Hedges' g (the difference in pooled
+standard deviations, small-sample corrected) and the groups' sizes. `margin` is the smallest difference that
+matters (in the groups' unit), fixed with the claim. The verdict follows from where the interval lies, by the
+claim's kind:
 
-- "greater" (A beats B): reproduced if the whole interval is above 0; not reproduced if it reaches no higher
-  than the margin (A is at best negligibly better) while it does reach 0; otherwise inconclusive.
+- "greater" (A beats B by more than the margin): reproduced if the whole interval lies above the margin; not
+  reproduced if it lies wholly below it; otherwise inconclusive.
 - "equivalent" (A and B are the same within the margin): reproduced if the whole interval lies strictly inside
   (-margin, margin); not reproduced if it lies wholly outside that band; otherwise inconclusive.
 - "not greater" (A does not beat B by the margin, e.g. "a higher learning rate does not help"): reproduced if
-  the whole interval is below the margin; not reproduced if it is wholly above 0 and reaches past the margin;
-  otherwise inconclusive.
+  the whole interval is below the margin; not reproduced if it lies wholly above it; otherwise inconclusive.
 
-An interval that covers zero and reaches past the margin is "inconclusive": a verdict, not a failure.
+"Inconclusive" is a verdict, not a failure. Where the thesis gives both magnitudes, each claim also sets ours
+beside its: the difference as a share of B, ours and the thesis's, and whether they agree within MAGNITUDE_FACTOR.
 """
 
 from __future__ import annotations
@@ -27,10 +28,15 @@ import numpy as np
 import pandas as pd
 
 KINDS = ("greater", "equivalent", "not greater")
+# Margin. 2% of the reference is the smallest difference we call a difference: about twice the 95th percentile
+# of the simulation's own error at the start (figures/eps_and_crn_quadruped.md: 6.9 mm/s of 205 mm/s, 3.4%, for
+# one trial; re-scoring averages several). Every rule's margin is a share of B; this one unless it says otherwise.
+SPEED_MARGIN = 0.02
 VERDICTS = ("reproduced", "not reproduced", "inconclusive")
 LEVEL = 0.95  # two-sided interval
 RESAMPLES = 10_000  # bootstrap resamples
 MIN_SEEDS = 10  # a comparison between learners or models needs at least this many seeds per group
+MAGNITUDE_FACTOR = 2.0  # our effect agrees with the thesis's when the two shares of B differ by at most this factor
 
 
 @dataclass(frozen=True)
@@ -77,7 +83,7 @@ def hedges_g(a: np.ndarray, b: np.ndarray) -> float:
 def verdict(kind: str, low: float, high: float, margin: float) -> str:
     """Return the verdict of a claim of this kind on the interval [low, high] of A - B (see the module's rules)."""
     if kind == "greater":
-        if low > 0:
+        if low > margin:
             return "reproduced"
         return "not reproduced" if high < margin else "inconclusive"
     if kind == "equivalent":
@@ -87,7 +93,7 @@ def verdict(kind: str, low: float, high: float, margin: float) -> str:
     if kind == "not greater":
         if high < margin:
             return "reproduced"
-        return "not reproduced" if low > 0 else "inconclusive"
+        return "not reproduced" if low > margin else "inconclusive"
     raise ValueError(f"unknown kind of claim {kind!r}; the kinds are {list(KINDS)}")
 
 
@@ -135,23 +141,27 @@ class Rule:
     a: Group  # the group whose per-seed values are A
     b: Group
     measure: str  # what each seed contributes
-    margin_share: float = 0.0  # the margin as a share of B's mean (0: any difference counts)
+    margin_share: float = SPEED_MARGIN  # the margin as a share of B's mean
     thesis: str = ""  # the thesis's own magnitude, to print beside ours
     seeds: int = MIN_SEEDS  # the fewest seeds per group the rule accepts (a sweep: 5 on one model)
+    paired: bool = False  # A's and B's values pair by seed (the same grid seeds, re-scored on the same trials)
+    thesis_a: float | None = None  # the thesis's values of A and B where it gives both, in its own unit
+    thesis_b: float | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"rule {self.claim!r}: unknown kind {self.kind!r}; the kinds are {list(KINDS)}")
+        if not (np.isfinite(self.margin_share) and self.margin_share > 0):
+            raise ValueError(f"rule {self.claim!r}: margin_share must be a positive share of B, got "
+                             f"{self.margin_share!r}")
+        if (self.thesis_a is None) != (self.thesis_b is None) or self.thesis_b == 0:
+            raise ValueError(f"rule {self.claim!r}: give both thesis_a and thesis_b (B not 0), or neither")
         for side in (self.a, self.b):
             if not isinstance(side, Group):
                 raise TypeError(f"rule {self.claim!r} names {side!r}: name a group by its study's group(...), "
                                 f"not by a string")
 
 
-# Margin. 2% of the reference is the smallest speed difference we call a difference: about twice the 95th
-# percentile of the simulation's own error at the start (figures/eps_and_crn_quadruped.md: 6.9 mm/s of
-# 205 mm/s, 3.4%, for one trial; re-scoring averages several).
-SPEED_MARGIN = 0.02
 
 
 def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
@@ -166,18 +176,29 @@ def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
                                "thesis": rule.thesis})
             continue
         a, b = groups[rule.a], groups[rule.b]
-        if min(len(a), len(b)) < rule.seeds:
+        if min(len(a), len(b)) < rule.seeds or (rule.paired and len(a) != len(b)):
             rows.append(row | {"verdict": "not measured", "why": f"{len(a)} and {len(b)} values; the rule needs "
-                               f"{rule.seeds} each", "thesis": rule.thesis})
+                               f"{rule.seeds} each{', paired' if rule.paired else ''}", "thesis": rule.thesis})
             continue
         margin = rule.margin_share * abs(b.mean())
-        result = compare(a, b, rule.kind, margin, min_seeds=rule.seeds)
+        result = compare(a, b, rule.kind, margin, paired=rule.paired, min_seeds=rule.seeds)
+        ours = result.difference / b.mean() if b.mean() else np.nan
         rows.append(row | {
-            "verdict": result.verdict, "why": "", "A mean": a.mean(), "B mean": b.mean(),
+            "verdict": result.verdict, "why": "", "paired": rule.paired, "A mean": a.mean(), "B mean": b.mean(),
             "difference (A - B)": result.difference, "95% interval, low": result.low, "95% interval, high": result.high,
-            "relative to B": result.difference / b.mean() if b.mean() else np.nan, "Hedges g": result.hedges_g,
-            "margin": margin, "n (A, B)": f"{result.n_a}, {result.n_b}", "thesis": rule.thesis})
+            "relative to B": ours, "Hedges g": result.hedges_g, "margin": margin,
+            "n (A, B)": f"{result.n_a}, {result.n_b}", "thesis": rule.thesis} | _beside_the_thesis(rule, ours))
     return pd.DataFrame(rows)
+
+
+def _beside_the_thesis(rule: Rule, ours: float) -> dict:
+    """Return the thesis's effect as a share of B and whether ours agrees with it within MAGNITUDE_FACTOR."""
+    if rule.thesis_b is None:
+        return {}
+    theirs = (rule.thesis_a - rule.thesis_b) / rule.thesis_b
+    ratio = ours / theirs if theirs else np.nan
+    agrees = bool(np.isfinite(ratio) and 1 / MAGNITUDE_FACTOR <= ratio <= MAGNITUDE_FACTOR)
+    return {"thesis relative to B": theirs, "ours / thesis": ratio, f"agrees within x{MAGNITUDE_FACTOR:g}": agrees}
 
 
 def median_within(values, limit: float, seed: int = 0, resamples: int = RESAMPLES,

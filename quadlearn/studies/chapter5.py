@@ -222,7 +222,7 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, 
     with Simulator(proxy.hardware_proxy(config).simulator) as proxy_sim:
         transfer = proxy_sim.run(np.concatenate([np.repeat(initial.to_array()[None], proxy_trials, axis=0),
                                                  np.repeat(cut, proxy_trials, axis=0)]),
-                                 fresh_seeds(rng, (1 + len(cut)) * proxy_trials))
+                                 np.tile(fresh_seeds(rng, proxy_trials), 1 + len(cut)))  # common to every policy
     on_proxy = transfer.speed_mm_s.reshape(-1, proxy_trials)
     proxy_falls = transfer.fell.reshape(-1, proxy_trials).sum(axis=1)
     optimum, optimum_row = best_policy(hc1)
@@ -282,40 +282,43 @@ def analysis_tables(store: str | Path, trials: dict, others: dict[Group, np.ndar
 # in a documented condition where at least 5% of perturbation trials fall, 10 seeds.
 CHAPTER5_RULES = tuple(
     [Rule(f"Hill Climbing 1 beats Policy Gradient 1 ({m})", "greater", group("HC1", m), group("PG1", m), "best",
-          thesis="267 vs 236 mm/s (nondeterministic), 266 vs 236 (deterministic)") for m in ("deterministic",
-                                                                                       "nondeterministic")]
+          thesis=f"{THESIS_TABLE_5_1['HC1', m]} vs {THESIS_TABLE_5_1['PG1', m]} mm/s", paired=True,
+          thesis_a=THESIS_TABLE_5_1["HC1", m], thesis_b=THESIS_TABLE_5_1["PG1", m]) for m in MODELS]
     + [Rule(f"The greedy version gets stuck: {v}1 beats {v}2 ({m})", "greater", group(f"{v}1", m), group(f"{v}2", m),
-            "best",
-            thesis={"HC": "267 vs 126, 266 vs 200 mm/s", "PG": "236 vs 226, 236 vs 155 mm/s"}[v])
-       for v in ("HC", "PG") for m in ("deterministic", "nondeterministic")]
+            "best", thesis=f"{THESIS_TABLE_5_1[f'{v}1', m]} vs {THESIS_TABLE_5_1[f'{v}2', m]} mm/s", paired=True,
+            thesis_a=THESIS_TABLE_5_1[f"{v}1", m], thesis_b=THESIS_TABLE_5_1[f"{v}2", m])
+       for v in ("HC", "PG") for m in MODELS]
     + [Rule(f"Policy gradient never finds the optimized region ({m})", "greater", group("PG1", m, "distance"),
             group("HC1", m, "distance"), "distance", thesis="stated from the optima's parameters (Table 5.2)")
-       for m in ("deterministic", "nondeterministic")]
+       for m in MODELS]
     + [Rule("Both models reach the same score (Hill Climbing 1)", "equivalent", group("HC1", "deterministic"),
-            group("HC1", "nondeterministic"), "best", SPEED_MARGIN, thesis="266 vs 267 mm/s"),
+            group("HC1", "nondeterministic"), "best", thesis="266 vs 267 mm/s", paired=True,
+            thesis_a=THESIS_TABLE_5_1["HC1", "deterministic"], thesis_b=THESIS_TABLE_5_1["HC1", "nondeterministic"]),
        Rule("Hill Climbing 1 improves on the start in simulation (thesis: +297%)", "greater",
-            group("HC1", "nondeterministic"), group("start"), "best", thesis="+297% (67 -> 267 mm/s)"),
+            group("HC1", "nondeterministic"), group("start"), "best", thesis="+297% (67 -> 267 mm/s)",
+            thesis_a=THESIS_TABLE_5_1["HC1", "nondeterministic"], thesis_b=THESIS_INITIAL_MM_S),
        Rule("Hill Climbing 1 improves on the start on the hardware (proxy; thesis: +155%)", "greater",
             group("HC1", "nondeterministic", "on the proxy"), group("start", measure="on the proxy"), "best",
-            thesis="+155% on the Aibo"),
+            thesis="+155% on the Aibo (41 -> 105 mm/s)", thesis_a=THESIS_TABLE_5_3["optimized"][0],
+            thesis_b=THESIS_TABLE_5_3["initial"][0]),
        Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
             group("HC1", "deterministic", "on the proxy"), group("HC1", "nondeterministic", "on the proxy"), "best",
-            SPEED_MARGIN,
-            thesis="Hill Climbing 1 found the same region with both")]
+            thesis="Hill Climbing 1 found the same region with both", paired=True)]
     + [Rule(f"A higher learning rate does not help policy gradient (eta {k} against 2)", "not greater",
-            sweeps.group(f"eta={k}"), sweeps.group("eta=2"), "best", SPEED_MARGIN, thesis="stated, not measured",
+            sweeps.group(f"eta={k}"), sweeps.group("eta=2"), "best", thesis="stated, not measured",
             seeds=sweeps.SWEEP_SEEDS)
        for k in (4, 8)]
     + [Rule(f"{k} evaluation(s) per policy do no better than 3 (policy gradient, equal trials)", "not greater",
-            sweeps.group(f"repeats={k}"), sweeps.group("repeats=3"), "best", SPEED_MARGIN,
+            sweeps.group(f"repeats={k}"), sweeps.group("repeats=3"), "best",
             thesis="3 used, after Kohl and Stone", seeds=sweeps.SWEEP_SEEDS) for k in (1, 5)]
     + [Rule("The memo table saves wall time (nondeterministic minus deterministic seconds, Hill Climbing 1)",
             "greater", group("HC1", "nondeterministic", "seconds"), group("HC1", "deterministic", "seconds"), "seconds",
-            thesis="stated in trials, not measured in time"),
+            thesis="stated in trials, not measured in time", paired=True),
        Rule("Where perturbations fall, Hill Climbing 1 beats Policy Gradient 1", "greater", fall_regime.group("HC1"),
-            fall_regime.group("PG1"), "best", thesis="the thesis's explanation of policy gradient's lag"),
+            fall_regime.group("PG1"), "best", thesis="the thesis's explanation of policy gradient's lag", paired=True),
        Rule("Fallen perturbations tilt policy gradient's estimate more than as many others left out", "greater",
-            fall_regime.group("PG1", "tilt"), fall_regime.group("PG1", "tilt by chance"), "tilt", thesis="argued, not measured")])
+            fall_regime.group("PG1", "tilt"), fall_regime.group("PG1", "tilt by chance"), "tilt",
+            thesis="argued, not measured", paired=True)])
 
 
 # What the memo table saves in wall time, not only in trials: Hill Climbing 1 run alone on each model, one search

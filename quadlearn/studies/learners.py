@@ -236,10 +236,10 @@ def recommendations(data: dict) -> pd.DataFrame:
 # "<learner>/<model>"; the thesis's four are the chapter-5 grid's runs.
 MODERN_RULES = tuple(
     [Rule(f"{name} beats Hill Climbing 1 at its trial budget ({m})", "greater", group(name, m), group("HC1", m), "best",
-          thesis="past the thesis") for name in MODERN_LEARNERS for m in ("deterministic", "nondeterministic")
+          thesis="past the thesis", paired=True) for name in MODERN_LEARNERS for m in ("deterministic", "nondeterministic")
      if m == "nondeterministic" or name not in NONDETERMINISTIC_ONLY]
     + [Rule("Noise handling helps CMA-ES (nondeterministic)", "greater", group("CMA-NH", "nondeterministic"),
-            group("CMA", "nondeterministic"), "best", thesis="past the thesis")])
+            group("CMA", "nondeterministic"), "best", thesis="past the thesis", paired=True)])
 
 
 # Trials to a score: per run, the trials the search had simulated when the policy it held first re-scored at

@@ -3,6 +3,10 @@
 (`store_trials`). A study's measurements call these once, when its runs finish, and save what they return
 beside its stores (quadlearn.studies.registry); tables read the saved data.
 
+Every policy re-scored in one call is walked on the same trial seeds (common random numbers): the runs' optima
+share their fresh trials' noise, and so do a curve's sampled policies, so comparisons between runs that share a
+grid seed can be paired (quadlearn.reporting.decisions).
+
 Learning curves use one estimator for every learner: the search's current policy, re-scored on fresh trials,
 against the trials the search itself simulated. A search's own held score is not comparable across learners
 (hill climbing holds the maximum of noisy scores, policy gradient a mean of repeats, the deterministic model a
@@ -52,19 +56,23 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
     """Return every run's optimum and its `trials` fresh trials: its best held policy that is a crawl, found by
     re-scoring held policies in descending held score until one has two or more feet up less than `crawl_limit`
     of the time (a run with none keeps its last; a limit above 1 takes the best held policy of any gait).
-    Keys: "optimum_iteration", "not a crawl" (those passed over), "reevaluated" [mm/s], "two_feet_up", "fell"
-    and "trial_seeds" (those trials' seeds, so a reader can simulate any of them again), each by run
-    "<learner>/<model>/<seed>"."""
+    Every optimum is walked on the same `trials` seeds. Keys: "optimum_iteration", "not a crawl" (those passed
+    over), "reevaluated" [mm/s], "two_feet_up", "fell", "saturated" (share of control samples clipped),
+    "tracking_rms_mm", "tracking_max_mm" and "trial_seeds" (those trials' seeds, so a reader can simulate any of
+    them again), each by run "<learner>/<model>/<seed>"."""
     runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
     ranked = {key: _ranked(run) for key, run in runs.items()}
-    chosen, passed_over, per_run = {}, {}, {"reevaluated": {}, "two_feet_up": {}, "fell": {}, "trial_seeds": {}}
+    chosen, passed_over = {}, {}
+    per_run = {"reevaluated": {}, "two_feet_up": {}, "fell": {}, "saturated": {}, "tracking_rms_mm": {},
+               "tracking_max_mm": {}, "trial_seeds": {}}
+    common = fresh_seeds(rng, trials)  # every run's optimum is walked on these seeds
     for rank in range(max(map(len, ranked.values()))):
         pending = [key for key in runs if key not in chosen and rank < len(ranked[key])]
         if not pending:
             break
         policies = np.array([runs[key].set_index("iteration").loc[ranked[key][rank], list(FIELDS)].to_numpy(float)
                              for key in pending])
-        seeds = fresh_seeds(rng, len(pending) * trials)
+        seeds = np.tile(common, len(pending))
         out = sim.run(np.repeat(policies, trials, axis=0), seeds)
         for k, key in enumerate(pending):
             part = slice(k * trials, (k + 1) * trials)
@@ -72,7 +80,8 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
             if up.mean() < crawl_limit or rank == len(ranked[key]) - 1:
                 chosen[key] = ranked[key][rank]
                 for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
-                                    ("fell", "fell")):
+                                    ("fell", "fell"), ("saturated", "saturated"),
+                                    ("tracking_rms_mm", "tracking_rms_mm"), ("tracking_max_mm", "tracking_max_mm")):
                     per_run[name][key] = getattr(out, field)[part].tolist()
                 per_run["trial_seeds"][key] = seeds[part].tolist()
             else:
@@ -90,7 +99,8 @@ def finished_runs(store: str | Path) -> pd.DataFrame:
 def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, dict[str, list]]]:
     """Return, for each store (name -> path), learner and seed, `trials` fresh trials [mm/s] of every finished run's
     best held policy, on the store's own simulator settings: {store name: {learner: {seed: scores}}}. Each store
-    draws from a stream of its own (`seed` and its name), so adding a store changes no other's trials."""
+    draws its trial seeds from a stream of its own (`seed` and its name), so adding a store changes no other's
+    trials, and walks every policy on them."""
     result = {}
     for name, store in stores.items():
         rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
@@ -99,7 +109,7 @@ def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[
             continue
         with Simulator(store_config(store).simulator) as sim:
             scores = sim.run(np.repeat(best[list(FIELDS)].to_numpy(), trials, axis=0),
-                             fresh_seeds(rng, len(best) * trials)).speed_mm_s.reshape(-1, trials)
+                             np.tile(fresh_seeds(rng, trials), len(best))).speed_mm_s.reshape(-1, trials)
         for row, values in zip(best.itertuples(), scores.tolist()):
             result.setdefault(name, {}).setdefault(row.algorithm, {})[str(row.seed)] = values
     return result
@@ -119,8 +129,9 @@ def sampled_iterations(iterations: int, every: int) -> list[int]:
 def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], every: int, trials: int,
                    seed: int = 0) -> dict:
     """Return, per cell, the sampled iterations, the search's trials simulated by then, and `trials` fresh
-    scores [mm/s] of the policy it held there (all cells' trials in one batched run)."""
-    rng = np.random.default_rng(seed)
+    scores [mm/s] of the policy it held there (all cells' trials in one batched run, every policy on the same
+    `trials` seeds)."""
+    common = fresh_seeds(np.random.default_rng(seed), trials)
     plan, policies = [], []
     for cell, trace in traces.items():
         its = sampled_iterations(trace.iterations, every)
@@ -128,7 +139,7 @@ def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], eve
         plan.append((cell, its, [int(spent[i]) for i in its]))
         policies += [trace.policies[i] for i in its for _ in range(trials)]
     with Simulator(config) as sim:
-        scores = sim.run(np.array(policies), fresh_seeds(rng, len(policies))).speed_mm_s
+        scores = sim.run(np.array(policies), np.tile(common, len(policies) // trials)).speed_mm_s
     scores = scores.reshape(-1, trials)
     curves, row = {}, 0
     for (learner, model, cell_seed), its, spent in plan:

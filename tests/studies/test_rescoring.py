@@ -19,7 +19,7 @@ def test_a_curve_rescores_the_policy_held_at_each_sampled_iteration_against_the_
     curve = data["curves"]["PG1/deterministic/0"]
     assert curve["iterations"] == [0, 2, 3]
     assert curve["trials_simulated"] == np.cumsum(trace.new_trials)[[0, 2, 3]].tolist() == [0, 20, 30]
-    seeds = fresh_seeds(np.random.default_rng(5), 9)
+    seeds = np.tile(fresh_seeds(np.random.default_rng(5), 3), 3)  # every sampled policy on the same 3 seeds
     policies = np.repeat([trace.policies[i] for i in (0, 2, 3)], 3, axis=0)
     np.testing.assert_array_equal(np.array(curve["scores"]).ravel(), short_sim.run(policies, seeds).speed_mm_s)
     table = curve_table(data)

@@ -61,7 +61,8 @@ def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
     verdicts = terrain.terrain_claims(data).set_index("claim").verdict
     assert verdicts["The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)"] == "reproduced"
     assert verdicts["Learning on bumps pays on bumps (Hill Climbing 1, against the flat-learned crawl)"] == "reproduced"
-    assert verdicts["On bumps the crawl is faster than the trot (each learned there)"] == "inconclusive"
+    # equal speeds: the interval lies below the 2% margin, so the claim is decided against
+    assert verdicts["On bumps the crawl is faster than the trot (each learned there)"] == "not reproduced"
 
 
 def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
@@ -72,7 +73,7 @@ def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
     assert verdicts["On bumps TPE beats Hill Climbing 1 (each learned there)"] == "not reproduced"
     assert verdicts["Learning on bumps pays on bumps (TPE, against the flat-learned crawl)"] == "reproduced"
     assert verdicts["Learning on bumps pays on bumps (Policy Gradient 1, against the flat-learned crawl)"] == (
-        "inconclusive")
+        "not reproduced")  # equal speeds: below the margin
 
 
 @pytest.mark.slow
