@@ -25,7 +25,7 @@ from quadlearn.experiments.store import load_grid, load_traces, store_config
 from quadlearn.learning.learners import LEARNERS, THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS as MODELS
 from quadlearn.learning.models import make_model
-from quadlearn.reporting.decisions import SPEED_MARGIN, Group, Rule, claims, mean_interval
+from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
