@@ -38,7 +38,8 @@ def chapter5_tables(trials):
     others = (sweeps.claim_groups(STUDIES["sweeps"].load(DATA, "trials"))
               | fall_regime.claim_groups(STUDIES["fall_regime"].load(DATA, "trials")))
     memo = STUDIES["chapter5"].load(DATA, "memo_wall_time")
-    return chapter5.chapter5_tables(DATA / "grid", trials) | chapter5.analysis_tables(
+    scan = STUDIES["chapter5"].load(DATA, "neighbourhood")
+    return chapter5.chapter5_tables(DATA / "grid", trials, scan) | chapter5.analysis_tables(
         DATA / "grid", trials, others, memo, DATA / "fall_regime")
 
 

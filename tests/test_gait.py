@@ -122,3 +122,39 @@ def test_the_sway_shrinks_above_the_cycle_rate_where_its_acceleration_reaches_th
     assert gait.GaitDesign(sway=0.15, sway_acceleration=None).sway_at(policies)[1] == 0.15
     with pytest.raises(ValueError, match="sway_acceleration must be a positive number"):
         gait.GaitDesign(sway_acceleration=0.0)
+
+
+def test_the_derived_neutral_point_is_the_middle_of_the_reachable_stride():
+    from quadlearn.simulation.kinematics import inverse_kinematics
+    from quadlearn.simulation.reach import REACH_TOLERANCE
+
+    p = GaitParams.initial().to_array()[None]
+    middle = gait.neutral_reach(p)[0]
+    front = gait.LEGS.index("front_left")
+
+    def reached(reach):
+        x = gait.HIP_POSITIONS[:, 0] + np.sign(gait.HIP_POSITIONS[:, 0]) * reach
+        y = gait.HIP_POSITIONS[:, 1] + np.sign(gait.HIP_POSITIONS[:, 1]) * p[0, 5]
+        z = np.full(4, gait.TOE_RADIUS - p[0, 0])
+        return (inverse_kinematics(np.stack([x, y, z], axis=-1)).error <= REACH_TOLERANCE).all()
+
+    line = np.arange(-0.3, 0.9, 0.001)
+    fine = np.array([reached(r) for r in line])
+    runs = np.split(line[fine], np.flatnonzero(np.diff(np.flatnonzero(fine)) > 1) + 1)  # contiguous reachable runs
+    longest = max(runs, key=len)
+    assert middle == pytest.approx((longest[0] + longest[-1]) / 2, abs=0.002) and front == 0
+    design = gait.GaitDesign(neutral_reach=None)
+    x = gait.foot_targets(p, np.arange(240) / 240, design)[0, :, front, 0]
+    assert x.max() == pytest.approx(gait.HIP_POSITIONS[front, 0] + middle + p[0, 3], abs=1e-3)
+
+
+def test_the_derived_sway_leans_half_way_to_the_feet_and_peaks_midway_through_each_sides_swings():
+    p = GaitParams.initial().to_array()[None]
+    design = gait.GaitDesign(sway=None, sway_lead=None, sway_acceleration=None)
+    assert design.lead == pytest.approx(0.0, abs=1e-12)  # left legs swing over [0, 0.5): the lean peaks at 0.25
+    assert design.sway_at(p)[0] == pytest.approx(gait.LEAN_SHARE * (0.2 + p[0, 5]))
+    leaning = gait.stability_margins(p, design, design.sway_at(p))[0]
+    symmetric = gait.stability_margins(p, gait.GaitDesign(sway=None, sway_acceleration=None), design.sway_at(p))[0]
+    assert leaning > 0 > symmetric  # the derived lead keeps the centre of mass inside; 0.125 does not
+    with pytest.raises(ValueError, match="a derived sway .* needs a single-step crawl"):
+        gait.GaitDesign(swing_order=gait.TROT.swing_order, sway=None)

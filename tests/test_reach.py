@@ -119,3 +119,27 @@ def test_the_cycle_demands_bound_the_controls_a_trial_commands(short_sim):
     # a policy the cycle check passes never commands a control outside its range over the whole trial
     assert inside[plan.demands.control_excess == 0].all()
     assert (~inside).any() and (plan.demands.control_excess[~inside] > 0).all()
+
+
+def test_the_thesis_moves_are_whole_epsilon_steps_never_all_zero_and_redrawn_until_they_are_reachable():
+    recorder = Recorder()
+    trace = hill_climbing(recorder.model, START, iterations=30, perturbations=10, seed=1, redraws=20)
+    for policy, signs, redraws in zip(trace.policies[:-1], trace.perturbation_signs[1:], trace.perturbation_redraws[1:]):
+        signs = np.array(signs)
+        assert len(signs) and np.abs(signs).sum(axis=1).min() >= 1  # the all-zero move is never offered
+        assert len(redraws) == len(signs)
+    evaluated = recorder.all_evaluated()[1:]  # after the start: only perturbations
+    assert plane_demands(evaluated).reachable.all()  # none evaluated outside the space
+    moves = (evaluated - np.repeat(np.array(trace.policies[:-1]), 10, axis=0)[:len(evaluated)]) / EPS
+    np.testing.assert_allclose(moves, np.round(moves), atol=1e-9)  # every parameter +eps, 0 or -eps: no cut-back
+    assert sum(map(sum, trace.perturbation_redraws)) > 0  # the plane was met and moves drawn again
+    assert trace.perturbation_kept[1:] == [[1.0] * len(k) for k in trace.perturbation_kept[1:]]
+
+
+def test_a_perturbation_still_outside_after_its_redraws_is_left_out_and_counted():
+    nowhere = FunctionModel(lambda x: np.zeros(len(x)),
+                            demands=lambda p: Demands(np.where((np.abs(p - START) > 1e-9).any(axis=1), 1.0, 0.0),
+                                                      np.zeros(len(p))))
+    trace = hill_climbing(nowhere, START, iterations=2, perturbations=4, seed=0, redraws=3)
+    assert trace.perturbations_left_out[1:] == [4, 4] and trace.perturbation_scores[1:] == [[], []]
+    np.testing.assert_array_equal(trace.policies[-1], START)  # nothing to move to: it stays

@@ -179,3 +179,14 @@ def test_a_dimension_with_one_side_and_no_zero_group_contributes_nothing():
     signs = np.array([[1, 1], [1, -1], [1, 0]])  # dimension 0: every perturbation +eps; dimension 1: all three
     step = gradient_step(np.array([5.0, 1.0, 3.0]), signs, np.ones(2), 1.0)
     assert step[0] == 0 and step[1] > 0
+
+
+def test_on_a_deterministic_score_hill_climbing_1_and_2_part_ways_once_every_move_is_worse():
+    def peak():
+        return FunctionModel(lambda x: -(((x - OPTIMUM) / EPS) ** 2).sum(axis=1))
+
+    one = hill_climbing(peak(), START, iterations=40, seed=3, redraws=20)
+    two = hill_climbing(peak(), START, iterations=40, greedy=True, seed=3, redraws=20)
+    assert one.policies != two.policies  # at the peak every move is worse: 1 takes one, 2 stays
+    assert any(b < a for a, b in zip(one.scores, one.scores[1:])) and all(
+        b >= a for a, b in zip(two.scores, two.scores[1:]))

@@ -175,3 +175,17 @@ def test_the_reachable_interval_ends_where_reach_or_the_control_range_ends_it():
     assert not table.loc[1, "own value reachable and in range"] and np.isnan(table.loc[1, "lowest"])
     row["control_excess"] = [0.0] * 5
     assert limits_table({**data, "rows": [row]}).loc[0, "ended below by"] == "box"
+
+
+def test_clipped_controls_are_counted_as_saturated_and_the_toes_tracking_error_is_measured(short_sim):
+    import dataclasses
+
+    slow, fast = ql.GaitParams.initial().to_array(), ql.GaitParams.initial().to_array()
+    fast[1] = 2.5  # a fast cycle asks the feed-forward for more than the actuators' range
+    sim = ql.Simulator(dataclasses.replace(short_sim.config, control_limit=None, noise=0.0))
+    out = sim.run(np.array([slow, fast]), seeds=[0, 0])
+    assert out.control_excess[0] == 0 and out.saturated[0] == 0
+    assert out.control_excess[1] > 0 and 0 < out.saturated[1] < 1
+    assert 0 < out.tracking_rms_mm[0] <= out.tracking_max_mm[0] and out.tracking_rms_mm[1] > out.tracking_rms_mm[0]
+    assert sim.demands(fast[None]).reachable[0]  # the range is physics here, not a limit
+    assert not short_sim.demands(fast[None]).reachable[0]  # the earlier rule refuses it

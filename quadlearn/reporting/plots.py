@@ -92,3 +92,17 @@ def learning_curves(ax, curves, algorithm: str, model: str, colour: str, label: 
     ax.step(axis, held.mean(axis=0), where="post", color=colour, lw=2.2,
             label=f"{label} (mean of {len(held)}, 95% band)")
     ax.set(xlabel="trials simulated by the search", ylabel="current policy, re-scored [mm/s]")
+
+
+def held_scores(ax, grid, algorithm: str, model: str, colour: str, label: str) -> None:
+    """Draw one learner's held score against iterations, as the thesis draws Figs. 5-1 to 5-4 (the score the search
+    itself holds, on its own model, so hill climbing's noisy maxima show): every seed thin, their mean bold with
+    its 95% bootstrap band over seeds."""
+    runs = grid[(grid.algorithm == algorithm) & (grid.model == model)]
+    held = runs.pivot_table(index="seed", columns="iteration", values="score").to_numpy()
+    for row in held:
+        ax.plot(row, color=colour, lw=0.6, alpha=0.35)
+    bands = np.array([mean_interval(column, seed=k) for k, column in enumerate(held.T)])
+    ax.fill_between(np.arange(held.shape[1]), bands[:, 0], bands[:, 1], color=colour, alpha=0.2)
+    ax.plot(held.mean(axis=0), color=colour, lw=2.2, label=f"{label} (mean of {len(held)}, 95% band)")
+    ax.set(xlabel="iteration", ylabel="held score [mm/s]")

@@ -31,7 +31,15 @@ from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies import fall_regime, proxy, search_analysis, space, sweeps
 from quadlearn.studies.registry import Context, Measurement, Study, register
-from quadlearn.studies.rescoring import best_policy, finished_traces, optima, rescore_curves, rescored_optima, run_key
+from quadlearn.studies.rescoring import (
+    best_policy,
+    finished_traces,
+    neighbourhood,
+    optima,
+    rescore_curves,
+    rescored_optima,
+    run_key,
+)
 
 MM_PER_INCH = 25.4
 THESIS_INITIAL_MM_S = 67.0  # simulated Aibo, hand-tuned gait (section 5.1.1)
@@ -51,6 +59,11 @@ _DIRECTION_WORDS = {"shoulder_height": ("higher", "lower"), "speed": ("higher", 
 
 
 ALGORITHMS = {name: LEARNERS[name].title for name in THESIS_LEARNERS}  # chapter 5's tables and claims
+
+
+def improvement(score, start):
+    """Return the improvement over the start as Tables 5.1 and 5.3 give it: score / start - 1 (+1.0 is +100%)."""
+    return np.asarray(score) / start - 1
 
 
 def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
@@ -77,11 +90,22 @@ def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
                 "re-scored, mean [mm/s]": fresh.mean(), "95% interval, low": low, "95% interval, high": high,
                 "re-scored sd": fresh.std(ddof=1), "re-scored [leg lengths/s]": fresh.mean() / 1000 / LEG_LENGTH,
                 "leg lengths/s, low": low / 1000 / LEG_LENGTH, "leg lengths/s, high": high / 1000 / LEG_LENGTH,
-                "improvement over start (re-scored)": fresh.mean() / initial,
+                "improvement over start (re-scored)": improvement(fresh.mean(), initial),
                 "two or more feet up, worst run": up.max(), "runs whose best held policy is not a crawl":
                     sum(key in trials["not a crawl"] for key in keys), "thesis [mm/s]": thesis,
-                "thesis improvement": thesis / THESIS_INITIAL_MM_S})
+                "thesis improvement": improvement(thesis, THESIS_INITIAL_MM_S)} | _tracking(trials, keys))
     return pd.DataFrame(rows)
+
+
+def _tracking(trials: dict, keys: list[str]) -> dict:
+    """Return the optima's saturated share of controls and the toes' tracking error, where the trials recorded them."""
+    if "saturated" not in trials:
+        return {}
+    per_run = {name: np.array([np.mean(trials[name][key]) for key in keys])
+               for name in ("saturated", "tracking_rms_mm", "tracking_max_mm")}
+    return {"saturated controls, mean share": per_run["saturated"].mean(),
+            "tracking error RMS, mean [mm]": per_run["tracking_rms_mm"].mean(),
+            "tracking error max, worst run [mm]": per_run["tracking_max_mm"].max()}
 
 
 def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams) -> pd.DataFrame:
@@ -107,19 +131,23 @@ def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams) -> pd.DataF
 
 
 def table_5_3(trials: dict) -> pd.DataFrame:
-    """Return Table 5.3 on the simulated hardware proxy: the start against the best Hill Climbing 1 policy (its
-    speed cut), in three units."""
+    """Return Table 5.3 on the simulated hardware proxy: the start against Hill Climbing 1's optima (their speed
+    cut), as the mean over runs of each run's trials and, labelled as such, the best run alone, in three units."""
+    runs = trials["proxy_runs"]
     rows = []
-    for policy, scores in (("initial", trials["proxy_start"]), ("optimized", trials["proxy_runs"][trials["optimum_run"]])):
-        scores = np.array(scores)
-        thesis = THESIS_TABLE_5_3[policy]
-        rows.append({"policy (simulated hardware proxy)": policy, "trials": len(scores),
+    for policy, scores, thesis in (
+            ("initial", np.array(trials["proxy_start"]), THESIS_TABLE_5_3["initial"]),
+            (f"optimized, mean over {len(runs)} Hill Climbing 1 runs", np.array([np.mean(v) for v in runs.values()]),
+             THESIS_TABLE_5_3["optimized"]),
+            (f"optimized, the best run alone ({trials['optimum_run']})", np.array(runs[trials["optimum_run"]]),
+             THESIS_TABLE_5_3["optimized"])):
+        rows.append({"policy (simulated hardware proxy)": policy, "values": len(scores),
                      "mm/s": scores.mean(), "sd [mm/s]": scores.std(ddof=1), "inches/s": scores.mean() / MM_PER_INCH,
                      "leg lengths/s": scores.mean() / 1000 / LEG_LENGTH, "thesis mm/s (Aibo)": thesis[0],
                      "thesis inches/s": thesis[1], "thesis leg lengths/s": thesis[2]})
     table = pd.DataFrame(rows)
-    table["improvement"] = table["mm/s"] / table["mm/s"].iloc[0] - 1
-    table["thesis improvement"] = table["thesis mm/s (Aibo)"] / table["thesis mm/s (Aibo)"].iloc[0] - 1
+    table["improvement"] = improvement(table["mm/s"], table["mm/s"].iloc[0])
+    table["thesis improvement"] = improvement(table["thesis mm/s (Aibo)"], table["thesis mm/s (Aibo)"].iloc[0])
     return table
 
 
@@ -140,15 +168,68 @@ def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-MEASURES = ("best", "on the proxy", "distance", "seconds")  # what a seed contributes (CHAPTER5_RULES)
+def optimum_neighbourhood(data: dict) -> pd.DataFrame:
+    """Return, per scanned optimum and parameter, where the optimum sits along it on each side: "falls" (the
+    nearest neighbour that one of the side's steps reaches scores lower, paired on common trials), "rises" (a
+    neighbour scores higher by more than twice its paired standard error), "flat" (neither), or the limit that
+    refuses the first step ("reach", "control range", "the box"); and whether the parameter is interior (falls on
+    both sides)."""
+    rows = []
+    for key, entry in data["runs"].items():
+        own = np.array(entry["own"])
+        algorithm, model, seed = key.split("/")
+        for field, steps in entry["steps"].items():
+            row = {"run": key, "algorithm": algorithm, "model": model, "seed": int(seed), "parameter": field}
+            for side, sign in (("down", -1), ("up", 1)):
+                row[side] = _side(own, [steps[str(sign * abs(k))] for k in sorted({abs(k) for k in data["steps"]})])
+            row["interior"] = row["down"] == row["up"] == "falls"
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _side(own: np.ndarray, steps: list) -> str:
+    """Return what one side of an optimum's scan says, its steps nearest first (see `optimum_neighbourhood`)."""
+    if isinstance(steps[0], str):
+        return steps[0]
+    verdict = "flat"
+    for scores in steps:
+        if isinstance(scores, str):
+            break
+        difference = np.array(scores) - own
+        error = difference.std(ddof=1) / np.sqrt(len(difference)) if len(difference) > 1 else 0.0
+        if difference.mean() > 2 * error and difference.mean() > 0:
+            return "rises"
+        if difference.mean() < 0:
+            verdict = "falls"
+    return verdict
+
+
+def neighbourhood_summary(data: dict) -> pd.DataFrame:
+    """Return, per algorithm, model and parameter, how many scanned optima are interior, and on each side how many
+    fall, rise, stay flat or are refused (by reach, the control range or the box)."""
+    table = optimum_neighbourhood(data)
+    rows = []
+    for (algorithm, model, field), runs in table.groupby(["algorithm", "model", "parameter"], sort=False):
+        row = {"algorithm": algorithm, "model": model, "parameter": field, "runs": len(runs),
+               "interior": int(runs.interior.sum())}
+        for side in ("down", "up"):
+            row[side] = ", ".join(f"{name} ({count})" for name, count in Counter(runs[side]).most_common())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+# What a seed contributes (CHAPTER5_RULES): its optimum's re-scored speed, on the proxy, its distance from Hill
+# Climbing 1's region, the memo timing's seconds, or one of its optimum's parameters (the start's, for the start).
+MEASURES = ("best", "on the proxy", "distance", "seconds", *FIELDS)
 
 
 def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
     """Return the claim group of a chapter-5 learner's runs on a model ("start": the initial gait, no model), by
     what each seed contributes (MEASURES)."""
     if learner_name == "start":
-        if model or measure not in ("best", "on the proxy"):
-            raise ValueError(f"the start is one group per measure 'best' or 'on the proxy', got {model!r}, {measure!r}")
+        if model or measure not in ("best", "on the proxy", *FIELDS):
+            raise ValueError(f"the start is one group per measure 'best', 'on the proxy' or a parameter "
+                             f"{list(FIELDS)}, got {model!r}, {measure!r}")
         return Group("chapter5", "start", "", measure=measure, label="start" + ("" if measure == "best" else
                                                                                  f" {measure}"))
     if learner_name not in THESIS_LEARNERS or model not in MODELS or measure not in MEASURES:
@@ -173,6 +254,12 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarra
         if algorithm == "HC1":
             groups[group("HC1", model, "on the proxy")] = np.array([np.mean(trials["proxy_runs"][run_key(r)])
                                                                      for r in runs.itertuples()])
+    start = grid[grid.iteration == 0][list(FIELDS)].iloc[0].to_numpy(float)  # every run's iteration 0
+    for model in MODELS:
+        runs = best[(best.algorithm == "HC1") & (best.model == model)].sort_values("seed")
+        for j, field in enumerate(FIELDS):
+            groups[group("HC1", model, field)] = runs[field].to_numpy(float)
+            groups[group("start", measure=field)] = np.full(len(runs), start[j])
     for model in MODELS:
         hc1 = best[(best.algorithm == "HC1") & (best.model == model)][list(FIELDS)].to_numpy() / eps
         if len(hc1) < 2:
@@ -234,12 +321,14 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, 
             "optimum_run": run_key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
 
 
-def chapter5_tables(store: str | Path, trials: dict) -> dict[str, pd.DataFrame]:
-    """Return section 5.1's tables (notebook 05) by file name, from the grid store and its fresh trials."""
+def chapter5_tables(store: str | Path, trials: dict, scan: dict) -> dict[str, pd.DataFrame]:
+    """Return section 5.1's tables (notebook 05) by file name, from the grid store, its fresh trials and the scan
+    of its optima's neighbourhoods."""
     grid = load_grid(store)
     return {"table5-1_best_scores": table_5_1(grid, trials),
             "table5-2_parameters": table_5_2(grid, trials, GaitParams(*store_config(store).search.start)),
-            "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials)}
+            "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials),
+            "optima_neighbourhood": neighbourhood_summary(scan)}
 
 
 def analysis_tables(store: str | Path, trials: dict, others: dict[Group, np.ndarray] | None = None,
@@ -304,6 +393,18 @@ CHAPTER5_RULES = tuple(
        Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
             group("HC1", "deterministic", "on the proxy"), group("HC1", "nondeterministic", "on the proxy"), "best",
             thesis="Hill Climbing 1 found the same region with both", paired=True)]
+    + [Rule(f"Leg speed rises: the cycle rate of Hill Climbing 1's optima over the start's ({m}; thesis: 5.5x)",
+            "greater", group("HC1", m, "speed"), group("start", measure="speed"), "speed",
+            thesis="2000 -> 11000 in simulation (controller units)", thesis_a=11000, thesis_b=2000) for m in MODELS]
+    + [Rule(f"The stance widens: Hill Climbing 1's leg width over the start's ({m})", "greater",
+            group("HC1", m, "leg_width"), group("start", measure="leg_width"), "leg_width",
+            thesis="6 -> 40 (Table 5.2)", thesis_a=40, thesis_b=6) for m in MODELS]
+    + [Rule(f"A much longer fore step: Hill Climbing 1's over the start's ({m})", "greater",
+            group("HC1", m, "fore_step"), group("start", measure="fore_step"), "fore_step",
+            thesis="20 -> 34 (Table 5.2, -20 -> -34)", thesis_a=34, thesis_b=20) for m in MODELS]
+    + [Rule(f"A short aft step: Hill Climbing 1's aft step stays the start's ({m}; margin 25%)", "equivalent",
+            group("HC1", m, "aft_step"), group("start", measure="aft_step"), "aft_step", margin_share=0.25,
+            thesis="4 -> 5 (Table 5.2)", thesis_a=5, thesis_b=4) for m in MODELS]
     + [Rule(f"A higher learning rate does not help policy gradient (eta {k} against 2)", "not greater",
             sweeps.group(f"eta={k}"), sweeps.group("eta=2"), "best", thesis="stated, not measured",
             seeds=sweeps.SWEEP_SEEDS)
@@ -366,6 +467,18 @@ def _curves(context: Context, every: int, trials: int, seed: int) -> dict:
     return rescore_curves(context.config.simulator, traces, every, trials, seed)
 
 
+def _neighbourhood(context: Context, learners: list[str], trials: int, seed: int) -> dict:
+    """Every named learner's optima (as `trials` chose them) scanned SCAN_STEPS epsilons along each parameter."""
+    grid = load_grid(context.store("chapter5"), context.config.search.iterations)
+    best = optima(grid, context.load("chapter5", "trials"))
+    best = best[best.algorithm.isin(learners)]
+    search = context.config.search
+    with Simulator(context.config.simulator) as sim:
+        return neighbourhood(sim, {run_key(row): row[list(FIELDS)].to_numpy(float) for _, row in best.iterrows()},
+                             np.array(search.epsilon), np.array(search.lower), np.array(search.upper), trials,
+                             np.random.default_rng(seed))
+
+
 def _memo_wall_time(context: Context, seeds: int, iterations: int) -> dict:
     return memo_wall_time(context.config, range(seeds), iterations)
 
@@ -375,6 +488,8 @@ CHAPTER5 = register(Study(
     (Measurement("trials", _trials, {"fresh_trials": 8, "proxy_trials": 16, "seed": 0},
                  {"fresh_trials": 2, "proxy_trials": 2}),
      Measurement("curves", _curves, {"every": 10, "trials": 4, "seed": 0}, {"every": 1, "trials": 2}),
+     Measurement("neighbourhood", _neighbourhood, {"learners": ["HC1"], "trials": 8, "seed": 0}, {"trials": 2},
+                 uses=("trials",)),
      Measurement("memo_wall_time", _memo_wall_time, {"seeds": 10, "iterations": 50}, {"seeds": 2, "iterations": 2},
                  timing=True)),
     notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain")))

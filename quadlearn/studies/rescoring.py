@@ -26,6 +26,7 @@ import pandas as pd
 from quadlearn.experiments.store import Cell, load_grid, load_traces, store_config
 from quadlearn.learning.search import SearchTrace
 from quadlearn.simulation.gait import FIELDS, GaitParams
+from quadlearn.simulation.reach import REACH_TOLERANCE
 from quadlearn.simulation.trial import Simulator, SimulatorConfig, fresh_seeds
 
 
@@ -167,3 +168,39 @@ def optima(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
     keys = grid.algorithm + "/" + grid.model + "/" + grid.seed.astype(str)
     rows = grid[grid.iteration.to_numpy() == keys.map(chosen).to_numpy()]
     return rows.sort_values(["algorithm", "model", "seed"]).reset_index(drop=True)
+
+
+SCAN_STEPS = (-2, -1, 1, 2)  # a neighbourhood scan's steps from an optimum, in epsilons of one parameter
+
+
+def neighbourhood(sim: Simulator, policies: dict[str, np.ndarray], epsilon: np.ndarray, lower: np.ndarray,
+                  upper: np.ndarray, trials: int, rng: np.random.Generator) -> dict:
+    """Return, per named policy, its own `trials` fresh scores and, per parameter and step of SCAN_STEPS epsilons,
+    the neighbour's scores on the same trial seeds (paired), or what refuses the neighbour: "the box", "reach" or
+    (where the simulator makes the control range a limit) "control range"."""
+    common = fresh_seeds(rng, trials)
+    walked, result = [], {}
+    for key, policy in policies.items():
+        result[key] = {"own": len(walked), "steps": {}}
+        walked.append(policy)
+        for j, field in enumerate(FIELDS):
+            for step in SCAN_STEPS:
+                moved = np.array(policy, dtype=float)
+                moved[j] += step * epsilon[j]
+                if not lower[j] <= moved[j] <= upper[j]:
+                    result[key]["steps"].setdefault(field, {})[str(step)] = "the box"
+                elif not (demands := sim.demands(moved[None])).reachable[0]:
+                    reason = "reach" if demands.reach_excess[0] > REACH_TOLERANCE else "control range"
+                    result[key]["steps"].setdefault(field, {})[str(step)] = reason
+                else:
+                    result[key]["steps"].setdefault(field, {})[str(step)] = len(walked)
+                    walked.append(moved)
+    scores = sim.run(np.repeat(np.array(walked), trials, axis=0), np.tile(common, len(walked))).speed_mm_s
+    scores = scores.reshape(len(walked), trials).tolist()
+    for entry in result.values():
+        entry["own"] = scores[entry["own"]]
+        for steps in entry["steps"].values():
+            for step, index in steps.items():
+                if isinstance(index, int):
+                    steps[step] = scores[index]
+    return {"runs": result, "trials": trials, "trial_seeds": common.tolist(), "steps": list(SCAN_STEPS)}

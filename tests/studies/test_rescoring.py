@@ -5,7 +5,8 @@ import quadlearn as ql
 from quadlearn.learning.models import FunctionModel
 from quadlearn.reporting.curves import curve_table, on_common_trials
 from quadlearn.simulation.trial import fresh_seeds
-from quadlearn.studies.rescoring import rescore_curves, sampled_iterations
+from quadlearn.studies.chapter5 import optimum_neighbourhood
+from quadlearn.studies.rescoring import neighbourhood, rescore_curves, sampled_iterations
 
 
 def test_sampled_iterations_include_the_start_and_the_last():
@@ -31,3 +32,29 @@ def test_on_a_common_trial_axis_a_run_holds_its_last_policy_until_its_next_point
                           "re-scored [mm/s]": [1.0, 2.0, 3.0, 5.0, 6.0, 7.0]})
     axis, held = on_common_trials(table, points=3)  # up to the shortest run's trials
     assert axis.tolist() == [0, 10, 20] and held[0].tolist() == [1, 2, 3] and held[1].tolist() == [5, 5, 6]
+
+
+def test_a_neighbourhood_scan_walks_each_step_on_the_optimums_own_trial_seeds_and_names_what_refuses_one(short_sim):
+    start = ql.GaitParams.initial().to_array()
+    eps, low, high = (getattr(ql.GaitParams, k).to_array() for k in ("EPSILON", "LOWER", "UPPER"))
+    at_floor = start.copy()
+    at_floor[2] = low[2]  # lift height at its bound: a step down leaves the box
+    data = neighbourhood(short_sim, {"a": start, "b": at_floor}, eps, low, high, 2, np.random.default_rng(1))
+    assert data["runs"]["b"]["steps"]["lift_height"]["-1"] == "the box"
+    moved = start.copy()
+    moved[1] += eps[1]
+    again = short_sim.run(np.array([start, start, moved, moved]), np.tile(data["trial_seeds"], 2)).speed_mm_s
+    assert data["runs"]["a"]["own"] == again[:2].tolist()
+    assert data["runs"]["a"]["steps"]["speed"]["1"] == again[2:].tolist()
+
+
+def test_an_optimum_is_interior_where_the_score_falls_on_both_sides_and_a_refused_step_names_its_limit():
+    own = [500.0, 502.0, 498.0]
+    data = {"steps": [-2, -1, 1, 2], "runs": {"HC1/deterministic/0": {"own": own, "steps": {
+        "speed": {"-2": [480, 481, 479], "-1": [490, 492, 488], "1": [495, 497, 493], "2": [470, 471, 469]},
+        "fore_step": {"-2": [480, 481, 479], "-1": [490, 491, 489], "1": "reach", "2": "reach"},
+        "leg_width": {"-2": [520, 522, 518], "-1": [510, 512, 508], "1": [499, 503, 497], "2": [497, 500, 496]}}}}}
+    table = optimum_neighbourhood(data).set_index("parameter")
+    assert table.loc["speed", "interior"] and table.loc["speed", "down"] == table.loc["speed", "up"] == "falls"
+    assert table.loc["fore_step", "up"] == "reach" and not table.loc["fore_step", "interior"]
+    assert table.loc["leg_width", "down"] == "rises" and not table.loc["leg_width", "interior"]
