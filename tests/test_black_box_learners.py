@@ -1,5 +1,5 @@
-"""CMA-ES (pycma, with and without its noise handling) and TPE (optuna), the black-box learners of the registry,
-through ask/tell: the same tests."""
+"""CMA-ES (pycma, with and without its noise handling), TPE (optuna) and the Gaussian process (TuRBO on
+scikit-learn), the black-box learners of the registry: the same tests."""
 
 import dataclasses
 import json
@@ -10,6 +10,7 @@ import pytest
 import quadlearn as ql
 from quadlearn.experiments.config import default_config, override
 from quadlearn.learning.cma import REEVALUATIONS, cma_es
+from quadlearn.learning.gp import gp_turbo
 from quadlearn.learning.learners import learner
 from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.tpe import tpe
@@ -41,7 +42,11 @@ def parzen(model, trials, size=None, seed=0, **more):
     return tpe(model, START, trials, 10 if size is None else size, seed, **more)
 
 
-LEARNERS = {"CMA": cma, "CMA-NH": cma_noise_handling, "TPE": parzen}
+def gaussian(model, trials, size=None, seed=0, **more):
+    return gp_turbo(model, START, trials, 10 if size is None else size, seed, **more)
+
+
+LEARNERS = {"CMA": cma, "CMA-NH": cma_noise_handling, "TPE": parzen, "GP": gaussian}
 
 
 @pytest.mark.parametrize("name, seed", [("CMA", 3), ("CMA-NH", 0), pytest.param("TPE", 0, marks=pytest.mark.slow)])
@@ -143,3 +148,24 @@ def test_bad_settings_name_the_value(learner, arguments, message):
 def test_the_registry_refuses_a_noise_handled_population_below_two():
     with pytest.raises(ValueError, match="perturbations = 3 leaves a population of 1"):
         learner("CMA-NH").run(bowl(), dataclasses.replace(ql.SearchConfig(), perturbations=3), 0)
+
+
+def ball(policies):
+    """Reachable within 10 epsilons of the start (a curved boundary); the bowl's peak lies inside, the box outside."""
+    return Demands(np.maximum(np.linalg.norm((policies - START) / EPS, axis=1) - 10, 0) * 0.01,
+                   np.zeros(len(policies)))
+
+
+def test_the_gaussian_process_climbs_a_noisy_bowl_inside_a_curved_space_in_200_trials():
+    noise = np.random.default_rng(7)
+    asked = []
+
+    def score(x):
+        asked.append(x.copy())
+        return bowl().function(x) + 5.0 * noise.standard_normal(len(x))
+
+    trace = gaussian(FunctionModel(score, demands=ball), 200, seed=0)
+    held = np.array(trace.policies[-1])[None]  # the policy its model believes best
+    assert bowl().function(held)[0] >= 875  # the start is at 838, the peak at 900; noise sd 5
+    assert ball(np.concatenate(asked)).reachable.all()  # nothing outside the space was simulated
+    assert sum(trace.new_trials) <= 200

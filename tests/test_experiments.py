@@ -147,7 +147,7 @@ def test_load_grid_is_a_tidy_table_with_one_row_per_iteration(finished):
 
 
 @pytest.mark.parametrize("arguments, message", [
-    (["--grid.learners", "HC3"], "unknown learner 'HC3'; the learners are ['HC1', 'HC2', 'PG1', 'PG2', 'CMA', 'CMA-NH', 'TPE']"),
+    (["--grid.learners", "HC3"], "unknown learner 'HC3'; the learners are ['HC1', 'HC2', 'PG1', 'PG2', 'CMA', 'CMA-NH', 'TPE', 'GP']"),
     (["--simulator.noise", "-0.1"], "noise must be a non-negative fraction of the control range, got -0.1"),
     (["--simulator.nois", "0.1"], "unrecognized arguments: --simulator.nois"),
     (["--search.iterations", "many"], "search.iterations must be an integer, got 'many'"),

@@ -1,6 +1,7 @@
 """The registry of learners: a short name (as the thesis's chapter 5 abbreviates them) -> how to run it.
 
-CMA-ES and TPE load pycma and optuna (the package's "learners" extra) only when they run. Every learner runs the
+CMA-ES, TPE and the Gaussian process load pycma, optuna and scikit-learn (the package's "learners" extra) only
+when they run. Every learner runs the
 same way, `LEARNERS[name].run(model, search_config, seed, resume, on_iteration)`, and
 returns a SearchTrace; a new learner is one entry here.
 """
@@ -63,6 +64,15 @@ def _tpe(model: Model, search: SearchConfig, seed: int, resume=None, on_iteratio
                on_iteration=on_iteration)
 
 
+def _gp(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
+    """The Gaussian-process learner with `perturbations` proposals per generation for `iterations` generations."""
+    from quadlearn.learning.gp import gp_turbo  # scikit-learn: the "learners" extra
+
+    return gp_turbo(model, search.start, search.iterations * search.perturbations, search.perturbations, seed,
+                    epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
+                    on_iteration=on_iteration)
+
+
 LEARNERS = {
     "HC1": Learner("Hill Climbing 1", _hill_climbing(greedy=False)),
     "HC2": Learner("Hill Climbing 2", _hill_climbing(greedy=True)),
@@ -71,6 +81,7 @@ LEARNERS = {
     "CMA": Learner("CMA-ES", _cma_es(noise_handling=False)),
     "CMA-NH": Learner("CMA-ES with noise handling", _cma_es(noise_handling=True)),
     "TPE": Learner("Tree-structured Parzen estimator", _tpe),
+    "GP": Learner("Gaussian process (TuRBO)", _gp),
 }
 THESIS_LEARNERS = ("HC1", "HC2", "PG1", "PG2")  # chapter 5's four
 

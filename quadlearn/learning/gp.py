@@ -1,0 +1,151 @@
+"""A Gaussian-process learner for a robot's budget: TuRBO-1 (Eriksson et al. 2019, trust-region Bayesian
+optimization) on scikit-learn's Gaussian process, beside hill climbing, policy gradient, CMA-ES and TPE.
+
+The scores are modelled by a Gaussian process in the box scaled to the unit cube (a constant times an ARD Matern
+5/2 kernel plus a white-noise kernel, so noisy scores are modelled as noisy; its hyperparameters fitted by
+maximum likelihood every REFIT generations, starting from the last fit). Proposals come from a trust region: a box around the incumbent (the observed
+policy with the highest posterior mean, not the luckiest score), its side `length` shaped by the kernel's
+length-scales. Each generation draws CANDIDATES points in it and takes `batch` of them by Thompson sampling (each
+proposal is the best point of one joint posterior sample), keeps each inside the reachable space by the rule of
+every search (moved back toward the incumbent, `SearchLoop.keep_inside`) and evaluates the whole batch in one
+`evaluate` call (one rollout batch). After SUCCESSES generations that improve on the incumbent the region doubles,
+after one that does not it halves, and below MIN_LENGTH it restarts at its first size around the incumbent.
+
+Its own cost stays below a trial's: the model is fitted on the WINDOW most recent points and the best ones
+(`figures/learners_cost_per_proposal.md` measures it). A run repeats from its seed (numpy and scikit-learn draw from
+it), and resuming replays the recorded generations' scores, which rebuilds the same model and region.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+
+import numpy as np
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+
+from quadlearn.learning.models import Model
+from quadlearn.learning.search import Candidates, SearchLoop, SearchTrace, Step
+from quadlearn.validation import positive_int
+
+CANDIDATES = 256  # points drawn in the trust region per generation, among which Thompson sampling chooses
+WINDOW = 96  # the model sees the most recent WINDOW points and the BEST_KEPT best ones
+BEST_KEPT = 32
+LENGTH, MIN_LENGTH, MAX_LENGTH = 0.8, 0.5**5, 1.6  # trust-region side in the unit cube (TuRBO's defaults, fewer halvings)
+SUCCESSES = 3  # improving generations in a row that double the region
+STARTUP = 10  # random points in the first region before the model is used
+REFIT = 5  # the kernel's hyperparameters are fitted every REFIT generations (from the last ones), else kept
+
+
+def gp_turbo(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, epsilon=None, lower=None,
+             upper=None, resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
+    """Return the trace of the Gaussian-process learner from `start` with `trials` evaluations, `batch` per
+    generation."""
+    trials, batch = positive_int("trials", trials), positive_int("batch", batch)
+    if trials < batch:
+        raise ValueError(f"trials = {trials} is less than one generation of batch = {batch}")
+    search = SearchLoop(model, start, trials // batch, batch, seed, epsilon, lower, upper)
+    trace = SearchTrace("gp_turbo", search.settings(seed=seed))
+    low, span = search.lower, search.upper - search.lower
+    state = {"x": [], "y": [], "length": LENGTH, "successes": 0, "best": -np.inf, "incumbent": search.start,
+             "kernel": None, "fits": 0}
+    rng = np.random.default_rng([seed, 1])  # its own stream: SearchLoop's draws nothing for this learner
+
+    def unit(policies: np.ndarray) -> np.ndarray:
+        return (np.atleast_2d(policies) - low) / span
+
+    def fitted() -> tuple[GaussianProcessRegressor, np.ndarray]:
+        """Return the model fitted on the recent and the best points, and those points."""
+        x, y = np.array(state["x"]), np.array(state["y"])
+        keep = np.union1d(np.arange(max(len(y) - WINDOW, 0), len(y)), np.argsort(y)[-BEST_KEPT:])
+        kernel = state["kernel"] or (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(np.full(x.shape[1], 0.5), (1e-2, 1e2),
+                                                                              nu=2.5) + WhiteKernel(1e-2, (1e-6, 1.0)))
+        refit = state["fits"] % REFIT == 0
+        gp = GaussianProcessRegressor(kernel, normalize_y=True, optimizer="fmin_l_bfgs_b" if refit else None)
+        state["fits"] += 1
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)  # a flat likelihood is expected early on
+            gp.fit(unit(x[keep]), y[keep])
+        state["kernel"] = gp.kernel_
+        return gp, x[keep]
+
+    def generation() -> Candidates:
+        """Propose one batch inside the trust region (random points until the model has STARTUP of them)."""
+        centre = unit(state["incumbent"])[0]
+        if len(state["y"]) < STARTUP:
+            weights, gp = np.ones(len(centre)), None
+        else:
+            gp, seen = fitted()
+            scales = gp.kernel_.k1.k2.length_scale
+            weights = scales / np.exp(np.mean(np.log(scales)))
+            state["incumbent"] = seen[int(np.argmax(gp.predict(unit(seen))))]  # among the points it was fitted on
+            centre = unit(state["incumbent"])[0]
+        half = np.clip(weights * state["length"] / 2, 0, 0.5)
+        lo, hi = np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
+        points = lo + (hi - lo) * rng.random((CANDIDATES, len(centre)))
+        if gp is None:
+            chosen = points[:batch]
+        else:
+            chosen = points[np.argmax(_thompson(gp, points, batch, rng), axis=0)]
+        return search.keep_inside(state["incumbent"], low + chosen * span)
+
+    def tell(policies: np.ndarray, scores) -> None:
+        scores = np.asarray(scores, dtype=float)
+        improved = len(scores) and scores.max() > state["best"] + 1e-3 * abs(state["best"])
+        state["x"] += [p for p in policies]
+        state["y"] += scores.tolist()
+        if len(state["y"]) > len(scores) and len(state["y"]) > STARTUP:  # not the start, not the random points
+            state["successes"] = state["successes"] + 1 if improved else 0
+            if state["successes"] >= SUCCESSES:
+                state["length"], state["successes"] = min(2 * state["length"], MAX_LENGTH), 0
+            elif not improved:
+                state["length"] /= 2
+                if state["length"] < MIN_LENGTH:
+                    state["length"] = LENGTH  # restart around the incumbent
+        if len(scores) and scores.max() > state["best"]:
+            state["best"] = float(scores.max())
+            if len(state["y"]) <= STARTUP:
+                state["incumbent"] = policies[int(np.argmax(scores))]
+
+    def held() -> tuple[np.ndarray, float]:
+        """Return the incumbent and its score as observed (the policy the model believes best, not the luckiest)."""
+        x = np.array(state["x"])
+        k = int(np.flatnonzero((x == state["incumbent"]).all(axis=1))[0])
+        return x[k], state["y"][k]
+
+    def begin() -> Step:
+        step = search.score_start()
+        tell(search.start[None], [step.score])
+        return step
+
+    def step(policy: np.ndarray, score: float) -> Step:
+        candidates = generation()
+        evaluation = search.evaluate(candidates.policies)
+        search.note_perturbations(trace, candidates, evaluation)
+        tell(candidates.policies, evaluation.scores)
+        policy, held_score = held()
+        return Step(policy, held_score, evaluation.new_trials, evaluation.memo_hits)
+
+    if resume:  # replay: the same proposals and scores rebuild the model and the region exactly
+        tell(search.start[None], [resume[0]["entry"]["scores"]])
+        for record in resume[1:]:
+            tell(generation().policies, record["entry"]["perturbation_scores"])
+    return search.run(trace, begin, step, resume, on_iteration)
+
+
+
+def _thompson(gp: GaussianProcessRegressor, points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
+    """Return `count` draws (points, count) of the model's joint posterior at `points` (Cholesky, with jitter)."""
+    mean, cov = gp.predict(points, return_cov=True)
+    jitter = 1e-9 * max(float(np.mean(np.diag(cov))), 1e-12)
+    for _ in range(6):
+        try:
+            factor = np.linalg.cholesky(cov + jitter * np.eye(len(points)))
+            break
+        except np.linalg.LinAlgError:
+            jitter *= 100
+    else:
+        factor = np.diag(np.sqrt(np.maximum(np.diag(cov), 0)))  # independent draws where the joint one fails
+    return mean[:, None] + factor @ rng.standard_normal((len(points), count))
