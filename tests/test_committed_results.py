@@ -40,7 +40,7 @@ def chapter5_tables(trials):
     memo = STUDIES["chapter5"].load(DATA, "memo_wall_time")
     scan = STUDIES["chapter5"].load(DATA, "neighbourhood")
     return chapter5.chapter5_tables(DATA / "grid", trials, scan) | chapter5.analysis_tables(
-        DATA / "grid", trials, others, memo, DATA / "fall_regime")
+        DATA / "grid", trials, others, memo, DATA / "fall_regime", STUDIES["chapter5"].load(DATA, "curves"))
 
 
 def test_every_chapter_5_table_recomputes_from_the_committed_data(chapter5_tables):

@@ -147,6 +147,7 @@ class Rule:
     paired: bool = False  # A's and B's values pair by seed (the same grid seeds, re-scored on the same trials)
     thesis_a: float | None = None  # the thesis's values of A and B where it gives both, in its own unit
     thesis_b: float | None = None
+    margin: float | None = None  # a margin in the groups' unit instead of the share of B (a measure near 0)
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -154,6 +155,8 @@ class Rule:
         if not (np.isfinite(self.margin_share) and self.margin_share > 0):
             raise ValueError(f"rule {self.claim!r}: margin_share must be a positive share of B, got "
                              f"{self.margin_share!r}")
+        if self.margin is not None and not (np.isfinite(self.margin) and self.margin > 0):
+            raise ValueError(f"rule {self.claim!r}: margin must be a positive number, got {self.margin!r}")
         if (self.thesis_a is None) != (self.thesis_b is None) or self.thesis_b == 0:
             raise ValueError(f"rule {self.claim!r}: give both thesis_a and thesis_b (B not 0), or neither")
         for side in (self.a, self.b):
@@ -180,7 +183,7 @@ def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
             rows.append(row | {"verdict": "not measured", "why": f"{len(a)} and {len(b)} values; the rule needs "
                                f"{rule.seeds} each{', paired' if rule.paired else ''}", "thesis": rule.thesis})
             continue
-        margin = rule.margin_share * abs(b.mean())
+        margin = rule.margin_share * abs(b.mean()) if rule.margin is None else rule.margin
         result = compare(a, b, rule.kind, margin, paired=rule.paired, min_seeds=rule.seeds)
         ours = result.difference / b.mean() if b.mean() else np.nan
         rows.append(row | {

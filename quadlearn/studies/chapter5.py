@@ -220,7 +220,10 @@ def neighbourhood_summary(data: dict) -> pd.DataFrame:
 
 # What a seed contributes (CHAPTER5_RULES): its optimum's re-scored speed, on the proxy, its distance from Hill
 # Climbing 1's region, the memo timing's seconds, or one of its optimum's parameters (the start's, for the start).
-MEASURES = ("best", "on the proxy", "distance", "seconds", *FIELDS)
+# From the re-scored curves: "curve mean" (the current policy's re-scored speed averaged over the sampled
+# iterations) and "late gain" (its gain from LATE_ITERATION to the last); from the grid: "trials" (simulated).
+MEASURES = ("best", "on the proxy", "distance", "seconds", "curve mean", "late gain", "trials", *FIELDS)
+LATE_ITERATION = 120  # "the greedy versions get stuck after about 120 iterations" (section 5.2)
 
 
 def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
@@ -240,10 +243,11 @@ def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
 
 
 def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarray] | None = None,
-                 memo_time: dict | None = None, fall_traces: dict | None = None) -> dict[Group, np.ndarray]:
+                 memo_time: dict | None = None, fall_traces: dict | None = None,
+                 curves: dict | None = None) -> dict[Group, np.ndarray]:
     """Return the per-seed values each rule of CHAPTER5_RULES compares, by group: from the grid and its fresh
     trials, the other studies' groups (`others`: the sweeps', the fall regime's), the memo-table timing, and the
-    fall regime's traces (for the tilt of policy gradient's step)."""
+    fall regime's traces (for the tilt of policy gradient's step) and the re-scored curves."""
     best = optima(grid, trials)
     eps = GaitParams.EPSILON.to_array()
     groups = {group("start"): np.array(trials["start"]), group("start", measure="on the proxy"):
@@ -255,6 +259,9 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarra
             groups[group("HC1", model, "on the proxy")] = np.array([np.mean(trials["proxy_runs"][run_key(r)])
                                                                      for r in runs.itertuples()])
     start = grid[grid.iteration == 0][list(FIELDS)].iloc[0].to_numpy(float)  # every run's iteration 0
+    for (algorithm, model), runs in grid.groupby(["algorithm", "model"], sort=False):
+        groups[group(algorithm, model, "trials")] = runs.groupby("seed").new_trials.sum().sort_index().to_numpy(float)
+    groups |= _curve_groups(curves or {})
     for model in MODELS:
         runs = best[(best.algorithm == "HC1") & (best.model == model)].sort_values("seed")
         for j, field in enumerate(FIELDS):
@@ -286,6 +293,25 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarra
         frame = pd.DataFrame(memo_time["rows"])
         for model, rows in frame.groupby("model"):
             groups[group(memo_time["learner"], model, "seconds")] = rows.sort_values("seed").seconds.to_numpy()
+    return groups
+
+
+def _curve_groups(curves: dict) -> dict[Group, np.ndarray]:
+    """Return per learner and model, by seed, the re-scored curve's mean over its sampled iterations and its gain
+    from LATE_ITERATION to the last (the `curves` measurement)."""
+    per = {}
+    for key, curve in curves.get("curves", {}).items():
+        algorithm, model, seed = key.split("/")
+        scores = np.array(curve["scores"]).mean(axis=1)
+        iterations = curve["iterations"]
+        late = scores[-1] - scores[iterations.index(LATE_ITERATION)] if LATE_ITERATION in iterations else np.nan
+        per.setdefault((algorithm, model), []).append((int(seed), scores.mean(), late))
+    groups = {}
+    for (algorithm, model), rows in per.items():
+        rows.sort()
+        groups[group(algorithm, model, "curve mean")] = np.array([mean for _, mean, _ in rows])
+        if not np.isnan([late for *_, late in rows]).any():
+            groups[group(algorithm, model, "late gain")] = np.array([late for *_, late in rows])
     return groups
 
 
@@ -332,14 +358,16 @@ def chapter5_tables(store: str | Path, trials: dict, scan: dict) -> dict[str, pd
 
 
 def analysis_tables(store: str | Path, trials: dict, others: dict[Group, np.ndarray] | None = None,
-                    memo_time: dict | None = None, fall_store: str | Path | None = None) -> dict[str, pd.DataFrame]:
+                    memo_time: dict | None = None, fall_store: str | Path | None = None,
+                    curves: dict | None = None) -> dict[str, pd.DataFrame]:
     """Return section 5.2's tables (notebook 06) by file name, from the grid store, its fresh trials, the other
     studies' claim groups (the sweeps', the fall regime's), the memo-table timing (whose own table is
-    `memo_wall_time_table`) and the fall regime's store; the claims are decided by CHAPTER5_RULES."""
+    `memo_wall_time_table`), the fall regime's store and the re-scored curves; the claims are decided by
+    CHAPTER5_RULES."""
     grid, traces = load_grid(store), load_traces(store)
     epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
     fall_traces = {} if fall_store is None else finished_traces(fall_store)
-    groups = claim_groups(grid, trials, others, memo_time, fall_traces)
+    groups = claim_groups(grid, trials, others, memo_time, fall_traces, curves)
     tables = {"falls_during_search": search_analysis.falls_during_search(traces),
               "gradient_tilt_from_falls": search_analysis.gradient_tilt_from_falls(traces, epsilon),
               "space_boundary": search_analysis.space_boundary(traces),
@@ -393,6 +421,22 @@ CHAPTER5_RULES = tuple(
        Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
             group("HC1", "deterministic", "on the proxy"), group("HC1", "nondeterministic", "on the proxy"), "best",
             thesis="Hill Climbing 1 found the same region with both", paired=True)]
+    + [Rule(f"Hill climbing stays ahead of policy gradient over the iterations: HC{v} against PG{v}, the re-scored "
+            f"curve's mean ({m})", "greater", group(f"HC{v}", m, "curve mean"), group(f"PG{v}", m, "curve mean"),
+            "curve mean", thesis="hill climbing above policy gradient at every iteration (Figs. 5-1 to 5-4)",
+            paired=True) for v in ("1", "2") for m in MODELS]
+    + [Rule(f"The greedy version is stuck after {LATE_ITERATION} iterations: {v}1 gains more than {v}2 from there "
+            f"({m}; margin 10 mm/s)", "greater", group(f"{v}1", m, "late gain"), group(f"{v}2", m, "late gain"),
+            "late gain", margin=10.0, thesis="the greedy versions stop improving after about 120 iterations",
+            paired=True) for v in ("HC", "PG") for m in MODELS]
+    + [Rule(f"Both models learn equally per iteration ({v}1, the re-scored curve's mean)", "equivalent",
+            group(f"{v}1", "deterministic", "curve mean"), group(f"{v}1", "nondeterministic", "curve mean"),
+            "curve mean", thesis="the two models' curves lie together (Figs. 5-6, 5-7)", paired=True)
+       for v in ("HC", "PG")]
+    + [Rule(f"The memo table saves {v}'s repeated evaluations (nondeterministic over deterministic trials "
+            "simulated)", "greater", group(v, "nondeterministic", "trials"), group(v, "deterministic", "trials"),
+            "trials", thesis="PEGASUS's memo table answers repeated policies (section 3.3.2)", paired=True)
+       for v in ("PG1", "HC1")]
     + [Rule(f"Leg speed rises: the cycle rate of Hill Climbing 1's optima over the start's ({m}; thesis: 5.5x)",
             "greater", group("HC1", m, "speed"), group("start", measure="speed"), "speed",
             thesis="2000 -> 11000 in simulation (controller units)", thesis_a=11000, thesis_b=2000) for m in MODELS]
