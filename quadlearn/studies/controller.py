@@ -1,10 +1,11 @@
 """The controller's measurements (chapter 4, and chapter 3's check on the quadruped): the epsilons of Table 4.1,
-the reachable space's extent, the spread of scores under joint noise, the swing orders and the sway, each
-simulated once and saved, so notebooks 03 and 04 read them instead of simulating them on every main job.
+the reachable space's extent and the tracking across it, the spread of scores under joint noise, the swing orders,
+the sway and the optimum's sensitivity to each fixed choice, each simulated once and saved, so notebooks 03 and
+04 read them instead of simulating them on every main job.
 
     python -m quadlearn run controller       # make (or remake) the missing measurements in figures/data/controller
 
-The study runs no grid; the sway measurement also walks chapter 5's best Hill Climbing 1 gait.
+The study runs no grid; the sway and fixed-choice measurements also walk chapter 5's best Hill Climbing 1 gait.
 """
 
 from __future__ import annotations
@@ -93,6 +94,19 @@ def _sway(context: Context, rates: list[float], sways: list[float], trials: int,
     return gait_design.sway_study(context.config.simulator, policies, sways, trials, seed)
 
 
+def _fixed_choices(context: Context, trials: int, seed: int) -> dict:
+    """Chapter 5's best Hill Climbing 1 gait under each fixed choice of the design changed alone."""
+    policy = walked_policies(context.config, context.stores("chapter5").get(""))[BEST_HC1]
+    return gait_design.fixed_choices_study(context.config.simulator, policy, trials, seed)
+
+
+def _tracking(context: Context, every: int, trials: int, seed: int) -> dict:
+    """The reachable space's sampled walk (every `every`-th policy), walked: saturation and tracking across it."""
+    walk = np.array(context.load("controller", "reachable_extent")["walk"])[::every]
+    with Simulator(context.config.simulator) as sim:
+        return space.tracking_study(sim, walk, trials, seed)
+
+
 def common_noise_trials(sim: Simulator, start, trials: int, seed: int) -> dict:
     """Return chapter 3's check on the quadruped: the deterministic score (m = 1), fresh trials, and the start
     and a neighbour one fore-step epsilon further walked on shared noise seeds (a, b) and on other seeds (a_other)."""
@@ -125,5 +139,8 @@ CONTROLLER_STUDY = register(Study(
      Measurement("sway", _sway, {"rates": [0.8, 1.0, 1.2, 1.35], "sways": [0.0, 0.05, 0.075, 0.10, 0.125, 0.15, 0.20],
                                  "trials": 6, "seed": 0},
                  {"rates": [1.0, 1.35], "sways": [0.0, 0.10, 0.15], "trials": 2}, reads=("chapter5",)),
-     Measurement("common_noise", _common_noise, {"trials": 64, "seed": 0}, {"trials": 8})),
+     Measurement("common_noise", _common_noise, {"trials": 64, "seed": 0}, {"trials": 8}),
+     Measurement("fixed_choices", _fixed_choices, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("chapter5",)),
+     Measurement("tracking", _tracking, {"every": 10, "trials": 2, "seed": 0}, {"every": 25, "trials": 1},
+                 uses=("reachable_extent",))),
     notebooks=("03_policy_search_by_dp", "04_controller")))

@@ -1,5 +1,6 @@
 """Experiments behind the crawl's fixed choices (issue 10, notebook 04): which swing orders walk at which cycle
-rates, and what the body's sway amplitude does at the start and at an optimum. Each study returns its raw
+rates, what the body's sway amplitude does at the start and at an optimum, and how an optimum's speed depends on
+each fixed choice changed alone. Each study returns its raw
 trials; the matching table function turns them into the table a test can recompute."""
 
 from __future__ import annotations
@@ -10,8 +11,8 @@ from itertools import permutations
 import numpy as np
 import pandas as pd
 
-from quadlearn.simulation.gait import FIELDS, GaitDesign
-from quadlearn.simulation.kinematics import LEGS, TOE_RADIUS
+from quadlearn.simulation.gait import FIELDS, NEUTRAL_REACH, GaitDesign
+from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
 from quadlearn.simulation.trial import AIR_GAP, Simulator, SimulatorConfig, fresh_seeds
 
 
@@ -86,3 +87,52 @@ def sway_table(data: dict) -> pd.DataFrame:
         "two or more feet up": np.mean(row["two_feet_up"]), "falls": int(np.sum(row["fell"])),
         "|heading drift| [deg]": np.mean(np.abs(row["heading_drift"])),
         "least foot rise [m]": min(row["least_foot_rise"])} for row in data["rows"]])
+
+
+def design_variants(design: GaitDesign, policy: np.ndarray) -> dict[str, GaitDesign]:
+    """Return the design and, by name, each fixed choice changed alone at `policy`: the lean (a quarter and three
+    quarters of the way to the feet, and no sway), the sway's lead (each foot lifting at the same lean, or the
+    lean centred on each side's swings), the neutral point (hand-set or the middle of the reach) and the cap on the
+    sway's acceleration (3 and 8 m/s^2)."""
+    width = abs(float(HIP_POSITIONS[0, 1])) + float(policy[FIELDS.index("leg_width")])
+    other_lead = 0.125 if design.sway_lead is None else None
+    other_neutral = NEUTRAL_REACH if design.neutral_reach is None else None
+    return {"ours": design,
+            **{f"lean {share:g} of the way": dataclasses.replace(design, sway=share * width) for share in (0.25, 0.75)},
+            "no sway": dataclasses.replace(design, sway=0.0),
+            f"sway lead {'0.125' if other_lead else 'derived'}": dataclasses.replace(design, sway_lead=other_lead),
+            f"neutral point {'0.3 m' if other_neutral else 'derived'}":
+                dataclasses.replace(design, neutral_reach=other_neutral),
+            **{f"acceleration cap {cap:g} m/s^2": dataclasses.replace(design, sway_acceleration=cap) for cap in (3.0, 8.0)}}
+
+
+def fixed_choices_study(config: SimulatorConfig, policy: np.ndarray, trials: int, seed: int = 0) -> dict:
+    """Return `trials` trials of `policy` under each of `design_variants`, all on the same trial seeds (paired)."""
+    seeds = fresh_seeds(np.random.default_rng(seed), trials)
+    rows = []
+    for name, design in design_variants(config.gait, policy).items():
+        with Simulator(dataclasses.replace(config, gait=design)) as sim:
+            reachable = bool(sim.demands(policy[None]).reachable[0])
+            out = sim.run(np.repeat(policy[None], trials, axis=0), seeds)
+        rows.append({"variant": name, "reachable": reachable, "sway_m": float(design.sway_at(policy[None])[0]),
+                     "speed_mm_s": out.speed_mm_s.tolist(), "two_feet_up": out.airborne_fraction.tolist(),
+                     "fell": out.fell.tolist(), "saturated": out.saturated.tolist(),
+                     "tracking_rms_mm": out.tracking_rms_mm.tolist()})
+    return {"policy": policy.tolist(), "rows": rows}
+
+
+def fixed_choices_table(data: dict) -> pd.DataFrame:
+    """Return, per variant of the fixed choices, the optimum's speed, the paired change from ours (mean and 95%
+    normal interval over the shared trial seeds), the time with two feet up, falls, saturation and tracking."""
+    ours = np.array(data["rows"][0]["speed_mm_s"])
+    rows = []
+    for row in data["rows"]:
+        change = np.array(row["speed_mm_s"]) - ours
+        half = 1.96 * change.std(ddof=1) / np.sqrt(len(change)) if len(change) > 1 else np.nan
+        rows.append({"variant": row["variant"], "reachable": row["reachable"], "sway [m]": row["sway_m"],
+                     "speed [mm/s]": np.mean(row["speed_mm_s"]), "change from ours [mm/s]": change.mean(),
+                     "95% low": change.mean() - half, "95% high": change.mean() + half,
+                     "two or more feet up": np.mean(row["two_feet_up"]), "falls": int(np.sum(row["fell"])),
+                     "saturated controls": np.mean(row["saturated"]),
+                     "tracking error RMS [mm]": np.mean(row["tracking_rms_mm"])})
+    return pd.DataFrame(rows)

@@ -11,7 +11,7 @@ import pandas as pd
 
 from quadlearn.simulation.gait import BOUND_REASONS, ENCLOSES, FIELDS, UNITS, GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
-from quadlearn.simulation.trial import Simulator
+from quadlearn.simulation.trial import Simulator, fresh_seeds
 
 
 def limits_study(sim: Simulator, policies: dict[str, np.ndarray], points: int = 81) -> dict:
@@ -142,4 +142,31 @@ def bounds_table(data: dict) -> pd.DataFrame:
                     f"reachable {side}": extreme["policy"][j],
                     f"past the {side} asks": extreme["past it"] or "nothing (the walk stopped short)"}
         rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def tracking_study(sim: Simulator, policies: np.ndarray, trials: int, seed: int = 0) -> dict:
+    """Return `trials` fresh trials of each policy (P, 6): speed, the saturated share of its controls and the toes'
+    tracking error, with what its feed-forward asks beyond the control range."""
+    out = sim.run(np.repeat(policies, trials, axis=0), fresh_seeds(np.random.default_rng(seed), len(policies) * trials))
+    per = {name: getattr(out, name).reshape(len(policies), trials).mean(axis=1).tolist()
+           for name in ("speed_mm_s", "saturated", "tracking_rms_mm", "tracking_max_mm", "control_excess")}
+    return {"policies": policies.tolist(), "trials": trials, **per}
+
+
+def tracking_table(data: dict, bins: int = 5) -> pd.DataFrame:
+    """Return, per cycle-rate band of the policies walked, their count, mean speed, and the median and 95th
+    percentile of the saturated share of controls and of the toes' RMS tracking error."""
+    frame = pd.DataFrame({k: data[k] for k in ("speed_mm_s", "saturated", "tracking_rms_mm", "control_excess")})
+    frame["rate"] = np.array(data["policies"])[:, FIELDS.index("speed")]
+    frame["band"] = pd.cut(frame.rate, bins)
+    rows = []
+    for band, part in frame.groupby("band", observed=True):
+        rows.append({"cycle rate [Hz]": f"{band.left:.2f} to {band.right:.2f}", "policies": len(part),
+                     "speed, mean [mm/s]": part.speed_mm_s.mean(),
+                     "asks beyond the control range (share of policies)": (part.control_excess > 0).mean(),
+                     "saturated controls, median": part.saturated.median(),
+                     "saturated controls, 95th percentile": part.saturated.quantile(0.95),
+                     "tracking RMS, median [mm]": part.tracking_rms_mm.median(),
+                     "tracking RMS, 95th percentile [mm]": part.tracking_rms_mm.quantile(0.95)})
     return pd.DataFrame(rows)
