@@ -169,3 +169,20 @@ def test_the_gaussian_process_climbs_a_noisy_bowl_inside_a_curved_space_in_200_t
     assert bowl().function(held)[0] >= 875  # the start is at 838, the peak at 900; noise sd 5
     assert ball(np.concatenate(asked)).reachable.all()  # nothing outside the space was simulated
     assert sum(trace.new_trials) <= 200
+
+
+def test_a_windowed_parzen_estimator_still_climbs_and_resumes_bit_for_bit(short_sim):
+    trace = parzen(bowl(), 200, seed=3, window=40)
+    assert trace.settings["window"] == 40 and trace.best_score > bowl().function(START[None])[0] + 25
+    whole = parzen(ql.NondeterministicModel(short_sim, seed=4), 36, 6, seed=5, window=8)
+    records = []
+
+    def stop_after_three(trace, record):
+        records.append(json.loads(json.dumps(record)))
+        if record["iteration"] == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        parzen(ql.NondeterministicModel(short_sim, seed=4), 36, 6, seed=5, window=8, on_iteration=stop_after_three)
+    resumed = parzen(ql.NondeterministicModel(short_sim, seed=4), 36, 6, seed=5, window=8, resume=records)
+    assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])

@@ -60,8 +60,8 @@ def _tpe(model: Model, search: SearchConfig, seed: int, resume=None, on_iteratio
     from quadlearn.learning.tpe import tpe  # optuna: the "learners" extra
 
     return tpe(model, search.start, search.iterations * search.perturbations, search.perturbations, seed,
-               epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
-               on_iteration=on_iteration)
+               window=search.tpe_window, epsilon=search.epsilon, lower=search.lower, upper=search.upper,
+               resume=resume, on_iteration=on_iteration)
 
 
 def _gp(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:

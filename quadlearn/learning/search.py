@@ -52,6 +52,8 @@ class SearchConfig:
     perturbations: int = setting(10, "t, policies sampled around the current one per iteration (thesis: 10)")
     eta: float = setting(2.0, "policy gradient's learning rate, in epsilon units (thesis: 2)")
     repeats: int = setting(3, "evaluations per policy for policy gradient (Kohl's recommended 3)")
+    tpe_window: int | None = setting(None, "TPE fits on its most recent points and its best ones only (None: on every "
+                                           "point so far, whose cost grows with the run)", before=None)
     redraws: int = setting(0, "times a perturbation that leaves the space is drawn again (the thesis's moves); 0: "
                               "it is cut back along its move to the space's boundary instead (the earlier rule)",
                       before=0)
@@ -67,6 +69,8 @@ class SearchConfig:
         for name in ("iterations", "perturbations", "repeats"):
             object.__setattr__(self, name, positive_int(name, getattr(self, name)))
         object.__setattr__(self, "redraws", non_negative_int("redraws", self.redraws))
+        if self.tpe_window is not None:
+            object.__setattr__(self, "tpe_window", positive_int("tpe_window", self.tpe_window))
         object.__setattr__(self, "eta", number("eta", self.eta, 0.0, above=True, meaning="a positive learning rate"))
         for name in ("start", "epsilon", "lower", "upper"):
             values = tuple(float(v) for v in getattr(self, name))

@@ -12,6 +12,10 @@ version did, made the whole box look as good as the best policy so far.) The sta
 measured score. optuna draws from a sampler seeded with the search's seed, so a run repeats from its seed;
 resuming replays the recorded generations through ask/tell.
 
+With a `window`, TPE's cost stops growing with its history: each generation's Parzen densities are fitted on the
+`window` most recent points and the WINDOW_BEST best ones only (a fresh optuna study given those points, its sampler
+seeded from the search's seed and the generation), where without one optuna refits on every point so far.
+
 The trace holds, per generation, the best policy so far and its score (TPE's incumbent), and the proposals'
 scores, falls, shares kept and demands.
 """
@@ -29,25 +33,48 @@ from quadlearn.simulation.gait import FIELDS
 from quadlearn.validation import positive_int
 
 STARTUP = 10  # proposals drawn at random in the box before the Parzen model is used (optuna's default)
+WINDOW_BEST = 25  # with a window, the best points kept beside the most recent ones
 
 
-def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, startup: int = STARTUP, epsilon=None,
-        lower=None, upper=None, resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
-    """Return the trace of TPE from `start` with a budget of `trials` evaluations, `batch` per generation."""
+def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, startup: int = STARTUP,
+        window: int | None = None, epsilon=None, lower=None, upper=None, resume: list[dict] | None = None,
+        on_iteration: Callable | None = None) -> SearchTrace:
+    """Return the trace of TPE from `start` with a budget of `trials` evaluations, `batch` per generation (the
+    Parzen densities fitted on every point so far, or with a `window` on the most recent and the best)."""
     trials, batch, startup = positive_int("trials", trials), positive_int("batch", batch), positive_int("startup", startup)
+    window = None if window is None else positive_int("window", window)
     if trials < batch:
         raise ValueError(f"trials = {trials} is less than one generation of batch = {batch}")
     search = SearchLoop(model, start, trials // batch, batch, seed, epsilon, lower, upper)
-    trace = SearchTrace("tpe", search.settings(startup=startup, seed=seed))
+    trace = SearchTrace("tpe", search.settings(startup=startup, seed=seed, **({"window": window} if window else {})))
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    sampler = optuna.samplers.TPESampler(n_startup_trials=startup, multivariate=True, constant_liar=True, seed=seed)
-    study = optuna.create_study(direction="maximize", sampler=sampler)
+
+    def new_study(generation_seed: int):
+        sampler = optuna.samplers.TPESampler(n_startup_trials=startup, multivariate=True, constant_liar=True,
+                                             seed=generation_seed)
+        return optuna.create_study(direction="maximize", sampler=sampler)
+
+    study = new_study(seed)
     space = {name: optuna.distributions.FloatDistribution(lo, hi)
              for name, lo, hi in zip(FIELDS, search.lower, search.upper)}
     incumbent = {"policy": search.start, "score": -np.inf}
+    seen: list[tuple[np.ndarray, float]] = []  # every simulated point, for a window's fresh studies
+
+    def windowed():
+        """Return a fresh study given the window's points (the most recent and the best), seeded per generation."""
+        scores = np.array([score for _, score in seen])
+        keep = np.union1d(np.arange(max(len(seen) - window, 0), len(seen)), np.argsort(scores)[-WINDOW_BEST:])
+        fresh = new_study(int(np.random.default_rng([seed, len(seen)]).integers(2**31)))
+        for k in keep:
+            fresh.add_trial(optuna.trial.create_trial(params=dict(zip(FIELDS, seen[k][0].tolist())),
+                                                      distributions=space, value=seen[k][1]))
+        return fresh
 
     def generation() -> tuple[Candidates, list]:
         """Ask one generation: its candidates kept inside the space, and optuna's trials for them."""
+        nonlocal study
+        if window is not None and len(seen) > window + WINDOW_BEST:
+            study = windowed()
         asked = [study.ask(space) for _ in range(batch)]
         proposals = np.array([[trial.params[name] for name in FIELDS] for trial in asked])
         return search.keep_inside(incumbent["policy"], proposals), asked
@@ -56,6 +83,7 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
         """Tell optuna a simulated policy and its score."""
         study.add_trial(optuna.trial.create_trial(params=dict(zip(FIELDS, policy.tolist())), distributions=space,
                                                   value=float(score)))
+        seen.append((np.asarray(policy, dtype=float), float(score)))
         if score > incumbent["score"]:
             incumbent.update(policy=policy, score=float(score))
 
