@@ -73,20 +73,26 @@ def test_the_same_seed_gives_the_same_trace_and_another_seed_another(name):
     assert first.policies != other.policies
 
 
-@pytest.mark.parametrize("name", sorted(LEARNERS))
-def test_a_resumed_run_equals_the_uninterrupted_run_bit_for_bit(name, short_sim):
-    whole = LEARNERS[name](ql.NondeterministicModel(short_sim, seed=4), 27, 9, seed=5)
+def resumed_after(run, iteration: int):
+    """Return the trace of `run(**options)` interrupted after `iteration` and resumed from its records."""
     records = []
 
-    def stop_after_two(trace, record):
+    def stop(trace, record):
         records.append(json.loads(json.dumps(record)))
-        if record["iteration"] == 2:
+        if record["iteration"] == iteration:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        LEARNERS[name](ql.NondeterministicModel(short_sim, seed=4), 27, 9, seed=5, on_iteration=stop_after_two)
-    resumed = LEARNERS[name](ql.NondeterministicModel(short_sim, seed=4), 27, 9, seed=5, resume=records)
-    assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])
+        run(on_iteration=stop)
+    return run(resume=records)
+
+
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_a_resumed_run_equals_the_uninterrupted_run_bit_for_bit(name, short_sim):
+    def run(**options):
+        return LEARNERS[name](ql.NondeterministicModel(short_sim, seed=4), 27, 9, seed=5, **options)
+
+    assert dataclasses.replace(resumed_after(run, 2), seconds=[]) == dataclasses.replace(run(), seconds=[])
 
 
 @pytest.mark.parametrize("name", sorted(LEARNERS))
@@ -174,15 +180,8 @@ def test_the_gaussian_process_climbs_a_noisy_bowl_inside_a_curved_space_in_200_t
 def test_a_windowed_parzen_estimator_still_climbs_and_resumes_bit_for_bit(short_sim):
     trace = parzen(bowl(), 200, seed=3, window=40)
     assert trace.settings["window"] == 40 and trace.best_score > bowl().function(START[None])[0] + 25
-    whole = parzen(ql.NondeterministicModel(short_sim, seed=4), 36, 6, seed=5, window=8)
-    records = []
 
-    def stop_after_three(trace, record):
-        records.append(json.loads(json.dumps(record)))
-        if record["iteration"] == 3:
-            raise KeyboardInterrupt
+    def run(**options):
+        return parzen(ql.NondeterministicModel(short_sim, seed=4), 36, 6, seed=5, window=8, **options)
 
-    with pytest.raises(KeyboardInterrupt):
-        parzen(ql.NondeterministicModel(short_sim, seed=4), 36, 6, seed=5, window=8, on_iteration=stop_after_three)
-    resumed = parzen(ql.NondeterministicModel(short_sim, seed=4), 36, 6, seed=5, window=8, resume=records)
-    assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])
+    assert dataclasses.replace(resumed_after(run, 3), seconds=[]) == dataclasses.replace(run(), seconds=[])
