@@ -127,3 +127,14 @@ def test_each_trial_walks_on_the_variant_its_seed_picks():
     assert out.distance[0] == out.distance[3] and len(set(out.distance[:3].tolist())) == 3
     with ql.Simulator(duration=6.0, noise=0.0, terrain=ground.variant(1)) as alone:
         assert alone.run([policy], [0]).distance[0] == out.distance[1]  # seed 1 walked on variant 1
+
+
+def test_roughness_is_zero_on_flat_ground_and_scales_with_the_bumps_height():
+    from quadlearn.simulation.terrain import roughness
+
+    flat = roughness(ql.Terrain())
+    assert flat["RMS height [m]"] == 0 and flat["slope, largest [deg]"] == 0 and np.isnan(flat["dominant wavelength [m]"])
+    low, high = roughness(ql.Terrain("bumps", height=0.15)), roughness(ql.Terrain("bumps", height=0.30))
+    assert high["RMS height [m]"] == pytest.approx(2 * low["RMS height [m]"])
+    assert high["slope, 95th percentile [deg]"] > 1.8 * low["slope, 95th percentile [deg]"]
+    assert high["dominant wavelength [m]"] == low["dominant wavelength [m]"] > 0.3  # the same field, scaled

@@ -212,3 +212,24 @@ def ground_geoms(terrain: Terrain) -> list[str]:
 def fill(model: mujoco.MjModel, terrain: Terrain) -> None:
     """Write the terrain's heights into a compiled model's height field (nothing without one)."""
     KINDS[terrain.kind].fill(model, terrain)
+
+
+def roughness(terrain: Terrain, half_width: float = 0.5, length: float = 10.0) -> dict[str, float]:
+    """Return how rough a terrain's ground is along the path, over the corridor `half_width` either side of it from
+    the start patch's edge `length` metres on: the RMS height about its mean [m], the slope along the path at its
+    median, 95th percentile and largest [deg], and the dominant wavelength along the path [m] (where k P(k), the
+    share of the height variance per log wavenumber, peaks; NaN on flat ground and obstacles)."""
+    step = terrain.resolution
+    x = np.arange(terrain.start_patch + terrain.scale, terrain.start_patch + terrain.scale + length, step)
+    y = np.arange(-half_width, half_width + step / 2, step)
+    heights = terrain.ground_height(*np.meshgrid(x, y))  # (rows along y, columns along x)
+    slope = np.degrees(np.arctan(np.abs(np.diff(heights, axis=1)) / step))
+    result = {"RMS height [m]": float(np.sqrt(np.mean((heights - heights.mean()) ** 2))),
+              "slope, median [deg]": float(np.median(slope)), "slope, 95th percentile [deg]":
+              float(np.percentile(slope, 95)), "slope, largest [deg]": float(slope.max())}
+    power = (np.abs(np.fft.rfft(heights - heights.mean(axis=1, keepdims=True), axis=1)) ** 2).mean(axis=0)
+    wavenumber = np.fft.rfftfreq(len(x), step)
+    if not KINDS[terrain.kind].varies or power[1:].max() == 0:
+        return result | {"dominant wavelength [m]": float("nan")}
+    peak = 1 + int(np.argmax(wavenumber[1:] * power[1:]))
+    return result | {"dominant wavelength [m]": float(1 / wavenumber[peak])}

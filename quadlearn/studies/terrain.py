@@ -34,7 +34,7 @@ from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
 from quadlearn.simulation.gait import FIELDS, TROT, GaitDesign
 from quadlearn.simulation.reach import project_along
 from quadlearn.simulation.robot import LEG_LENGTH
-from quadlearn.simulation.terrain import Terrain
+from quadlearn.simulation.terrain import Terrain, roughness
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Context, Measurement, Study, register
 from quadlearn.studies.rescoring import CRAWL_LIMIT, finished_runs, finished_traces, optima, rescored_optima
@@ -329,6 +329,19 @@ def search_falls_table(data: dict) -> pd.DataFrame:
         iterations_with_a_fall=("iterations with a fall", "sum")).reset_index()
     table["fell (share)"] = table.fell / table.perturbations
     return table.drop(columns="fell").rename(columns={"iterations_with_a_fall": "iterations with a fall"})
+
+
+def roughness_table(grounds: dict[str, dict]) -> pd.DataFrame:
+    """Return, per named ground (its Terrain's settings), how rough it is along the path
+    (`quadlearn.simulation.terrain.roughness`, the mean over its variants): RMS height, slopes and dominant
+    wavelength, beside its peak height."""
+    rows = []
+    for name, settings in grounds.items():
+        ground = Terrain(**settings)
+        per_variant = pd.DataFrame([roughness(ground.variant(k)) for k in range(ground.variants)])
+        rows.append({"ground": name, "kind": ground.kind, "peak height [m]": ground.height,
+                     "variants": ground.variants, **per_variant.mean().to_dict()})
+    return pd.DataFrame(rows)
 
 
 # Issue 12's rules, fixed here before the rough-ground grids they judge (this module:
