@@ -222,7 +222,10 @@ def neighbourhood_summary(data: dict) -> pd.DataFrame:
 # Climbing 1's region, the memo timing's seconds, or one of its optimum's parameters (the start's, for the start).
 # From the re-scored curves: "curve mean" (the current policy's re-scored speed averaged over the sampled
 # iterations) and "late gain" (its gain from LATE_ITERATION to the last); from the grid: "trials" (simulated).
-MEASURES = ("best", "on the proxy", "distance", "seconds", "curve mean", "late gain", "trials", *FIELDS)
+# "distance": a run's optimum from Hill Climbing 1's region (the mean of its other runs' optima) in epsilons;
+# "closest approach": the nearest any policy a Policy Gradient 1 run held came to that region.
+MEASURES = ("best", "on the proxy", "distance", "closest approach", "seconds", "curve mean", "late gain", "trials",
+            *FIELDS)
 LATE_ITERATION = 120  # "the greedy versions get stuck after about 120 iterations" (section 5.2)
 
 
@@ -279,6 +282,9 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarra
             else:
                 centres = hc1.mean(axis=0)
             groups[group(algorithm, model, "distance")] = np.linalg.norm(points - centres, axis=1)
+        held = grid[(grid.algorithm == "PG1") & (grid.model == model)]
+        closest = held.assign(distance=np.linalg.norm(held[list(FIELDS)].to_numpy() / eps - hc1.mean(axis=0), axis=1))
+        groups[group("PG1", model, "closest approach")] = closest.groupby("seed").distance.min().sort_index().to_numpy()
     for name, (algorithm, model, seeds) in sweeps.GRID_REFERENCES.items():
         runs = best[(best.algorithm == algorithm) & (best.model == model) & best.seed.isin(seeds)].sort_values("seed")
         if len(runs):
@@ -405,8 +411,10 @@ CHAPTER5_RULES = tuple(
             "best", thesis=f"{THESIS_TABLE_5_1[f'{v}1', m]} vs {THESIS_TABLE_5_1[f'{v}2', m]} mm/s", paired=True,
             thesis_a=THESIS_TABLE_5_1[f"{v}1", m], thesis_b=THESIS_TABLE_5_1[f"{v}2", m])
        for v in ("HC", "PG") for m in MODELS]
-    + [Rule(f"Policy gradient never finds the optimized region ({m})", "greater", group("PG1", m, "distance"),
-            group("HC1", m, "distance"), "distance", thesis="stated from the optima's parameters (Table 5.2)")
+    + [Rule(f"Policy gradient never finds the optimized region ({m}): the nearest any of its held policies comes to "
+            "Hill Climbing 1's region, against Hill Climbing 1's own spread", "greater",
+            group("PG1", m, "closest approach"), group("HC1", m, "distance"), "distance [epsilons]",
+            thesis="stated from the optima's parameters (Table 5.2)")
        for m in MODELS]
     + [Rule("Both models reach the same score (Hill Climbing 1)", "equivalent", group("HC1", "deterministic"),
             group("HC1", "nondeterministic"), "best", thesis="266 vs 267 mm/s", paired=True,
