@@ -224,14 +224,19 @@ def neighbourhood_summary(data: dict) -> pd.DataFrame:
 # iterations) and "late gain" (its gain from LATE_ITERATION to the last); from the grid: "trials" (simulated).
 # "distance": a run's optimum from Hill Climbing 1's region (the mean of its other runs' optima) in epsilons;
 # "closest approach": the nearest any policy a Policy Gradient 1 run held came to that region.
+# "proxy leg lengths/s": on the proxy in leg lengths per second ("thesis": the thesis's 0.75 on the Aibo, as a group).
 MEASURES = ("best", "on the proxy", "distance", "closest approach", "seconds", "curve mean", "late gain", "trials",
-            *FIELDS)
+            "proxy leg lengths/s", *FIELDS)
 LATE_ITERATION = 120  # "the greedy versions get stuck after about 120 iterations" (section 5.2)
 
 
 def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
     """Return the claim group of a chapter-5 learner's runs on a model ("start": the initial gait, no model), by
     what each seed contributes (MEASURES)."""
+    if learner_name == "thesis":
+        if model or measure != "proxy leg lengths/s":
+            raise ValueError(f"the thesis's group is its hardware speed, 'proxy leg lengths/s', got {measure!r}")
+        return Group("chapter5", "thesis", "", measure=measure, label="thesis: 0.75 leg lengths/s on the Aibo")
     if learner_name == "start":
         if model or measure not in ("best", "on the proxy", *FIELDS):
             raise ValueError(f"the start is one group per measure 'best', 'on the proxy' or a parameter "
@@ -261,6 +266,9 @@ def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarra
         if algorithm == "HC1":
             groups[group("HC1", model, "on the proxy")] = np.array([np.mean(trials["proxy_runs"][run_key(r)])
                                                                      for r in runs.itertuples()])
+            groups[group("HC1", model, "proxy leg lengths/s")] = groups[group("HC1", model, "on the proxy")] / (
+                1000 * LEG_LENGTH)
+            groups[group("thesis", measure="proxy leg lengths/s")] = np.full(len(runs), THESIS_TABLE_5_3["optimized"][2])
     start = grid[grid.iteration == 0][list(FIELDS)].iloc[0].to_numpy(float)  # every run's iteration 0
     for (algorithm, model), runs in grid.groupby(["algorithm", "model"], sort=False):
         groups[group(algorithm, model, "trials")] = runs.groupby("seed").new_trials.sum().sort_index().to_numpy(float)
@@ -426,6 +434,10 @@ CHAPTER5_RULES = tuple(
             group("HC1", "nondeterministic", "on the proxy"), group("start", measure="on the proxy"), "best",
             thesis="+155% on the Aibo (41 -> 105 mm/s)", thesis_a=THESIS_TABLE_5_3["optimized"][0],
             thesis_b=THESIS_TABLE_5_3["initial"][0]),
+       Rule("On the hardware the optimum walks 0.75 leg lengths/s (the proxy, nondeterministic; within 25%)",
+            "equivalent", group("HC1", "nondeterministic", "proxy leg lengths/s"),
+            group("thesis", measure="proxy leg lengths/s"), "leg lengths/s", margin_share=0.25,
+            thesis="0.75 leg lengths/s on the Aibo (Table 5.3)"),
        Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
             group("HC1", "deterministic", "on the proxy"), group("HC1", "nondeterministic", "on the proxy"), "best",
             thesis="Hill Climbing 1 found the same region with both", paired=True)]
