@@ -95,9 +95,11 @@ def _sway(context: Context, rates: list[float], sways: list[float], trials: int,
 
 
 def _fixed_choices(context: Context, trials: int, seed: int) -> dict:
-    """Chapter 5's best Hill Climbing 1 gait under each fixed choice of the design changed alone."""
-    policy = walked_policies(context.config, context.stores("chapter5").get(""))[BEST_HC1]
-    return gait_design.fixed_choices_study(context.config.simulator, policy, trials, seed)
+    """Chapter 5's best Hill Climbing 1 gait (the start where its grid has not run) under each fixed choice of the
+    design changed alone."""
+    walked = walked_policies(context.config, context.stores("chapter5").get(""))
+    name = BEST_HC1 if BEST_HC1 in walked else "start"
+    return gait_design.fixed_choices_study(context.config.simulator, walked[name], trials, seed) | {"walked": name}
 
 
 def _tracking(context: Context, every: int, trials: int, seed: int) -> dict:
