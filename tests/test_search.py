@@ -190,3 +190,13 @@ def test_on_a_deterministic_score_hill_climbing_1_and_2_part_ways_once_every_mov
     assert one.policies != two.policies  # at the peak every move is worse: 1 takes one, 2 stays
     assert any(b < a for a, b in zip(one.scores, one.scores[1:])) and all(
         b >= a for a, b in zip(two.scores, two.scores[1:]))
+
+
+def test_a_step_cut_to_the_box_never_rounds_outside_it():
+    from quadlearn.learning.search import SearchLoop
+
+    origin = START.copy()
+    origin[2] = 0.05149999999999982  # lift: origin + 1 x (0.02 - origin) rounds to 0.019999999999999997
+    search = SearchLoop(Flat(), origin, 1, 1, 0, None, None, None)
+    moved = search.keep_inside(origin, origin - 0.1 * np.eye(6)[2]).policies[0]
+    assert moved[2] == GaitParams.LOWER.lift_height and GaitParams.from_array(moved)

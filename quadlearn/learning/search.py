@@ -288,6 +288,7 @@ class SearchLoop:
         they ask beyond the space (`project_along`), with the shares kept and the demands for the record."""
         boxed = np.clip(np.atleast_2d(candidates), self.lower, self.upper)
         inside, kept, asked = project_along(origin, boxed, self.model.demands)
+        inside = np.clip(inside, self.lower, self.upper)  # origin + 1 x (boxed - origin) may round an ulp outside
         return Candidates(inside, kept, asked, np.zeros((0, len(self.start)), dtype=int))
 
     def evaluate(self, policies: np.ndarray, repeats: int = 1) -> Evaluation:
