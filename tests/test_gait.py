@@ -158,3 +158,12 @@ def test_the_derived_sway_leans_half_way_to_the_feet_and_peaks_midway_through_ea
     assert leaning > 0 > symmetric  # the derived lead keeps the centre of mass inside; 0.125 does not
     with pytest.raises(ValueError, match="a derived sway .* needs a single-step crawl"):
         gait.GaitDesign(swing_order=gait.TROT.swing_order, sway=None)
+
+
+def test_a_derived_design_asks_nothing_of_no_policies():
+    import quadlearn as ql
+
+    design = gait.GaitDesign(sway=None, sway_lead=None, neutral_reach=None)
+    assert gait.neutral_reach(np.zeros((0, 6))).shape == (0,) and design.sway_at(np.zeros((0, 6))).shape == (0,)
+    sim = ql.Simulator(gait=design, control_limit=None, duration=0.5)
+    assert sim.demands(np.zeros((0, 6))).reachable.shape == (0,)

@@ -326,6 +326,8 @@ def neutral_reach(params: np.ndarray, grid: int = 61, halvings: int = 10) -> np.
     midpoint of the longest run of foot positions along x (ahead of a front hip, behind a rear one) at the
     policy's shoulder height and leg width that every leg reaches (IK within REACH_TOLERANCE), each end found by
     bisection; NEUTRAL_REACH where no position on the grid is reached."""
+    if not len(params):
+        return np.zeros(0)
     height, width = params[:, FIELDS.index("shoulder_height")], params[:, FIELDS.index("leg_width")]
 
     def reached(reach: np.ndarray) -> np.ndarray:  # reach (P, n) -> (P, n) every leg reaches there
