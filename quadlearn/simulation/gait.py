@@ -289,14 +289,11 @@ def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DE
 
 
 def stability_margins(params: np.ndarray, design: GaitDesign, amplitude: np.ndarray) -> np.ndarray:
-    """Return the crawl's static stability margin [m] of policies (P, 6) swaying by `amplitude` (P, ...): the least
+    """Return the crawl's static stability margin [m] of policies (P, 6) swaying by `amplitude` (P,): the least
     distance, over BALANCE_PHASES phases of the cycle, from the centre of mass (the torso frame's origin) to an edge
     of the triangle of the three stance feet, negative where it lies outside."""
-    d0, slope = _support_edges(params, design)  # (P, K, 3) each: margin = d0 - amplitude * slope
-    amplitude = np.asarray(amplitude, dtype=float)
-    shape = (len(params),) + (1,) * (amplitude.ndim - 1)
-    margins = d0.reshape(*shape, -1) - amplitude[..., None] * slope.reshape(*shape, -1)
-    return margins.min(axis=-1)
+    d0, slope = _support_edges(params, design)  # (P, K, 3) each
+    return (d0 - np.asarray(amplitude, dtype=float)[:, None, None] * slope).min(axis=(1, 2))
 
 
 def _support_edges(params: np.ndarray, design: GaitDesign) -> tuple[np.ndarray, np.ndarray]:
