@@ -138,3 +138,17 @@ def test_roughness_is_zero_on_flat_ground_and_scales_with_the_bumps_height():
     assert high["RMS height [m]"] == pytest.approx(2 * low["RMS height [m]"])
     assert high["slope, 95th percentile [deg]"] > 1.8 * low["slope, 95th percentile [deg]"]
     assert high["dominant wavelength [m]"] == low["dominant wavelength [m]"] > 0.3  # the same field, scaled
+
+
+def test_blocks_are_squares_of_uniform_random_heights_with_the_rms_and_steps_their_settings_give():
+    blocks = ql.Terrain("blocks", height=0.12, scale=0.2)
+    rough = terrain.roughness(blocks, half_width=2.0)
+    assert rough["RMS height [m]"] == pytest.approx(0.12 / np.sqrt(12), rel=0.15)  # a uniform height's sd
+    x = np.arange(3.0, 8.0, 0.01)
+    along = blocks.ground_height(x, np.full_like(x, 0.52))
+    _, samples = np.unique(np.round(along, 9), return_counts=True)
+    assert 22 <= (samples >= 10).sum() <= 26  # a plateau per 20 cm block crossed (25), 5 cm ramps between them
+    inside = blocks.ground_height(np.array([3.05, 3.1, 3.15]), np.full(3, 0.52))
+    assert np.ptp(inside) == 0  # flat across a block
+    assert rough["slope, largest [deg]"] > 45  # a block's edge is a step, not a slope
+    assert terrain.roughness(ql.Terrain("bumps", height=0.12, scale=0.2))["slope, largest [deg]"] < 45

@@ -70,6 +70,14 @@ class GaitDesign:
         NEUTRAL_REACH, "the neutral foot point's distance ahead of a front hip (behind a rear hip) [m] (None: the "
                        "middle of the leg's reachable stride at the stance height and width, per policy)",
         before=NEUTRAL_REACH)
+    terrain_aware: bool = setting(
+        False, "plan the feet over the ground's height map (quadlearn.simulation.footholds) instead of flat ground",
+        before=False)
+    planned_speed_share: float = setting(
+        1.0, "terrain-aware: the share of its kinematic speed the plan takes the torso to walk at", before=1.0)
+    replan_every: float | None = setting(
+        0.5, "terrain-aware: remake the plan this often [s] from the torso's measured progress (None: open loop)",
+        before=0.5)
 
     def __post_init__(self) -> None:
         order = tuple(self.swing_order)
@@ -91,6 +99,13 @@ class GaitDesign:
             object.__setattr__(self, "sway_acceleration", number(
                 "sway_acceleration", self.sway_acceleration, 0.0, above=True,
                 meaning="a positive number [m/s^2] or None (no cap)"))
+        if not isinstance(self.terrain_aware, bool):
+            raise ValueError(f"terrain_aware must be True or False, got {self.terrain_aware!r}")  # noqa: TRY004
+        object.__setattr__(self, "planned_speed_share", number(
+            "planned_speed_share", self.planned_speed_share, 0.0, above=True, meaning="a positive share"))
+        if self.replan_every is not None:
+            object.__setattr__(self, "replan_every", number(
+                "replan_every", self.replan_every, 0.0, above=True, meaning="a positive number of seconds or None"))
         if self.neutral_reach is not None:
             object.__setattr__(self, "neutral_reach", number(
                 "neutral_reach", self.neutral_reach, meaning="a distance [m] or None (the middle of the reach)"))

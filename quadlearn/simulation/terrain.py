@@ -1,12 +1,13 @@
-"""The ground the robot walks on: flat (the thesis's), smooth random bumps or an obstacle across the path (its
-chapter 6's rough terrain and obstacles).
+"""The ground the robot walks on: flat (the thesis's), smooth random bumps, random blocks (steps of random height
+on a square grid) or an obstacle across the path (its chapter 6's rough terrain and obstacles).
 
 Bumps are a MuJoCo height field, as dm_control's escape task uses: white noise from the terrain's seed, smoothed
 by a Gaussian of the given spatial scale, scaled so its highest point is `height` above the floor, and blended
 to flat inside `start_patch` of the origin, where every trial starts. It is drawn on a 5 cm grid; a coarser
 `resolution` samples the same bumps every so many points, which MuJoCo collides faster (fewer triangles under a
 toe; benchmarks/terrain.py measures the speed and what it does to a gait's score). The floor plane stays under
-it (the field's lowest point lies on it). An obstacle is a box across the whole path, its near face `distance` ahead of the
+it (the field's lowest point lies on it). Blocks are the same kind of field drawn otherwise: squares `scale` on a
+side, each a uniform random height up to `height` (random steps, each edge rising over one grid interval). An obstacle is a box across the whole path, its near face `distance` ahead of the
 start: a step (a platform `height` high that goes on to the field's end) or a bar (`height` high, `depth` deep).
 The terrain is part of the simulator's config, and a trial's ground is fixed by its trial seed as its noise
 is: with `variants` > 1 a simulator holds that many bump fields (seeds `seed`, `seed` + 1, ...) and each trial
@@ -39,9 +40,12 @@ class Terrain:
     """Flat ground; bumps of a peak `height` [m] and spatial `scale` [m] drawn from `seed`, flat near the start;
     or a step or a bar `height` high across the path, `distance` ahead of the start."""
 
-    kind: str = setting("flat", "flat, bumps (a smooth random height field), step or bar (an obstacle across the path)")
-    height: float = setting(0.15, "bumps: the highest point above the floor; step, bar: the obstacle's height [m]")
-    scale: float = setting(0.3, "bumps: the Gaussian smoothing length of the noise, the bumps' size [m]")
+    kind: str = setting("flat", "flat, bumps (a smooth random height field), blocks (random steps: square blocks of "
+                                "random heights), step or bar (an obstacle across the path)")
+    height: float = setting(0.15, "bumps, blocks: the highest point above the floor; step, bar: the obstacle's height "
+                                  "[m]")
+    scale: float = setting(0.3, "bumps: the Gaussian smoothing length of the noise, the bumps' size; blocks: a "
+                                "block's side [m]")
     seed: int = setting(0, "bumps: the seed of the noise")
     start_patch: float = setting(1.5, "bumps: radius of the flat ground around the start [m]")
     distance: float = setting(1.0, "step, bar: from the start (the torso's centre) to the obstacle's near face [m]")
@@ -100,14 +104,12 @@ class Terrain:
         return _heights(self)
 
     def _draw_heights(self) -> np.ndarray:
-        noise = np.random.default_rng(self.seed).standard_normal((_DRAWN_POINTS, _DRAWN_POINTS))
-        smooth = gaussian_filter(noise, self.scale / DRAWN_RESOLUTION, mode="wrap")
-        smooth -= smooth.min()
+        rough = KINDS[self.kind].draw(self)  # (points, points), its lowest point 0
         axis = np.linspace(-HALF_SIZE, HALF_SIZE, _DRAWN_POINTS)
         radius = np.hypot(*np.meshgrid(axis, axis))
         blend = np.clip((radius - self.start_patch) / self.scale, 0.0, 1.0)  # 0 flat .. 1 rough
         stride = round(self.resolution / DRAWN_RESOLUTION)
-        ground = (smooth * blend)[::stride, ::stride]
+        ground = (rough * blend)[::stride, ::stride]
         return ground * (self.height / ground.max())
 
 
@@ -144,6 +146,11 @@ class _Bumps(_Flat):
     varies = True
     geoms = ("floor", _NAME)
 
+    def draw(self, terrain: Terrain) -> np.ndarray:
+        noise = np.random.default_rng(terrain.seed).standard_normal((_DRAWN_POINTS, _DRAWN_POINTS))
+        smooth = gaussian_filter(noise, terrain.scale / DRAWN_RESOLUTION, mode="wrap")
+        return smooth - smooth.min()
+
     def ground_height(self, terrain: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         heights = terrain.heights()
         u = np.clip((x + HALF_SIZE) / terrain.resolution, 0, len(heights) - 1.000001)
@@ -165,6 +172,16 @@ class _Bumps(_Flat):
         field = model.hfield(_NAME)
         start, size = int(model.hfield_adr[field.id]), int(field.nrow[0] * field.ncol[0])
         model.hfield_data[start:start + size] = (terrain.heights() / terrain.height).ravel()
+
+
+class _Blocks(_Bumps):
+    """A height field of square blocks `scale` on a side, each of a height drawn uniformly up to the peak: random
+    steps (a block's edge rises over one grid interval)."""
+
+    def draw(self, terrain: Terrain) -> np.ndarray:
+        tile = np.floor(np.linspace(0, 2 * HALF_SIZE, _DRAWN_POINTS) / terrain.scale + 1e-9).astype(int)
+        heights = np.random.default_rng(terrain.seed).random((tile[-1] + 1, tile[-1] + 1))
+        return heights[np.ix_(tile, tile)]
 
 
 class _Obstacle(_Flat):
@@ -195,7 +212,7 @@ class _Obstacle(_Flat):
 
 
 # Each kind of terrain, by name: how high its ground is, what it adds to the model, and what the feet walk on.
-KINDS = {"flat": _Flat(), "bumps": _Bumps(), "step": _Obstacle(goes_on=True), "bar": _Obstacle(goes_on=False)}
+KINDS = {"flat": _Flat(), "bumps": _Bumps(), "blocks": _Blocks(), "step": _Obstacle(goes_on=True), "bar": _Obstacle(goes_on=False)}
 FLAT = Terrain()  # the thesis's ground
 
 

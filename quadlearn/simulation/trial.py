@@ -19,7 +19,8 @@ import numpy as np
 from mujoco import rollout
 
 from quadlearn.simulation import robot
-from quadlearn.simulation.gait import CYCLE_SAMPLES, GaitDesign, as_array, foot_targets, gait_cycles
+from quadlearn.simulation.footholds import Corrections, planned_speed, terrain_foot_targets
+from quadlearn.simulation.gait import CYCLE_SAMPLES, GaitDesign, as_array, foot_targets, gait_cycles, in_swing
 from quadlearn.simulation.kinematics import (
     IK_TOLERANCE,
     TOE_RADIUS,
@@ -35,6 +36,9 @@ from quadlearn.validation import number, setting
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
 TRACKING_EVERY = 4  # the toes' tracking error is measured every 4 physics steps (20 ms)
+# A terrain-aware plan runs its IK on this many phases of each cycle of the trial (a quarter of CYCLE_SAMPLES, so
+# lift-off and touch-down still fall on samples; the blind gait's one cycle takes CYCLE_SAMPLES).
+AWARE_SAMPLES = CYCLE_SAMPLES // 4
 MAX_BATCH = 64  # trials per rollout call: bounds the memory of the trajectories (~100 MB, kept and reused)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
 SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
@@ -201,45 +205,77 @@ class Simulator:
         return (np.arange(self.nstep) - self.settle_steps) * self.timestep
 
     def demands(self, params: np.ndarray) -> Demands:
-        """Return how far policies (P, 6) ask beyond the legs' reach and the controls' range over one gait cycle."""
-        return self._cycle(params)[2]
+        """Return how far policies (P, 6) ask beyond the legs' reach and the controls' range over one gait cycle
+        (a terrain-aware gait: over the whole trial, on the worst of the simulator's grounds)."""
+        if not self.config.gait.terrain_aware:
+            return self._path(params, None)[2]
+        each = [self._path(params, np.full(len(params), k))[2] for k in range(len(self._grounds))]
+        return Demands(np.max([d.reach_excess for d in each], axis=0),
+                       np.max([d.control_excess for d in each], axis=0), self.config.control_limit)
 
-    def _cycle(self, params: np.ndarray):
-        """Return the IK solution and actuator lengths (P, CYCLE_SAMPLES, 12) of one cycle, and their Demands.
+    def targets(self, params: np.ndarray, cycles: np.ndarray, grounds: np.ndarray | None,
+                corrections: Corrections | None = None) -> np.ndarray:
+        """Return the toe targets (P, T, 4, 3) of policies (P, 6) at cycle positions (P or 1, T), each on its
+        ground (variant indices (P,); a blind gait ignores them and `corrections`, footholds.terrain_foot_targets')."""
+        if not self.config.gait.terrain_aware:
+            return foot_targets(params, cycles, self.config.gait)
+        grounds = np.zeros(len(params), dtype=int) if grounds is None else grounds
+        return terrain_foot_targets(params, cycles, self.config.gait, [self._grounds[k] for k in grounds],
+                                    corrections)
 
-        Between samples the lengths move linearly, so the feed-forward control (length + tau * rate) reaches
-        its extremes at a sample, with the rate of the segment on either side of it.
+    @property
+    def _samples_per_cycle(self) -> int:
+        return AWARE_SAMPLES if self.config.gait.terrain_aware else CYCLE_SAMPLES
+
+    def _path(self, params: np.ndarray, grounds: np.ndarray | None):
+        """Return the IK solution and actuator lengths (P, N, 12) at N samples of the gait, and their Demands.
+
+        A blind gait repeats one cycle, sampled CYCLE_SAMPLES times; a terrain-aware one is sampled AWARE_SAMPLES
+        times a cycle over the whole trial. Between samples the lengths move linearly, so the feed-forward control (length + tau *
+        rate) reaches its extremes at a sample, with the rate of the segment on either side of it.
         """
-        solution = inverse_kinematics(foot_targets(params, np.arange(CYCLE_SAMPLES) / CYCLE_SAMPLES, self.config.gait))
+        cyclic = not self.config.gait.terrain_aware
+        per_cycle = self._samples_per_cycle
+        count = per_cycle if cyclic else int(np.ceil(params[:, 1].max() * self.duration * per_cycle)) + 2
+        samples = np.arange(count) / per_cycle
+        solution = inverse_kinematics(self.targets(params, samples, grounds))
         lengths = actuator_lengths(solution.joints)  # (P, N, 12)
-        rate = (np.roll(lengths, -1, axis=1) - lengths) * (CYCLE_SAMPLES * params[:, 1, None, None])  # per second
-        lead = self._tau * rate  # segment k runs from sample k to k + 1
-        controls = np.concatenate([lengths + lead, np.roll(lengths, -1, axis=1) + lead], axis=1)
+        following = np.roll(lengths, -1, axis=1) if cyclic else np.concatenate([lengths[:, 1:], lengths[:, -1:]], 1)
+        rate = (following - lengths) * (per_cycle * params[:, 1, None, None])  # per second
+        lead = self._tau * rate
+        controls = np.concatenate([lengths + lead, following + lead], axis=1)  # segment k: samples k to k + 1
+        within = np.ones((len(params), count), bool) if cyclic else samples <= params[:, 1, None] * self.duration + 1
         span = self._ctrl_high - self._ctrl_low
-        beyond = np.maximum((controls.max(axis=1) - self._ctrl_high) / span,
-                            (self._ctrl_low - controls.min(axis=1)) / span)
-        return solution, lengths, Demands(solution.error.max(axis=(1, 2)), np.maximum(beyond.max(axis=1), 0.0),
-                                          self.config.control_limit)
+        within2 = np.concatenate([within, within], axis=1)[..., None]
+        beyond = np.maximum((np.where(within2, controls, -np.inf).max(axis=1) - self._ctrl_high) / span,
+                            (self._ctrl_low - np.where(within2, controls, np.inf).min(axis=1)) / span)
+        reach = np.where(within[..., None], solution.error, 0.0).max(axis=(1, 2))
+        return solution, lengths, Demands(reach, np.maximum(beyond.max(axis=1), 0.0), self.config.control_limit)
 
-    def plan(self, params: np.ndarray) -> Plan:
-        """Return the Plan of policies (P, 6): noise-free controls, start states, and how far out of reach they ask.
+    def plan(self, params: np.ndarray, grounds: np.ndarray | None = None) -> Plan:
+        """Return the Plan of policies (P, 6): noise-free controls, start states, and how far out of reach they ask
+        (a terrain-aware gait: each on its ground, variant indices (P,), the first where None).
 
-        IK runs once per policy on CYCLE_SAMPLES phases of one gait cycle; each physics step interpolates the
-        actuator lengths linearly in phase (lift-off and touch-down fall on samples). The controls then
-        feed forward the activation filter (kinematics.feedforward_controls).
+        IK runs once per policy on CYCLE_SAMPLES phases of one gait cycle, repeated (a terrain-aware gait: on
+        AWARE_SAMPLES phases of each cycle of the trial); each
+        physics step interpolates the actuator lengths linearly in phase (lift-off and touch-down fall on
+        samples). The controls then feed forward the activation filter (kinematics.feedforward_controls).
         """
-        solution, lengths, demands = self._cycle(params)
-        position = gait_cycles(params, self.times) * CYCLE_SAMPLES  # (P, nstep), in samples
+        solution, lengths, demands = self._path(params, grounds)
+        samples = lengths.shape[1]
+        position = gait_cycles(params, self.times) * self._samples_per_cycle  # (P, nstep), in samples
         below = np.floor(position)
         weight = (position - below)[..., None]
-        below = below.astype(np.int64) % CYCLE_SAMPLES
+        below = below.astype(np.int64)
+        below, above = ((below % samples, (below + 1) % samples) if not self.config.gait.terrain_aware
+                        else (np.minimum(below, samples - 1), np.minimum(below + 1, samples - 1)))
         flat = lengths.reshape(-1, lengths.shape[-1])  # (P * N, 12): row p * N + k is policy p's sample k
-        first = (np.arange(len(params)) * CYCLE_SAMPLES)[:, None]
+        first = (np.arange(len(params)) * samples)[:, None]
         path = flat.take(below + first, axis=0)
         path *= 1.0 - weight
-        above = flat.take((below + 1) % CYCLE_SAMPLES + first, axis=0)
-        above *= weight
-        path += above  # = below's lengths * (1 - weight) + above's * weight, without temporaries
+        following = flat.take(above + first, axis=0)
+        following *= weight
+        path += following  # = below's lengths * (1 - weight) + above's * weight, without temporaries
         controls = feedforward_controls(path, self.timestep, self._tau)
         starts = robot.initial_states(self.model, solution.joints[:, 0], params[:, 0])
         return Plan(params, controls, starts, np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2)), demands)
@@ -275,20 +311,82 @@ class Simulator:
         return Outcome.concatenate(parts)
 
     def _run_batch(self, params: np.ndarray, seeds: np.ndarray, record: bool) -> Outcome:
-        plan = self.plan(params)
+        grounds = self.config.terrain.variant_of(seeds)
+        plan = self.plan(params, grounds)
+        n = len(params)
+        models = self.model if len(self._models) == 1 else [self._models[k] for k in grounds]
+        if self.config.gait.terrain_aware and self.config.gait.replan_every is not None:
+            state, sensors, saturated = self._replanned_rollout(plan, seeds, grounds, models)
+            return self._score(state, sensors, plan, grounds, saturated, record)
         controls = plan.controls
         if self.noise > 0:
             self.add_noise(controls, seeds)
-        scored = controls[:, self.settle_steps:]
-        saturated = ((scored < self._ctrl_low) | (scored > self._ctrl_high)).mean(axis=(1, 2))
+        saturated = self._saturated(controls)
         np.clip(controls, self._ctrl_low, self._ctrl_high, out=controls)
-        n = len(params)
-        grounds = self.config.terrain.variant_of(seeds)
-        models = self.model if len(self._models) == 1 else [self._models[k] for k in grounds]
         # chunk_size 1: a thread that finishes early takes the next single trial, so no core idles at the end.
         state, sensors = self._pool.rollout(models, self._datas, plan.starts, controls, chunk_size=1,
                                             state=self._state[:n], sensordata=self._sensors[:n])
         return self._score(state, sensors, plan, grounds, saturated, record)
+
+    def _saturated(self, controls: np.ndarray) -> np.ndarray:
+        """Return per trial the share of the scored part's control samples (P, nstep, 12) outside their range."""
+        scored = controls[:, self.settle_steps:]
+        return ((scored < self._ctrl_low) | (scored > self._ctrl_high)).mean(axis=(1, 2))
+
+    def _replanned_rollout(self, plan: Plan, seeds: np.ndarray, grounds: np.ndarray, models):
+        """Return the states, sensor values and saturated shares of trials whose terrain-aware plan is remade
+        every `replan_every` seconds from the torso's measured progress (mujoco.rollout runs each part).
+
+        The settling runs the nominal plan; then at each replanning time the torso's measured x, less where the
+        nominal path puts it, corrects the footholds of the steps that land from then on."""
+        n, params = len(plan.params), plan.params
+        every = round(self.config.gait.replan_every / self.timestep)
+        bounds = [0, *range(self.settle_steps, self.nstep, every), self.nstep]
+        controls = plan.controls
+        noise = self.noise_for(seeds) if self.noise > 0 else 0.0
+        corrections = Corrections(np.zeros(0), np.zeros((n, 0)), np.zeros((n, 0)))
+        state, sensors, current = self._state[:n], self._sensors[:n], plan.starts
+        for a, b in pairwise(sorted(set(bounds))):
+            if a >= self.settle_steps:
+                corrections = self._measured(params, grounds, corrections, state[:, a - 1], sensors[:, a - 1], a)
+                controls[:, a:b] = self._window_controls(params, grounds, corrections, a, b)
+            controls[:, a:b] += noise[:, a:b] if self.noise > 0 else 0.0
+            part = np.clip(controls[:, a:b], self._ctrl_low, self._ctrl_high)
+            state[:, a:b], sensors[:, a:b] = self._pool.rollout(models, self._datas, current, part, chunk_size=1)
+            current = state[:, b - 1]
+        return state, sensors, self._saturated(controls)
+
+    def _measured(self, params: np.ndarray, grounds: np.ndarray, corrections: Corrections, state: np.ndarray,
+                  sensors: np.ndarray, step: int) -> Corrections:
+        """Return `corrections` with what the state and sensor values (P, ...) at the end of physics step `step` - 1
+        tell: how far along the torso is against the nominal path, and how far its stance toes sit above their
+        targets in the torso frame (the mean over the legs in stance)."""
+        qpos = state[:, self._slices["qpos"]]
+        position = robot.torso_position(qpos)
+        now = self.times[step]
+        cycles = gait_cycles(params, np.array([now]))
+        targets = self.targets(params, cycles, grounds, corrections)[:, 0]  # (P, 4, 3)
+        toes = sensors[:, robot.TOE_SLICE].reshape(-1, 4, 3)
+        achieved = _in_torso_frame(robot.torso_quaternion(qpos), toes - position[:, None])
+        standing = ~in_swing(cycles[:, 0], self.config.gait)
+        sag = np.where(standing, achieved[..., 2] - targets[..., 2], 0.0).sum(axis=1) / standing.sum(axis=1)
+        ahead = position[:, 0] - planned_speed(params, self.config.gait) * now
+        return Corrections(np.append(corrections.times, now), np.column_stack([corrections.ahead, ahead]),
+                           np.column_stack([corrections.sag, sag]))
+
+    def _window_controls(self, params: np.ndarray, grounds: np.ndarray, corrections, a: int, b: int) -> np.ndarray:
+        """Return the noise-free feed-forward controls (P, b - a, 12) of physics steps a to b - 1 of a terrain-aware
+        plan with `corrections`, its IK run on the AWARE_SAMPLES-per-cycle samples those steps lie between."""
+        position = gait_cycles(params, self.times[a:min(b + 1, self.nstep)]) * AWARE_SAMPLES
+        below = np.floor(position)
+        weight = (position - below)[..., None]
+        below = below.astype(np.int64)
+        base = below[:, :1]
+        cycles = (base + np.arange(int((below - base).max()) + 2)) / AWARE_SAMPLES
+        lengths = actuator_lengths(inverse_kinematics(self.targets(params, cycles, grounds, corrections)).joints)
+        at = lambda index: np.take_along_axis(lengths, index[..., None], axis=1)
+        path = at(below - base) * (1.0 - weight) + at(below - base + 1) * weight
+        return feedforward_controls(path, self.timestep, self._tau)[:, : b - a]
 
     def _score(self, state: np.ndarray, sensors: np.ndarray, plan: Plan, grounds: np.ndarray, saturated: np.ndarray,
                record: bool) -> Outcome:
@@ -319,7 +417,7 @@ class Simulator:
         heading_end = robot.torso_heading(quaternion[np.arange(len(first)), last_good])
         drift = np.rad2deg((heading_end - heading0 + np.pi) % (2 * np.pi) - np.pi)
         speed = distance / self.duration
-        rms, largest = self._tracking(plan.params, position, quaternion, toes, first)
+        rms, largest = self._tracking(plan.params, grounds, position, quaternion, toes, first)
         return Outcome(
             distance=distance, speed_mm_s=1000.0 * speed, leg_lengths_per_s=speed / robot.LEG_LENGTH, fell=fell,
             fall_time=np.where(fell, first * self.timestep, np.nan),
@@ -328,18 +426,13 @@ class Simulator:
             control_excess=plan.demands.control_excess, saturated=saturated, tracking_rms_mm=rms,
             tracking_max_mm=largest, recording=self._recording(state, sensors) if record else None)
 
-    def _tracking(self, params: np.ndarray, position: np.ndarray, quaternion: np.ndarray, toes: np.ndarray,
+    def _tracking(self, params: np.ndarray, grounds: np.ndarray, position: np.ndarray, quaternion: np.ndarray, toes: np.ndarray,
                   first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Return per trial the RMS and the largest distance [mm] between the toes and their commanded targets in the
         torso frame, every TRACKING_EVERY steps of the scored part up to its first fallen step."""
         rows = np.arange(0, position.shape[1], TRACKING_EVERY)
-        targets = foot_targets(params, gait_cycles(params, rows * self.timestep), self.config.gait)
-        w, x, y, z = np.moveaxis(quaternion[:, rows], -1, 0)
-        rotation = np.stack([  # torso to world, (P, T, 3, 3)
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1)], axis=-2)
-        achieved = np.einsum("ptji,ptlj->ptli", rotation, toes[:, rows] - position[:, rows, None, :])
+        targets = self.targets(params, gait_cycles(params, rows * self.timestep), grounds)
+        achieved = _in_torso_frame(quaternion[:, rows], toes[:, rows] - position[:, rows, None, :])
         error = np.linalg.norm(np.nan_to_num(achieved) - targets, axis=-1)  # (P, T, 4)
         within = (rows[None, :] <= first[:, None])[..., None]
         counted = within.sum(axis=(1, 2)) * error.shape[-1]
@@ -357,6 +450,16 @@ class Simulator:
             actuator_force=sensors[..., robot.ACTUATOR_FORCE_SLICE].copy(),
             joint_torque=sensors[..., robot.JOINT_TORQUE_SLICE].reshape(*shape, 4, 4).copy(),
             toe_position=sensors[..., robot.TOE_SLICE].reshape(*shape, 4, 3).copy())  # the buffers are reused
+
+
+def _in_torso_frame(quaternion: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Return world vectors (..., n, 3) in the torso's frame, its orientation given by w-x-y-z quaternions (..., 4)."""
+    w, x, y, z = np.moveaxis(quaternion, -1, 0)
+    rotation = np.stack([  # torso to world, (..., 3, 3)
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1)], axis=-2)
+    return np.einsum("...ji,...lj->...li", rotation, vectors)
 
 
 def _check_seeds(seeds, count: int) -> np.ndarray:
