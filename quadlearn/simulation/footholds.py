@@ -27,6 +27,8 @@ from quadlearn.simulation.terrain import Terrain
 
 # Where a toe's footprint is sampled: rings at these shares of its radius, with this many points each.
 FOOTPRINT_RINGS = ((0.0, 1), (0.5, 8), (0.85, 12), (1.0, 16))
+_FOOTPRINT = np.concatenate([share * np.stack([np.cos(a), np.sin(a)], axis=-1) for share, count in FOOTPRINT_RINGS[1:]
+                             for a in [2 * np.pi * np.arange(count) / count]])  # (K, 2) on a unit disc, its centre out
 SWING_SAMPLES = 15  # points along each swing's path where the ground is looked up for its clearance
 # A foothold is moved off an edge: a rise of the ground (a step's face) within EDGE_CLEARANCE of its toe's side,
 # or a drop (a brink) within BRINK_MARGIN of its centre, either more than EDGE_RISE from the ground under the centre.
@@ -39,13 +41,9 @@ def resting_height(ground: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Return the height [m] of a toe sphere's centre resting on `ground` at world points (x, y): the highest of
     ground + sqrt(r^2 - d^2) over its footprint's samples (TOE_RADIUS above flat ground)."""
     x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-    highest = np.full(x.shape, -np.inf)
-    for share, count in FOOTPRINT_RINGS:
-        d = share * TOE_RADIUS
-        for angle in 2 * np.pi * np.arange(count) / count:
-            ground_there = ground.ground_height(x + d * np.cos(angle), y + d * np.sin(angle))
-            np.maximum(highest, ground_there + np.sqrt(TOE_RADIUS**2 - d**2), out=highest)
-    return highest
+    disc = np.concatenate([[[0.0, 0.0]], _FOOTPRINT]) * TOE_RADIUS  # (K, 2), the centre first
+    lift = np.sqrt(np.maximum(TOE_RADIUS**2 - (disc**2).sum(axis=1), 0.0))
+    return (ground.ground_height(x[..., None] + disc[:, 0], y[..., None] + disc[:, 1]) + lift).max(axis=-1)
 
 
 def _per_ground(grounds: Sequence[Terrain], function, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -184,15 +182,13 @@ def terrain_foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDes
 
 
 def _clear_of_edges(ground: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Return where a toe standing at world points (x, y) is clear of edges: no ground within TOE_RADIUS +
+    """Return where a toe standing at world points (x, y) (1-D) is clear of edges: no ground within TOE_RADIUS +
     EDGE_CLEARANCE rises, and none within BRINK_MARGIN falls, more than EDGE_RISE from the ground under its centre."""
-    under = ground.ground_height(x, y)
-    clear = np.ones(np.shape(x), dtype=bool)
+    under = ground.ground_height(x, y)[:, None]
+    clear = np.ones(len(x), dtype=bool)
     for radius, sign in ((TOE_RADIUS + EDGE_CLEARANCE, 1.0), (BRINK_MARGIN, -1.0)):
-        for share, count in FOOTPRINT_RINGS[1:]:
-            for angle in 2 * np.pi * np.arange(count) / count:
-                near = ground.ground_height(x + share * radius * np.cos(angle), y + share * radius * np.sin(angle))
-                clear &= sign * (near - under) <= EDGE_RISE
+        near = ground.ground_height(x[:, None] + radius * _FOOTPRINT[:, 0], y[:, None] + radius * _FOOTPRINT[:, 1])
+        clear &= (sign * (near - under) <= EDGE_RISE).all(axis=1)
     return clear
 
 
@@ -200,16 +196,18 @@ def edge_shift(ground: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Return how far [m] to move footholds at world points (x, y) along the path so that the toe stands clear of
     edges (`_clear_of_edges`): to the nearest such point, in steps of 1 cm either way (back first), up to
     TOE_RADIUS + EDGE_CLEARANCE + BRINK_MARGIN; 0 where it already is clear or no such point is."""
-    shift = np.zeros(np.shape(x))
-    unresolved = np.ones(np.shape(x), dtype=bool)
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    shift = np.zeros(x.size)
+    left = np.arange(x.size)  # the footholds not yet clear
     for distance in np.arange(0.0, TOE_RADIUS + EDGE_CLEARANCE + BRINK_MARGIN + 1e-9, 0.01):
-        for move in (-distance, distance):
-            clear = _clear_of_edges(ground, x + move, y)
-            shift = np.where(unresolved & clear, move, shift)
-            unresolved &= ~clear
-        if not unresolved.any():
+        for move in ((0.0,) if distance == 0 else (-distance, distance)):
+            clear = _clear_of_edges(ground, x.flat[left] + move, y.flat[left])
+            shift[left[clear]] = move
+            left = left[~clear]
+        if not len(left):
             break
-    return shift
+    shift[left] = 0.0
+    return shift.reshape(x.shape)
 
 
 def planned_speed(params: np.ndarray, design: GaitDesign) -> np.ndarray:

@@ -23,6 +23,7 @@ for the crawl, twice it for the trot. This module knows nothing of MuJoCo.
 from __future__ import annotations
 
 from dataclasses import astuple, dataclass, fields
+from functools import lru_cache
 from typing import ClassVar
 
 import numpy as np
@@ -334,6 +335,22 @@ def leaning_sway(params: np.ndarray) -> np.ndarray:
 
 
 def neutral_reach(params: np.ndarray, grid: int = 61, halvings: int = 10) -> np.ndarray:
+    """Return, per policy (P, 6), the middle of the leg's reachable stride at the stance height and width
+    (`_neutral_reach`, remembered for the last few batches: a terrain-aware plan asks it for every part it replans)."""
+    params = np.atleast_2d(np.asarray(params, dtype=float))
+    stance = np.ascontiguousarray(params[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]])
+    return _neutral_reach_of(stance.tobytes(), len(params), grid, halvings).copy()
+
+
+@lru_cache(maxsize=16)
+def _neutral_reach_of(stance: bytes, count: int, grid: int, halvings: int) -> np.ndarray:
+    heights_widths = np.frombuffer(stance).reshape(count, 2)
+    params = np.zeros((count, len(FIELDS)))
+    params[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]] = heights_widths
+    return _neutral_reach(params, grid, halvings)
+
+
+def _neutral_reach(params: np.ndarray, grid: int = 61, halvings: int = 10) -> np.ndarray:
     """Return, per policy (P, 6), the middle of the leg's reachable stride at the stance height and width: the
     midpoint of the longest run of foot positions along x (ahead of a front hip, behind a rear one) at the
     policy's shoulder height and leg width that every leg reaches (IK within REACH_TOLERANCE), each end found by
