@@ -32,6 +32,7 @@ from quadlearn.experiments.store import CONFIG_FILE, load_grid, store_config
 from quadlearn.learning.learners import LEARNERS
 from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
 from quadlearn.simulation.gait import FIELDS, TROT, GaitDesign
+from quadlearn.simulation.kinematics import LEGS, TOE_RADIUS
 from quadlearn.simulation.reach import project_along
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain, roughness
@@ -140,6 +141,12 @@ def highest_lift(config: Config, policy: np.ndarray) -> np.ndarray:
 OBSTACLE_HEIGHTS = tuple(np.round(np.arange(0.04, 0.52, 0.04), 2))  # [m]: 0.06 to 0.68 leg lengths
 BAR_DEPTH = 0.05  # [m]
 PAST = 0.7  # [m] beyond the far face: the torso's centre this far on, its hind feet are past too
+# A crossing is on time if the torso gets PAST the far face within TIME_ALLOWANCE times what the gait's own flat
+# speed needs from the start to there; the trials last LONGEST_TRIAL seconds (the obstacles measurement's
+# "longest"), so a slow gait that gets across later is told from one that stops.
+TIME_ALLOWANCE = 2.0
+LONGEST_TRIAL = 30.0  # [s]
+_FRONT_LEGS = np.array([leg.startswith("front") for leg in LEGS])
 
 
 def farthest_on(config: Config, policies: dict[str, list], ground: Terrain, trials: int = 8, seed: int = 0
@@ -155,50 +162,81 @@ def obstacle(kind: str, height: float) -> Terrain:
     return Terrain(kind, height=height, distance=OBSTACLE_DISTANCE, depth=BAR_DEPTH)
 
 
+def crossings(recording, ground: Terrain) -> dict[str, list]:
+    """Return per recorded trial on an obstacle: when the torso got PAST its far face [s] (NaN: never), and whether
+    a front toe and a hind toe ever stood on its top (past its near face, higher than half its height)."""
+    past = recording.torso_position[..., 0] >= ground.far_edge + PAST
+    when = np.where(past.any(axis=1), recording.time[past.argmax(axis=1)], np.nan)
+    toes = recording.toe_position
+    on_top = ((toes[..., 0] >= ground.distance) & (toes[..., 0] <= ground.far_edge + (0 if ground.kind == "bar"
+              else np.inf)) & (toes[..., 2] >= ground.height / 2 + TOE_RADIUS)).any(axis=1)  # (P, 4)
+    return {"crossing_time": when.tolist(), "front_on_top": on_top[:, _FRONT_LEGS].any(axis=1).tolist(),
+            "hind_on_top": on_top[:, ~_FRONT_LEGS].any(axis=1).tolist()}
+
+
 def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBSTACLE_HEIGHTS, trials: int = 8,
-                   seed: int = 0) -> dict:
-    """Return `trials` fresh trials of each named policy against a step and a bar of each height, OBSTACLE_DISTANCE
-    ahead: the distance walked, and whether it fell."""
+                   seed: int = 0, longest: float = LONGEST_TRIAL) -> dict:
+    """Return `trials` fresh trials of each named policy on flat ground (its speed there) and, `longest` seconds
+    long, against a step and a bar of each height OBSTACLE_DISTANCE ahead (`crossings`, and whether it fell), and
+    each policy's highest reachable lift (the geometric ceiling of what it can step onto)."""
     rng = np.random.default_rng(seed)
     array = np.array(list(policies.values()), dtype=float)
+    flat = np.mean(_walk(config, Terrain(), array, trials, rng)["speed"], axis=1)
     rows = []
     for kind in ("step", "bar"):
         for height in heights:
             ground = obstacle(kind, float(height))
-            walked = _walk(config, ground, array, trials, rng)
+            simulator = dataclasses.replace(config.simulator, terrain=ground, duration=longest)
+            with Simulator(simulator) as sim:
+                out = sim.run(np.repeat(array, trials, axis=0), fresh_seeds(rng, len(array) * trials), record=True)
+            crossed = crossings(out.recording, ground)
             for k, name in enumerate(policies):
-                rows.append({"policy": name, "kind": kind, "height": float(height),
-                             "distance": walked["distance"][k], "fell": walked["fell"][k]})
-    return {"rows": rows, "policies": {name: list(map(float, p)) for name, p in policies.items()}, "trials": trials,
-            "seed": seed}
+                mine = slice(k * trials, (k + 1) * trials)
+                rows.append({"policy": name, "kind": kind, "height": float(height), "fell": out.fell[mine].tolist(),
+                             **{key: values[mine] for key, values in crossed.items()}})
+    ceilings = {name: float(highest_lift(config, policy)[FIELDS.index("lift_height")])
+                for name, policy in policies.items()}
+    return {"rows": rows, "policies": {name: list(map(float, p)) for name, p in policies.items()},
+            "flat_speed": dict(zip(policies, map(float, flat))), "highest_lift": ceilings, "trials": trials,
+            "seed": seed, "longest_trial": longest, "time_allowance": TIME_ALLOWANCE}
 
 
 def obstacle_table(data: dict) -> pd.DataFrame:
-    """Return, per policy and obstacle, the highest height at least half its trials crossed (in metres and leg
-    lengths, against the thesis's goal of 2/3 of a leg length), and at the next height the shares of trials that
-    stopped with the torso in front of it, that got the torso past its near face but not across (the front feet
-    over, the hind feet not), and that fell."""
+    """Return, per policy and obstacle, the highest height at least half its trials crossed on time (in metres and
+    leg lengths, beside the thesis's goal of 2/3 of a leg length, our target of 1/3 and the policy's highest
+    reachable lift), and at the next height what became of its trials: crossed late (slow, not stopped), stopped
+    with no front foot on the top, stopped with the front feet up and no hind foot, or fell."""
     frame = pd.DataFrame(data["rows"])
-    far = [obstacle(kind, height).far_edge + PAST for kind, height in zip(frame.kind, frame.height)]
-    frame["crossed"] = [np.mean(np.array(d) >= f) for d, f in zip(frame.distance, far)]
-    frame["stopped"] = [np.mean(np.array(d) < OBSTACLE_DISTANCE) for d in frame.distance]
-    frame["past near face"] = [np.mean((np.array(d) >= OBSTACLE_DISTANCE) & (np.array(d) < f))
-                               for d, f in zip(frame.distance, far)]
-    frame["fell share"] = frame.fell.map(np.mean)
+    allowance = {name: data["time_allowance"] * (OBSTACLE_DISTANCE + PAST) / (speed / 1000.0)
+                 for name, speed in data["flat_speed"].items()}  # [s] (the bar's 5 cm depth left out)
+    times = frame.crossing_time.map(lambda t: np.array(t, dtype=float))
+    on_time = [t <= allowance[name] for t, name in zip(times, frame.policy)]  # NaN (never) compares False
+    frame["crossed"] = [np.mean(ok) for ok in on_time]
+    frame["late"] = [np.mean(np.isfinite(t) & ~ok) for t, ok in zip(times, on_time)]
+    fell, front, hind = (frame[name].map(lambda v: np.array(v, dtype=bool)) for name in ("fell", "front_on_top",
+                                                                                         "hind_on_top"))
+    never = [~np.isfinite(t) for t in times]
+    frame["no front foot up"] = [np.mean(n & ~f & ~down) for n, f, down in zip(never, front, fell)]
+    frame["no hind foot up"] = [np.mean(n & f & ~h & ~down) for n, f, h, down in zip(never, front, hind, fell)]
+    frame["fell share"] = [np.mean(n & down) for n, down in zip(never, fell)]
     rows = []
     for (policy, kind), runs in frame.groupby(["policy", "kind"], sort=False):
         runs = runs.sort_values("height")
         passed = runs[runs.crossed >= 0.5]
         best = passed.height.max() if len(passed) else 0.0
         above = runs[runs.height > best].head(1)
-        lift = data["policies"][policy][FIELDS.index("lift_height")]
-        rows.append({"policy": policy, "obstacle": kind, "lift height [m]": lift, "highest crossed [m]": best,
+        following = above.iloc[0] if len(above) else {}
+        rows.append({"policy": policy, "obstacle": kind, "flat speed [mm/s]": data["flat_speed"][policy],
+                     "time allowed [s]": allowance[policy], "highest crossed [m]": best,
                      "highest crossed [leg lengths]": best / LEG_LENGTH, "thesis goal [leg lengths]": 2 / 3,
-                     "next height [m]": above.height.iloc[0] if len(above) else np.nan,
-                     "next: stopped in front (share)": above.stopped.iloc[0] if len(above) else np.nan,
-                     "next: past the near face only (share)": (above["past near face"].iloc[0] if len(above)
-                                                               else np.nan),
-                     "next: fell (share)": above["fell share"].iloc[0] if len(above) else np.nan})
+                     "our target [leg lengths]": 1 / 3,
+                     "lift height [m]": data["policies"][policy][FIELDS.index("lift_height")],
+                     "highest reachable lift [m]": data["highest_lift"][policy],
+                     "next height [m]": following.get("height", np.nan),
+                     "next: crossed late (share)": following.get("late", np.nan),
+                     "next: stopped, no front foot up (share)": following.get("no front foot up", np.nan),
+                     "next: stopped, front feet up, no hind foot (share)": following.get("no hind foot up", np.nan),
+                     "next: fell (share)": following.get("fell share", np.nan)})
     return pd.DataFrame(rows)
 
 
@@ -408,7 +446,7 @@ def _bump_sweep(context: Context, fields: int, trials: int, seed: int) -> dict:
     return bump_sweep(context.config, gaits, fields=fields, trials=trials, seed=seed)
 
 
-def _obstacles(context: Context, trials: int, seed: int) -> dict:
+def _obstacles(context: Context, trials: int, seed: int, longest: float) -> dict:
     config = context.config
     gaits = named_gaits(config, context.load("terrain", "transfer"))
     climbers = gaits | {f"{name}, highest reachable lift": highest_lift(config, gaits[name])
@@ -416,7 +454,7 @@ def _obstacles(context: Context, trials: int, seed: int) -> dict:
     on_step = context.load("terrain", "optima")["policies"].get(group_name("crawl on a step", "HC1"))
     if on_step:
         climbers["step optimum (HC1)"] = farthest_on(config, on_step, TRAINING_STEP, trials, seed)
-    return obstacle_sweep(config, climbers, trials=trials, seed=seed)
+    return obstacle_sweep(config, climbers, trials=trials, seed=seed, longest=longest)
 
 
 TERRAIN_STUDY = register(Study(
@@ -426,6 +464,7 @@ TERRAIN_STUDY = register(Study(
                  reads=("chapter5", "learners"), uses=("optima",)),
      Measurement("bump_sweep", _bump_sweep, {"fields": 8, "trials": 16, "seed": 0}, {"fields": 2, "trials": 2},
                  reads=("chapter5", "learners"), uses=("transfer",)),
-     Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("chapter5", "learners"),
+     Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL}, {"trials": 2},
+                 reads=("chapter5", "learners"),
                  uses=("optima", "transfer"))),
     notebooks=("08_rough_terrain",)))

@@ -10,33 +10,66 @@ import quadlearn as ql
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.studies import terrain
 
+FLAT_SPEED = 250.0  # [mm/s]: the synthetic gait's time allowed is 2 x 1.7 m / 0.25 m/s = 13.6 s
 
-def obstacle_record(crossed_up_to: float) -> dict:
-    """Every trial crosses each obstacle up to `crossed_up_to` [m] high and stops in front of a higher one."""
+
+def obstacle_record(crossed_up_to: float, beyond: dict | None = None) -> dict:
+    """Every trial crosses each obstacle up to `crossed_up_to` [m] high in 8 s and stops in front of a higher one
+    (no foot on its top), or does what `beyond` says there."""
     rows = []
     for kind in ("step", "bar"):
-        far = terrain.OBSTACLE_DISTANCE + (terrain.BAR_DEPTH if kind == "bar" else 0) + terrain.PAST
         for height in terrain.OBSTACLE_HEIGHTS:
-            distance = far + 0.1 if height <= crossed_up_to else terrain.OBSTACLE_DISTANCE - 0.3
-            rows.append({"policy": "gait", "kind": kind, "height": float(height), "distance": [distance] * 4,
-                         "fell": [False] * 4})
-    return {"rows": rows, "policies": {"gait": [0.6, 1.0, 0.2, 0.1, 0.1, 0.3]}, "trials": 4, "seed": 0}
+            crossed = height <= crossed_up_to
+            row = {"policy": "gait", "kind": kind, "height": float(height), "fell": [False] * 4,
+                   "crossing_time": [8.0 if crossed else np.nan] * 4, "front_on_top": [bool(crossed)] * 4,
+                   "hind_on_top": [bool(crossed)] * 4}
+            rows.append(row | ({} if crossed or beyond is None else beyond))
+    return {"rows": rows, "policies": {"gait": [0.6, 1.0, 0.2, 0.1, 0.1, 0.3]}, "flat_speed": {"gait": FLAT_SPEED},
+            "highest_lift": {"gait": 0.23}, "trials": 4, "seed": 0, "longest_trial": 30.0,
+            "time_allowance": terrain.TIME_ALLOWANCE}
 
 
 def test_the_highest_obstacle_crossed_and_what_stops_the_gait_at_the_next():
     table = terrain.obstacle_table(obstacle_record(0.2)).set_index("obstacle")
     assert table.loc["step", "highest crossed [m]"] == 0.2
     assert table.loc["bar", "highest crossed [leg lengths]"] == pytest.approx(0.2 / LEG_LENGTH)
-    assert table.loc["bar", "next height [m]"] == 0.24 and table.loc["bar", "next: stopped in front (share)"] == 1
-    assert table.loc["bar", "next: past the near face only (share)"] == 0
-    astride = obstacle_record(0.2)
-    for row in astride["rows"]:
-        if row["height"] > 0.2:
-            row["distance"] = [terrain.OBSTACLE_DISTANCE + 0.4] * 4  # front feet over, hind feet not
-    table = terrain.obstacle_table(astride).set_index("obstacle")
-    assert table.loc["step", "next: past the near face only (share)"] == 1
-    assert table.loc["step", "next: stopped in front (share)"] == 0 and table.loc["step", "highest crossed [m]"] == 0.2
+    assert table.loc["bar", "time allowed [s]"] == pytest.approx(2 * 1.7 / 0.25)
+    assert table.loc["bar", "next height [m]"] == 0.24
+    assert table.loc["bar", "next: stopped, no front foot up (share)"] == 1
+    assert table.loc["bar", "next: stopped, front feet up, no hind foot (share)"] == 0
+    astride = terrain.obstacle_table(obstacle_record(0.2, {"front_on_top": [True] * 4})).set_index("obstacle")
+    assert astride.loc["step", "next: stopped, front feet up, no hind foot (share)"] == 1
+    assert astride.loc["step", "next: stopped, no front foot up (share)"] == 0
+    assert astride.loc["step", "highest crossed [m]"] == 0.2
     assert terrain.obstacle_table(obstacle_record(0.0)).loc[0, "highest crossed [m]"] == 0.0
+
+
+def test_a_gait_that_crosses_only_with_more_time_is_reported_as_slow_not_as_stopped():
+    late = {"crossing_time": [20.0] * 4, "front_on_top": [True] * 4, "hind_on_top": [True] * 4}
+    table = terrain.obstacle_table(obstacle_record(0.2, late)).set_index("obstacle")
+    assert table.loc["step", "highest crossed [m]"] == 0.2  # 20 s is past its 13.6 s: not crossed on time
+    assert table.loc["step", "next: crossed late (share)"] == 1
+    assert table.loc["step", "next: stopped, no front foot up (share)"] == 0
+    assert table.loc["step", "next: stopped, front feet up, no hind foot (share)"] == 0
+    on_time = terrain.obstacle_table(obstacle_record(0.2, late | {"crossing_time": [12.0] * 4}))
+    assert on_time.set_index("obstacle").loc["step", "highest crossed [m]"] == max(terrain.OBSTACLE_HEIGHTS)
+
+
+def test_crossings_read_the_torso_and_the_toes_of_a_recording():
+    step = terrain.obstacle("step", 0.12)
+    time = np.arange(5) * 1.0
+    torso = np.zeros((2, 5, 3))
+    torso[0, :, 0] = [0.0, 0.5, 1.0, 1.6, 1.8]  # past 1.7 m at 4 s
+    toes = np.zeros((2, 5, 4, 3))
+    toes[0, 2, 0] = [1.2, 0.2, 0.2]  # a front toe on the top
+    toes[0, 3, 2] = [1.1, -0.2, 0.2]  # a hind toe on the top
+    toes[1, 2, 1] = [1.2, -0.2, 0.1]  # a front toe past the face but below the top: at the face
+    recording = ql.Recording(time=time, torso_position=torso, torso_quaternion=np.zeros((2, 5, 4)),
+                             joint_angles=np.zeros((2, 5, 4, 4)), actuator_force=np.zeros((2, 5, 12)),
+                             joint_torque=np.zeros((2, 5, 4, 4)), toe_position=toes)
+    crossed = terrain.crossings(recording, step)
+    assert crossed["crossing_time"][0] == 4.0 and np.isnan(crossed["crossing_time"][1])
+    assert crossed["front_on_top"] == [True, False] and crossed["hind_on_top"] == [True, False]
 
 
 def transfer_record(speeds: dict[tuple[str, str], float], seeds: int = 10) -> dict:
