@@ -43,6 +43,12 @@ CONDITIONS = {
     "bumps 30 cm": {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.30},
     "bumps 30 cm, noise 10%, toe friction 0.3": {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.30,
                                                  "simulator.noise": 0.10, "simulator.robot.toe_friction": 0.3},
+    # Random steps (issue 21's rough family at the feet's scale): squares 20 cm on a side, a little over a toe's
+    # footprint, each of a random height up to 20 or 30 cm.
+    "blocks 20 cm": {"simulator.terrain.kind": "blocks", "simulator.terrain.height": 0.20,
+                     "simulator.terrain.scale": 0.2},
+    "blocks 30 cm": {"simulator.terrain.kind": "blocks", "simulator.terrain.height": 0.30,
+                     "simulator.terrain.scale": 0.2},
 }
 
 
