@@ -7,7 +7,8 @@ with a bare mujoco.rollout of the blind crawl's trials on flat ground as the yar
 The policies are distinct walking gaits near the start (throughput.distinct_policies); each design and ground gets
 its own Simulator (the space of issue "Chapter 5 where the dynamics set the optimum": soft control limits, derived
 sway and neutral point). Prints each one's best round, its median ratio to the bare rollout over the rounds and,
-on the step, the share of trials whose torso got 0.7 m past the step's face.
+on the step, the share of trials whose torso got `quadlearn.studies.terrain.PAST` beyond the step's face in the
+ten-second trial.
 """
 
 from __future__ import annotations
@@ -18,12 +19,12 @@ import numpy as np
 from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
+from quadlearn.studies.terrain import PAST
 
 SPACE = {"control_limit": None}
 DESIGN = {"sway": None, "sway_lead": None, "neutral_reach": None}
 DESIGNS = {"blind": {}, "terrain-aware, open loop": {"terrain_aware": True, "replan_every": None},
            "terrain-aware, replanned": {"terrain_aware": True}}
-PAST = 0.7  # [m] beyond the face: the torso's centre this far on, its hind feet are over too
 
 
 def simulator(design: dict, terrain: ql.Terrain) -> ql.Simulator:

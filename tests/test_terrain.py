@@ -52,7 +52,7 @@ def test_a_deterministic_model_on_rough_ground_repeats_bit_for_bit():
     ({"kind": "step", "distance": 0.5}, "terrain.distance must be a distance .* from the robot's 1.0 m"),
     ({"kind": "bar", "depth": 0.0}, "terrain.depth must be a bar's depth"),
     ({"kind": "bumps", "variants": 0}, "terrain.variants must be a positive integer"),
-    ({"kind": "step", "variants": 2}, "only bumps come in variants, not 'step'"),
+    ({"kind": "step", "variants": 2}, r"only height fields \(bumps, blocks\) come in variants, not 'step'"),
     ({"kind": "bumps", "resolution": 0.07}, r"terrain.resolution must be a multiple of .* 0.05 m .* got 0.07"),
     ({"kind": "bumps", "resolution": 0.35}, r"terrain.resolution must be a multiple .* divides the field's 30 m"),
     ({"kind": "bumps", "resolution": True}, "terrain.resolution must be a multiple"),

@@ -1,21 +1,21 @@
 """The terrain-aware crawl (issue 21): the gait's foot targets planned over a known height map.
 
 The blind crawl (`gait.foot_targets`) puts every foot on flat ground. Given the ground's height map (no perception:
-the map is given, as it was to DARPA's LittleDog), this plan walks the gait's nominal path over it, open loop:
-the torso is taken to go straight ahead from the start at `GaitDesign.planned_speed_share` of the gait's kinematic
-speed (4/3 of stride times cycle rate for the crawl). Each foot lands where the blind gait puts it on that path,
-at the height where its toe sphere rests on the ground there (`resting_height`: the highest contact over its
-footprint), and stands at that height until it lifts. A swing goes from one foothold to the next along the blind
-gait's path (rising first, `lift_first`), its arc `lift_height` above the straight line between them plus the most the ground under the path
-rises above that line, so that its apex is `lift_height` above the highest ground it passes. The torso's height
-follows the mean of the four feet's ground heights (`shoulder_height` above it) and its pitch the slope from the
-hind feet's ground to the front feet's; each target is then put in that pitched torso frame. On flat ground the
-plan is the blind crawl's. This module knows nothing of MuJoCo.
+the map is given, as it was to DARPA's LittleDog), this plan walks the gait's nominal path over it: the torso is
+taken to go straight ahead from the start at `GaitDesign.planned_speed_share` of the gait's kinematic speed (4/3 of
+stride times cycle rate for the crawl), corrected where `Corrections` say how far it really got (the simulator
+replans every `GaitDesign.replan_every` seconds). Each foot lands where the blind gait puts it on that path, moved
+off a step's face or brink (`edge_shift`), at the height where its toe sphere rests on the ground there
+(`resting_height`: the highest contact over its footprint), and stands at that height until it lifts. A swing goes
+from one foothold to the next, rising before it moves (`lift_first`), on an arc raised so that it clears the ground
+under its path by at least what the blind arc clears flat ground by. The torso's height follows the mean of the
+four feet's ground heights (`shoulder_height` above it) and its pitch the slope from the hind feet's ground to the
+front feet's; each target is then put in that pitched torso frame. On flat ground the heights and the stance are
+the blind crawl's; only a swing's timing along its path differs. This module knows nothing of MuJoCo.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -33,8 +33,8 @@ SWING_SAMPLES = 15  # points along each swing's path where the ground is looked 
 # A foothold is moved off an edge: a rise of the ground (a step's face) within EDGE_CLEARANCE of its toe's side,
 # or a drop (a brink) within BRINK_MARGIN of its centre, either more than EDGE_RISE from the ground under the centre.
 EDGE_CLEARANCE = 0.02  # [m]
-BRINK_MARGIN = 0.03  # [m]: the toes' tracking error on flat ground is about this (Outcome.tracking_rms_mm)
-EDGE_RISE = 0.03  # [m]: 14 degrees over the toe's 12 cm disc
+BRINK_MARGIN = 0.03  # [m]
+EDGE_RISE = 0.03  # [m]: a slope of 17 degrees over the 10 cm from the toe's centre to its clearance
 
 
 def resting_height(ground: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -81,13 +81,13 @@ class Steps:
     first: int  # the number of the first step held (the one the earliest swing asked for lifts off from)
     nominal_x: np.ndarray  # the world x where the blind gait's foot lands on the planned path [m]
     x: np.ndarray  # the foothold's world x, moved off edges (edge_shift) [m]
-    y: np.ndarray  # (P, 4, 1) the feet's world y [m]
     rest: np.ndarray  # the toe centre's height resting there [m]
     arc: np.ndarray  # the height of the swing's arc that lands there, above the line from the previous foothold [m]
 
-    def previous(self, values: np.ndarray) -> np.ndarray:
-        """Return each step's previous step's values (the first held step's own)."""
-        return np.concatenate([values[..., :1], values[..., :-1]], axis=-1)
+
+def _previous(values: np.ndarray) -> np.ndarray:
+    """Return, along the last axis of per-step values, each step's previous step's (the first held step's own)."""
+    return np.concatenate([values[..., :1], values[..., :-1]], axis=-1)
 
 
 def plan_steps(params: np.ndarray, design: GaitDesign, grounds: Sequence[Terrain], numbers: np.ndarray,
@@ -115,14 +115,13 @@ def plan_steps(params: np.ndarray, design: GaitDesign, grounds: Sequence[Terrain
     # A swing's arc is raised where the ground under its path comes above the straight line between its two
     # footholds, so that the toe clears the ground there by at least what the blind arc clears flat ground by,
     # and by the body's measured sag.
-    steps = Steps(int(numbers[0]), nominal_x, foot_x, foot_y, rest, np.zeros_like(rest))
     along = np.arange(1, SWING_SAMPLES + 1) / (SWING_SAMPLES + 1)
-    previous_x = steps.previous(foot_x)
+    previous_x = _previous(foot_x)
     path = _per_ground(grounds, resting_height, previous_x[..., None] + lift_first(along)
                        * (foot_x - previous_x)[..., None], foot_y[..., None])  # (P, 4, M, K)
-    line = steps.previous(rest)[..., None] + along * (rest - steps.previous(rest))[..., None]
+    line = _previous(rest)[..., None] + along * (rest - _previous(rest))[..., None]
     need = (np.maximum(path - line, 0.0) / (4.0 * along * (1.0 - along))).max(axis=-1)
-    return dataclasses.replace(steps, arc=lift[:, None, None] + raised + need)
+    return Steps(int(numbers[0]), nominal_x, foot_x, rest, lift[:, None, None] + raised + need)
 
 
 @dataclass(frozen=True)
@@ -160,15 +159,16 @@ def world_plan(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, groun
     u = lift_first(s)
     stride = (np.where(_FRONT, fore[:, None], aft[:, None]) + np.where(_FRONT, aft[:, None], fore[:, None]))[:, None]
     shift = steps.x - steps.nominal_x
-    x = x + np.where(swinging, (u - s) * stride, 0.0) + (1.0 - u) * take(steps.previous(shift)) + u * take(shift)
-    ground_line = take(steps.previous(steps.rest)) + s * (take(steps.rest) - take(steps.previous(steps.rest)))
+    x = x + np.where(swinging, (u - s) * stride, 0.0) + (1.0 - u) * take(_previous(shift)) + u * take(shift)
+    ground_line = take(_previous(steps.rest)) + s * (take(steps.rest) - take(_previous(steps.rest)))
     under = ground_line - TOE_RADIUS  # the ground's height under each foot
     rise = under[..., _FRONT].mean(axis=-1) - under[..., ~_FRONT].mean(axis=-1)
     run = x[..., _FRONT].mean(axis=-1) - x[..., ~_FRONT].mean(axis=-1)
     sway = design.sway_at(params)[:, None, None] * _sway_shape(cycles, design)[..., None]
-    return WorldPlan(x=x, y=y + sway, foot_x=take(steps.previous(steps.x)) + u * (take(steps.x) - take(
-        steps.previous(steps.x))), toe_z=ground_line + np.where(swinging, 4.0 * take(steps.arc) * s * (1.0 - s), 0.0),
-        torso_z=height[:, None] + under.mean(axis=-1), pitch=np.arctan2(rise, run), swinging=swinging)
+    foot_x = take(_previous(steps.x)) + u * (take(steps.x) - take(_previous(steps.x)))
+    toe_z = ground_line + np.where(swinging, 4.0 * take(steps.arc) * s * (1.0 - s), 0.0)
+    return WorldPlan(x=x, y=y + sway, foot_x=foot_x, toe_z=toe_z, torso_z=height[:, None] + under.mean(axis=-1),
+                     pitch=np.arctan2(rise, run), swinging=swinging)
 
 
 def terrain_foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, grounds: Sequence[Terrain],

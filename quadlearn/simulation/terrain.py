@@ -7,8 +7,8 @@ to flat inside `start_patch` of the origin, where every trial starts. It is draw
 `resolution` samples the same bumps every so many points, which MuJoCo collides faster (fewer triangles under a
 toe; benchmarks/terrain.py measures the speed and what it does to a gait's score). The floor plane stays under
 it (the field's lowest point lies on it). Blocks are the same kind of field drawn otherwise: squares `scale` on a
-side, each a uniform random height up to `height` (random steps, each edge rising over one grid interval). An obstacle is a box across the whole path, its near face `distance` ahead of the
-start: a step (a platform `height` high that goes on to the field's end) or a bar (`height` high, `depth` deep).
+side, each a uniform random height up to `height` (random steps, each edge rising over one grid interval). An
+obstacle is a box across the whole path, its near face `distance` ahead of the start: a step (a platform `height` high that goes on to the field's end) or a bar (`height` high, `depth` deep).
 The terrain is part of the simulator's config, and a trial's ground is fixed by its trial seed as its noise
 is: with `variants` > 1 a simulator holds that many bump fields (seeds `seed`, `seed` + 1, ...) and each trial
 walks on the one its seed picks. So the deterministic model walks every policy on the same grounds as on the same
@@ -38,7 +38,8 @@ _OBSTACLE = "obstacle"
 @dataclass(frozen=True)
 class Terrain:
     """Flat ground; bumps of a peak `height` [m] and spatial `scale` [m] drawn from `seed`, flat near the start;
-    or a step or a bar `height` high across the path, `distance` ahead of the start."""
+    blocks `scale` on a side of random heights up to `height`, likewise; or a step or a bar `height` high across
+    the path, `distance` ahead of the start."""
 
     kind: str = setting("flat", "flat, bumps (a smooth random height field), blocks (random steps: square blocks of "
                                 "random heights), step or bar (an obstacle across the path)")
@@ -46,12 +47,14 @@ class Terrain:
                                   "[m]")
     scale: float = setting(0.3, "bumps: the Gaussian smoothing length of the noise, the bumps' size; blocks: a "
                                 "block's side [m]")
-    seed: int = setting(0, "bumps: the seed of the noise")
-    start_patch: float = setting(1.5, "bumps: radius of the flat ground around the start [m]")
+    seed: int = setting(0, "bumps, blocks: the seed of the noise")
+    start_patch: float = setting(1.5, "bumps, blocks: radius of the flat ground around the start [m]")
     distance: float = setting(1.0, "step, bar: from the start (the torso's centre) to the obstacle's near face [m]")
     depth: float = setting(0.05, "bar: its extent along the path [m]")
-    variants: int = setting(1, "bumps: how many fields (seeds seed, seed + 1, ...) the trials' seeds pick from")
-    resolution: float = setting(DRAWN_RESOLUTION, "bumps: between the field's grid points [m], a multiple of 5 cm")
+    variants: int = setting(1, "bumps, blocks: how many fields (seeds seed, seed + 1, ...) the trials' seeds pick "
+                               "from")
+    resolution: float = setting(DRAWN_RESOLUTION, "bumps, blocks: between the field's grid points [m], a multiple of "
+                                                  "5 cm")
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -78,7 +81,8 @@ class Terrain:
                                                  meaning="a bar's depth along the path, above 0 and at most 1 m"))
         object.__setattr__(self, "variants", positive_int("terrain.variants", self.variants))
         if self.variants > 1 and not KINDS[self.kind].varies:
-            raise ValueError(f"terrain.variants = {self.variants}: only bumps come in variants, not {self.kind!r}")
+            raise ValueError(f"terrain.variants = {self.variants}: only height fields (bumps, blocks) come in variants, "
+                             f"not {self.kind!r}")
 
     def variant(self, k: int) -> Terrain:
         """Return the `k`-th ground of this terrain's variants (one field, seed `seed` + k)."""
@@ -212,7 +216,8 @@ class _Obstacle(_Flat):
 
 
 # Each kind of terrain, by name: how high its ground is, what it adds to the model, and what the feet walk on.
-KINDS = {"flat": _Flat(), "bumps": _Bumps(), "blocks": _Blocks(), "step": _Obstacle(goes_on=True), "bar": _Obstacle(goes_on=False)}
+KINDS = {"flat": _Flat(), "bumps": _Bumps(), "blocks": _Blocks(), "step": _Obstacle(goes_on=True),
+         "bar": _Obstacle(goes_on=False)}
 FLAT = Terrain()  # the thesis's ground
 
 

@@ -231,8 +231,9 @@ class Simulator:
         """Return the IK solution and actuator lengths (P, N, 12) at N samples of the gait, and their Demands.
 
         A blind gait repeats one cycle, sampled CYCLE_SAMPLES times; a terrain-aware one is sampled AWARE_SAMPLES
-        times a cycle over the whole trial. Between samples the lengths move linearly, so the feed-forward control (length + tau *
-        rate) reaches its extremes at a sample, with the rate of the segment on either side of it.
+        times a cycle over the whole trial (its demands count the samples up to the trial's end). Between samples
+        the lengths move linearly, so the feed-forward control (length + tau * rate) reaches its extremes at a
+        sample, with the rate of the segment on either side of it.
         """
         cyclic = not self.config.gait.terrain_aware
         per_cycle = self._samples_per_cycle
@@ -244,22 +245,26 @@ class Simulator:
         rate = (following - lengths) * (per_cycle * params[:, 1, None, None])  # per second
         lead = self._tau * rate
         controls = np.concatenate([lengths + lead, following + lead], axis=1)  # segment k: samples k to k + 1
-        within = np.ones((len(params), count), bool) if cyclic else samples <= params[:, 1, None] * self.duration + 1
+        error = solution.error
+        highest = lowest = controls
+        if not cyclic:  # past the trial's end a slow policy's samples count for nothing
+            within = samples <= params[:, 1, None] * self.duration + 1
+            error = np.where(within[..., None], error, 0.0)
+            within = np.concatenate([within, within], axis=1)[..., None]
+            highest, lowest = np.where(within, controls, -np.inf), np.where(within, controls, np.inf)
         span = self._ctrl_high - self._ctrl_low
-        within2 = np.concatenate([within, within], axis=1)[..., None]
-        beyond = np.maximum((np.where(within2, controls, -np.inf).max(axis=1) - self._ctrl_high) / span,
-                            (self._ctrl_low - np.where(within2, controls, np.inf).min(axis=1)) / span)
-        reach = np.where(within[..., None], solution.error, 0.0).max(axis=(1, 2))
-        return solution, lengths, Demands(reach, np.maximum(beyond.max(axis=1), 0.0), self.config.control_limit)
+        beyond = np.maximum((highest.max(axis=1) - self._ctrl_high) / span, (self._ctrl_low - lowest.min(axis=1)) / span)
+        return solution, lengths, Demands(error.max(axis=(1, 2)), np.maximum(beyond.max(axis=1), 0.0),
+                                          self.config.control_limit)
 
     def plan(self, params: np.ndarray, grounds: np.ndarray | None = None) -> Plan:
         """Return the Plan of policies (P, 6): noise-free controls, start states, and how far out of reach they ask
         (a terrain-aware gait: each on its ground, variant indices (P,), the first where None).
 
         IK runs once per policy on CYCLE_SAMPLES phases of one gait cycle, repeated (a terrain-aware gait: on
-        AWARE_SAMPLES phases of each cycle of the trial); each
-        physics step interpolates the actuator lengths linearly in phase (lift-off and touch-down fall on
-        samples). The controls then feed forward the activation filter (kinematics.feedforward_controls).
+        AWARE_SAMPLES phases of each cycle of the trial); each physics step interpolates the actuator lengths
+        linearly in phase (lift-off and touch-down fall on samples). The controls then feed forward the activation
+        filter (kinematics.feedforward_controls).
         """
         solution, lengths, demands = self._path(params, grounds)
         samples = lengths.shape[1]
@@ -337,20 +342,22 @@ class Simulator:
         """Return the states, sensor values and saturated shares of trials whose terrain-aware plan is remade
         every `replan_every` seconds from the torso's measured progress (mujoco.rollout runs each part).
 
-        The settling runs the nominal plan; then at each replanning time the torso's measured x, less where the
-        nominal path puts it, corrects the footholds of the steps that land from then on."""
+        The settling runs the nominal plan (`plan`, which also gives the start states and the demands); then at each
+        replanning time the torso's measured progress and its stance toes' sag (`_measured`) correct the steps that
+        land from then on, and the part's controls are made afresh (`_window_controls`)."""
         n, params = len(plan.params), plan.params
         every = round(self.config.gait.replan_every / self.timestep)
         bounds = [0, *range(self.settle_steps, self.nstep, every), self.nstep]
         controls = plan.controls
-        noise = self.noise_for(seeds) if self.noise > 0 else 0.0
+        noise = self.noise_for(seeds) if self.noise > 0 else None
         corrections = Corrections(np.zeros(0), np.zeros((n, 0)), np.zeros((n, 0)))
         state, sensors, current = self._state[:n], self._sensors[:n], plan.starts
         for a, b in pairwise(sorted(set(bounds))):
             if a >= self.settle_steps:
                 corrections = self._measured(params, grounds, corrections, state[:, a - 1], sensors[:, a - 1], a)
                 controls[:, a:b] = self._window_controls(params, grounds, corrections, a, b)
-            controls[:, a:b] += noise[:, a:b] if self.noise > 0 else 0.0
+            if noise is not None:
+                controls[:, a:b] += noise[:, a:b]
             part = np.clip(controls[:, a:b], self._ctrl_low, self._ctrl_high)
             state[:, a:b], sensors[:, a:b] = self._pool.rollout(models, self._datas, current, part, chunk_size=1)
             current = state[:, b - 1]
@@ -374,7 +381,8 @@ class Simulator:
         return Corrections(np.append(corrections.times, now), np.column_stack([corrections.ahead, ahead]),
                            np.column_stack([corrections.sag, sag]))
 
-    def _window_controls(self, params: np.ndarray, grounds: np.ndarray, corrections, a: int, b: int) -> np.ndarray:
+    def _window_controls(self, params: np.ndarray, grounds: np.ndarray, corrections: Corrections, a: int,
+                         b: int) -> np.ndarray:
         """Return the noise-free feed-forward controls (P, b - a, 12) of physics steps a to b - 1 of a terrain-aware
         plan with `corrections`, its IK run on the AWARE_SAMPLES-per-cycle samples those steps lie between."""
         position = gait_cycles(params, self.times[a:min(b + 1, self.nstep)]) * AWARE_SAMPLES
@@ -426,8 +434,8 @@ class Simulator:
             control_excess=plan.demands.control_excess, saturated=saturated, tracking_rms_mm=rms,
             tracking_max_mm=largest, recording=self._recording(state, sensors) if record else None)
 
-    def _tracking(self, params: np.ndarray, grounds: np.ndarray, position: np.ndarray, quaternion: np.ndarray, toes: np.ndarray,
-                  first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _tracking(self, params: np.ndarray, grounds: np.ndarray, position: np.ndarray, quaternion: np.ndarray,
+                  toes: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Return per trial the RMS and the largest distance [mm] between the toes and their commanded targets in the
         torso frame, every TRACKING_EVERY steps of the scored part up to its first fallen step."""
         rows = np.arange(0, position.shape[1], TRACKING_EVERY)
