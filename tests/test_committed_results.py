@@ -75,10 +75,13 @@ def test_the_manifest_and_the_artifacts_match_one_to_one():
     assert on_disk - described - {"manifest.json"} == set(MANIFEST)
 
 
-def test_every_store_belongs_to_a_registered_study_and_every_study_is_finished():
+def test_every_store_belongs_to_a_registered_study_and_every_published_study_is_finished():
+    """A study is published once a notebook reads it or figures/data has its folder; one that is neither is being
+    run elsewhere first (runs/README.md)."""
     assert registry.unowned_stores(DATA) == []
     for name, study in STUDIES.items():
-        assert study.finished(DATA), f"{name}: {study.status(DATA)['measurements']} (run {study.command()})"
+        if study.notebooks or (DATA / study.folder).exists():
+            assert study.finished(DATA), f"{name}: {study.status(DATA)['measurements']} (run {study.command()})"
 
 
 def test_the_saved_fresh_trials_are_what_the_simulator_gives_again(trials):

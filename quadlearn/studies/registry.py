@@ -93,9 +93,7 @@ class Study:
     def configs(self, config: Config, profile: str = "full") -> dict[str, tuple[Config, ...]]:
         """Return each store's configs: the study's overrides of the base `config`, then the profile's, then the
         settings in which `config` differs from the profile's base (a user's overrides win)."""
-        mine = _overrides_of(config, profile)
-        return {name: tuple(override(override(part, PROFILES[profile]), mine) for part in parts)
-                for name, parts in self.grids(config).items()}
+        return {name: in_profile(parts, config, profile) for name, parts in self.grids(config).items()}
 
     def stores(self, data: str | Path = DATA, config: Config | None = None, profile: str = "full") -> dict[str, Path]:
         """Return where each of the study's stores lies, by name."""
@@ -257,6 +255,13 @@ def base_config(profile: str = "full", overrides: Mapping | None = None) -> Conf
     return override(override(default_config(), PROFILES[profile]), dict(overrides or {}))
 
 
+def in_profile(parts, config: Config, profile: str) -> tuple[Config, ...]:
+    """Return a study's configs (its overrides of the base `config`) with the profile's overrides, then the settings
+    in which `config` differs from the profile's base (a user's overrides win)."""
+    mine = _overrides_of(config, profile)
+    return tuple(override(override(part, PROFILES[profile]), mine) for part in parts)
+
+
 def _overrides_of(config: Config, profile: str) -> dict:
     """Return the settings in which `config` differs from the profile's base config."""
     base = settings(base_config(profile))
@@ -299,9 +304,13 @@ def in_reading_order() -> list[str]:
 
 
 def unowned_stores(data: str | Path = DATA) -> list[Path]:
-    """Return the stores under `data` (folders with a config file) that belong to no registered study."""
+    """Return the stores under `data` (folders with a config file) that belong to no registered study: a study owns
+    its grids' stores and any store in its folder (one a measurement runs, as robot_budget's fine-tuning)."""
     owned = {path.resolve() for entry in _REGISTRY.values() for path in entry.stores(data).values()}
-    return sorted(path.parent for path in Path(data).rglob(stores.CONFIG_FILE) if path.parent.resolve() not in owned)
+    folders = [(Path(data) / entry.folder).resolve() for entry in _REGISTRY.values()]
+    return sorted(path.parent for path in Path(data).rglob(stores.CONFIG_FILE)
+                  if path.parent.resolve() not in owned and not any(folder in path.parent.resolve().parents
+                                                                    for folder in folders))
 
 
 def status_table(data: str | Path = DATA):

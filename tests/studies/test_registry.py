@@ -23,6 +23,8 @@ def test_status_lists_a_store_that_belongs_to_no_study(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "belongs to no study" in out and "stray" in out
     assert registry.unowned_stores(tmp_path) == [tmp_path / "stray"]
+    open_store(tmp_path / "robot_budget" / "from_simulation", default_config())  # a measurement's store, in its folder
+    assert registry.unowned_stores(tmp_path) == [tmp_path / "stray"]
 
 
 def test_report_of_an_unfinished_study_names_the_missing_cells_and_the_command(tmp_path):

@@ -1,0 +1,259 @@
+"""Learning on the hardware proxy with a robot's budget (issue 20, notebook 07).
+
+A user with a real quadruped has perhaps 50 to 200 trials. Every learner (the thesis's four, CMA-ES with and
+without noise handling, TPE, the Gaussian process) learns on the simulated hardware proxy (quadlearn.studies.proxy,
+nondeterministic: fresh noise every trial, as on a robot) for BUDGETS trials, 10 seeds, from two starts:
+
+- "start": the hand-tuned start (our Table 4.1);
+- "simulation": the simulation's optimum (chapter 5's best Hill Climbing 1 policy) with its cycle rate cut as the
+  thesis cut it for the Aibo (`proxy.proxy_speed`), then fine-tuned there. This is the transfer of Table 5.3,
+  followed by learning on the robot.
+
+Each run's pick at a budget of N trials is, among the policies it held within its first N trials (the search's own
+trials, as chapter 5 counts them), the one with the highest held score: a robot owner knows those scores without
+further trials. Every pick, the simulation's optimum and the start are re-scored on the same fresh proxy trials,
+per seed (common random numbers, so a pick's difference from the simulation's optimum pairs by seed). The falls a
+run caused while learning are counted over every trial it simulated up to its budget.
+
+    python -m quadlearn run robot_budget     # runs from the start, then (after chapter 5) the fine-tuning runs
+
+The fine-tuning runs start where chapter 5's `trials` measurement says the simulation's optimum lies, so they are
+run by the measurement `fine_tuning` (resumable: a store like any grid's) once chapter 5 is measured.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import numpy as np
+import pandas as pd
+
+from quadlearn.experiments.config import Config, override
+from quadlearn.experiments.grid import cells, run_grid
+from quadlearn.experiments.store import Journal, rebuild_command, store_config, stored_cells
+from quadlearn.learning.learners import LEARNERS
+from quadlearn.learning.models import FunctionModel
+from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
+from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.robot import LEG_LENGTH
+from quadlearn.simulation.trial import Simulator, fresh_seeds
+from quadlearn.studies import proxy
+from quadlearn.studies.registry import Context, Measurement, Study, in_profile, register
+
+BUDGETS = (50, 100, 200)  # trials a robot owner may spend
+ROBOT_LEARNERS = tuple(LEARNERS)
+MODEL = "nondeterministic"  # a robot's trials are never repeated noise
+STARTS = {"start": "the hand-tuned start", "simulation": "the simulation's optimum at the proxy's speed"}
+STORES = {"start": "from_start", "simulation": "from_simulation"}
+REFERENCE = "simulation's optimum"  # what every pick is measured against: the transfer without learning
+
+
+@functools.lru_cache(maxsize=64)
+def trials_per_iteration(learner_name: str, search) -> int:
+    """Return the trials one iteration of a learner simulates with these search settings (probed on an analytic
+    function, one iteration)."""
+    model = FunctionModel(lambda x: -(x ** 2).sum(axis=1))
+    trace = LEARNERS[learner_name].run(model, dataclasses.replace(search, iterations=1), 0)
+    return int(trace.new_trials[1])
+
+
+def budget_configs(config: Config, start) -> tuple[Config, ...]:
+    """Return the configs that run every learner on the proxy from `start` for at least max(BUDGETS) trials: one
+    config per iteration count (hill climbing's 10 trials an iteration need 20, policy gradient's 30 need 7)."""
+    config = override(proxy.hardware_proxy(config), {"search.start": tuple(float(x) for x in start),
+                                                     "grid.models": [MODEL]})
+    by_count: dict[int, list[str]] = {}
+    for name in ROBOT_LEARNERS:
+        count = math.ceil(max(BUDGETS) / trials_per_iteration(name, config.search))
+        by_count.setdefault(count, []).append(name)
+    return tuple(override(config, {"grid.learners": names, "search.iterations": count})
+                 for count, names in by_count.items())
+
+
+def simulation_optimum(config: Config, chapter5_trials: dict) -> np.ndarray:
+    """Return the fine-tuning start: chapter 5's best Hill Climbing 1 policy with its cycle rate cut for the proxy."""
+    initial = GaitParams(*config.search.start)
+    return proxy.proxy_speed(GaitParams(*chapter5_trials["optimum"]), initial).to_array()
+
+
+def budget_picks(store, budgets=BUDGETS) -> dict[str, dict]:
+    """Return every run's pick at each budget, by "<learner>/<seed>/<budget>": the iteration, policy and held
+    score of the best policy it held within that many of its own trials, the trials those iterations simulated,
+    and the falls among every trial it simulated up to there (the model's count)."""
+    config = store_config(store)
+    picks = {}
+    for cell in stored_cells(store):
+        learner_name, _, seed = cell
+        records = Journal(store, cell, rebuild_command(store, config, cell)).read()
+        spent = np.cumsum([record["entry"]["new_trials"] for record in records])
+        scores = np.array([record["entry"]["scores"] for record in records])
+        for budget in budgets:
+            if spent[-1] < budget:
+                continue  # the run has not spent this budget (yet)
+            within = int(np.searchsorted(spent, budget, side="right"))  # iterations 0..within-1 fit the budget
+            best = int(np.argmax(scores[:within]))
+            model = records[within - 1]["model"]
+            picks[f"{learner_name}/{seed}/{budget}"] = {
+                "iteration": best, "policy": records[best]["entry"]["policies"], "held": float(scores[best]),
+                "trials": int(spent[within - 1]), "falls while learning": int(model["falls"]) if model else None}
+    return picks
+
+
+def rescore(config: Config, picks: dict[str, dict[str, dict]], reference: np.ndarray, trials: int,
+            seed: int) -> dict:
+    """Return `trials` fresh proxy trials of every pick (by start, then key), of the simulation's optimum
+    (`reference`) and of the hand-tuned start, the same trial seeds for every policy of one grid seed."""
+    rng = np.random.default_rng(seed)
+    seeds = sorted({int(key.split("/")[1]) for by_key in picks.values() for key in by_key})
+    out = {"trials": trials, "seed": seed, REFERENCE: {}, "start": {}, "picks": {name: {} for name in picks}}
+    with Simulator(proxy.hardware_proxy(config).simulator) as sim:
+        for grid_seed in seeds:
+            common = fresh_seeds(rng, trials)
+            keys = [(name, key) for name, by_key in picks.items() for key in by_key if int(key.split("/")[1]) == grid_seed]
+            policies = [reference, np.array(config.search.start)] + [picks[name][key]["policy"] for name, key in keys]
+            outcome = sim.run(np.repeat(np.array(policies, dtype=float), trials, axis=0),
+                              np.tile(common, len(policies)))
+            speed, fell = outcome.speed_mm_s.reshape(-1, trials), outcome.fell.reshape(-1, trials)
+            out[REFERENCE][str(grid_seed)] = {"scores": speed[0].tolist(), "fell": int(fell[0].sum())}
+            out["start"][str(grid_seed)] = {"scores": speed[1].tolist(), "fell": int(fell[1].sum())}
+            for k, (name, key) in enumerate(keys, start=2):
+                out["picks"][name][key] = picks[name][key] | {"scores": speed[k].tolist(), "fell": int(fell[k].sum())}
+    return out
+
+
+def _runs(data: dict) -> pd.DataFrame:
+    """Return one row per (start, learner, seed, budget): the pick re-scored [mm/s], its paired difference from
+    the simulation's optimum on the same trials, the trials spent and the falls while learning."""
+    rows = []
+    for start, by_key in data["picks"].items():
+        for key, pick in by_key.items():
+            learner_name, seed, budget = key.split("/")
+            scores = np.mean(pick["scores"])
+            rows.append({"start": start, "learner": learner_name, "seed": int(seed), "budget": int(budget),
+                         "re-scored": scores, "reference": np.mean(data[REFERENCE][seed]["scores"]),
+                         "trials": pick["trials"], "falls while learning": pick["falls while learning"],
+                         "fresh trials fallen": pick["fell"]})
+    frame = pd.DataFrame(rows)
+    frame["difference"] = frame["re-scored"] - frame.reference
+    order = {name: k for k, name in enumerate(ROBOT_LEARNERS)}
+    return frame.sort_values(["budget", "start", "learner", "seed"],
+                             key=lambda c: c.map(order) if c.name == "learner" else c).reset_index(drop=True)
+
+
+def budget_table(data: dict) -> pd.DataFrame:
+    """Return, per budget, start and learner: the picks re-scored on the proxy (mean over seeds, 95% bootstrap
+    interval, leg lengths/s), their paired difference from the simulation's optimum there (mean and 95% interval),
+    the trials spent, and the falls while learning (mean per run and the worst run)."""
+    rows = []
+    for (budget, start, learner_name), runs in _runs(data).groupby(["budget", "start", "learner"], sort=False):
+        low, high = mean_interval(runs["re-scored"]) if len(runs) > 1 else (np.nan, np.nan)
+        d_low, d_high = mean_interval(runs.difference) if len(runs) > 1 else (np.nan, np.nan)
+        rows.append({"budget [trials]": budget, "start": start, "learner": learner_name, "seeds": len(runs),
+                     "re-scored on the proxy [mm/s]": runs["re-scored"].mean(), "95% interval, low": low,
+                     "95% interval, high": high, "leg lengths/s": runs["re-scored"].mean() / 1000 / LEG_LENGTH,
+                     f"minus the {REFERENCE} [mm/s]": runs.difference.mean(), "difference, low": d_low,
+                     "difference, high": d_high, "trials spent, median": runs.trials.median(),
+                     "falls while learning, mean": runs["falls while learning"].mean(),
+                     "falls while learning, worst run": runs["falls while learning"].max()})
+    return pd.DataFrame(rows)
+
+
+def reference_table(data: dict) -> pd.DataFrame:
+    """Return the policies without learning on the proxy: the simulation's optimum at the proxy's speed (Table 5.3's
+    transfer) and the hand-tuned start, each over every seed's fresh trials."""
+    rows = []
+    for name, label in ((REFERENCE, f"the {REFERENCE} at the proxy's speed"), ("start", "the hand-tuned start")):
+        per_seed = np.array([np.mean(entry["scores"]) for entry in data[name].values()])
+        low, high = mean_interval(per_seed)
+        rows.append({"policy (no learning on the proxy)": label, "seeds": len(per_seed),
+                     "on the proxy [mm/s]": per_seed.mean(), "95% interval, low": low, "95% interval, high": high,
+                     "leg lengths/s": per_seed.mean() / 1000 / LEG_LENGTH,
+                     "fresh trials fallen": sum(entry["fell"] for entry in data[name].values())})
+    return pd.DataFrame(rows)
+
+
+def group(learner_name: str, start: str, budget: int) -> Group:
+    """Return the claim group of a learner's picks at a budget from a start, re-scored on the proxy."""
+    if learner_name not in ROBOT_LEARNERS or start not in STARTS or not (isinstance(budget, int) and budget > 0):
+        raise ValueError(f"the robot-budget study runs {list(ROBOT_LEARNERS)} from {list(STARTS)} with a positive "
+                         f"budget of trials (the full profile's: {list(BUDGETS)}), got {learner_name!r}, {start!r}, "
+                         f"{budget!r}")
+    return Group("robot_budget", learner_name, MODEL, f"{start}, {budget} trials", "on the proxy",
+                 label=f"{learner_name} from the {start}, {budget} trials")
+
+
+REFERENCE_GROUP = Group("robot_budget", "none", MODEL, "no learning", "on the proxy", label=REFERENCE)
+
+
+def groups(data: dict) -> dict[Group, np.ndarray]:
+    """Return the per-seed re-scored picks by group, and the simulation's optimum on the same trials."""
+    runs = _runs(data)
+    found = {group(learner_name, start, int(budget)): part.sort_values("seed")["re-scored"].to_numpy()
+             for (learner_name, start, budget), part in runs.groupby(["learner", "start", "budget"])}
+    found[REFERENCE_GROUP] = np.array([np.mean(data[REFERENCE][str(s)]["scores"]) for s in sorted(runs.seed.unique())])
+    return found
+
+
+# Issue 20's rules, fixed here before the run they judge (the stores under <data>/robot_budget, 10 seeds): for
+# every learner and budget, "fine-tuning from the simulation's optimum beats the simulation's optimum on the
+# proxy", and "learning from the hand-tuned start beats it". Paired (the same grid seeds, re-scored on the same
+# fresh trials), the project's 2% margin (decisions.SPEED_MARGIN). The issue's target is the first at 100 trials.
+BUDGET_RULES = tuple(
+    Rule(f"{name} {'fine-tuning from the simulation' if start == 'simulation' else 'from the hand-tuned start'}, "
+         f"{budget} trials, beats the simulation's optimum on the proxy", "greater", group(name, start, budget),
+         REFERENCE_GROUP, "on the proxy", thesis="past the thesis", paired=True)
+    for start in STARTS for budget in BUDGETS for name in ROBOT_LEARNERS)
+
+
+def budget_claims(data: dict) -> pd.DataFrame:
+    """Return the claims of BUDGET_RULES decided on the re-scored picks."""
+    return claims(groups(data), BUDGET_RULES)
+
+
+def recommendations(data: dict) -> pd.DataFrame:
+    """Return, per budget, the learner and start with the highest mean re-scored pick on the proxy, its paired
+    difference from the simulation's optimum, and the verdict of its rule: "with N trials, use this, from there"."""
+    table, decided = budget_table(data), budget_claims(data).set_index("claim")
+    rows = []
+    for budget, part in table.groupby("budget [trials]", sort=False):
+        top = part.sort_values("re-scored on the proxy [mm/s]", ascending=False, kind="stable").iloc[0]
+        rule = next(r for r in BUDGET_RULES if r.a == group(top.learner, top.start, int(budget)))
+        rows.append({"budget [trials]": budget, "use": top.learner, "starting from": STARTS[top.start],
+                     "re-scored on the proxy [mm/s]": top["re-scored on the proxy [mm/s]"],
+                     f"minus the {REFERENCE} [mm/s]": top[f"minus the {REFERENCE} [mm/s]"],
+                     "difference, low": top["difference, low"], "difference, high": top["difference, high"],
+                     "falls while learning, mean": top["falls while learning, mean"],
+                     "verdict against the simulation's optimum": decided.loc[rule.claim, "verdict"]})
+    return pd.DataFrame(rows)
+
+
+def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
+    return {STORES["start"]: budget_configs(config, config.search.start)}
+
+
+def _fine_tuning(context: Context) -> dict:
+    """Run (or resume) every learner from the simulation's optimum on the proxy; return where it started."""
+    trials = context.load("chapter5", "trials")
+    start = simulation_optimum(context.config, trials)
+    store = context.data / ROBOT_BUDGET.folder / STORES["simulation"]
+    parts = in_profile(budget_configs(context.config, start), context.config, context.profile)
+    for part in parts:
+        run_grid(part, store, progress=False)
+    return {"start": start.tolist(), "from run": trials["optimum_run"],
+            "cells": [list(cell) for part in parts for cell in cells(part)]}
+
+
+def _budgets(context: Context, budgets: list[int], trials: int, seed: int) -> dict:
+    start = context.load("robot_budget", "fine_tuning")["start"]
+    folder = context.data / ROBOT_BUDGET.folder
+    picks = {name: budget_picks(folder / STORES[name], budgets) for name in STARTS}
+    return rescore(context.config, picks, np.array(start), trials, seed)
+
+
+ROBOT_BUDGET = register(Study(
+    "robot_budget", "Learning on the hardware proxy with a robot's budget", "robot_budget", _grids,
+    (Measurement("fine_tuning", _fine_tuning, reads=("chapter5",)),
+     Measurement("budgets", _budgets, {"budgets": list(BUDGETS), "trials": 8, "seed": 0},
+                 {"budgets": [10, 20], "trials": 2}, uses=("fine_tuning",)))))

@@ -1,0 +1,108 @@
+"""Learning on the hardware proxy with a robot's budget: the runs' budgets, the picks, the paired re-scoring and
+the verdicts."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quadlearn.experiments.config import default_config, override
+from quadlearn.experiments.grid import run_grid
+from quadlearn.studies import proxy, robot_budget
+from quadlearn.studies.robot_budget import BUDGETS, REFERENCE
+
+
+def test_every_learner_runs_the_fewest_iterations_that_spend_the_largest_budget_on_the_proxy():
+    start = np.array(default_config().search.start) + 0.01
+    parts = robot_budget.budget_configs(default_config(), start)
+    seen = set()
+    for part in parts:
+        assert part.simulator == proxy.hardware_proxy(default_config()).simulator
+        assert part.grid.models == ("nondeterministic",) and np.allclose(part.search.start, start)
+        for name in part.grid.learners:
+            per = robot_budget.trials_per_iteration(name, part.search)
+            assert per * part.search.iterations >= max(BUDGETS) > per * (part.search.iterations - 1)
+            seen.add(name)
+    assert seen == set(robot_budget.ROBOT_LEARNERS)
+    assert {robot_budget.trials_per_iteration(n, parts[0].search) for n in ("HC1", "PG1")} == {10, 30}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Hill Climbing 1 and Policy Gradient 2 on the proxy from the start, 1 s trials, one seed (the control range is
+    physics: the start asks beyond it on the proxy's slower servos)."""
+    store = tmp_path_factory.mktemp("robot_budget") / "from_start"
+    config = override(default_config(), {"simulator.duration": 1.0, "grid.seeds": [0], "simulator.control_limit": None})
+    parts = [override(part, {"grid.learners": [n for n in part.grid.learners if n in ("HC1", "PG2")],
+                             "search.iterations": 3})
+             for part in robot_budget.budget_configs(config, config.search.start)
+             if {"HC1", "PG2"} & set(part.grid.learners)]
+    traces = {}
+    for part in parts:
+        traces |= run_grid(part, store, progress=False)
+    return config, store, traces
+
+
+def test_a_pick_is_the_best_held_policy_within_the_budget_and_a_budget_not_spent_has_none(runs):
+    _, store, traces = runs
+    picks = robot_budget.budget_picks(store, [5, 20, 99, 1000])
+    hc1, pg2 = traces[("HC1", "nondeterministic", 0)], traces[("PG2", "nondeterministic", 0)]
+    assert np.cumsum(hc1.new_trials).tolist() == [0, 10, 20, 30] and np.cumsum(pg2.new_trials)[-1] == 99
+    assert picks["HC1/0/5"]["iteration"] == 0 and picks["HC1/0/5"]["trials"] == 0
+    best = int(np.argmax(hc1.scores[:3]))
+    assert picks["HC1/0/20"]["iteration"] == best and picks["HC1/0/20"]["held"] == hc1.scores[best]
+    assert picks["HC1/0/20"]["policy"] == list(hc1.policies[best]) and picks["HC1/0/20"]["trials"] == 20
+    assert picks["PG2/0/99"]["trials"] == 99 and picks["PG2/0/20"]["iteration"] == 0
+    assert "HC1/0/99" not in picks and "HC1/0/1000" not in picks
+    assert all(pick["falls while learning"] >= 0 for pick in picks.values())
+
+
+def test_every_policy_of_a_seed_is_rescored_on_the_same_fresh_trials(runs):
+    config, store, _ = runs
+    picks = {"start": robot_budget.budget_picks(store, [5, 20]), "simulation": {}}
+    reference = np.array(config.search.start) + np.array([0, 0.05, 0, 0, 0, 0])
+    data = robot_budget.rescore(config, picks, reference, trials=2, seed=0)
+    # the pick within 5 trials is the start itself: the same trials give the same scores, bit for bit
+    assert data["picks"]["start"]["HC1/0/5"]["scores"] == data["start"]["0"]["scores"]
+    assert data[REFERENCE]["0"]["scores"] != data["start"]["0"]["scores"]
+    again = robot_budget.rescore(config, picks, reference, trials=2, seed=0)
+    assert again == data
+
+
+def synthetic(effects: dict[str, float], seeds: int = 10, reference: float = 500.0) -> dict:
+    """A budgets record: every learner's picks from the simulation score the reference plus its effect (and a
+    seed's common noise), 100 trials, one fall each."""
+    rng = np.random.default_rng(1)
+    data = {"trials": 2, "seed": 0, REFERENCE: {}, "start": {}, "picks": {"start": {}, "simulation": {}}}
+    for seed in range(seeds):
+        common = rng.normal(0, 5, size=2)
+        data[REFERENCE][str(seed)] = {"scores": (reference + common).tolist(), "fell": 0}
+        data["start"][str(seed)] = {"scores": (200 + common).tolist(), "fell": 0}
+        for name, effect in effects.items():
+            data["picks"]["simulation"][f"{name}/{seed}/100"] = {
+                "iteration": 3, "policy": [0.0] * 6, "held": 0.0, "trials": 100, "falls while learning": 1,
+                "scores": (reference + effect + common + rng.normal(0, 1, size=2)).tolist(), "fell": 0}
+    return data
+
+
+def test_fine_tuning_is_judged_paired_against_the_simulations_optimum_with_a_two_percent_margin():
+    data = synthetic({"HC1": 40.0, "CMA": 4.0, "GP": -30.0})
+    decided = robot_budget.budget_claims(data).set_index("claim")
+    claim = "{} fine-tuning from the simulation, 100 trials, beats the simulation's optimum on the proxy"
+    verdict = {name: decided.loc[claim.format(name), "verdict"] for name in ("HC1", "CMA", "GP")}
+    assert verdict == {"HC1": "reproduced", "CMA": "not reproduced", "GP": "not reproduced"}  # margin: 10 mm/s
+    assert decided.loc[claim.format("TPE"), "verdict"] == "not measured"
+    table = robot_budget.budget_table(data).set_index("learner")
+    assert math.isclose(table.loc["HC1", f"minus the {REFERENCE} [mm/s]"], 40.0, abs_tol=1.5)
+    assert table.loc["HC1", "difference, low"] > 30 and table.loc["HC1", "falls while learning, mean"] == 1
+    best = robot_budget.recommendations(data).iloc[0]
+    assert (best["use"], best["budget [trials]"], best["verdict against the simulation's optimum"]) == (
+        "HC1", 100, "reproduced")
+    assert robot_budget.reference_table(data).iloc[1]["on the proxy [mm/s]"] < 210
+
+
+def test_a_group_outside_the_study_is_refused_by_name():
+    with pytest.raises(ValueError, match="'SGD'"):
+        robot_budget.group("SGD", "start", 100)
+    with pytest.raises(ValueError, match="positive budget"):
+        robot_budget.group("HC1", "simulation", 0)
