@@ -176,12 +176,13 @@ def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
         missing = [name for name in (rule.a, rule.b) if name not in groups]
         if missing:
             rows.append(row | {"verdict": "not measured", "why": f"no runs of {' and '.join(map(str, missing))}",
-                               "thesis": rule.thesis})
+                               "paired": rule.paired, "thesis": rule.thesis})
             continue
         a, b = groups[rule.a], groups[rule.b]
         if min(len(a), len(b)) < rule.seeds or (rule.paired and len(a) != len(b)):
             rows.append(row | {"verdict": "not measured", "why": f"{len(a)} and {len(b)} values; the rule needs "
-                               f"{rule.seeds} each{', paired' if rule.paired else ''}", "thesis": rule.thesis})
+                               f"{rule.seeds} each{', paired' if rule.paired else ''}", "paired": rule.paired,
+                               "thesis": rule.thesis})
             continue
         margin = rule.margin_share * abs(b.mean()) if rule.margin is None else rule.margin
         result = compare(a, b, rule.kind, margin, paired=rule.paired, min_seeds=rule.seeds)

@@ -36,6 +36,10 @@ from quadlearn.studies.rescoring import finished_runs, finished_traces, optima, 
 ON_BOTH_MODELS = ("CMA", "TPE")
 NONDETERMINISTIC_ONLY = ("CMA-NH",)
 MODERN_LEARNERS = ON_BOTH_MODELS + NONDETERMINISTIC_ONLY
+# The Gaussian-process learner's rules are fixed here, before its runs; the runs join ON_BOTH_MODELS when the
+# studies move to the space where the dynamics set the optimum (runs/README.md), so until then its claims read
+# "not measured".
+JOINING_AT_THE_RERUN = ("GP",)
 REFERENCE = "HC1"  # the learner every other is measured against
 
 
@@ -236,7 +240,8 @@ def recommendations(data: dict) -> pd.DataFrame:
 # "<learner>/<model>"; the thesis's four are the chapter-5 grid's runs.
 MODERN_RULES = tuple(
     [Rule(f"{name} beats Hill Climbing 1 at its trial budget ({m})", "greater", group(name, m), group("HC1", m), "best",
-          thesis="past the thesis", paired=True) for name in MODERN_LEARNERS for m in ("deterministic", "nondeterministic")
+          thesis="past the thesis", paired=True) for name in MODERN_LEARNERS + JOINING_AT_THE_RERUN
+     for m in ("deterministic", "nondeterministic")
      if m == "nondeterministic" or name not in NONDETERMINISTIC_ONLY]
     + [Rule("Noise handling helps CMA-ES (nondeterministic)", "greater", group("CMA-NH", "nondeterministic"),
             group("CMA", "nondeterministic"), "best", thesis="past the thesis", paired=True)])
