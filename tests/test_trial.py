@@ -189,3 +189,11 @@ def test_clipped_controls_are_counted_as_saturated_and_the_toes_tracking_error_i
     assert 0 < out.tracking_rms_mm[0] <= out.tracking_max_mm[0] and out.tracking_rms_mm[1] > out.tracking_rms_mm[0]
     assert sim.demands(fast[None]).reachable[0]  # the range is physics here, not a limit
     assert not short_sim.demands(fast[None]).reachable[0]  # the earlier rule refuses it
+
+
+def test_the_least_foot_rise_is_the_lowest_legs_highest_lift_above_the_ground(short_sim):
+    low = dataclasses.replace(GaitParams.initial(), lift_height=0.03)
+    out = short_sim.run([GaitParams.initial(), low], seeds=[0, 0], record=True)
+    rise = out.recording.toe_position[..., 2] - kinematics.TOE_RADIUS  # flat ground: the floor is at 0
+    np.testing.assert_allclose(out.least_foot_rise, rise.max(axis=1).min(axis=1))
+    assert out.least_foot_rise[1] < out.least_foot_rise[0] <= GaitParams.initial().lift_height + 0.01

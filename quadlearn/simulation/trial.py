@@ -124,6 +124,8 @@ class Outcome:
     saturated: np.ndarray  # share of the scored part's control samples (noise included) clipped to their range
     tracking_rms_mm: np.ndarray  # RMS distance of the toes from their targets (torso frame) up to a fall [mm]
     tracking_max_mm: np.ndarray  # the largest such distance [mm]
+    least_foot_rise: np.ndarray  # the least, over the four toes, of a toe's highest rise above resting on the ground
+    # under it, up to a fall [m]: a foot whose swing never lifts it shows here (the gait's lift_height is the plan's)
     recording: Recording | None = None
 
     @classmethod
@@ -420,7 +422,8 @@ class Simulator:
         for k in np.unique(grounds):
             mine = grounds == k
             ground[mine] = self._grounds[k].ground_height(toes[mine, ..., 0], toes[mine, ..., 1])
-        airborne = (toes[..., 2] - ground > TOE_RADIUS + AIR_GAP).sum(axis=-1) >= 2
+        rise = toes[..., 2] - ground - TOE_RADIUS  # (P, T, 4)
+        airborne = (rise > AIR_GAP).sum(axis=-1) >= 2
         within = np.arange(steps)[None, :] <= first[:, None]
         heading_end = robot.torso_heading(quaternion[np.arange(len(first)), last_good])
         drift = np.rad2deg((heading_end - heading0 + np.pi) % (2 * np.pi) - np.pi)
@@ -432,7 +435,9 @@ class Simulator:
             airborne_fraction=(airborne & within).sum(axis=1) / within.sum(axis=1), heading_drift=drift,
             diverged=diverged, ik_clipped=plan.ik_clipped, reach_excess=plan.demands.reach_excess,
             control_excess=plan.demands.control_excess, saturated=saturated, tracking_rms_mm=rms,
-            tracking_max_mm=largest, recording=self._recording(state, sensors) if record else None)
+            tracking_max_mm=largest,
+            least_foot_rise=np.where(within[..., None], np.nan_to_num(rise, nan=-np.inf), -np.inf).max(axis=1).min(axis=1),
+            recording=self._recording(state, sensors) if record else None)
 
     def _tracking(self, params: np.ndarray, grounds: np.ndarray, position: np.ndarray, quaternion: np.ndarray,
                   toes: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

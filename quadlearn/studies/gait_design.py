@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.simulation.gait import FIELDS, NEUTRAL_REACH, GaitDesign
-from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
+from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS
 from quadlearn.simulation.trial import AIR_GAP, Simulator, SimulatorConfig, fresh_seeds
 
 
@@ -26,10 +26,9 @@ def _trials(config: SimulatorConfig, design: GaitDesign, policies: np.ndarray, s
     """Return per trial: speed, fall, heading drift, the least any foot rose above standing in the trial [m], and
     the fraction of time two or more feet were off the ground."""
     with Simulator(dataclasses.replace(config, gait=design)) as sim:
-        out = sim.run(policies, seeds, record=True)
-    toe_height = out.recording.toe_position[..., 2] - TOE_RADIUS  # (P, T, 4) above resting on flat ground
+        out = sim.run(policies, seeds)
     return {"speed_mm_s": out.speed_mm_s.tolist(), "fell": out.fell.tolist(), "heading_drift": out.heading_drift.tolist(),
-            "least_foot_rise": toe_height.max(axis=1).min(axis=1).tolist(),
+            "least_foot_rise": out.least_foot_rise.tolist(),
             "two_feet_up": out.airborne_fraction.tolist()}
 
 
@@ -117,7 +116,7 @@ def fixed_choices_study(config: SimulatorConfig, policy: np.ndarray, trials: int
         rows.append({"variant": name, "reachable": reachable, "sway_m": float(design.sway_at(policy[None])[0]),
                      "speed_mm_s": out.speed_mm_s.tolist(), "two_feet_up": out.airborne_fraction.tolist(),
                      "fell": out.fell.tolist(), "saturated": out.saturated.tolist(),
-                     "tracking_rms_mm": out.tracking_rms_mm.tolist()})
+                     "tracking_rms_mm": out.tracking_rms_mm.tolist(), "least_foot_rise": out.least_foot_rise.tolist()})
     return {"policy": policy.tolist(), "rows": rows}
 
 

@@ -59,13 +59,13 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
     of the time (a run with none keeps its last; a limit above 1 takes the best held policy of any gait).
     Every optimum is walked on the same `trials` seeds. Keys: "optimum_iteration", "not a crawl" (those passed
     over), "reevaluated" [mm/s], "two_feet_up", "fell", "saturated" (share of control samples clipped),
-    "tracking_rms_mm", "tracking_max_mm" and "trial_seeds" (those trials' seeds, so a reader can simulate any of
-    them again), each by run "<learner>/<model>/<seed>"."""
+    "tracking_rms_mm", "tracking_max_mm", "least_foot_rise" [m] and "trial_seeds" (those trials' seeds, so a reader
+    can simulate any of them again), each by run "<learner>/<model>/<seed>"."""
     runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
     ranked = {key: _ranked(run) for key, run in runs.items()}
     chosen, passed_over = {}, {}
     per_run = {"reevaluated": {}, "two_feet_up": {}, "fell": {}, "saturated": {}, "tracking_rms_mm": {},
-               "tracking_max_mm": {}, "trial_seeds": {}}
+               "tracking_max_mm": {}, "least_foot_rise": {}, "trial_seeds": {}}
     common = fresh_seeds(rng, trials)  # every run's optimum is walked on these seeds
     for rank in range(max(map(len, ranked.values()))):
         pending = [key for key in runs if key not in chosen and rank < len(ranked[key])]
@@ -82,7 +82,8 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
                 chosen[key] = ranked[key][rank]
                 for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
                                     ("fell", "fell"), ("saturated", "saturated"),
-                                    ("tracking_rms_mm", "tracking_rms_mm"), ("tracking_max_mm", "tracking_max_mm")):
+                                    ("tracking_rms_mm", "tracking_rms_mm"), ("tracking_max_mm", "tracking_max_mm"),
+                                    ("least_foot_rise", "least_foot_rise")):
                     per_run[name][key] = getattr(out, field)[part].tolist()
                 per_run["trial_seeds"][key] = seeds[part].tolist()
             else:
