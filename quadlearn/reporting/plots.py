@@ -106,3 +106,18 @@ def held_scores(ax, grid, algorithm: str, model: str, colour: str, label: str) -
     ax.fill_between(np.arange(held.shape[1]), bands[:, 0], bands[:, 1], color=colour, alpha=0.2)
     ax.plot(held.mean(axis=0), color=colour, lw=2.2, label=f"{label} (mean of {len(held)}, 95% band)")
     ax.set(xlabel="iteration", ylabel="held score [mm/s]")
+
+
+def budget_scores(ax, table, start: str, reference: float, colours: dict[str, str]) -> None:
+    """Draw each learner's picks re-scored on the proxy against the trials it was given, from one start
+    (quadlearn.studies.robot_budget.budget_table): the mean over seeds with its 95% interval, and the simulation's
+    optimum on the proxy, without learning, as a line."""
+    part = table[table.start == start]
+    for learner, runs in part.groupby("learner", sort=False):
+        runs = runs.sort_values("budget [trials]")
+        mean = runs["re-scored on the proxy [mm/s]"].to_numpy()
+        error = [mean - runs["95% interval, low"].to_numpy(), runs["95% interval, high"].to_numpy() - mean]
+        ax.errorbar(runs["budget [trials]"], mean, yerr=error, color=colours.get(learner), marker="o", capsize=3,
+                    label=learner)
+    ax.axhline(reference, color="black", ls="--", lw=1, label="simulation's optimum, no learning")
+    ax.set(xlabel="trials on the proxy", ylabel="pick re-scored on the proxy [mm/s]", xscale="log")

@@ -106,3 +106,20 @@ def test_a_group_outside_the_study_is_refused_by_name():
         robot_budget.group("SGD", "start", 100)
     with pytest.raises(ValueError, match="positive budget"):
         robot_budget.group("HC1", "simulation", 0)
+
+
+def test_the_budget_figure_draws_every_learner_and_the_reference():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from quadlearn.reporting.plots import budget_scores
+
+    data = synthetic({"HC1": 40.0, "CMA": 4.0})
+    fig, ax = plt.subplots()
+    budget_scores(ax, robot_budget.budget_table(data), "simulation", 500.0, {"HC1": "tab:blue"})
+    labels = ax.get_legend_handles_labels()[1]
+    assert sorted(labels) == sorted(["simulation's optimum, no learning", "HC1", "CMA"])
+    assert ax.get_lines()[-1].get_ydata()[0] == 500.0
+    plt.close(fig)
