@@ -219,13 +219,14 @@ def recommendations(data: dict) -> pd.DataFrame:
     rows = []
     for budget, part in table.groupby("budget [trials]", sort=False):
         top = part.sort_values("re-scored on the proxy [mm/s]", ascending=False, kind="stable").iloc[0]
-        rule = next(r for r in BUDGET_RULES if r.a == group(top.learner, top.start, int(budget)))
+        rule = next((r for r in BUDGET_RULES if r.a == group(top.learner, top.start, int(budget))), None)
         rows.append({"budget [trials]": budget, "use": top.learner, "starting from": STARTS[top.start],
                      "re-scored on the proxy [mm/s]": top["re-scored on the proxy [mm/s]"],
                      f"minus the {REFERENCE} [mm/s]": top[f"minus the {REFERENCE} [mm/s]"],
                      "difference, low": top["difference, low"], "difference, high": top["difference, high"],
                      "falls while learning, mean": top["falls while learning, mean"],
-                     "verdict against the simulation's optimum": decided.loc[rule.claim, "verdict"]})
+                     "verdict against the simulation's optimum": "no rule at this budget" if rule is None
+                     else decided.loc[rule.claim, "verdict"]})
     return pd.DataFrame(rows)
 
 

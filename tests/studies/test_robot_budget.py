@@ -99,6 +99,10 @@ def test_fine_tuning_is_judged_paired_against_the_simulations_optimum_with_a_two
     assert (best["use"], best["budget [trials]"], best["verdict against the simulation's optimum"]) == (
         "HC1", 100, "reproduced")
     assert robot_budget.reference_table(data).iloc[1]["on the proxy [mm/s]"] < 210
+    quick = synthetic({"HC1": 40.0})
+    quick["picks"]["simulation"] = {key.replace("/100", "/20"): pick for key, pick in quick["picks"]["simulation"].items()}
+    assert robot_budget.recommendations(quick).iloc[0]["verdict against the simulation's optimum"] == (
+        "no rule at this budget")  # the quick profile's budgets have no rules
 
 
 def test_a_group_outside_the_study_is_refused_by_name():
