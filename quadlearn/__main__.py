@@ -3,6 +3,7 @@
     python -m quadlearn                          # the main job: every notebook through papermill, writing figures/
     python -m quadlearn run STUDY [--setting V]  # run (resume) a study's grids, then make its missing measurements
     python -m quadlearn run all                  # every study, in the order they read each other
+    python -m quadlearn run STUDY --measure NAME # its grids, then only the named measurements (made afresh)
     python -m quadlearn status                   # every study: cells finished / partial / missing, measurements
     python -m quadlearn report [NOTEBOOK ...]    # the notebooks through papermill (the main job names none)
 
@@ -35,6 +36,8 @@ def parser() -> argparse.ArgumentParser:
                      help="'quick' shrinks the trial length, iterations and seeds (its overrides come first)")
     run.add_argument("--no-progress", action="store_true", help="no progress bars")
     run.add_argument("--runs-only", action="store_true", help="run (resume) the grids only, no measurement")
+    run.add_argument("--measure", nargs="+", metavar="NAME",
+                     help="after the grids, make only these measurements of the study (afresh, even if up to date)")
     add_setting_flags(run)
     status = commands.add_parser("status", help="every study's cells and measurements")
     status.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/data)")
@@ -55,6 +58,16 @@ def main(argv: list[str] | None = None) -> None:
         if args.command == "run":
             chosen = {name: value for name, value in vars(args).items() if "." in name and value is not None}
             names = registry.in_reading_order() if args.study == "all" else [registry.study(args.study).name]
+            if args.measure and (args.runs_only or args.study == "all"):
+                raise ValueError("--measure names measurements of one study; give a study, not 'all', and not "
+                                 "--runs-only beside it")
+            if args.measure:
+                study = STUDIES[names[0]]
+                for name in args.measure:
+                    study.measurement(name)  # an unknown name fails before anything runs
+                study.run(args.data, args.profile, chosen, progress=not args.no_progress, measure=False)
+                study.measure(args.data, args.profile, chosen, names=args.measure, progress=not args.no_progress)
+                return
             for name in names:  # every study's runs and fresh trials, then every timing on an otherwise idle machine
                 STUDIES[name].run(args.data, args.profile, chosen, progress=not args.no_progress, measure=False)
                 if not args.runs_only:

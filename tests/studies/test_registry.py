@@ -75,3 +75,16 @@ def test_the_fall_regimes_narrow_start_is_lowered_only_as_far_as_the_space_needs
                                             "simulator.gait.neutral_reach": None})
     lowered = fall_regime.narrow_start(derived)
     assert lowered[0] < fall_regime.NARROW_START[0] and lowered[1:] == list(fall_regime.NARROW_START[1:])
+
+
+def test_run_measure_makes_only_the_named_measurements_and_refuses_an_unknown_one(tmp_path, capsys):
+    flags = ["--data", str(tmp_path), "--profile", "quick", "--no-progress", "--grid.learners", "HC1",
+             "--grid.models", "deterministic", "--simulator.duration", "0.5"]
+    with pytest.raises(SystemExit):
+        main(["run", "chapter5", "--measure", "tials", *flags])
+    assert "no measurement 'tials'" in capsys.readouterr().err and not (tmp_path / "grid").exists()
+    main(["run", "chapter5", "--measure", "trials", *flags])
+    small = {"grid.learners": ["HC1"], "grid.models": ["deterministic"], "simulator.duration": 0.5}
+    made = STUDIES["chapter5"].status(tmp_path, "quick", small)["measurements"]
+    assert made == {"trials": "up to date", "curves": "missing", "neighbourhood": "missing",
+                    "memo_wall_time": "missing"}
