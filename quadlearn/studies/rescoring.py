@@ -60,26 +60,30 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
     Every optimum is walked on the same `trials` seeds. Keys: "optimum_iteration", "not a crawl" (those passed
     over), "reevaluated" [mm/s], "two_feet_up", "fell", "saturated" (share of control samples clipped),
     "tracking_rms_mm", "tracking_max_mm", "least_foot_rise" [m] and "trial_seeds" (those trials' seeds, so a reader
-    can simulate any of them again), each by run "<learner>/<model>/<seed>"."""
+    can simulate any of them again), each by run "<learner>/<model>/<seed>".
+
+    A run still looking re-scores its next ranks in one batch, twice as many each round (1, 2, 4, ...): the choice
+    is the one rank by rank would make (a policy's trials do not depend on its batch), in a few rollout calls."""
     runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
     ranked = {key: _ranked(run) for key, run in runs.items()}
+    policies_of = {key: run.set_index("iteration")[list(FIELDS)] for key, run in runs.items()}
     chosen, passed_over = {}, {}
     per_run = {"reevaluated": {}, "two_feet_up": {}, "fell": {}, "saturated": {}, "tracking_rms_mm": {},
                "tracking_max_mm": {}, "least_foot_rise": {}, "trial_seeds": {}}
     common = fresh_seeds(rng, trials)  # every run's optimum is walked on these seeds
-    for rank in range(max(map(len, ranked.values()))):
-        pending = [key for key in runs if key not in chosen and rank < len(ranked[key])]
-        if not pending:
-            break
-        policies = np.array([runs[key].set_index("iteration").loc[ranked[key][rank], list(FIELDS)].to_numpy(float)
-                             for key in pending])
-        seeds = np.tile(common, len(pending))
+    walked, block = dict.fromkeys(runs, 0), 1
+    while pending := [key for key in runs if key not in chosen]:
+        batch = [(key, iteration) for key in pending for iteration in ranked[key][walked[key]:walked[key] + block]]
+        policies = np.array([policies_of[key].loc[iteration].to_numpy(float) for key, iteration in batch])
+        seeds = np.tile(common, len(batch))
         out = sim.run(np.repeat(policies, trials, axis=0), seeds)
-        for k, key in enumerate(pending):
+        for k, (key, iteration) in enumerate(batch):
+            if key in chosen:
+                continue  # a better-ranked policy of this run in the same batch is its crawl
             part = slice(k * trials, (k + 1) * trials)
             up = out.airborne_fraction[part]
-            if up.mean() < crawl_limit or rank == len(ranked[key]) - 1:
-                chosen[key] = ranked[key][rank]
+            if up.mean() < crawl_limit or iteration == ranked[key][-1]:
+                chosen[key] = iteration
                 for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
                                     ("fell", "fell"), ("saturated", "saturated"),
                                     ("tracking_rms_mm", "tracking_rms_mm"), ("tracking_max_mm", "tracking_max_mm"),
@@ -87,7 +91,10 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
                     per_run[name][key] = getattr(out, field)[part].tolist()
                 per_run["trial_seeds"][key] = seeds[part].tolist()
             else:
-                passed_over.setdefault(key, []).append({"iteration": ranked[key][rank], "two_feet_up": up.mean()})
+                passed_over.setdefault(key, []).append({"iteration": iteration, "two_feet_up": up.mean()})
+        for key in pending:
+            walked[key] += block
+        block *= 2
     return {"optimum_iteration": chosen, "not a crawl": passed_over, **per_run}
 
 

@@ -1,12 +1,15 @@
+from types import SimpleNamespace
+
 import numpy as np
 import pandas as pd
 
 import quadlearn as ql
 from quadlearn.learning.models import FunctionModel
 from quadlearn.reporting.curves import curve_table, on_common_trials
+from quadlearn.simulation.gait import FIELDS
 from quadlearn.simulation.trial import fresh_seeds
 from quadlearn.studies.chapter5 import optimum_neighbourhood
-from quadlearn.studies.rescoring import neighbourhood, rescore_curves, sampled_iterations
+from quadlearn.studies.rescoring import neighbourhood, rescore_curves, rescored_optima, sampled_iterations
 
 
 def test_sampled_iterations_include_the_start_and_the_last():
@@ -58,3 +61,34 @@ def test_an_optimum_is_interior_where_the_score_falls_on_both_sides_and_a_refuse
     assert table.loc["speed", "interior"] and table.loc["speed", "down"] == table.loc["speed", "up"] == "falls"
     assert table.loc["fore_step", "up"] == "reach" and not table.loc["fore_step", "interior"]
     assert table.loc["leg_width", "down"] == "rises" and not table.loc["leg_width", "interior"]
+
+
+class _LiftSim:
+    """A stand-in simulator: two feet are up half the time when the lift is 0.2 m or more; counts its calls."""
+
+    calls = 0
+
+    def run(self, policies, seeds):
+        self.calls += 1
+        policies = np.asarray(policies)
+        up = np.where(policies[:, 2] >= 0.2, 0.5, 0.0)
+        zeros = np.zeros(len(policies))
+        return SimpleNamespace(speed_mm_s=1000 * policies[:, 2] + seeds % 7, airborne_fraction=up, fell=zeros,
+                               saturated=zeros, tracking_rms_mm=zeros, tracking_max_mm=zeros, least_foot_rise=zeros)
+
+
+def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_last_policy():
+    lifts = {0: [0.30, 0.29, 0.28, 0.27, 0.26, 0.25, 0.24, 0.15, 0.14], 1: [0.10, 0.05], 2: [0.25, 0.24, 0.23]}
+    rows = [{"algorithm": "HC1", "model": "deterministic", "seed": seed, "iteration": i, "score": 100.0 - i,
+             **dict(zip(FIELDS, [0.6, 1.0, lift, 0.1, 0.1, 0.3]))}
+            for seed, run in lifts.items() for i, lift in enumerate(run)]
+    sim = _LiftSim()
+    chosen = rescored_optima(sim, pd.DataFrame(rows), trials=3, rng=np.random.default_rng(0))
+    assert chosen["optimum_iteration"] == {"HC1/deterministic/0": 7, "HC1/deterministic/1": 0,
+                                           "HC1/deterministic/2": 2}  # seed 2 has no crawl: its last policy
+    assert [p["iteration"] for p in chosen["not a crawl"]["HC1/deterministic/0"]] == list(range(7))
+    assert "HC1/deterministic/1" not in chosen["not a crawl"]
+    seeds = chosen["trial_seeds"]["HC1/deterministic/0"]
+    assert chosen["reevaluated"]["HC1/deterministic/0"] == (150 + np.array(seeds) % 7).tolist()
+    assert seeds == chosen["trial_seeds"]["HC1/deterministic/1"]  # every optimum on the same fresh trials
+    assert sim.calls == 4  # ranks 1, 2-3, 4-7 and 8-15 in batches, not 8 calls rank by rank
