@@ -11,8 +11,9 @@ every search (moved back toward the incumbent, `SearchLoop.keep_inside`) and eva
 `evaluate` call (one rollout batch). After SUCCESSES generations that improve on the incumbent the region doubles,
 after one that does not it halves, and below MIN_LENGTH it restarts at its first size around the incumbent.
 
-Its own cost stays below a trial's: the model is fitted on the WINDOW most recent points and the best ones
-(`figures/learners_cost_per_proposal.md` measures it). A run repeats from its seed (numpy and scikit-learn draw from
+Its own cost stays below a trial's: the model is fitted on the WINDOW most recent points and the best ones, on
+one BLAS thread (matrices of a hundred points gain nothing from more, and a second thread fights the rollout's
+for the cores; `figures/learners_cost_per_proposal.md` measures it). A run repeats from its seed (numpy and scikit-learn draw from
 it), and resuming replays the recorded generations' scores, which rebuilds the same model and region.
 """
 
@@ -25,6 +26,7 @@ import numpy as np
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+from threadpoolctl import threadpool_limits
 
 from quadlearn.learning.models import Model
 from quadlearn.learning.search import Candidates, SearchLoop, SearchTrace, Step
@@ -121,7 +123,8 @@ def gp_turbo(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *
         return step
 
     def step(policy: np.ndarray, score: float) -> Step:
-        candidates = generation()
+        with threadpool_limits(1):
+            candidates = generation()
         evaluation = search.evaluate(candidates.policies)
         search.note_perturbations(trace, candidates, evaluation)
         tell(candidates.policies, evaluation.scores)
@@ -131,7 +134,9 @@ def gp_turbo(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *
     if resume:  # replay: the same proposals and scores rebuild the model and the region exactly
         tell(search.start[None], [resume[0]["entry"]["scores"]])
         for record in resume[1:]:
-            tell(generation().policies, record["entry"]["perturbation_scores"])
+            with threadpool_limits(1):
+                proposals = generation().policies
+            tell(proposals, record["entry"]["perturbation_scores"])
     return search.run(trace, begin, step, resume, on_iteration)
 
 

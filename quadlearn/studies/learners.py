@@ -98,15 +98,25 @@ def proposal_cost(config: Config, learners, iterations: int, seed: int = 0) -> d
     return {"iterations": iterations, "learners": rows}
 
 
+COST_AT_TRIALS = (50, 200, 2000)  # the histories a robot's budget and chapter 5's grid give a learner
+
+
 def proposal_cost_table(data: dict) -> pd.DataFrame:
-    """Return, per learner, its own time per proposal [ms] over the first and the last tenth of the iterations."""
+    """Return, per learner, its own time per proposal [ms] over the first and the last tenth of the iterations, and
+    over the proposals made from 80% to 100% of each of COST_AT_TRIALS trials (blank past the run's history)."""
     rows = []
     for name, run in data["learners"].items():
         ms, proposals = np.array(run["milliseconds"]), np.array(run["proposals"])
         tenth = max(1, len(ms) // 10)
-        rows.append({"learner": name, "iterations": len(ms),
-                     "ms per proposal, first tenth": ms[:tenth].sum() / proposals[:tenth].sum(),
-                     "ms per proposal, last tenth": ms[-tenth:].sum() / proposals[-tenth:].sum()})
+        row = {"learner": name, "iterations": len(ms),
+               "ms per proposal, first tenth": ms[:tenth].sum() / proposals[:tenth].sum(),
+               "ms per proposal, last tenth": ms[-tenth:].sum() / proposals[-tenth:].sum()}
+        made = np.cumsum(proposals)
+        for trials in COST_AT_TRIALS:
+            near = (made > 0.8 * trials) & (made <= trials)
+            row[f"ms per proposal at {trials} trials"] = (ms[near].sum() / proposals[near].sum() if near.any()
+                                                          else np.nan)
+        rows.append(row)
     return pd.DataFrame(rows)
 
 

@@ -69,3 +69,5 @@ def test_trials_per_second_are_totals_over_seconds_and_compare_to_hill_climbing_
     cost = proposal_cost_table({"learners": {"TPE": {"milliseconds": [10.0] * 10 + [50.0] * 10,
                                                      "proposals": [10] * 20}}}).iloc[0]
     assert cost["ms per proposal, first tenth"] == 1.0 and cost["ms per proposal, last tenth"] == 5.0
+    assert cost["ms per proposal at 50 trials"] == 1.0  # proposals 41-50: the fifth iteration
+    assert cost["ms per proposal at 200 trials"] == 5.0 and np.isnan(cost["ms per proposal at 2000 trials"])
