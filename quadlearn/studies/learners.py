@@ -103,7 +103,7 @@ COST_AT_TRIALS = (50, 200, 2000)  # the histories a robot's budget and chapter 5
 
 def proposal_cost_table(data: dict) -> pd.DataFrame:
     """Return, per learner, its own time per proposal [ms] over the first and the last tenth of the iterations, and
-    over the proposals made from 80% to 100% of each of COST_AT_TRIALS trials (blank past the run's history)."""
+    over the iterations that end between 80% and 100% of each of COST_AT_TRIALS trials (blank where none does)."""
     rows = []
     for name, run in data["learners"].items():
         ms, proposals = np.array(run["milliseconds"]), np.array(run["proposals"])
