@@ -340,7 +340,7 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, 
     initial = GaitParams(*config.search.start)
     with Simulator(config.simulator) as sim:
         start = sim.run([initial] * (4 * trials), fresh_seeds(rng, 4 * trials)).speed_mm_s
-        chosen = rescored_optima(sim, grid, trials, rng)
+        chosen = rescored_optima(sim, grid, fresh_seeds(rng, trials))
         best = optima(grid, chosen)
         keys = [run_key(row) for row in best.itertuples()]
         limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, best[list(FIELDS)].to_numpy())}
@@ -526,6 +526,15 @@ def _trials(context: Context, fresh_trials: int, proxy_trials: int, seed: int) -
     return fresh_trials_of(context.config, grid, fresh_trials, seed, proxy_trials)
 
 
+def _any_gait(context: Context) -> dict:
+    """Every run's best held policy, crawl or not, on the fresh trials of its crawl optimum (`trials`): what the
+    search found, beside what the chapter calls its optimum, paired trial by trial."""
+    grid = load_grid(context.store("chapter5"), context.config.search.iterations)
+    seeds = next(iter(context.load("chapter5", "trials")["trial_seeds"].values()))
+    with Simulator(context.config.simulator) as sim:
+        return rescored_optima(sim, grid, np.array(seeds), crawl_limit=np.inf)
+
+
 def _curves(context: Context, every: int, trials: int, seed: int) -> dict:
     traces = load_traces(context.store("chapter5"), context.config.search.iterations)
     return rescore_curves(context.config.simulator, traces, every, trials, seed)
@@ -551,6 +560,7 @@ CHAPTER5 = register(Study(
     "chapter5", "Chapter 5: the thesis's four learners on both models", "grid", lambda config: {"": (config,)},
     (Measurement("trials", _trials, {"fresh_trials": 8, "proxy_trials": 16, "seed": 0},
                  {"fresh_trials": 2, "proxy_trials": 2}),
+     Measurement("any_gait", _any_gait, uses=("trials",)),
      Measurement("curves", _curves, {"every": 10, "trials": 4, "seed": 0}, {"every": 1, "trials": 2}),
      Measurement("neighbourhood", _neighbourhood, {"learners": ["HC1"], "trials": 8, "seed": 0}, {"trials": 2},
                  uses=("trials",)),

@@ -29,7 +29,7 @@ from quadlearn.reporting import curves
 from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval, median_within
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
-from quadlearn.simulation.trial import Simulator
+from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Context, Measurement, Study, register
 from quadlearn.studies.rescoring import finished_runs, finished_traces, optima, rescore_curves, rescored_optima
 
@@ -124,7 +124,7 @@ def comparison_data(config: Config, grid: pd.DataFrame, traces: dict, fresh_tria
                     curve_trials: int, seed: int = 0) -> dict:
     """Return the record the tables are made of, from the finished runs of every learner (`grid`, `traces`)."""
     with Simulator(config.simulator) as sim:
-        chosen = rescored_optima(sim, grid, fresh_trials, np.random.default_rng(seed))
+        chosen = rescored_optima(sim, grid, fresh_seeds(np.random.default_rng(seed), fresh_trials))
     best = optima(grid, chosen)
     keys = best.algorithm + "/" + best.model + "/" + best.seed.astype(str)
     spent = grid.groupby(["algorithm", "model", "seed"]).new_trials.sum()

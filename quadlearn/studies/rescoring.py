@@ -52,12 +52,11 @@ def _ranked(run: pd.DataFrame) -> list[int]:
     return distinct.sort_values(["score", "iteration"], ascending=[False, True]).iteration.tolist()
 
 
-def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.random.Generator,
-                    crawl_limit: float = CRAWL_LIMIT) -> dict:
-    """Return every run's optimum and its `trials` fresh trials: its best held policy that is a crawl, found by
-    re-scoring held policies in descending held score until one has two or more feet up less than `crawl_limit`
-    of the time (a run with none keeps its last; a limit above 1 takes the best held policy of any gait).
-    Every optimum is walked on the same `trials` seeds. Keys: "optimum_iteration", "not a crawl" (those passed
+def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl_limit: float = CRAWL_LIMIT) -> dict:
+    """Return every run's optimum and its fresh trials, one on each of `seeds` (the same for every run): its best
+    held policy that is a crawl, found by re-scoring held policies in descending held score until one has two or
+    more feet up less than `crawl_limit` of the time (a run with none keeps its last; a limit above 1 takes the
+    best held policy of any gait). Keys: "optimum_iteration", "not a crawl" (those passed
     over), "reevaluated" [mm/s], "two_feet_up", "fell", "saturated" (share of control samples clipped),
     "tracking_rms_mm", "tracking_max_mm", "least_foot_rise" [m] and "trial_seeds" (those trials' seeds, so a reader
     can simulate any of them again), each by run "<learner>/<model>/<seed>".
@@ -70,7 +69,7 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, trials: int, rng: np.ran
     chosen, passed_over = {}, {}
     per_run = {"reevaluated": {}, "two_feet_up": {}, "fell": {}, "saturated": {}, "tracking_rms_mm": {},
                "tracking_max_mm": {}, "least_foot_rise": {}, "trial_seeds": {}}
-    common = fresh_seeds(rng, trials)  # every run's optimum is walked on these seeds
+    common, trials = np.asarray(seeds), len(seeds)  # every run's optimum is walked on these seeds
     walked, block = dict.fromkeys(runs, 0), 1
     while pending := [key for key in runs if key not in chosen]:
         batch = [(key, iteration) for key in pending for iteration in ranked[key][walked[key]:walked[key] + block]]

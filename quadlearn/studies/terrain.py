@@ -266,7 +266,7 @@ def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh
             continue
         gait = config.simulator.gait
         with Simulator(config.simulator) as sim:
-            chosen = rescored_optima(sim, grid, fresh_trials, rng, CRAWL_LIMIT if gait.single_step else np.inf)
+            chosen = rescored_optima(sim, grid, fresh_seeds(rng, fresh_trials), CRAWL_LIMIT if gait.single_step else np.inf)
         for row in optima(grid, chosen).itertuples():
             learned.setdefault(group_name(name, row.algorithm), {})[str(row.seed)] = [getattr(row, f) for f in FIELDS]
             designs[group_name(name, row.algorithm)] = dataclasses.asdict(gait)

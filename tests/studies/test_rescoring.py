@@ -83,7 +83,7 @@ def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_l
              **dict(zip(FIELDS, [0.6, 1.0, lift, 0.1, 0.1, 0.3]))}
             for seed, run in lifts.items() for i, lift in enumerate(run)]
     sim = _LiftSim()
-    chosen = rescored_optima(sim, pd.DataFrame(rows), trials=3, rng=np.random.default_rng(0))
+    chosen = rescored_optima(sim, pd.DataFrame(rows), fresh_seeds(np.random.default_rng(0), 3))
     assert chosen["optimum_iteration"] == {"HC1/deterministic/0": 7, "HC1/deterministic/1": 0,
                                            "HC1/deterministic/2": 2}  # seed 2 has no crawl: its last policy
     assert [p["iteration"] for p in chosen["not a crawl"]["HC1/deterministic/0"]] == list(range(7))
@@ -92,3 +92,5 @@ def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_l
     assert chosen["reevaluated"]["HC1/deterministic/0"] == (150 + np.array(seeds) % 7).tolist()
     assert seeds == chosen["trial_seeds"]["HC1/deterministic/1"]  # every optimum on the same fresh trials
     assert sim.calls == 4  # ranks 1, 2-3, 4-7 and 8-15 in batches, not 8 calls rank by rank
+    any_gait = rescored_optima(sim, pd.DataFrame(rows), seeds, crawl_limit=np.inf)
+    assert set(any_gait["optimum_iteration"].values()) == {0} and not any_gait["not a crawl"]
