@@ -39,7 +39,8 @@ def chapter5_tables(trials):
               | fall_regime.claim_groups(STUDIES["fall_regime"].load(DATA, "trials")))
     memo = STUDIES["chapter5"].load(DATA, "memo_wall_time")
     scan = STUDIES["chapter5"].load(DATA, "neighbourhood")
-    return chapter5.chapter5_tables(DATA / "grid", trials, scan) | chapter5.analysis_tables(
+    any_gait = STUDIES["chapter5"].load(DATA, "any_gait")
+    return chapter5.chapter5_tables(DATA / "grid", trials, scan, any_gait) | chapter5.analysis_tables(
         DATA / "grid", trials, others, memo, DATA / "fall_regime", STUDIES["chapter5"].load(DATA, "curves"))
 
 

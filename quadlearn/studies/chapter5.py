@@ -32,6 +32,7 @@ from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies import fall_regime, proxy, search_analysis, space, sweeps
 from quadlearn.studies.registry import Context, Measurement, Study, register
 from quadlearn.studies.rescoring import (
+    best_held_rescored,
     best_policy,
     finished_traces,
     neighbourhood,
@@ -66,10 +67,11 @@ def improvement(score, start):
     return np.asarray(score) / start - 1
 
 
-def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
+def table_5_1(grid: pd.DataFrame, trials: dict, any_gait: dict) -> pd.DataFrame:
     """Return Table 5.1: per algorithm and model, the held score of each run's optimum (`optima`: its best held
-    policy that is a crawl) over seeds and those optima re-scored
-    on fresh trials (`fresh_trials`), with 95% bootstrap intervals over seeds, beside the thesis."""
+    policy that is a crawl) over seeds and those optima re-scored on fresh trials (`fresh_trials`), with 95%
+    bootstrap intervals over seeds, beside the thesis; and what each run's best held policy of any gait
+    (`any_gait`) walks on the same trials: how much speed keeping the crawl costs, paired by run."""
     initial = float(np.mean(trials["start"]))
     best = optima(grid, trials)
     rows = []
@@ -81,6 +83,7 @@ def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
             keys = [run_key(row) for row in runs.itertuples()]
             fresh = np.array([np.mean(trials["reevaluated"][key]) for key in keys])
             up = np.array([np.mean(trials["two_feet_up"][key]) for key in keys])
+            any_fresh = np.array([np.mean(any_gait["reevaluated"][key]) for key in keys])
             low, high = mean_interval(fresh) if len(fresh) > 1 else (np.nan, np.nan)
             thesis = THESIS_TABLE_5_1[(algorithm, model)]
             rows.append({
@@ -92,7 +95,11 @@ def table_5_1(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
                 "leg lengths/s, low": low / 1000 / LEG_LENGTH, "leg lengths/s, high": high / 1000 / LEG_LENGTH,
                 "improvement over start (re-scored)": improvement(fresh.mean(), initial),
                 "two or more feet up, worst run": up.max(), "runs whose best held policy is not a crawl":
-                    sum(key in trials["not a crawl"] for key in keys), "thesis [mm/s]": thesis,
+                    sum(key in trials["not a crawl"] for key in keys),
+                "optimum's iteration, median": np.median([trials["optimum_iteration"][key] for key in keys]),
+                "best held of any gait, re-scored mean [mm/s]": any_fresh.mean(),
+                "its two or more feet up, mean": np.mean([np.mean(any_gait["two_feet_up"][key]) for key in keys]),
+                "the crawl's cost, mean [mm/s]": (any_fresh - fresh).mean(), "thesis [mm/s]": thesis,
                 "thesis improvement": improvement(thesis, THESIS_INITIAL_MM_S)} | _tracking(trials, keys))
     return pd.DataFrame(rows)
 
@@ -361,11 +368,11 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, 
             "optimum_run": run_key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
 
 
-def chapter5_tables(store: str | Path, trials: dict, scan: dict) -> dict[str, pd.DataFrame]:
-    """Return section 5.1's tables (notebook 05) by file name, from the grid store, its fresh trials and the scan
-    of its optima's neighbourhoods."""
+def chapter5_tables(store: str | Path, trials: dict, scan: dict, any_gait: dict) -> dict[str, pd.DataFrame]:
+    """Return section 5.1's tables (notebook 05) by file name, from the grid store, its fresh trials, the scan
+    of its optima's neighbourhoods and its best held policies of any gait."""
     grid = load_grid(store)
-    return {"table5-1_best_scores": table_5_1(grid, trials),
+    return {"table5-1_best_scores": table_5_1(grid, trials, any_gait),
             "table5-2_parameters": table_5_2(grid, trials, GaitParams(*store_config(store).search.start)),
             "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials),
             "optima_neighbourhood": neighbourhood_summary(scan)}
@@ -530,9 +537,8 @@ def _any_gait(context: Context) -> dict:
     """Every run's best held policy, crawl or not, on the fresh trials of its crawl optimum (`trials`): what the
     search found, beside what the chapter calls its optimum, paired trial by trial."""
     grid = load_grid(context.store("chapter5"), context.config.search.iterations)
-    seeds = next(iter(context.load("chapter5", "trials")["trial_seeds"].values()))
     with Simulator(context.config.simulator) as sim:
-        return rescored_optima(sim, grid, np.array(seeds), crawl_limit=np.inf)
+        return best_held_rescored(sim, grid, context.load("chapter5", "trials")["trial_seeds"])
 
 
 def _curves(context: Context, every: int, trials: int, seed: int) -> dict:

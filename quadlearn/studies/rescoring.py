@@ -52,6 +52,19 @@ def _ranked(run: pd.DataFrame) -> list[int]:
     return distinct.sort_values(["score", "iteration"], ascending=[False, True]).iteration.tolist()
 
 
+# What a re-scoring keeps of each trial: its name in a measurement -> the Outcome field.
+RECORDED = {"reevaluated": "speed_mm_s", "two_feet_up": "airborne_fraction", "fell": "fell", "saturated": "saturated",
+            "tracking_rms_mm": "tracking_rms_mm", "tracking_max_mm": "tracking_max_mm",
+            "least_foot_rise": "least_foot_rise"}
+
+
+def _record(per_run: dict, key: str, out, part: slice, seeds: np.ndarray) -> None:
+    """Keep trials `part` of `out` (and their seeds) as run `key`'s, in every RECORDED field of `per_run`."""
+    for name, field in RECORDED.items():
+        per_run.setdefault(name, {})[key] = getattr(out, field)[part].tolist()
+    per_run.setdefault("trial_seeds", {})[key] = seeds[part].tolist()
+
+
 def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl_limit: float = CRAWL_LIMIT) -> dict:
     """Return every run's optimum and its fresh trials, one on each of `seeds` (the same for every run): its best
     held policy that is a crawl, found by re-scoring held policies in descending held score until one has two or
@@ -67,8 +80,7 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl
     ranked = {key: _ranked(run) for key, run in runs.items()}
     policies_of = {key: run.set_index("iteration")[list(FIELDS)] for key, run in runs.items()}
     chosen, passed_over = {}, {}
-    per_run = {"reevaluated": {}, "two_feet_up": {}, "fell": {}, "saturated": {}, "tracking_rms_mm": {},
-               "tracking_max_mm": {}, "least_foot_rise": {}, "trial_seeds": {}}
+    per_run = {name: {} for name in (*RECORDED, "trial_seeds")}
     common, trials = np.asarray(seeds), len(seeds)  # every run's optimum is walked on these seeds
     walked, block = dict.fromkeys(runs, 0), 1
     while pending := [key for key in runs if key not in chosen]:
@@ -83,18 +95,28 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl
             up = out.airborne_fraction[part]
             if up.mean() < crawl_limit or iteration == ranked[key][-1]:
                 chosen[key] = iteration
-                for name, field in (("reevaluated", "speed_mm_s"), ("two_feet_up", "airborne_fraction"),
-                                    ("fell", "fell"), ("saturated", "saturated"),
-                                    ("tracking_rms_mm", "tracking_rms_mm"), ("tracking_max_mm", "tracking_max_mm"),
-                                    ("least_foot_rise", "least_foot_rise")):
-                    per_run[name][key] = getattr(out, field)[part].tolist()
-                per_run["trial_seeds"][key] = seeds[part].tolist()
+                _record(per_run, key, out, part, seeds)
             else:
                 passed_over.setdefault(key, []).append({"iteration": iteration, "two_feet_up": up.mean()})
         for key in pending:
             walked[key] += block
         block *= 2
     return {"optimum_iteration": chosen, "not a crawl": passed_over, **per_run}
+
+
+def best_held_rescored(sim: Simulator, grid: pd.DataFrame, seeds: dict[str, list[int]]) -> dict:
+    """Return every run's best held policy, crawl or not, re-scored on that run's `seeds` (by run key, as a
+    `rescored_optima` result records them, so the two pair trial by trial): "optimum_iteration" and the RECORDED
+    fields, by run."""
+    best = best_per_run(grid)
+    keys = [run_key(row) for row in best.itertuples()]
+    trials = len(seeds[keys[0]])
+    flat = np.concatenate([np.asarray(seeds[key]) for key in keys])
+    out = sim.run(np.repeat(best[list(FIELDS)].to_numpy(float), trials, axis=0), flat)
+    result = {"optimum_iteration": dict(zip(keys, best.iteration.tolist()))}
+    for k, key in enumerate(keys):
+        _record(result, key, out, slice(k * trials, (k + 1) * trials), flat)
+    return result
 
 
 def finished_runs(store: str | Path) -> pd.DataFrame:

@@ -9,7 +9,13 @@ from quadlearn.reporting.curves import curve_table, on_common_trials
 from quadlearn.simulation.gait import FIELDS
 from quadlearn.simulation.trial import fresh_seeds
 from quadlearn.studies.chapter5 import optimum_neighbourhood
-from quadlearn.studies.rescoring import neighbourhood, rescore_curves, rescored_optima, sampled_iterations
+from quadlearn.studies.rescoring import (
+    best_held_rescored,
+    neighbourhood,
+    rescore_curves,
+    rescored_optima,
+    sampled_iterations,
+)
 
 
 def test_sampled_iterations_include_the_start_and_the_last():
@@ -92,5 +98,7 @@ def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_l
     assert chosen["reevaluated"]["HC1/deterministic/0"] == (150 + np.array(seeds) % 7).tolist()
     assert seeds == chosen["trial_seeds"]["HC1/deterministic/1"]  # every optimum on the same fresh trials
     assert sim.calls == 4  # ranks 1, 2-3, 4-7 and 8-15 in batches, not 8 calls rank by rank
-    any_gait = rescored_optima(sim, pd.DataFrame(rows), seeds, crawl_limit=np.inf)
-    assert set(any_gait["optimum_iteration"].values()) == {0} and not any_gait["not a crawl"]
+    own = {key: [k + 10 * i for i in range(3)] for k, key in enumerate(chosen["trial_seeds"])}
+    best = best_held_rescored(sim, pd.DataFrame(rows), own)  # each run's best held policy on its own seeds
+    assert set(best["optimum_iteration"].values()) == {0} and best["trial_seeds"] == own
+    assert best["reevaluated"]["HC1/deterministic/1"] == (100 + np.array(own["HC1/deterministic/1"]) % 7).tolist()
