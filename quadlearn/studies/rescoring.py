@@ -105,15 +105,16 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl
 
 
 def best_held_rescored(sim: Simulator, grid: pd.DataFrame, seeds: dict[str, list[int]]) -> dict:
-    """Return every run's best held policy, crawl or not, re-scored on that run's `seeds` (by run key, as a
-    `rescored_optima` result records them, so the two pair trial by trial): "optimum_iteration" and the RECORDED
-    fields, by run."""
-    best = best_per_run(grid)
-    keys = [run_key(row) for row in best.itertuples()]
-    trials = len(seeds[keys[0]])
+    """Return every run's best held policy, crawl or not (the first that `rescored_optima` considers), re-scored on
+    that run's `seeds` (by run key, as a `rescored_optima` result records them, so the two pair trial by trial):
+    "optimum_iteration" and the RECORDED fields, by run."""
+    runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
+    best = {key: _ranked(run)[0] for key, run in runs.items()}
+    keys, trials = list(runs), len(seeds[next(iter(runs))])
+    policies = np.array([runs[key].set_index("iteration").loc[best[key], list(FIELDS)].to_numpy(float) for key in keys])
     flat = np.concatenate([np.asarray(seeds[key]) for key in keys])
-    out = sim.run(np.repeat(best[list(FIELDS)].to_numpy(float), trials, axis=0), flat)
-    result = {"optimum_iteration": dict(zip(keys, best.iteration.tolist()))}
+    out = sim.run(np.repeat(policies, trials, axis=0), flat)
+    result = {"optimum_iteration": best}
     for k, key in enumerate(keys):
         _record(result, key, out, slice(k * trials, (k + 1) * trials), flat)
     return result
