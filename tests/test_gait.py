@@ -156,8 +156,10 @@ def test_the_derived_sway_leans_half_way_to_the_feet_and_peaks_midway_through_ea
     leaning = gait.stability_margins(p, design, design.sway_at(p))[0]
     symmetric = gait.stability_margins(p, gait.GaitDesign(sway=None, sway_acceleration=None), design.sway_at(p))[0]
     assert leaning > 0 > symmetric  # the derived lead keeps the centre of mass inside; 0.125 does not
-    with pytest.raises(ValueError, match="a derived sway .* needs a single-step crawl"):
-        gait.GaitDesign(swing_order=gait.TROT.swing_order, sway=None)
+    derived_trot = gait.GaitDesign(swing_order=gait.TROT.swing_order, sway=None, sway_lead=None)
+    assert derived_trot.sway_at(p)[0] == 0.0  # a diagonal pair stands under the body: no lean to derive
+    with pytest.raises(ValueError, match=r"a derived sway lead .*0.1 m.* needs a single-step crawl"):
+        gait.GaitDesign(swing_order=gait.TROT.swing_order, sway=0.1, sway_lead=None)
 
 
 def test_a_derived_design_asks_nothing_of_no_policies():

@@ -59,7 +59,8 @@ class GaitDesign:
         ("back_left", "front_left", "back_right", "front_right"), "one per quarter cycle")
     sway: float | None = setting(
         0.15, "sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m] (None: "
-              "LEAN_SHARE of the way from the hips' centre line to the feet's, per policy)")
+              "LEAN_SHARE of the way from the hips' centre line to the feet's, per policy; 0 for a gait that swings "
+              "legs together)")
     sway_lead: float | None = setting(
         0.125, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; None: "
                "the body leans furthest from a side midway through that side's swings)")
@@ -87,9 +88,10 @@ class GaitDesign:
             raise ValueError(f"swing_order must name each of {list(LEGS)} once (legs that swing together joined "
                              f"by '+'), got {list(order)}")
         object.__setattr__(self, "swing_order", order)
-        if (self.sway is None or self.sway_lead is None) and len(order) != len(LEGS):
-            raise ValueError("a derived sway (sway or sway_lead None) needs a single-step crawl, which leans "
-                             f"away from each side's swings; swing_order {list(order)} swings legs together")
+        if self.sway_lead is None and self.sway and len(order) != len(LEGS):
+            raise ValueError(f"a derived sway lead (sway_lead None) with a set sway ({self.sway} m) needs a "
+                             f"single-step crawl, which leans away from each side's swings; swing_order "
+                             f"{list(order)} swings legs together (a derived sway, None, is 0 there)")
         if self.sway is not None:
             object.__setattr__(self, "sway", number("sway", self.sway, 0.0,
                                                     meaning="a non-negative distance [m] or None (derived)"))
@@ -112,10 +114,14 @@ class GaitDesign:
                 "neutral_reach", self.neutral_reach, meaning="a distance [m] or None (the middle of the reach)"))
 
     def sway_at(self, params: np.ndarray) -> np.ndarray:
-        """Return the sway amplitude [m] of policies (P, 6): `sway` (or `leaning_sway`), capped by
-        `sway_acceleration` at each policy's cycle rate."""
+        """Return the sway amplitude [m] of policies (P, 6): `sway` (or where None `leaning_sway` for a single-step
+        crawl, and 0 for a gait that swings legs together: a diagonal pair's support line runs under the body),
+        capped by `sway_acceleration` at each policy's cycle rate."""
         params = np.atleast_2d(params)
-        amplitude = leaning_sway(params) if self.sway is None else np.full(len(params), self.sway)
+        if self.sway is None:
+            amplitude = leaning_sway(params) if self.single_step else np.zeros(len(params))
+        else:
+            amplitude = np.full(len(params), self.sway)
         if self.sway_acceleration is None:
             return amplitude
         speed = params[:, FIELDS.index("speed")]
