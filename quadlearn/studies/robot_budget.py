@@ -47,6 +47,10 @@ ROBOT_LEARNERS = tuple(LEARNERS)
 MODEL = "nondeterministic"  # a robot's trials are never repeated noise
 STARTS = {"start": "the hand-tuned start", "simulation": "the simulation's optimum at the proxy's speed"}
 STORES = {"start": "from_start", "simulation": "from_simulation"}
+# A move the redraws cannot bring inside the reachable space is left out, so an iteration may simulate fewer trials
+# than its probe (hill climbing from the simulation's optimum on the proxy: 186-200 trials in 20 iterations); the
+# runs are sized for this many trials more than the largest budget, so that every one spends it.
+SPARE_TRIALS = 20
 REFERENCE = "simulation's optimum"  # what every pick is measured against: the transfer without learning
 
 
@@ -60,13 +64,14 @@ def trials_per_iteration(learner_name: str, search) -> int:
 
 
 def budget_configs(config: Config, start) -> tuple[Config, ...]:
-    """Return the configs that run every learner on the proxy from `start` for at least max(BUDGETS) trials: one
-    config per iteration count (hill climbing's 10 trials an iteration need 20, policy gradient's 30 need 7)."""
+    """Return the configs that run every learner on the proxy from `start` for at least max(BUDGETS) trials with
+    SPARE_TRIALS to spare: one config per iteration count (hill climbing's 10 trials an iteration get 22,
+    policy gradient's 30 get 8)."""
     config = override(proxy.hardware_proxy(config), {"search.start": tuple(float(x) for x in start),
                                                      "grid.models": [MODEL]})
     by_count: dict[int, list[str]] = {}
     for name in ROBOT_LEARNERS:
-        count = math.ceil(max(BUDGETS) / trials_per_iteration(name, config.search))
+        count = math.ceil((max(BUDGETS) + SPARE_TRIALS) / trials_per_iteration(name, config.search))
         by_count.setdefault(count, []).append(name)
     return tuple(override(config, {"grid.learners": names, "search.iterations": count})
                  for count, names in by_count.items())

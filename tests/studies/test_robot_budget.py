@@ -12,7 +12,7 @@ from quadlearn.studies import proxy, robot_budget
 from quadlearn.studies.robot_budget import BUDGETS, REFERENCE
 
 
-def test_every_learner_runs_the_fewest_iterations_that_spend_the_largest_budget_on_the_proxy():
+def test_every_learner_runs_the_fewest_iterations_that_spend_the_largest_budget_on_the_proxy_with_a_margin():
     start = np.array(default_config().search.start) + 0.01
     parts = robot_budget.budget_configs(default_config(), start)
     seen = set()
@@ -21,7 +21,8 @@ def test_every_learner_runs_the_fewest_iterations_that_spend_the_largest_budget_
         assert part.grid.models == ("nondeterministic",) and np.allclose(part.search.start, start)
         for name in part.grid.learners:
             per = robot_budget.trials_per_iteration(name, part.search)
-            assert per * part.search.iterations >= max(BUDGETS) > per * (part.search.iterations - 1)
+            needed = max(BUDGETS) + robot_budget.SPARE_TRIALS
+            assert per * part.search.iterations >= needed > per * (part.search.iterations - 1)
             seen.add(name)
     assert seen == set(robot_budget.ROBOT_LEARNERS)
     assert {robot_budget.trials_per_iteration(n, parts[0].search) for n in ("HC1", "PG1")} == {10, 30}
