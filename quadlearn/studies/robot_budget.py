@@ -219,11 +219,18 @@ def budget_claims(data: dict) -> pd.DataFrame:
 
 def recommendations(data: dict) -> pd.DataFrame:
     """Return, per budget, the learner and start with the highest mean re-scored pick on the proxy, its paired
-    difference from the simulation's optimum, and the verdict of its rule: "with N trials, use this, from there"."""
-    table, decided = budget_table(data), budget_claims(data).set_index("claim")
+    difference from the simulation's optimum, the verdict of its rule ("with N trials, use this, from there"), and
+    the learners and starts it does not beat: those whose paired difference from it (same seeds, same fresh
+    trials) has a 95% interval that reaches 0."""
+    table, decided, per_seed = budget_table(data), budget_claims(data).set_index("claim"), groups(data)
     rows = []
     for budget, part in table.groupby("budget [trials]", sort=False):
         top = part.sort_values("re-scored on the proxy [mm/s]", ascending=False, kind="stable").iloc[0]
+        best = per_seed[group(top.learner, top.start, int(budget))]
+        tied = [f"{row.learner} from the {row.start}" for row in part.itertuples()
+                if (row.learner, row.start) != (top.learner, top.start)
+                and len(others := per_seed[group(row.learner, row.start, int(budget))]) == len(best)
+                and mean_interval(best - others)[0] <= 0]
         rule = next((r for r in BUDGET_RULES if r.a == group(top.learner, top.start, int(budget))), None)
         rows.append({"budget [trials]": budget, "use": top.learner, "starting from": STARTS[top.start],
                      "re-scored on the proxy [mm/s]": top["re-scored on the proxy [mm/s]"],
@@ -231,7 +238,7 @@ def recommendations(data: dict) -> pd.DataFrame:
                      "difference, low": top["difference, low"], "difference, high": top["difference, high"],
                      "falls while learning, mean": top["falls while learning, mean"],
                      "verdict against the simulation's optimum": "no rule at this budget" if rule is None
-                     else decided.loc[rule.claim, "verdict"]})
+                     else decided.loc[rule.claim, "verdict"], "as good (paired)": ", ".join(tied) or "none"})
     return pd.DataFrame(rows)
 
 

@@ -99,6 +99,9 @@ def test_fine_tuning_is_judged_paired_against_the_simulations_optimum_with_a_two
     best = robot_budget.recommendations(data).iloc[0]
     assert (best["use"], best["budget [trials]"], best["verdict against the simulation's optimum"]) == (
         "HC1", 100, "reproduced")
+    assert best["as good (paired)"] == "none"  # CMA and GP lie 36 and 70 mm/s below, on the same trials
+    close = robot_budget.recommendations(synthetic({"HC1": 40.0, "CMA": 39.5})).iloc[0]
+    assert close["as good (paired)"] == ("CMA from the simulation" if close["use"] == "HC1" else "HC1 from the simulation")
     assert robot_budget.reference_table(data).iloc[1]["on the proxy [mm/s]"] < 210
     quick = synthetic({"HC1": 40.0})
     quick["picks"]["simulation"] = {key.replace("/100", "/20"): pick for key, pick in quick["picks"]["simulation"].items()}
