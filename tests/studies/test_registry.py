@@ -86,5 +86,5 @@ def test_run_measure_makes_only_the_named_measurements_and_refuses_an_unknown_on
     main(["run", "chapter5", "--measure", "trials", *flags])
     small = {"grid.learners": ["HC1"], "grid.models": ["deterministic"], "simulator.duration": 0.5}
     made = STUDIES["chapter5"].status(tmp_path, "quick", small)["measurements"]
-    assert made == {"trials": "up to date", "curves": "missing", "neighbourhood": "missing",
+    assert made == {"trials": "up to date", "any_gait": "missing", "curves": "missing", "neighbourhood": "missing",
                     "memo_wall_time": "missing"}
