@@ -180,7 +180,8 @@ def test_the_command_line_refuses_a_store_of_another_config_and_lists_every_sett
 def test_a_setting_added_after_the_stores_leaves_their_keys_alone_at_the_value_that_reproduces_them():
     from quadlearn.experiments.config import key_settings
 
-    base = key_settings(default_config())
+    earlier = override(default_config(), {"search.redraws": 0, "simulator.control_limit": 0.0})  # their first values
+    base = key_settings(earlier)
     assert "search.redraws" not in base and "simulator.control_limit" not in base
-    changed = key_settings(override(default_config(), {"search.redraws": 20, "simulator.control_limit": None}))
+    changed = key_settings(override(earlier, {"search.redraws": 20, "simulator.control_limit": None}))
     assert changed == base | {"search.redraws": 20, "simulator.control_limit": None}

@@ -68,8 +68,9 @@ def test_stance_slides_the_foot_back_by_one_stride_and_rear_legs_mirror_the_fron
     stride = p.fore_step + p.aft_step
     np.testing.assert_allclose(np.ptp(x, axis=0), stride, rtol=1e-2)
     front, back = gait.LEGS.index("front_left"), gait.LEGS.index("back_left")
-    neutral_front = gait.HIP_POSITIONS[front, 0] + gait.NEUTRAL_REACH
-    neutral_back = gait.HIP_POSITIONS[back, 0] - gait.NEUTRAL_REACH
+    reach = gait.DESIGN.neutral_at(p.to_array()[None])[0]  # the middle of the leg's reachable stride
+    neutral_front = gait.HIP_POSITIONS[front, 0] + reach
+    neutral_back = gait.HIP_POSITIONS[back, 0] - reach
     assert x[:, front].max() == pytest.approx(neutral_front + p.fore_step, abs=1e-3)
     assert x[:, back].max() == pytest.approx(neutral_back + p.aft_step, abs=1e-3)
     assert x[:, back].min() == pytest.approx(neutral_back - p.fore_step, abs=1e-3)
@@ -154,7 +155,8 @@ def test_the_derived_sway_leans_half_way_to_the_feet_and_peaks_midway_through_ea
     assert design.lead == pytest.approx(0.0, abs=1e-12)  # left legs swing over [0, 0.5): the lean peaks at 0.25
     assert design.sway_at(p)[0] == pytest.approx(gait.LEAN_SHARE * (0.2 + p[0, 5]))
     leaning = gait.stability_margins(p, design, design.sway_at(p))[0]
-    symmetric = gait.stability_margins(p, gait.GaitDesign(sway=None, sway_acceleration=None), design.sway_at(p))[0]
+    symmetric = gait.stability_margins(p, gait.GaitDesign(sway=None, sway_lead=0.125, sway_acceleration=None),
+                                       design.sway_at(p))[0]
     assert leaning > 0 > symmetric  # the derived lead keeps the centre of mass inside; 0.125 does not
     derived_trot = gait.GaitDesign(swing_order=gait.TROT.swing_order, sway=None, sway_lead=None)
     assert derived_trot.sway_at(p)[0] == 0.0  # a diagonal pair stands under the body: no lean to derive

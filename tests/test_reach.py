@@ -38,11 +38,11 @@ class Recorder:
         return np.concatenate(self.evaluated)
 
 
-@pytest.mark.parametrize("search", [
-    lambda m: hill_climbing(m, START, iterations=30, seed=0),
-    lambda m: hill_climbing(m, START, iterations=30, greedy=True, seed=0),
-    lambda m: policy_gradient(m, START, iterations=30, seed=0),
-    lambda m: policy_gradient(m, START, iterations=30, greedy=True, seed=0),
+@pytest.mark.parametrize("search", [  # the earlier rule, which cuts a move back to the boundary (redraws 0)
+    lambda m: hill_climbing(m, START, iterations=30, seed=0, redraws=0),
+    lambda m: hill_climbing(m, START, iterations=30, greedy=True, seed=0, redraws=0),
+    lambda m: policy_gradient(m, START, iterations=30, seed=0, redraws=0),
+    lambda m: policy_gradient(m, START, iterations=30, greedy=True, seed=0, redraws=0),
     lambda m: cma_es(m, START, trials=300, popsize=10, seed=0)])
 def test_no_search_evaluates_or_holds_a_policy_outside_the_space(search):
     recorder = Recorder()

@@ -111,7 +111,8 @@ def test_a_gait_that_lifts_far_less_than_an_obstacle_is_high_does_not_pass_it_an
 
 def test_two_feet_up_is_measured_from_the_ground_under_each_toe():
     ground = ql.Terrain("step", height=0.05, distance=1.0)
-    with ql.Simulator(duration=8.0, noise=0.0, terrain=ground) as sim:
+    # leaning an eighth of a cycle ahead, so that the hind feet lift and climb (the derived lead drags them)
+    with ql.Simulator(duration=8.0, noise=0.0, terrain=ground, gait=ql.GaitDesign(sway_lead=0.125)) as sim:
         out = sim.run([ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)], [0], record=True)
     toes = out.recording.toe_position[0]
     above_floor = ((toes[..., 2] > TOE_RADIUS + trial.AIR_GAP).sum(axis=-1) >= 2).mean()

@@ -6,6 +6,7 @@ import pytest
 import quadlearn as ql
 from quadlearn.simulation import gait, kinematics, robot, trial
 from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.reach import REACH_TOLERANCE
 
 # Tall, fast, no fore step, feet barely lifted: on the edge of stability, it falls on some noise seeds.
 # A low crouch on a narrow stance (unreachable, so only a Simulator runs it): the torso sinks onto its legs.
@@ -33,19 +34,28 @@ def test_no_noise_makes_the_seed_irrelevant():
     assert out.distance[0] == out.distance[1]
 
 
-def test_initial_gait_walks_ten_seconds_without_falling_and_steps_with_every_foot(sim):
+def _steps_every_cycle(out: trial.Outcome, p: GaitParams) -> np.ndarray:
+    """Return, per leg, whether its toe rose 1 cm off the floor in every whole cycle after the first, every trial."""
+    rec = out.recording
+    cycles = gait.gait_cycles(p.to_array()[None], rec.time)[0]
+    lifted = rec.toe_position[..., 2] > kinematics.TOE_RADIUS + 0.01  # (P, T, 4)
+    return np.all([lifted[:, (cycles >= k) & (cycles < k + 1)].any(axis=1).all(axis=0)
+                   for k in range(1, int(cycles[-1]))], axis=0)
+
+
+def test_initial_gait_walks_ten_seconds_without_falling_and_steps_with_its_front_feet(sim):
     p = GaitParams.initial()
     out = sim.run([p] * 10, seeds=list(range(10)), record=True)
     assert not out.fell.any()
     assert (out.ik_clipped == 0).all()
     speed = out.leg_lengths_per_s
     assert (0.15 < speed).all() and (speed < 0.45).all()
-    rec = out.recording
-    cycles = gait.gait_cycles(p.to_array()[None], rec.time)[0]
-    lifted = rec.toe_position[..., 2] > kinematics.TOE_RADIUS + 0.01  # (P, T, 4)
-    for k in range(1, int(cycles[-1])):  # every whole cycle after the first
-        in_cycle = (cycles >= k) & (cycles < k + 1)
-        assert lifted[:, in_cycle].any(axis=1).all(), f"some foot stayed down in cycle {k}"
+    front = [gait.LEGS.index("front_left"), gait.LEGS.index("front_right")]
+    assert _steps_every_cycle(out, p)[front].all()
+    # the derived lead centres the body at each hind lift-off and a hind foot drags (notebook 04); leaning an eighth
+    # of a cycle ahead, as the thesis's crawl leans, every foot steps
+    leaning = ql.Simulator(dataclasses.replace(sim.config, gait=ql.GaitDesign(sway_lead=0.125)))
+    assert _steps_every_cycle(leaning.run([p] * 10, seeds=list(range(10)), record=True), p).all()
 
 
 def test_an_unstable_gait_is_detected_as_a_fall(sim):
@@ -146,13 +156,13 @@ def test_noise_added_in_place_equals_the_step_by_step_noise(short_sim):
 def test_outcomes_say_how_far_a_policy_asks_beyond_reach_and_beyond_the_control_range(short_sim):
     x = GaitParams.initial().to_array()
     far, fast = x.copy(), x.copy()
-    far[[3, 4]] = 0.2  # both steps at the box's bound: the legs cannot follow (issue 10)
+    far[[3, 4]] = 0.3  # both steps long: the legs cannot follow (issue 10)
     fast[1] = 3.0  # the filter feed-forward then asks for more than the actuators' range
     out = short_sim.run([x, far, fast], seeds=[0, 0, 0])
     targets = gait.foot_targets(far[None], np.arange(trial.CYCLE_SAMPLES) / trial.CYCLE_SAMPLES)
     assert out.reach_excess[0] < 1e-9 and out.control_excess[0] == 0.0
     assert out.reach_excess[1] == pytest.approx(kinematics.inverse_kinematics(targets).max_error) and out.reach_excess[1] > 0.01
-    assert out.control_excess[2] > 0.1 and out.reach_excess[2] < 1e-9
+    assert out.control_excess[2] > 0.1 and out.reach_excess[2] < REACH_TOLERANCE  # within reach, out of range
 
 
 def test_alternating_swing_orders_are_the_eight_where_front_and_back_take_turns():
@@ -188,7 +198,8 @@ def test_clipped_controls_are_counted_as_saturated_and_the_toes_tracking_error_i
     assert out.control_excess[1] > 0 and 0 < out.saturated[1] < 1
     assert 0 < out.tracking_rms_mm[0] <= out.tracking_max_mm[0] and out.tracking_rms_mm[1] > out.tracking_rms_mm[0]
     assert sim.demands(fast[None]).reachable[0]  # the range is physics here, not a limit
-    assert not short_sim.demands(fast[None]).reachable[0]  # the earlier rule refuses it
+    earlier = ql.Simulator(dataclasses.replace(short_sim.config, control_limit=0.0))
+    assert not earlier.demands(fast[None]).reachable[0]  # the earlier rule refuses it
 
 
 def test_the_least_foot_rise_is_the_lowest_legs_highest_lift_above_the_ground(short_sim):

@@ -70,9 +70,11 @@ def test_a_study_without_a_grid_is_listed_by_status_and_its_measurement_goes_sta
 def test_the_fall_regimes_narrow_start_is_lowered_only_as_far_as_the_space_needs():
     from quadlearn.studies import fall_regime
 
-    assert fall_regime.narrow_start(registry.base_config()) == list(fall_regime.NARROW_START)  # reachable as it is
+    earlier = registry.base_config("full", {"simulator.control_limit": 0.0, "simulator.gait.sway": 0.15,
+                                            "simulator.gait.sway_lead": 0.125, "simulator.gait.neutral_reach": 0.3})
+    assert fall_regime.narrow_start(earlier) == list(fall_regime.NARROW_START)  # reachable as it is
     derived = registry.base_config("full", {"simulator.control_limit": None, "simulator.gait.sway": None,
-                                            "simulator.gait.neutral_reach": None})
+                                            "simulator.gait.sway_lead": None, "simulator.gait.neutral_reach": None})
     lowered = fall_regime.narrow_start(derived)
     assert lowered[0] < fall_regime.NARROW_START[0] and lowered[1:] == list(fall_regime.NARROW_START[1:])
 
