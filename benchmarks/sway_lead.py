@@ -4,8 +4,9 @@ optimum (runs/README.md's settings), blind and terrain-aware.
     python benchmarks/sway_lead.py [--seeds 6]
 
 Prints, per lead (the derived one and fixed ones), each policy's highest toe lift per leg pair (the 99th percentile
-of its height above resting, as a share of its lift_height) and speed on flat ground; then, per design and lead,
-how many trials end with all four toes on top of a 12 cm and an 18 cm step (the step 1 m ahead, 10 s trials).
+of its height above resting, as a share of its lift_height), speed on flat ground and how far its foot targets
+lie beyond reach (a search's space allows REACH_TOLERANCE); then, per design and lead, how many trials end with
+all four toes on top of a 5 cm, a 12 cm and an 18 cm step (the step 1 m ahead, 10 s trials).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ NEW_SPACE = {"simulator.control_limit": None, "simulator.gait.sway": None, "simu
 POLICIES = {"start": (0.63, 1.0, 0.15, 0.11, 0.09, 0.30),  # the thesis's hand-tuned start
             "an HC1 optimum of the partial rerun grid": (0.74, 1.775, 0.29, 0.22, 0.22, 0.40),
             "between them": (0.70, 1.4, 0.25, 0.18, 0.16, 0.36), "the start, lift 0.10": (0.63, 1.0, 0.10, 0.11, 0.09, 0.30)}
-LEADS = (None, 0.125, 0.25)
+LEADS = (None, 0.0625, 0.09, 0.125, 0.25)
 
 
 def run(overrides: dict, seeds: np.ndarray):
@@ -30,27 +31,28 @@ def run(overrides: dict, seeds: np.ndarray):
     policies = np.array(list(POLICIES.values()))
     with Simulator(config.simulator) as sim:
         out = sim.run(np.repeat(policies, len(seeds), axis=0), np.tile(seeds, len(policies)), record=True)
-    return policies, out
+        beyond = sim.demands(policies).reach_excess
+    return policies, out, beyond
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=6)
     seeds = np.arange(parser.parse_args().seeds) + 100
-    print("flat ground: highest lift as a share of lift_height (front, hind), speed [mm/s]")
+    print("flat ground: highest lift as a share of lift_height (front, hind), speed [mm/s], beyond reach [mm]")
     for lead in LEADS:
-        policies, out = run({"simulator.gait.sway_lead": lead}, seeds)
+        policies, out, beyond = run({"simulator.gait.sway_lead": lead}, seeds)
         rise = np.percentile(out.recording.toe_position[..., 2] - TOE_RADIUS, 99, axis=1)  # (P x seeds, 4)
         share = (rise / np.repeat(policies[:, 2], len(seeds))[:, None]).reshape(len(policies), len(seeds), 4)
         speed = out.speed_mm_s.reshape(len(policies), -1).mean(axis=1)
         for k, name in enumerate(POLICIES):
             print(f"  lead {lead!s:6s} {name:42s} front {share[k, :, :2].mean():.2f} hind {share[k, :, 2:].mean():.2f}"
-                  f"  {speed[k]:5.0f}")
+                  f"  {speed[k]:5.0f}  {1000 * beyond[k]:5.1f}")
     print("steps: trials ending with all four toes on top, of", len(POLICIES) * len(seeds))
-    for height in (0.12, 0.18):
+    for height in (0.05, 0.12, 0.18):
         for aware in (False, True):
             for lead in (None, 0.125):
-                _, out = run({"simulator.gait.sway_lead": lead, "simulator.gait.terrain_aware": aware,
+                _, out, _ = run({"simulator.gait.sway_lead": lead, "simulator.gait.terrain_aware": aware,
                               "simulator.terrain.kind": "step", "simulator.terrain.height": height}, seeds)
                 on_top = (out.recording.toe_position[:, -1, :, 2] > height).all(axis=-1).sum()
                 print(f"  {height:.2f} m {'aware' if aware else 'blind'} lead {lead!s:6s} {on_top}")
