@@ -208,3 +208,25 @@ def test_the_least_foot_rise_is_the_lowest_legs_highest_lift_above_the_ground(sh
     rise = out.recording.toe_position[..., 2] - kinematics.TOE_RADIUS  # flat ground: the floor is at 0
     np.testing.assert_allclose(out.least_foot_rise, rise.max(axis=1).min(axis=1))
     assert out.least_foot_rise[1] < out.least_foot_rise[0] <= GaitParams.initial().lift_height + 0.01
+
+
+def test_with_a_crawl_limit_a_trial_ends_where_it_has_had_two_feet_up_that_long_and_keeps_its_distance(short_sim):
+    amble = GaitParams(0.78, 1.8, 0.28, 0.22, 0.23, 0.32)  # front feet land late: two feet up a quarter of the time
+    free = ql.Simulator(dataclasses.replace(short_sim.config, control_limit=None, gait=ql.GaitDesign(
+        sway=None, sway_lead=None, neutral_reach=None)))
+    limited = ql.Simulator(dataclasses.replace(free.config, crawl_limit=0.05))
+    seeds = [0, 1, 2]
+    full, cut = free.run([amble] * 3, seeds, record=True), limited.run([amble] * 3, seeds)
+    assert (full.airborne_fraction > 0.05).all() and np.isnan(full.crawl_end_time).all()
+    rec = full.recording
+    up = ((rec.toe_position[..., 2] - kinematics.TOE_RADIUS) > trial.AIR_GAP).sum(axis=-1) >= 2
+    ends = np.argmax(np.cumsum(up, axis=1) >= 0.05 * up.shape[1], axis=1)  # where 5% of the trial's time is used up
+    np.testing.assert_allclose(cut.crawl_end_time, ends * short_sim.timestep)
+    forward = rec.torso_position[np.arange(3), ends, 0] - rec.torso_position[:, 0, 0]
+    np.testing.assert_allclose(cut.distance, forward, atol=0.01)  # along the initial heading, as far as it got
+    assert (cut.speed_mm_s < full.speed_mm_s).all() and not cut.fell.any()
+    crawl = limited.run([GaitParams.initial()] * 2, [0, 1])  # the start keeps the crawl: its trials run in full
+    assert np.isnan(crawl.crawl_end_time).all()
+    np.testing.assert_array_equal(crawl.speed_mm_s, free.run([GaitParams.initial()] * 2, [0, 1]).speed_mm_s)
+    with pytest.raises(ValueError, match="crawl_limit.*1.5"):
+        ql.SimulatorConfig(crawl_limit=1.5)

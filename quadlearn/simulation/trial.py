@@ -62,6 +62,10 @@ class SimulatorConfig:
         0.0, "how far the noise-free feed-forward may leave the actuators' control range (share of the range) for a "
              "policy to count as reachable (None: no limit; the controls are clipped in simulation and scored)",
         before=0.0)
+    crawl_limit: float | None = setting(
+        None, "a trial ends, keeping the distance it made, once two or more feet have been up for this share of its "
+              "scored duration: a gait that leaves the crawl is scored as far as it stayed one (None: every trial "
+              "runs its full duration)", before=None)
     robot: RobotConfig = field(default_factory=RobotConfig, metadata={"help": "changes to the robot's physics"})
     gait: GaitDesign = field(default_factory=GaitDesign, metadata={"help": "the crawl's fixed swing order and sway"})
     terrain: Terrain = field(default_factory=Terrain, metadata={"help": "the ground: flat, or bumps (a height field)"})
@@ -76,6 +80,9 @@ class SimulatorConfig:
         if self.control_limit is not None:
             object.__setattr__(self, "control_limit", number(
                 "control_limit", self.control_limit, 0.0, meaning="a non-negative share of the range or None"))
+        if self.crawl_limit is not None:
+            object.__setattr__(self, "crawl_limit", number(
+                "crawl_limit", self.crawl_limit, 0.0, 1.0, above=True, meaning="a share of the trial in (0, 1] or None"))
         if not isinstance(self.robot, RobotConfig) or not isinstance(self.gait, GaitDesign) \
                 or not isinstance(self.terrain, Terrain):
             raise TypeError(f"robot, gait and terrain must be a RobotConfig, a GaitDesign and a Terrain, got "
@@ -110,11 +117,13 @@ class Recording:
 class Outcome:
     """What a batch of trials did; each field is an array with one entry per trial."""
 
-    distance: np.ndarray  # along the torso's initial heading, up to the fall if it fell [m]
+    distance: np.ndarray  # along the torso's initial heading, up to the fall if it fell (or the crawl's end) [m]
     speed_mm_s: np.ndarray  # distance / full duration [mm/s]: the thesis's score; a fall keeps what it made
     leg_lengths_per_s: np.ndarray  # the same speed in leg lengths per second
     fell: np.ndarray  # the fall test (robot.has_fallen) held at some step, or the simulation diverged
     fall_time: np.ndarray  # seconds into the trial of the first fallen step; NaN if it did not fall
+    crawl_end_time: np.ndarray  # seconds into the trial where it stopped counting as a crawl (the simulator's
+    # crawl_limit), so its score ends there; NaN if it kept the crawl, fell first or no limit was set
     airborne_fraction: np.ndarray  # fraction of time with two or more feet off the ground
     heading_drift: np.ndarray  # change of the torso's heading over the trial [deg], left positive
     diverged: np.ndarray  # the integrator blew up (reported as a fall, with a warning)
@@ -413,17 +422,23 @@ class Simulator:
         fallen = robot.has_fallen(position[..., 2], robot.torso_up_z(quaternion)) | broken
         fell = fallen.any(axis=1)
         first = np.where(fell, fallen.argmax(axis=1), steps - 1)
-        last_good = np.where(broken[np.arange(len(first)), first], np.maximum(first - 1, 0), first)
-        heading0 = robot.torso_heading(quaternion[:, 0])
-        forward = np.stack([np.cos(heading0), np.sin(heading0)], axis=-1)
-        end = position[np.arange(len(first)), last_good, :2]
-        distance = np.einsum("ij,ij->i", end - position[:, 0, :2], forward)
         ground = np.empty(toes.shape[:-1])  # the ground's height under each toe, on each trial's own ground
         for k in np.unique(grounds):
             mine = grounds == k
             ground[mine] = self._grounds[k].ground_height(toes[mine, ..., 0], toes[mine, ..., 1])
         rise = toes[..., 2] - ground - TOE_RADIUS  # (P, T, 4)
         airborne = (rise > AIR_GAP).sum(axis=-1) >= 2
+        left_crawl = np.zeros(len(first), dtype=bool)
+        if self.config.crawl_limit is not None:
+            over = np.cumsum(airborne, axis=1) >= self.config.crawl_limit * steps
+            left_crawl = over.any(axis=1) & (over.argmax(axis=1) < first)
+            first = np.where(left_crawl, over.argmax(axis=1), first)
+            fell &= ~left_crawl  # a fall after the trial ended is not the trial's
+        last_good = np.where(broken[np.arange(len(first)), first], np.maximum(first - 1, 0), first)
+        heading0 = robot.torso_heading(quaternion[:, 0])
+        forward = np.stack([np.cos(heading0), np.sin(heading0)], axis=-1)
+        end = position[np.arange(len(first)), last_good, :2]
+        distance = np.einsum("ij,ij->i", end - position[:, 0, :2], forward)
         within = np.arange(steps)[None, :] <= first[:, None]
         heading_end = robot.torso_heading(quaternion[np.arange(len(first)), last_good])
         drift = np.rad2deg((heading_end - heading0 + np.pi) % (2 * np.pi) - np.pi)
@@ -432,6 +447,7 @@ class Simulator:
         return Outcome(
             distance=distance, speed_mm_s=1000.0 * speed, leg_lengths_per_s=speed / robot.LEG_LENGTH, fell=fell,
             fall_time=np.where(fell, first * self.timestep, np.nan),
+            crawl_end_time=np.where(left_crawl, first * self.timestep, np.nan),
             airborne_fraction=(airborne & within).sum(axis=1) / within.sum(axis=1), heading_drift=drift,
             diverged=diverged, ik_clipped=plan.ik_clipped, reach_excess=plan.demands.reach_excess,
             control_excess=plan.demands.control_excess, saturated=saturated, tracking_rms_mm=rms,
