@@ -143,3 +143,23 @@ def test_a_perturbation_still_outside_after_its_redraws_is_left_out_and_counted(
     trace = hill_climbing(nowhere, START, iterations=2, perturbations=4, seed=0, redraws=3)
     assert trace.perturbations_left_out[1:] == [4, 4] and trace.perturbation_scores[1:] == [[], []]
     np.testing.assert_array_equal(trace.policies[-1], START)  # nothing to move to: it stays
+
+
+@pytest.mark.parametrize("learner", ["cma", "tpe", "gp"])
+def test_with_redraws_a_proposing_learner_draws_again_where_it_leaves_the_space_and_does_not_pile_on_its_origin(
+        learner):
+    from quadlearn.learning.gp import gp_turbo
+    from quadlearn.learning.tpe import tpe
+
+    run = {"cma": lambda m, r: cma_es(m, START, trials=300, popsize=10, seed=0, redraws=r),
+           "tpe": lambda m, r: tpe(m, START, trials=300, seed=0, redraws=r),
+           "gp": lambda m, r: gp_turbo(m, START, trials=300, seed=0, redraws=r)}[learner]
+    piled = {}
+    for redraws in (0, 20):
+        recorder = Recorder()
+        trace = run(recorder.model, redraws)
+        assert plane_demands(recorder.all_evaluated()).reachable.all()
+        kept = np.concatenate([k for k in trace.perturbation_kept if k])
+        piled[redraws] = (kept == 0).mean()  # proposals moved all the way back onto their origin
+        assert (np.array(trace.policies[-1]) / EPS) @ NORMAL > LIMIT - 1.0  # it found the boundary
+    assert piled[20] < 0.05 < piled[0] and piled[20] < piled[0] / 3

@@ -2,8 +2,9 @@
 
 Coordinates are in epsilon units (x / epsilon, our Table 4.1), so the initial step `sigma0` is a number of
 epsilons in every parameter, and pycma's bound handling keeps every candidate inside the box. Each candidate
-then keeps to the reachable space by the rule of every search (`SearchLoop.keep_inside`), moved back toward the
-policy the search holds, and pycma is told the candidates as evaluated. One generation is
+then keeps to the reachable space by the rule of every search (`SearchLoop.draw_inside`): drawn again from pycma's
+distribution where it leaves the space (`redraws` times at most), else moved back toward the policy the search
+holds; pycma is told the candidates as evaluated. One generation is
 one `evaluate` call, so a whole population is simulated in one rollout batch. pycma draws its samples through a
 seeded `numpy.random.Generator` of our own (its `randn` option), so a run repeats from its seed and runs
 thread-safe beside others; resuming replays the recorded generations' scores through ask/tell, which rebuilds
@@ -54,8 +55,8 @@ def default_popsize(dimensions: int) -> int:
 
 
 def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: int = 0, *, sigma0: float = SIGMA0,
-           noise_handling: bool = False, epsilon=None, lower=None, upper=None, resume: list[dict] | None = None,
-           on_iteration: Callable | None = None) -> SearchTrace:
+           noise_handling: bool = False, epsilon=None, lower=None, upper=None, redraws: int = 0,
+           resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of CMA-ES from `start` with a budget of `trials` evaluations: trials // popsize
     generations, or trials // (popsize + REEVALUATIONS) with `noise_handling`."""
     trials = positive_int("trials", trials)
@@ -67,7 +68,7 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
         raise ValueError(f"trials = {trials} is less than one generation of {generation} trials (popsize = {popsize}"
                          f"{f' + {REEVALUATIONS} re-evaluations' if noise_handling else ''})")
     sigma0 = number("sigma0", sigma0, 0.0, above=True, meaning="a positive number of epsilons")
-    search = SearchLoop(model, start, trials // generation, popsize, seed, epsilon, lower, upper)
+    search = SearchLoop(model, start, trials // generation, popsize, seed, epsilon, lower, upper, redraws)
     trace = SearchTrace("cma_es", search.settings(sigma0=sigma0, seed=seed, noise_handling=noise_handling))
     es = cma.CMAEvolutionStrategy(search.start / search.epsilon, sigma0, {
         "popsize": popsize, "bounds": [list(search.lower / search.epsilon), list(search.upper / search.epsilon)],
@@ -78,8 +79,10 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
     again = np.arange(REEVALUATIONS if noise_handling else 0)  # the candidates re-evaluated, of each generation
 
     def ask(held: np.ndarray) -> Candidates:
-        """Return the next generation's candidates (popsize, 6) in parameter units, inside the space."""
-        return search.keep_inside(held, np.array(es.ask()) * search.epsilon)
+        """Return the next generation's candidates (popsize, 6) in parameter units, inside the space (one that
+        leaves it drawn again from pycma's distribution, `redraws` times at most)."""
+        draw = lambda slots: np.array(es.ask() if len(slots) == popsize else es.ask(len(slots))) * search.epsilon
+        return search.draw_inside(held, draw, popsize)
 
     def tell(candidates: np.ndarray, scores) -> None:
         """Tell pycma the candidates' scores; with noise handling, widen its step as their re-scores say."""

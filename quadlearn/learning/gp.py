@@ -7,7 +7,8 @@ maximum likelihood every REFIT generations, starting from the last fit). Proposa
 policy with the highest posterior mean, not the luckiest score), its side `length` shaped by the kernel's
 length-scales. Each generation draws CANDIDATES points in it and takes `batch` of them by Thompson sampling (each
 proposal is the best point of one joint posterior sample), keeps each inside the reachable space by the rule of
-every search (moved back toward the incumbent, `SearchLoop.keep_inside`) and evaluates the whole batch in one
+every search (with `redraws`, each sample takes its best candidate inside the reachable space; one with none
+inside, or every one without redraws, is moved back toward the incumbent, `SearchLoop.keep_inside`) and evaluates the whole batch in one
 `evaluate` call (one rollout batch). After SUCCESSES generations that improve on the incumbent the region doubles,
 after one that does not it halves, and below MIN_LENGTH it restarts at its first size around the incumbent.
 
@@ -42,13 +43,14 @@ REFIT = 5  # the kernel's hyperparameters are fitted every REFIT generations (fr
 
 
 def gp_turbo(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, epsilon=None, lower=None,
-             upper=None, resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
+             upper=None, redraws: int = 0, resume: list[dict] | None = None,
+             on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of the Gaussian-process learner from `start` with `trials` evaluations, `batch` per
     generation."""
     trials, batch = positive_int("trials", trials), positive_int("batch", batch)
     if trials < batch:
         raise ValueError(f"trials = {trials} is less than one generation of batch = {batch}")
-    search = SearchLoop(model, start, trials // batch, batch, seed, epsilon, lower, upper)
+    search = SearchLoop(model, start, trials // batch, batch, seed, epsilon, lower, upper, redraws)
     trace = SearchTrace("gp_turbo", search.settings(seed=seed))
     low, span = search.lower, search.upper - search.lower
     state = {"x": [], "y": [], "length": LENGTH, "successes": 0, "best": -np.inf, "incumbent": search.start,
@@ -87,11 +89,24 @@ def gp_turbo(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *
         half = np.clip(weights * state["length"] / 2, 0, 0.5)
         lo, hi = np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
         points = lo + (hi - lo) * rng.random((CANDIDATES, len(centre)))
-        if gp is None:
-            chosen = points[:batch]
-        else:
-            chosen = points[np.argmax(_thompson(gp, points, batch, rng), axis=0)]
-        return search.keep_inside(state["incumbent"], low + chosen * span)
+        samples = None if gp is None else _thompson(gp, points, batch, rng)
+        return search.keep_inside(state["incumbent"], low + points[choose(low + points * span, samples)] * span)
+
+    def choose(policies: np.ndarray, samples: np.ndarray | None) -> np.ndarray:
+        """Return the indices of the batch among the candidate `policies`: per posterior sample (a column of
+        `samples`; None: the random points in the order drawn) its best. With `redraws` > 0 (the candidates then
+        stand in for redrawn proposals) that is its best inside the reachable space not taken by an earlier sample
+        (its best not taken, if none is inside; `keep_inside` moves it back)."""
+        if not search.redraws:
+            return np.arange(batch) if samples is None else np.argmax(samples, axis=0)
+        order = (np.tile(np.arange(len(policies))[:, None], (1, batch)) if samples is None
+                 else np.argsort(-samples, axis=0))
+        inside = search.inside(policies)
+        taken: list[int] = []
+        for column in order.T:
+            free = [k for k in column if k not in taken]
+            taken.append(next((k for k in free if inside[k]), free[0]))
+        return np.array(taken)
 
     def tell(policies: np.ndarray, scores) -> None:
         scores = np.asarray(scores, dtype=float)

@@ -51,7 +51,7 @@ def _cma_es(noise_handling: bool) -> Callable:
                              f"2 or more{f' beside its {REEVALUATIONS} re-evaluations' if noise_handling else ''}")
         return cma_es(model, search.start, search.iterations * search.perturbations, popsize, seed,
                       noise_handling=noise_handling, epsilon=search.epsilon, lower=search.lower, upper=search.upper,
-                      resume=resume, on_iteration=on_iteration)
+                      redraws=search.redraws, resume=resume, on_iteration=on_iteration)
     return run
 
 
@@ -61,7 +61,7 @@ def _tpe(model: Model, search: SearchConfig, seed: int, resume=None, on_iteratio
 
     return tpe(model, search.start, search.iterations * search.perturbations, search.perturbations, seed,
                window=search.tpe_window, epsilon=search.epsilon, lower=search.lower, upper=search.upper,
-               resume=resume, on_iteration=on_iteration)
+               redraws=search.redraws, resume=resume, on_iteration=on_iteration)
 
 
 def _gp(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration=None) -> SearchTrace:
@@ -69,8 +69,8 @@ def _gp(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration
     from quadlearn.learning.gp import gp_turbo  # scikit-learn: the "learners" extra
 
     return gp_turbo(model, search.start, search.iterations * search.perturbations, search.perturbations, seed,
-                    epsilon=search.epsilon, lower=search.lower, upper=search.upper, resume=resume,
-                    on_iteration=on_iteration)
+                    epsilon=search.epsilon, lower=search.lower, upper=search.upper, redraws=search.redraws,
+                    resume=resume, on_iteration=on_iteration)
 
 
 LEARNERS = {

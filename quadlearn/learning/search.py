@@ -272,9 +272,7 @@ class SearchLoop:
             if attempt:
                 signs[pending] = self._moves(len(pending), len(policy))
                 redrawn[pending] += 1
-            candidates = policy + signs[pending] * self.epsilon
-            boxed = ((candidates >= self.lower) & (candidates <= self.upper)).all(axis=1)
-            boxed[boxed] = self.model.demands(candidates[boxed]).reachable
+            boxed = self.inside(policy + signs[pending] * self.epsilon)
             inside[pending[boxed]] = True
             pending = pending[~boxed]
             if not len(pending):
@@ -282,6 +280,29 @@ class SearchLoop:
         policies = policy + signs[inside] * self.epsilon
         return Candidates(policies, np.ones(len(policies)), self.model.demands(policies), signs[inside],
                           redraws=redrawn[inside], left_out=int((~inside).sum()))
+
+    def inside(self, policies: np.ndarray) -> np.ndarray:
+        """Return which policies (P, N) lie in the box and the reachable space."""
+        boxed = ((policies >= self.lower) & (policies <= self.upper)).all(axis=1)
+        boxed[boxed] = self.model.demands(policies[boxed]).reachable
+        return boxed
+
+    def draw_inside(self, origin: np.ndarray, draw: Callable[[np.ndarray], np.ndarray], count: int) -> Candidates:
+        """Return `count` proposals drawn by `draw(slots)` (one point (N,) per slot index it is given): with
+        `redraws` > 0 each one that leaves the box or the reachable space is drawn again in its slot, at most
+        `redraws` times (counted per proposal); any still outside, and with `redraws` = 0 every one, is moved back
+        toward `origin` as far as it asks beyond (`keep_inside`). The thesis's moves get the same rule (`perturb`)."""
+        points = np.array(draw(np.arange(count)), dtype=float)
+        redrawn = np.zeros(count, dtype=int)
+        for _ in range(self.redraws):
+            pending = np.flatnonzero(~self.inside(points))
+            if not len(pending):
+                break
+            points[pending] = draw(pending)
+            redrawn[pending] += 1
+        inside = self.keep_inside(origin, points)
+        return Candidates(inside.policies, inside.kept, inside.asked, inside.signs,
+                          redraws=redrawn if self.redraws else inside.redraws)
 
     def keep_inside(self, origin: np.ndarray, candidates: np.ndarray) -> Candidates:
         """Return candidates (C, N) clipped to the box, then moved back toward the reachable `origin` as far as

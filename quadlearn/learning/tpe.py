@@ -3,8 +3,11 @@ interface, beside hill climbing, policy gradient and CMA-ES.
 
 TPE models where good scores lie (a Parzen density of the best trials against one of the rest, all six
 parameters jointly) and proposes where their ratio is highest. Each generation asks `batch` proposals at once
-(the constant liar spreads them), keeps each inside the reachable space by the rule of every search (moved back
-toward the best policy so far, `SearchLoop.keep_inside`), and evaluates the whole batch in one `evaluate` call
+(the constant liar spreads them), keeps each inside the reachable space by the rule of every search (asked again
+where it leaves the space, `redraws` times at most, the one it replaces told the worst score so far so that the
+densities move away from there; else moved back toward the best policy so far, `SearchLoop.draw_inside`; without
+redraws most of TPE's proposals at the space's boundary were moved all the way back, 88% of them in the committed
+learners store), and evaluates the whole batch in one `evaluate` call
 (one rollout batch). optuna is told the points as evaluated: each proposal's trial is closed as failed (it was
 not what was simulated) and its reachable point is added with its score, so the Parzen densities model only
 policies that were simulated. (Telling a proposal outside the space the score of its reachable point, as a first
@@ -37,7 +40,8 @@ WINDOW_BEST = 25  # with a window, the best points kept beside the most recent o
 
 
 def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, startup: int = STARTUP,
-        window: int | None = None, epsilon=None, lower=None, upper=None, resume: list[dict] | None = None,
+        window: int | None = None, epsilon=None, lower=None, upper=None, redraws: int = 0,
+        resume: list[dict] | None = None,
         on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of TPE from `start` with a budget of `trials` evaluations, `batch` per generation (the
     Parzen densities fitted on every point so far, or with a `window` on the most recent and the best)."""
@@ -45,7 +49,7 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
     window = None if window is None else positive_int("window", window)
     if trials < batch:
         raise ValueError(f"trials = {trials} is less than one generation of batch = {batch}")
-    search = SearchLoop(model, start, trials // batch, batch, seed, epsilon, lower, upper)
+    search = SearchLoop(model, start, trials // batch, batch, seed, epsilon, lower, upper, redraws)
     trace = SearchTrace("tpe", search.settings(startup=startup, seed=seed, **({"window": window} if window else {})))
     optuna.logging.set_verbosity(optuna.logging.WARNING)
 
@@ -75,9 +79,16 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
         nonlocal study
         if window is not None and len(seen) > window + WINDOW_BEST:
             study = windowed()
-        asked = [study.ask(space) for _ in range(batch)]
-        proposals = np.array([[trial.params[name] for name in FIELDS] for trial in asked])
-        return search.keep_inside(incumbent["policy"], proposals), asked
+        asked: list = [None] * batch
+
+        def draw(slots: np.ndarray) -> np.ndarray:
+            for slot in slots:  # a proposal asked again replaces its slot's, which left the space: told as the
+                if asked[slot] is not None:  # worst score so far, so that the densities move away from there
+                    study.tell(asked[slot], min(score for _, score in seen))
+                asked[slot] = study.ask(space)
+            return np.array([[asked[slot].params[name] for name in FIELDS] for slot in slots])
+
+        return search.draw_inside(incumbent["policy"], draw, batch), asked
 
     def add(policy: np.ndarray, score: float) -> None:
         """Tell optuna a simulated policy and its score."""
