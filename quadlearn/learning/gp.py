@@ -39,6 +39,7 @@ BEST_KEPT = 32
 LENGTH, MIN_LENGTH, MAX_LENGTH = 0.8, 0.5**5, 1.6  # trust-region side in the unit cube (TuRBO's defaults, fewer halvings)
 SUCCESSES = 3  # improving generations in a row that double the region
 STARTUP = 10  # random points in the first region before the model is used
+CHECKED = 16  # candidates per posterior sample whose reach is checked at a time (with redraws)
 REFIT = 5  # the kernel's hyperparameters are fitted every REFIT generations (from the last ones), else kept
 
 
@@ -101,12 +102,29 @@ def gp_turbo(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *
             return np.arange(batch) if samples is None else np.argmax(samples, axis=0)
         order = (np.tile(np.arange(len(policies))[:, None], (1, batch)) if samples is None
                  else np.argsort(-samples, axis=0))
-        inside = search.inside(policies)
+        inside = np.zeros(len(policies), dtype=bool)
+        checked = np.zeros(len(policies), dtype=bool)
+        for depth in range(CHECKED, len(policies) + CHECKED, CHECKED):  # reach is checked CHECKED ranks at a time
+            ask = np.unique(order[:depth])
+            ask = ask[~checked[ask]]
+            inside[ask], checked[ask] = search.inside(policies[ask]), True
+            taken, settled = _picks(order, inside, checked)
+            if settled:
+                return taken
+        return taken
+
+    def _picks(order: np.ndarray, inside: np.ndarray, checked: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Return each column's first candidate inside, not taken by an earlier column (its first not taken, if
+        none is), and whether every choice is settled (no unchecked candidate ranked before it)."""
         taken: list[int] = []
+        settled = True
         for column in order.T:
             free = [k for k in column if k not in taken]
-            taken.append(next((k for k in free if inside[k]), free[0]))
-        return np.array(taken)
+            first = next((n for n, k in enumerate(free) if not checked[k] or inside[k]), None)
+            if first is not None and not checked[free[first]]:
+                settled = False
+            taken.append(free[first] if first is not None and inside[free[first]] else free[0])
+        return np.array(taken), settled
 
     def tell(policies: np.ndarray, scores) -> None:
         scores = np.asarray(scores, dtype=float)

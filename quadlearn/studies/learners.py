@@ -84,15 +84,15 @@ def learner_rates_table(data: dict) -> pd.DataFrame:
     return frame
 
 
-def proposal_cost(config: Config, learners, iterations: int, seed: int = 0) -> dict:
+def proposal_cost(config: Config, learners, iterations: int, seed: int = 0, demands=None) -> dict:
     """Return, per learner, the wall time [ms] of each of `iterations` iterations spent in the learner's own
-    Python (on an analytic bowl that costs next to nothing to score), and the proposals it made: what a learner
-    adds to the physics per trial, as its history grows."""
+    Python (on an analytic bowl that costs next to nothing to score; its reachable space `demands`, default the
+    whole box), and the proposals it made: what a learner adds to the physics per trial, as its history grows."""
     peak = GaitParams.initial().to_array() + config.search.epsilon * np.array([2, -3, 1, 4, -2, 1])
     eps = np.array(config.search.epsilon)
     rows = {}
     for name in learners:
-        model = FunctionModel(lambda x: -(((x - peak) / eps) ** 2).sum(axis=1))
+        model = FunctionModel(lambda x: -(((x - peak) / eps) ** 2).sum(axis=1), demands)
         trace = LEARNERS[name].run(model, dataclasses.replace(config.search, iterations=iterations), seed)
         rows[name] = {"milliseconds": (1000 * np.diff(trace.seconds)).tolist(), "proposals": trace.new_trials[1:]}
     return {"iterations": iterations, "learners": rows}
