@@ -29,13 +29,6 @@ from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
 from quadlearn.simulation.trial import Simulator, SimulatorConfig, fresh_seeds
 
-
-def best_per_run(grid: pd.DataFrame) -> pd.DataFrame:
-    """Return one row per (algorithm, model, seed): the iteration with the highest held score."""
-    rows = grid.loc[grid.groupby(["algorithm", "model", "seed"]).score.idxmax()]
-    return rows.reset_index(drop=True)
-
-
 # A single-step crawl keeps three feet on the ground: a policy the chapter calls a run's optimum must have two or
 # more feet up less than this share of the time in its re-scoring trials (`rescored_optima` applies it).
 CRAWL_LIMIT = 0.05
@@ -129,20 +122,20 @@ def finished_runs(store: str | Path) -> pd.DataFrame:
 
 def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, dict[str, list]]]:
     """Return, for each store (name -> path), learner and seed, `trials` fresh trials [mm/s] of every finished run's
-    best held policy, on the store's own simulator settings: {store name: {learner: {seed: scores}}}. Each store
-    draws its trial seeds from a stream of its own (`seed` and its name), so adding a store changes no other's
-    trials, and walks every policy on them."""
+    optimum by chapter 5's rule (`rescored_optima`: its best held policy that is a crawl), on the store's own
+    simulator settings: {store name: {learner: {seed: scores}}}. Each store draws its trial seeds from a stream
+    of its own (`seed` and its name), so adding a store changes no other's trials, and walks every optimum on them."""
     result = {}
     for name, store in stores.items():
         rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
-        best = best_per_run(finished_runs(store))
-        if best.empty:
+        grid = finished_runs(store)
+        if grid.empty:
             continue
         with Simulator(store_config(store).simulator) as sim:
-            scores = sim.run(np.repeat(best[list(FIELDS)].to_numpy(), trials, axis=0),
-                             np.tile(fresh_seeds(rng, trials), len(best))).speed_mm_s.reshape(-1, trials)
-        for row, values in zip(best.itertuples(), scores.tolist()):
-            result.setdefault(name, {}).setdefault(row.algorithm, {})[str(row.seed)] = values
+            chosen = rescored_optima(sim, grid, fresh_seeds(rng, trials))
+        for key, values in chosen["reevaluated"].items():
+            learner, _, run_seed = key.split("/")
+            result.setdefault(name, {}).setdefault(learner, {})[run_seed] = values
     return result
 
 

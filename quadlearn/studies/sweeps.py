@@ -48,7 +48,7 @@ def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
 
 
 def _trials(context: Context, trials: int, seed: int) -> dict:
-    """Fresh trials of every finished sweep run's best held policy (`store_trials`), by sweep, learner and seed."""
+    """Fresh trials of every finished sweep run's optimum (`store_trials`), by sweep, learner and seed."""
     return store_trials(context.stores("sweeps"), trials, seed)
 
 

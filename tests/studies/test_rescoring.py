@@ -1,3 +1,4 @@
+import zlib
 from types import SimpleNamespace
 
 import numpy as np
@@ -102,3 +103,18 @@ def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_l
     best = best_held_rescored(sim, pd.DataFrame(rows), own)  # each run's best held policy on its own seeds
     assert set(best["optimum_iteration"].values()) == {0} and best["trial_seeds"] == own
     assert best["reevaluated"]["HC1/deterministic/1"] == (100 + np.array(own["HC1/deterministic/1"]) % 7).tolist()
+
+
+def test_a_stores_runs_are_rescored_at_their_optimum_by_chapter_5s_rule(tmp_path):
+    from quadlearn.experiments.config import default_config, override
+    from quadlearn.experiments.grid import run_grid
+    from quadlearn.studies.rescoring import store_trials
+
+    config = override(default_config(), {"grid.learners": ["HC1"], "grid.models": ["deterministic"],
+                                         "grid.seeds": [0], "search.iterations": 2, "simulator.duration": 0.5})
+    run_grid(config, tmp_path / "store", progress=False)
+    scores = store_trials({"s": tmp_path / "store"}, trials=2, seed=3)["s"]["HC1"]["0"]
+    with ql.Simulator(config.simulator) as sim:
+        grid = ql.load_grid(tmp_path / "store")
+        chosen = rescored_optima(sim, grid, fresh_seeds(np.random.default_rng([3, zlib.crc32(b"s")]), 2))
+    assert scores == chosen["reevaluated"]["HC1/deterministic/0"]
