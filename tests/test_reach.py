@@ -163,3 +163,14 @@ def test_with_redraws_a_proposing_learner_draws_again_where_it_leaves_the_space_
         piled[redraws] = (kept == 0).mean()  # proposals moved all the way back onto their origin
         assert (np.array(trace.policies[-1]) / EPS) @ NORMAL > LIMIT - 1.0  # it found the boundary
     assert piled[20] < 0.05 < piled[0] and piled[20] < piled[0] / 3
+
+
+def test_the_gps_reach_checks_a_few_ranks_at_a_time_choose_as_checking_every_candidate(monkeypatch):
+    from quadlearn.learning import gp
+
+    traces = []
+    for checked in (gp.CHECKED, gp.CANDIDATES):
+        monkeypatch.setattr(gp, "CHECKED", checked)
+        traces.append(gp.gp_turbo(Recorder().model, START, trials=150, seed=1, redraws=20))
+    assert traces[0].policies == traces[1].policies
+    assert traces[0].perturbation_scores == traces[1].perturbation_scores
