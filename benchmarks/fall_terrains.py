@@ -15,13 +15,12 @@ import argparse
 
 import numpy as np
 import pandas as pd
+from rerun_space import RERUN_SPACE
 
 from quadlearn.experiments.config import default_config, override
 from quadlearn.simulation.terrain import Terrain, roughness
 from quadlearn.studies.fall_regime import fall_probe, fall_probe_table
 
-NEW_SPACE = {"simulator.control_limit": None, "simulator.gait.sway": None, "simulator.gait.sway_lead": None,
-             "simulator.gait.neutral_reach": None, "search.redraws": 20}
 POLICIES = {"start": (0.63, 1.0, 0.15, 0.11, 0.09, 0.30),
             "the rerun's chapter-5 optimum (a crawl)": (0.58, 1.65, 0.09, 0.29, 0.30, 0.30),
             "a best held HC1 policy (HC1/deterministic/4, not a crawl)": (0.78, 1.8, 0.28, 0.22, 0.23, 0.32)}
@@ -35,7 +34,7 @@ def main() -> None:
     parser.add_argument("--perturbations", type=int, default=32)
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
-    config = override(default_config(), NEW_SPACE)
+    config = override(default_config(), RERUN_SPACE)
     conditions = {name: {f"simulator.terrain.{k}": v for k, v in ground.items()} for name, ground in GROUNDS.items()}
     data = fall_probe(config, {name: np.array(p) for name, p in POLICIES.items()}, args.perturbations, args.seed,
                       conditions)

@@ -15,12 +15,10 @@ from __future__ import annotations
 import argparse
 
 import pandas as pd
+from rerun_space import RERUN_SPACE
 
 from quadlearn.experiments.config import default_config, override
 from quadlearn.simulation.trial import Simulator
-
-RERUN_SPACE = {"simulator.control_limit": None, "simulator.gait.sway": None, "simulator.gait.sway_lead": None,
-               "simulator.gait.neutral_reach": None, "search.redraws": 20}
 from quadlearn.studies.learners import proposal_cost, proposal_cost_table
 
 

@@ -14,12 +14,12 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from rerun_space import RERUN_SPACE
 
 from quadlearn.experiments.config import default_config, override
 from quadlearn.simulation.kinematics import TOE_RADIUS
 from quadlearn.simulation.trial import Simulator
 
-NEW_SPACE = {"simulator.control_limit": None, "simulator.gait.sway": None, "simulator.gait.neutral_reach": None}
 POLICIES = {"start": (0.63, 1.0, 0.15, 0.11, 0.09, 0.30),  # the thesis's hand-tuned start
             "an HC1 optimum of the partial rerun grid": (0.74, 1.775, 0.29, 0.22, 0.22, 0.40),
             "between them": (0.70, 1.4, 0.25, 0.18, 0.16, 0.36), "the start, lift 0.10": (0.63, 1.0, 0.10, 0.11, 0.09, 0.30)}
@@ -27,7 +27,7 @@ LEADS = (None, 0.0625, 0.09, 0.125, 0.25)
 
 
 def run(overrides: dict, seeds: np.ndarray):
-    config = override(default_config(), NEW_SPACE | overrides | {"simulator.duration": 10.0})
+    config = override(default_config(), RERUN_SPACE | overrides | {"simulator.duration": 10.0})
     policies = np.array(list(POLICIES.values()))
     with Simulator(config.simulator) as sim:
         out = sim.run(np.repeat(policies, len(seeds), axis=0), np.tile(seeds, len(policies)), record=True)

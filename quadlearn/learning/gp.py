@@ -8,14 +8,14 @@ policy with the highest posterior mean, not the luckiest score), its side `lengt
 length-scales. Each generation draws CANDIDATES points in it and takes `batch` of them by Thompson sampling (each
 proposal is the best point of one joint posterior sample), keeps each inside the reachable space by the rule of
 every search (with `redraws`, each sample takes its best candidate inside the reachable space; one with none
-inside, or every one without redraws, is moved back toward the incumbent, `SearchLoop.keep_inside`) and evaluates the whole batch in one
-`evaluate` call (one rollout batch). After SUCCESSES generations that improve on the incumbent the region doubles,
+inside, or every one without redraws, is moved back toward the incumbent, `SearchLoop.keep_inside`) and
+evaluates the whole batch in one `evaluate` call (one rollout batch). After SUCCESSES generations that improve on the incumbent the region doubles,
 after one that does not it halves, and below MIN_LENGTH it restarts at its first size around the incumbent.
 
 Its own cost stays below a trial's: the model is fitted on the WINDOW most recent points and the best ones, on
 one BLAS thread (matrices of a hundred points gain nothing from more, and a second thread fights the rollout's
-for the cores; `figures/learners_cost_per_proposal.md` measures it). A run repeats from its seed (numpy and scikit-learn draw from
-it), and resuming replays the recorded generations' scores, which rebuilds the same model and region.
+for the cores; `figures/learners_cost_per_proposal.md` measures it). A run repeats from its seed (numpy and
+scikit-learn draw from it), and resuming replays the recorded generations' scores, which rebuilds the same model and region.
 """
 
 from __future__ import annotations

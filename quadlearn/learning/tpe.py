@@ -6,9 +6,8 @@ parameters jointly) and proposes where their ratio is highest. Each generation a
 (the constant liar spreads them), keeps each inside the reachable space by the rule of every search (asked again
 where it leaves the space, `redraws` times at most, the one it replaces told the worst score so far so that the
 densities move away from there; else moved back toward the best policy so far, `SearchLoop.draw_inside`; without
-redraws most of TPE's proposals at the space's boundary were moved all the way back, 88% of them in the committed
-learners store), and evaluates the whole batch in one `evaluate` call
-(one rollout batch). optuna is told the points as evaluated: each proposal's trial is closed as failed (it was
+redraws, once the best policy lies on the space's boundary, most proposals are moved all the way back onto it),
+and evaluates the whole batch in one `evaluate` call (one rollout batch). optuna is told the points as evaluated: each proposal's trial is closed as failed (it was
 not what was simulated) and its reachable point is added with its score, so the Parzen densities model only
 policies that were simulated. (Telling a proposal outside the space the score of its reachable point, as a first
 version did, made the whole box look as good as the best policy so far.) The start is told first, with its
@@ -41,8 +40,7 @@ WINDOW_BEST = 25  # with a window, the best points kept beside the most recent o
 
 def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, startup: int = STARTUP,
         window: int | None = None, epsilon=None, lower=None, upper=None, redraws: int = 0,
-        resume: list[dict] | None = None,
-        on_iteration: Callable | None = None) -> SearchTrace:
+        resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of TPE from `start` with a budget of `trials` evaluations, `batch` per generation (the
     Parzen densities fitted on every point so far, or with a `window` on the most recent and the best)."""
     trials, batch, startup = positive_int("trials", trials), positive_int("batch", batch), positive_int("startup", startup)

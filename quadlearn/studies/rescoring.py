@@ -39,6 +39,12 @@ def run_key(row) -> str:
     return f"{row.algorithm}/{row.model}/{row.seed}"
 
 
+def _by_run(grid: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """Return the grid's runs by run key "<learner>/<model>/<seed>", each indexed by iteration."""
+    return {f"{a}/{m}/{s}": run.set_axis(run.iteration.to_numpy(), axis=0)
+            for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
+
+
 def _ranked(run: pd.DataFrame) -> list[int]:
     """Return a run's iterations in descending held score, one per distinct policy (the first time it was held)."""
     distinct = run.sort_values("iteration").drop_duplicates(list(FIELDS))
@@ -69,16 +75,15 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl
 
     A run still looking re-scores its next ranks in one batch, twice as many each round (1, 2, 4, ...): the choice
     is the one rank by rank would make (a policy's trials do not depend on its batch), in a few rollout calls."""
-    runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
+    runs = _by_run(grid)
     ranked = {key: _ranked(run) for key, run in runs.items()}
-    policies_of = {key: run.set_index("iteration")[list(FIELDS)] for key, run in runs.items()}
     chosen, passed_over = {}, {}
     per_run = {name: {} for name in (*RECORDED, "trial_seeds")}
     common, trials = np.asarray(seeds), len(seeds)  # every run's optimum is walked on these seeds
     walked, block = dict.fromkeys(runs, 0), 1
     while pending := [key for key in runs if key not in chosen]:
         batch = [(key, iteration) for key in pending for iteration in ranked[key][walked[key]:walked[key] + block]]
-        policies = np.array([policies_of[key].loc[iteration].to_numpy(float) for key, iteration in batch])
+        policies = np.array([runs[key].loc[iteration, list(FIELDS)].to_numpy(float) for key, iteration in batch])
         seeds = np.tile(common, len(batch))
         out = sim.run(np.repeat(policies, trials, axis=0), seeds)
         for k, (key, iteration) in enumerate(batch):
@@ -101,10 +106,10 @@ def best_held_rescored(sim: Simulator, grid: pd.DataFrame, seeds: dict[str, list
     """Return every run's best held policy, crawl or not (the first that `rescored_optima` considers), re-scored on
     that run's `seeds` (by run key, as a `rescored_optima` result records them, so the two pair trial by trial):
     "optimum_iteration" and the RECORDED fields, by run."""
-    runs = {f"{a}/{m}/{s}": run for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
+    runs = _by_run(grid)
     best = {key: _ranked(run)[0] for key, run in runs.items()}
     keys, trials = list(runs), len(seeds[next(iter(runs))])
-    policies = np.array([runs[key].set_index("iteration").loc[best[key], list(FIELDS)].to_numpy(float) for key in keys])
+    policies = np.array([runs[key].loc[best[key], list(FIELDS)].to_numpy(float) for key in keys])
     flat = np.concatenate([np.asarray(seeds[key]) for key in keys])
     out = sim.run(np.repeat(policies, trials, axis=0), flat)
     result = {"optimum_iteration": best}

@@ -48,8 +48,8 @@ MODEL = "nondeterministic"  # a robot's trials are never repeated noise
 STARTS = {"start": "the hand-tuned start", "simulation": "the simulation's optimum at the proxy's speed"}
 STORES = {"start": "from_start", "simulation": "from_simulation"}
 # A move the redraws cannot bring inside the reachable space is left out, so an iteration may simulate fewer trials
-# than its probe (hill climbing from the simulation's optimum on the proxy: 186-200 trials in 20 iterations); the
-# runs are sized for this many trials more than the largest budget, so that every one spends it.
+# than its probe (hill climbing from the simulation's optimum on the proxy fell short of the largest budget in
+# the iterations that would otherwise spend it); the runs are sized for this many trials more than the largest budget, so that every one spends it.
 SPARE_TRIALS = 20
 REFERENCE = "simulation's optimum"  # what every pick is measured against: the transfer without learning
 

@@ -105,16 +105,24 @@ def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_l
     assert best["reevaluated"]["HC1/deterministic/1"] == (100 + np.array(own["HC1/deterministic/1"]) % 7).tolist()
 
 
-def test_a_stores_runs_are_rescored_at_their_optimum_by_chapter_5s_rule(tmp_path):
+def test_a_stores_runs_are_rescored_at_their_optimum_by_chapter_5s_rule(tmp_path, monkeypatch):
+    from functools import partial
+
     from quadlearn.experiments.config import default_config, override
     from quadlearn.experiments.grid import run_grid
-    from quadlearn.studies.rescoring import store_trials
+    from quadlearn.studies import rescoring
 
     config = override(default_config(), {"grid.learners": ["HC1"], "grid.models": ["deterministic"],
-                                         "grid.seeds": [0], "search.iterations": 2, "simulator.duration": 0.5})
+                                         "grid.seeds": [0], "search.iterations": 3, "simulator.duration": 0.5})
     run_grid(config, tmp_path / "store", progress=False)
-    scores = store_trials({"s": tmp_path / "store"}, trials=2, seed=3)["s"]["HC1"]["0"]
+    grid = ql.load_grid(tmp_path / "store")
+    assert grid.drop_duplicates(list(FIELDS)).score.nunique() > 1  # the run held more than one policy
+    # a rule under which no policy is a crawl takes each run's last ranked policy, not its best held one
+    nothing_crawls = partial(rescored_optima, crawl_limit=-1.0)
+    monkeypatch.setattr(rescoring, "rescored_optima", nothing_crawls)
+    scores = rescoring.store_trials({"s": tmp_path / "store"}, trials=2, seed=3)["s"]["HC1"]["0"]
+    seeds = fresh_seeds(np.random.default_rng([3, zlib.crc32(b"s")]), 2)
     with ql.Simulator(config.simulator) as sim:
-        grid = ql.load_grid(tmp_path / "store")
-        chosen = rescored_optima(sim, grid, fresh_seeds(np.random.default_rng([3, zlib.crc32(b"s")]), 2))
-    assert scores == chosen["reevaluated"]["HC1/deterministic/0"]
+        chosen = nothing_crawls(sim, grid, seeds)
+        best = rescoring.best_held_rescored(sim, grid, chosen["trial_seeds"])
+    assert scores == chosen["reevaluated"]["HC1/deterministic/0"] != best["reevaluated"]["HC1/deterministic/0"]
