@@ -6,15 +6,13 @@ parameter, kept inside the reachable space) and walked once each.
 
 None of the conditions on our splayed legs makes 5% fall. `FALL_REGIME` does: an Aibo-like narrow track (the
 feet at most 14 cm outside the hips, as the Aibo's legs stand under its body) on 30 cm bumps, searched from a
-slow narrow gait (`narrow_start`: its shoulder lowered until the space reaches it). The study runs Hill Climbing 1 and Policy Gradient 1 there, on the deterministic model, 10 seeds,
-into a store of its own, then re-scores their best policies and curves; its probe is the search for the regime.
+slow narrow gait (`narrow_start`: its shoulder moved until the space reaches it). The study runs Hill Climbing 1
+and Policy Gradient 1 there, on the deterministic model, 10 seeds, into a store of its own, then re-scores their best policies and curves; its probe is the search for the regime.
 
     python -m quadlearn run fall_regime      # run (or resume) into figures/data/fall_regime, then measure
 """
 
 from __future__ import annotations
-
-from functools import lru_cache
 
 import numpy as np
 import pandas as pd
@@ -25,9 +23,10 @@ from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.search import SearchLoop
 from quadlearn.reporting.decisions import Group
 from quadlearn.simulation.gait import GaitParams
-from quadlearn.simulation.trial import Simulator, SimulatorConfig, fresh_seeds
+from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Context, Measurement, Study, register
 from quadlearn.studies.rescoring import best_policy, finished_traces, rescore_curves, store_trials
+from quadlearn.studies.space import reachable_start
 
 FALL_REGIME_SHARE = 0.05  # the share of perturbation trials that must fall for a condition to be a fall regime
 CONDITIONS = {
@@ -56,28 +55,15 @@ NARROW_START = (0.70, 0.6, 0.15, 0.13, -0.10, 0.14)  # a slow gait on a narrow t
 FALL_REGIME = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.30,
                "search.upper": [*GaitParams.UPPER.to_array()[:-1].tolist(), 0.14],
                "grid.learners": ["HC1", "PG1"], "grid.models": ["deterministic"], "grid.seeds": list(range(10))}
-LOWERING = 0.01  # [m] the narrow start's shoulder comes down in these steps until the space reaches it
 STORE = "fall regime"  # the store's name in the re-scored trials
 MEASURES = ("best", "tilt", "tilt by chance")
 
 
 def narrow_start(config: Config) -> list[float]:
-    """Return NARROW_START with its shoulder height lowered in LOWERING steps until its targets are reachable in the
-    config's space (a derived sway and neutral point can put narrow feet out of reach at 0.70 m; the gait's other
-    parameters stay)."""
+    """Return NARROW_START with its shoulder height moved until its targets are reachable in the config's space
+    (`space.reachable_start`: a derived sway and neutral point can put narrow feet out of reach at 0.70 m)."""
     ground = {name: value for name, value in FALL_REGIME.items() if name.startswith("simulator.")}
-    return list(_reachable_narrow_start(override(config, ground).simulator))
-
-
-@lru_cache(maxsize=4)
-def _reachable_narrow_start(simulator: SimulatorConfig) -> tuple[float, ...]:
-    start = np.array(NARROW_START)
-    with Simulator(simulator) as sim:
-        while not sim.demands(start[None]).reachable[0]:
-            start[0] = round(start[0] - LOWERING, 6)
-            if start[0] < GaitParams.LOWER.shoulder_height:
-                raise ValueError("no shoulder height makes the narrow start reachable in this space")
-    return tuple(start.tolist())
+    return list(reachable_start(override(config, ground).simulator, NARROW_START))
 
 
 def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: int = 32, seed: int = 0,

@@ -6,12 +6,16 @@ limit ends it, and the scan keeps how far the feed-forward asks beyond the contr
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import pandas as pd
 
 from quadlearn.simulation.gait import BOUND_REASONS, ENCLOSES, FIELDS, UNITS, GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
-from quadlearn.simulation.trial import Simulator, fresh_seeds
+from quadlearn.simulation.trial import Simulator, SimulatorConfig, fresh_seeds
+
+SHOULDER_STEP = 0.01  # [m]: a start that the space does not reach has its shoulder height moved in these steps
 
 
 def limits_study(sim: Simulator, policies: dict[str, np.ndarray], points: int = 81) -> dict:
@@ -170,3 +174,24 @@ def tracking_table(data: dict, bins: int = 5) -> pd.DataFrame:
                      "tracking RMS, median [mm]": part.tracking_rms_mm.median(),
                      "tracking RMS, 95th percentile [mm]": part.tracking_rms_mm.quantile(0.95)})
     return pd.DataFrame(rows)
+
+
+@lru_cache(maxsize=8)
+def reachable_start(simulator: SimulatorConfig, start: tuple[float, ...]) -> tuple[float, ...]:
+    """Return `start` if its targets are reachable under `simulator`, else with its shoulder height moved in
+    SHOULDER_STEP steps, the way whose first step asks less beyond the legs' reach, until they are (the other
+    parameters stay); raise ValueError if the box's shoulder range ends first."""
+    policy = np.array(start, dtype=float)
+    low, high = GaitParams.LOWER.shoulder_height, GaitParams.UPPER.shoulder_height
+    with Simulator(simulator) as sim:
+        if sim.demands(policy[None]).reachable[0]:
+            return tuple(start)
+        steps = policy[0] + np.array([-SHOULDER_STEP, SHOULDER_STEP])
+        asked = sim.demands(np.column_stack([steps, np.repeat(policy[None, 1:], 2, axis=0)])).reach_excess
+        step = SHOULDER_STEP if asked[1] < asked[0] else -SHOULDER_STEP
+        while not sim.demands(policy[None]).reachable[0]:
+            policy[0] = round(policy[0] + step, 6)
+            if not low <= policy[0] <= high:
+                raise ValueError(f"no shoulder height in [{low}, {high}] makes the start {list(start)} reachable "
+                                 f"in this space")
+    return tuple(policy.tolist())

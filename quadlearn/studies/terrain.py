@@ -40,12 +40,14 @@ from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Context, Measurement, Study, register
 from quadlearn.studies.rescoring import CRAWL_LIMIT, finished_runs, finished_traces, optima, rescored_optima
 from quadlearn.studies.search_analysis import falls_during_search
+from quadlearn.studies.space import reachable_start
 
 BUMP_HEIGHTS = (0.05, 0.10, 0.15, 0.20, 0.25)  # [m]: 0.07 to 0.36 leg lengths
 TRAINING_BUMPS = Terrain("bumps", height=0.15, variants=16, seed=0)  # 0.21 leg lengths, issue 12's target height
 HELD_OUT_SEED = 1000  # evaluation fields start at this seed: none of them is a training field
 _BUMPS = {"simulator.terrain": TRAINING_BUMPS}
-_TROT = {"simulator.gait": TROT}
+# the trot by its own settings, so that a config's other gait settings (its neutral point, its sway lead) stay
+_TROT = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
 OBSTACLE_DISTANCE = 1.0  # [m] from the start to the near face
 TRAINING_STEP = Terrain("step", height=0.12, distance=OBSTACLE_DISTANCE)  # 0.17 leg lengths
 _STEP = {"simulator.terrain": TRAINING_STEP}
@@ -415,7 +417,15 @@ TERRAIN_RULES = (
 
 
 def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
-    return {STORE_NAMES[name]: (override(config, changes),) for name, changes in ROUGH_GRIDS.items()}
+    return {STORE_NAMES[name]: (_from_a_reachable_start(override(config, changes)),)
+            for name, changes in ROUGH_GRIDS.items()}
+
+
+def _from_a_reachable_start(config: Config) -> Config:
+    """Return `config` searching from its start with the shoulder moved as far as its gait's space needs
+    (`space.reachable_start`: the trot, swinging two legs at once, reaches less of the crawl's start)."""
+    start = reachable_start(config.simulator, tuple(config.search.start))
+    return override(config, {"search.start": list(start)})
 
 
 def rough_stores(stores: dict[str, Path]) -> dict[str, Path]:

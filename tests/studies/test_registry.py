@@ -79,6 +79,24 @@ def test_the_fall_regimes_narrow_start_is_lowered_only_as_far_as_the_space_needs
     assert lowered[0] < fall_regime.NARROW_START[0] and lowered[1:] == list(fall_regime.NARROW_START[1:])
 
 
+def test_the_trots_grids_start_with_the_shoulder_raised_only_where_the_space_needs_it():
+    from quadlearn.studies.space import reachable_start
+
+    earlier = registry.base_config("full")
+    derived = registry.base_config("full", {"simulator.control_limit": None, "simulator.gait.sway": None,
+                                            "simulator.gait.sway_lead": None, "simulator.gait.neutral_reach": None})
+    for config, raised in ((earlier, 0.0), (derived, 0.01)):
+        starts = {name: parts[0].search.start for name, parts in STUDIES["terrain"].configs(config).items()}
+        assert starts["crawl_on_bumps"] == config.search.start
+        trot = starts["trot_on_flat"]
+        assert trot[0] == pytest.approx(config.search.start[0] + raised) and trot[1:] == config.search.start[1:]
+        assert starts["trot_on_bumps"] == trot
+    trot = STUDIES["terrain"].configs(derived)["trot_on_flat"][0]
+    assert trot.simulator.gait.neutral_reach is None  # the config's own gait settings stay under the trot's
+    with pytest.raises(ValueError, match="no shoulder height"):
+        reachable_start(trot.simulator, (0.63, 1.0, 0.15, 0.11, 0.40, 0.3))  # a stride no shoulder height reaches
+
+
 def test_run_measure_makes_only_the_named_measurements_and_refuses_an_unknown_one(tmp_path, capsys):
     flags = ["--data", str(tmp_path), "--profile", "quick", "--no-progress", "--grid.learners", "HC1",
              "--grid.models", "deterministic", "--simulator.duration", "0.5"]
