@@ -82,10 +82,10 @@ def test_the_fall_regimes_narrow_start_is_lowered_only_as_far_as_the_space_needs
 def test_the_trots_grids_start_with_the_shoulder_raised_only_where_the_space_needs_it():
     from quadlearn.studies.space import reachable_start
 
-    earlier = registry.base_config("full")
+    hand_set = registry.base_config("full", {"simulator.control_limit": None, "simulator.gait.neutral_reach": 0.3})
     derived = registry.base_config("full", {"simulator.control_limit": None, "simulator.gait.sway": None,
                                             "simulator.gait.sway_lead": None, "simulator.gait.neutral_reach": None})
-    for config, raised in ((earlier, 0.0), (derived, 0.01)):
+    for config, raised in ((hand_set, 0.0), (derived, 0.01)):  # the trot reaches the start at the hand-set point
         starts = {name: parts[0].search.start for name, parts in STUDIES["terrain"].configs(config).items()}
         assert starts["crawl_on_bumps"] == config.search.start
         trot = starts["trot_on_flat"]
