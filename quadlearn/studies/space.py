@@ -184,14 +184,14 @@ def reachable_start(simulator: SimulatorConfig, start: tuple[float, ...]) -> tup
     policy = np.array(start, dtype=float)
     low, high = GaitParams.LOWER.shoulder_height, GaitParams.UPPER.shoulder_height
     with Simulator(simulator) as sim:
-        if sim.demands(policy[None]).reachable[0]:
-            return tuple(start)
-        steps = policy[0] + np.array([-SHOULDER_STEP, SHOULDER_STEP])
-        asked = sim.demands(np.column_stack([steps, np.repeat(policy[None, 1:], 2, axis=0)])).reach_excess
-        step = SHOULDER_STEP if asked[1] < asked[0] else -SHOULDER_STEP
-        while not sim.demands(policy[None]).reachable[0]:
+        moved = policy + np.outer([0, -SHOULDER_STEP, SHOULDER_STEP], np.eye(len(policy))[0])
+        demands = sim.demands(moved)  # the start, one step down and one step up
+        step = SHOULDER_STEP if demands.reach_excess[2] < demands.reach_excess[1] else -SHOULDER_STEP
+        reachable = demands.reachable[0]
+        while not reachable:
             policy[0] = round(policy[0] + step, 6)
             if not low <= policy[0] <= high:
                 raise ValueError(f"no shoulder height in [{low}, {high}] makes the start {list(start)} reachable "
                                  f"in this space")
+            reachable = sim.demands(policy[None]).reachable[0]
     return tuple(policy.tolist())
