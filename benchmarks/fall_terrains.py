@@ -15,9 +15,8 @@ import argparse
 
 import numpy as np
 import pandas as pd
-from rerun_space import RERUN_SPACE
 
-from quadlearn.experiments.config import default_config, override
+from quadlearn.experiments.config import default_config
 from quadlearn.simulation.terrain import Terrain, roughness
 from quadlearn.studies.fall_regime import fall_probe, fall_probe_table
 
@@ -34,7 +33,7 @@ def main() -> None:
     parser.add_argument("--perturbations", type=int, default=32)
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
-    config = override(default_config(), RERUN_SPACE)
+    config = default_config()
     conditions = {name: {f"simulator.terrain.{k}": v for k, v in ground.items()} for name, ground in GROUNDS.items()}
     data = fall_probe(config, {name: np.array(p) for name, p in POLICIES.items()}, args.perturbations, args.seed,
                       conditions)

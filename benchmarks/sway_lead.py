@@ -1,5 +1,5 @@
 """What the sway's lead does to the feet's lift and to crossing a step, in the space where the dynamics set the
-optimum (runs/README.md's settings), blind and terrain-aware.
+optimum (the defaults), blind and terrain-aware.
 
     python benchmarks/sway_lead.py [--seeds 6]
 
@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from rerun_space import RERUN_SPACE
 
 from quadlearn.experiments.config import default_config, override
 from quadlearn.simulation.kinematics import TOE_RADIUS
@@ -27,7 +26,7 @@ LEADS = (None, 0.0625, 0.09, 0.125, 0.25)
 
 
 def run(overrides: dict, seeds: np.ndarray):
-    config = override(default_config(), RERUN_SPACE | overrides | {"simulator.duration": 10.0})
+    config = override(default_config(), overrides | {"simulator.duration": 10.0})
     policies = np.array(list(POLICIES.values()))
     with Simulator(config.simulator) as sim:
         out = sim.run(np.repeat(policies, len(seeds), axis=0), np.tile(seeds, len(policies)), record=True)

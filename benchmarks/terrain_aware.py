@@ -5,8 +5,7 @@ with a bare mujoco.rollout of the blind crawl's trials on flat ground as the yar
     python benchmarks/terrain_aware.py [--policies 64] [--repeats 3] [--height 0.12]
 
 The policies are distinct walking gaits near the start (throughput.distinct_policies); each design and ground gets
-its own Simulator (the space of issue "Chapter 5 where the dynamics set the optimum": soft control limits, derived
-sway and neutral point). Prints each one's best round, its median ratio to the bare rollout over the rounds and,
+its own Simulator (the default space: soft control limits, derived sway and neutral point). Prints each one's best round, its median ratio to the bare rollout over the rounds and,
 on the step, the share of trials whose torso got `quadlearn.studies.terrain.PAST` beyond the step's face in the
 ten-second trial.
 """
@@ -21,15 +20,13 @@ from throughput import bare_rollout, distinct_policies, round_times
 import quadlearn as ql
 from quadlearn.studies.terrain import PAST
 
-SPACE = {"control_limit": None}
-DESIGN = {"sway": None, "sway_lead": None, "neutral_reach": None}
 DESIGNS = {"blind": {}, "terrain-aware, open loop": {"terrain_aware": True, "replan_every": None},
            "terrain-aware, replanned": {"terrain_aware": True}}
 
 
 def simulator(design: dict, terrain: ql.Terrain) -> ql.Simulator:
     """Return a simulator of the new space with a gait design's changes, on `terrain`."""
-    return ql.Simulator(ql.SimulatorConfig(**SPACE, gait=ql.GaitDesign(**DESIGN, **design), terrain=terrain))
+    return ql.Simulator(ql.SimulatorConfig(gait=ql.GaitDesign(**design), terrain=terrain))
 
 
 def main() -> None:

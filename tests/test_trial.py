@@ -8,10 +8,9 @@ from quadlearn.simulation import gait, kinematics, robot, trial
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
 
-# Tall, fast, no fore step, feet barely lifted: on the edge of stability, it falls on some noise seeds.
-# A low crouch on a narrow stance (unreachable, so only a Simulator runs it): the torso sinks onto its legs.
-UNSTABLE = GaitParams(shoulder_height=0.355, speed=1.007, lift_height=0.117, fore_step=0.197, aft_step=-0.113,
-                      leg_width=0.094)
+# A low crouch at twice the start's cycle rate on the narrowest stance, its feet stepping back behind the hips:
+# reachable, and it tips over within a few seconds.
+UNSTABLE = GaitParams(shoulder_height=0.55, speed=2.0, lift_height=0.1, fore_step=0.1, aft_step=-0.1, leg_width=0.0)
 
 
 def test_same_seed_gives_bit_identical_outcomes(short_sim):

@@ -54,7 +54,7 @@ class SearchConfig:
     repeats: int = setting(3, "evaluations per policy for policy gradient (Kohl's recommended 3)")
     tpe_window: int | None = setting(None, "TPE fits on its most recent points and its best ones only (None: on every "
                                            "point so far, whose cost grows with the run)", before=None)
-    redraws: int = setting(0, "times a perturbation that leaves the space is drawn again (the thesis's moves); 0: "
+    redraws: int = setting(20, "times a perturbation that leaves the space is drawn again (the thesis's moves); 0: "
                               "it is cut back along its move to the space's boundary instead (the earlier rule)",
                       before=0)
     start: tuple[float, ...] = setting(

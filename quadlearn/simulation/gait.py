@@ -58,18 +58,18 @@ class GaitDesign:
     swing_order: tuple[str, ...] = setting(
         ("back_left", "front_left", "back_right", "front_right"), "one per quarter cycle")
     sway: float | None = setting(
-        0.15, "sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m] (None: "
+        None, "sideways sway of the body, sinusoidal at the cycle rate, away from the swinging side [m] (None: "
               "LEAN_SHARE of the way from the hips' centre line to the feet's, per policy; 0 for a gait that swings "
               "legs together)")
     sway_lead: float | None = setting(
-        0.125, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; None: "
+        None, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; None: "
                "the body leans furthest from a side midway through that side's swings)")
     # Above this commanded sideways acceleration the sway rocks stance feet off the ground (a crawl keeps three
     # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
     sway_acceleration: float | None = setting(
         5.0, "cap on the sway's commanded sideways acceleration [m/s^2] (None: no cap)")
     neutral_reach: float | None = setting(
-        NEUTRAL_REACH, "the neutral foot point's distance ahead of a front hip (behind a rear hip) [m] (None: the "
+        None, "the neutral foot point's distance ahead of a front hip (behind a rear hip) [m] (None: the "
                        "middle of the leg's reachable stride at the stance height and width, per policy)",
         before=NEUTRAL_REACH)
     terrain_aware: bool = setting(
@@ -165,7 +165,7 @@ class GaitDesign:
 DESIGN = GaitDesign()  # the crawl this project uses
 # The diagonal trot: front-left with back-right, then front-right with back-left, each pair for half a cycle;
 # two feet always stand, on a diagonal, so the body needs no sway to stay over its support line.
-TROT = GaitDesign(swing_order=("front_left+back_right", "front_right+back_left"), sway=0.0)
+TROT = GaitDesign(swing_order=("front_left+back_right", "front_right+back_left"))
 
 
 @dataclass(frozen=True)
@@ -218,7 +218,7 @@ FIELDS = tuple(field.name for field in fields(GaitParams))
 # are limits of their own, with their reasons in BOUND_REASONS.
 _LOWER = (0.20, 0.1, 0.02, -0.40, -0.40, 0.0)
 _UPPER = (0.95, 3.0, 0.40, 0.40, 0.40, 0.70)
-ENCLOSES = "encloses the reachable space: the legs' reach or the control range ends it first"
+ENCLOSES = "encloses the reachable space: the legs' reach ends it first (or the control range, where it is a limit)"
 BOUND_REASONS = {
     ("speed", "lower"): "a ten-second trial holds at least one whole cycle",
     ("speed", "upper"): "a swing then lasts 83 ms, less than the servos' 0.1 s time constant: faster stepping "

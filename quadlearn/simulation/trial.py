@@ -59,7 +59,7 @@ class SimulatorConfig:
     noise: float = setting(0.03, "joint noise: Gaussian sigma as a fraction of each actuator's control range")
     settle: float = setting(0.5, "time the robot stands in the gait's first pose before the scored part starts [s]")
     control_limit: float | None = setting(
-        0.0, "how far the noise-free feed-forward may leave the actuators' control range (share of the range) for a "
+        None, "how far the noise-free feed-forward may leave the actuators' control range (share of the range) for a "
              "policy to count as reachable (None: no limit; the controls are clipped in simulation and scored)",
         before=0.0)
     crawl_limit: float | None = setting(

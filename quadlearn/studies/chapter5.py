@@ -32,6 +32,7 @@ from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies import fall_regime, proxy, search_analysis, space, sweeps
 from quadlearn.studies.registry import Context, Measurement, Study, register
 from quadlearn.studies.rescoring import (
+    CRAWL_LIMIT,
     best_held_rescored,
     best_policy,
     finished_traces,
@@ -110,9 +111,12 @@ def _tracking(trials: dict, keys: list[str]) -> dict:
         return {}
     per_run = {name: np.array([np.mean(trials[name][key]) for key in keys])
                for name in ("saturated", "tracking_rms_mm", "tracking_max_mm")}
+    rise = {} if "least_foot_rise" not in trials else {  # the lowest any foot's toe got off the ground in a trial
+        "least foot rise, mean [mm]": 1000 * np.mean([np.mean(trials["least_foot_rise"][key]) for key in keys]),
+        "least foot rise, lowest run [mm]": 1000 * min(np.mean(trials["least_foot_rise"][key]) for key in keys)}
     return {"saturated controls, mean share": per_run["saturated"].mean(),
             "tracking error RMS, mean [mm]": per_run["tracking_rms_mm"].mean(),
-            "tracking error max, worst run [mm]": per_run["tracking_max_mm"].max()}
+            "tracking error max, worst run [mm]": per_run["tracking_max_mm"].max()} | rise
 
 
 def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams) -> pd.DataFrame:
@@ -178,34 +182,38 @@ def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
 def optimum_neighbourhood(data: dict) -> pd.DataFrame:
     """Return, per scanned optimum and parameter, where the optimum sits along it on each side: "falls" (the
     nearest neighbour that one of the side's steps reaches scores lower, paired on common trials), "rises" (a
-    neighbour scores higher by more than twice its paired standard error), "flat" (neither), or the limit that
-    refuses the first step ("reach", "control range", "the box"); and whether the parameter is interior (falls on
-    both sides)."""
+    neighbour scores higher by more than twice its paired standard error), "rises, not a crawl" (so, but that
+    neighbour has two or more feet up CRAWL_LIMIT of the time or more: the chapter's rule refuses it), "flat"
+    (neither), or the limit that refuses the first step ("reach", "control range", "the box"); and whether the
+    parameter is interior (falls on both sides)."""
     rows = []
     for key, entry in data["runs"].items():
         own = np.array(entry["own"])
         algorithm, model, seed = key.split("/")
         for field, steps in entry["steps"].items():
             row = {"run": key, "algorithm": algorithm, "model": model, "seed": int(seed), "parameter": field}
+            up = entry.get("two_feet_up", {}).get(field, {})
             for side, sign in (("down", -1), ("up", 1)):
-                row[side] = _side(own, [steps[str(sign * abs(k))] for k in sorted({abs(k) for k in data["steps"]})])
+                names = [str(sign * abs(k)) for k in sorted({abs(k) for k in data["steps"]})]
+                row[side] = _side(own, [steps[name] for name in names], [up.get(name, 0.0) for name in names])
             row["interior"] = row["down"] == row["up"] == "falls"
             rows.append(row)
     return pd.DataFrame(rows)
 
 
-def _side(own: np.ndarray, steps: list) -> str:
-    """Return what one side of an optimum's scan says, its steps nearest first (see `optimum_neighbourhood`)."""
+def _side(own: np.ndarray, steps: list, two_feet_up: list[float]) -> str:
+    """Return what one side of an optimum's scan says, its steps nearest first, with each walked step's share of
+    time with two or more feet up (see `optimum_neighbourhood`)."""
     if isinstance(steps[0], str):
         return steps[0]
     verdict = "flat"
-    for scores in steps:
+    for scores, up in zip(steps, two_feet_up):
         if isinstance(scores, str):
             break
         difference = np.array(scores) - own
         error = difference.std(ddof=1) / np.sqrt(len(difference)) if len(difference) > 1 else 0.0
         if difference.mean() > 2 * error and difference.mean() > 0:
-            return "rises"
+            return "rises" if up < CRAWL_LIMIT else "rises, not a crawl"
         if difference.mean() < 0:
             verdict = "falls"
     return verdict
@@ -392,6 +400,7 @@ def analysis_tables(store: str | Path, trials: dict, others: dict[Group, np.ndar
     tables = {"falls_during_search": search_analysis.falls_during_search(traces),
               "gradient_tilt_from_falls": search_analysis.gradient_tilt_from_falls(traces, epsilon),
               "space_boundary": search_analysis.space_boundary(traces),
+              "hill_climbing_versions": search_analysis.hill_climbing_versions(grid),
               "learning_speed": search_analysis.learning_speed(grid),
               "memo_table_savings": search_analysis.memo_table_savings(grid),
               "policy_gradient_sweeps": sweeps.sweep_table(groups), "claims": claims(groups, CHAPTER5_RULES)}

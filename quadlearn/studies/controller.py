@@ -5,34 +5,36 @@ the sway and the optimum's sensitivity to each fixed choice, each simulated once
 
     python -m quadlearn run controller       # make (or remake) the missing measurements in figures/data/controller
 
-The study runs no grid; the sway and fixed-choice measurements also walk chapter 5's best Hill Climbing 1 gait.
+The study runs no grid; the sway and fixed-choice measurements also walk chapter 5's optimum (its best Hill
+Climbing 1 crawl, the chapter's `trials` measurement).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from quadlearn.experiments.config import Config
-from quadlearn.experiments.store import load_grid
 from quadlearn.learning.models import DeterministicModel, NondeterministicModel
 from quadlearn.simulation import gait
 from quadlearn.simulation.trial import Simulator
 from quadlearn.studies import epsilon_probes, gait_design, space
 from quadlearn.studies.registry import Context, Measurement, Study, register
-from quadlearn.studies.rescoring import best_policy
 
-BEST_HC1 = "best HC1 gait of chapter 5"  # the walked policy that comes from the chapter-5 grid
+OPTIMUM = "chapter 5's optimum"  # the walked policy that comes from chapter 5: its best Hill Climbing 1 crawl
 
 
-def walked_policies(config: Config, grid_store: Path | None) -> dict[str, np.ndarray]:
-    """Return the policies the sway and the reachable intervals are measured at: the start, and chapter 5's best
-    Hill Climbing 1 gait where its grid store is given."""
+def walked_policies(config: Config, optimum=None) -> dict[str, np.ndarray]:
+    """Return the policies the sway and the reachable intervals are measured at: the start, and chapter 5's optimum
+    (the `trials` measurement's "optimum": its best Hill Climbing 1 crawl) where it is given."""
     policies = {"start": np.array(config.search.start, dtype=float)}
-    if grid_store is not None:
-        policies[BEST_HC1] = best_policy(load_grid(grid_store), algorithm="HC1")[0].to_array()
+    if optimum is not None:
+        policies[OPTIMUM] = np.array(optimum, dtype=float)
     return policies
+
+
+def chapter5_optimum(context: Context) -> list[float] | None:
+    """Return chapter 5's optimum where its grid has run (its `trials` measurement's), else None."""
+    return context.load("chapter5", "trials")["optimum"] if context.stores("chapter5") else None
 
 
 def _epsilon_probes(context: Context, trials: int, start_trials: int, ladder_steps: list[int] | None,
@@ -89,16 +91,16 @@ def _sway(context: Context, rates: list[float], sways: list[float], trials: int,
     start = np.array(context.config.search.start, dtype=float)
     policies = {f"start at {rate:g} Hz": np.where(np.arange(6) == gait.FIELDS.index("speed"), rate, start)
                 for rate in rates}
-    walked = walked_policies(context.config, context.stores("chapter5").get(""))
+    walked = walked_policies(context.config, chapter5_optimum(context))
     policies |= {name: policy for name, policy in walked.items() if name != "start"}
     return gait_design.sway_study(context.config.simulator, policies, sways, trials, seed)
 
 
 def _fixed_choices(context: Context, trials: int, seed: int) -> dict:
-    """Chapter 5's best Hill Climbing 1 gait (the start where its grid has not run) under each fixed choice of the
-    design changed alone."""
-    walked = walked_policies(context.config, context.stores("chapter5").get(""))
-    name = BEST_HC1 if BEST_HC1 in walked else "start"
+    """Chapter 5's optimum (the start where its grid has not run) under each fixed choice of the design changed
+    alone."""
+    walked = walked_policies(context.config, chapter5_optimum(context))
+    name = OPTIMUM if OPTIMUM in walked else "start"
     return gait_design.fixed_choices_study(context.config.simulator, walked[name], trials, seed) | {"walked": name}
 
 

@@ -4,10 +4,11 @@ set of overrides of the chapter-5 config (more noise, a slippery floor, a heavie
 ground); in each, perturbations of named policies are drawn as the searches draw them (one epsilon per
 parameter, kept inside the reachable space) and walked once each.
 
-None of the conditions on our splayed legs makes 5% fall. `FALL_REGIME` does: an Aibo-like narrow track (the
-feet at most 14 cm outside the hips, as the Aibo's legs stand under its body) on 30 cm bumps, searched from a
-slow narrow gait (`narrow_start`: its shoulder moved until the space reaches it). The study runs Hill Climbing 1
-and Policy Gradient 1 there, on the deterministic model, 10 seeds, into a store of its own, then re-scores their best policies and curves; its probe is the search for the regime.
+None of the conditions on our splayed legs makes 5% fall, at the start or at chapter 5's optimum. `FALL_REGIME`
+does: an Aibo-like narrow track (the feet at most 14 cm outside the hips, as the Aibo's legs stand under its body)
+on 30 cm bumps, searched from a slow narrow gait (`narrow_start`: its shoulder moved until the space reaches it).
+The study runs Hill Climbing 1 and Policy Gradient 1 there, on the deterministic model, 10 seeds, into a store of
+its own, then re-scores their best policies and curves; its probe is the search for the regime.
 
     python -m quadlearn run fall_regime      # run (or resume) into figures/data/fall_regime, then measure
 """
@@ -18,14 +19,14 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.experiments.config import Config, override
-from quadlearn.experiments.store import load_grid, store_config
+from quadlearn.experiments.store import store_config
 from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.search import SearchLoop
 from quadlearn.reporting.decisions import Group
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Context, Measurement, Study, register
-from quadlearn.studies.rescoring import best_policy, finished_traces, rescore_curves, store_trials
+from quadlearn.studies.rescoring import finished_traces, rescore_curves, store_trials
 from quadlearn.studies.space import reachable_start
 
 FALL_REGIME_SHARE = 0.05  # the share of perturbation trials that must fall for a condition to be a fall regime
@@ -120,9 +121,9 @@ def _curves(context: Context, every: int, trials: int, seed: int) -> dict:
 
 
 def _probe(context: Context, perturbations: int, seed: int) -> dict:
-    """The search for a fall regime, around the start and chapter 5's best Hill Climbing 1 policy."""
-    optimum, _ = best_policy(load_grid(context.store("chapter5")), algorithm="HC1")
-    policies = {"start": np.array(context.config.search.start), "chapter 5 optimum": optimum.to_array()}
+    """The search for a fall regime, around the start and chapter 5's optimum (its best Hill Climbing 1 crawl)."""
+    optimum = np.array(context.load("chapter5", "trials")["optimum"])
+    policies = {"start": np.array(context.config.search.start), "chapter 5 optimum": optimum}
     return fall_probe(context.config, policies, perturbations, seed)
 
 

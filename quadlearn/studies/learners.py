@@ -1,6 +1,6 @@
-"""The learners past the thesis (issue 11, notebook 07): CMA-ES and TPE on both models, CMA-ES with pycma's noise
-handling on the nondeterministic model only (on the deterministic model a re-evaluation is the memo table's
-answer, so there is no noise to measure). Each runs chapter 5's config (200 iterations of 10 trials, the same
+"""The learners past the thesis (issues 11 and 20, notebook 07): CMA-ES, TPE (on a window of its points,
+SETTINGS) and a Gaussian process on both models, CMA-ES with pycma's noise handling on the nondeterministic model
+only (on the deterministic model a re-evaluation is the memo table's answer, so there is no noise to measure). Each runs chapter 5's config (200 iterations of 10 trials, the same
 start, box and seeds) into one store beside the grid (figures/data/learners), so the thesis's four come from the
 chapter-5 grid and all compare at equal trial budgets.
 
@@ -33,13 +33,12 @@ from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Context, Measurement, Study, register
 from quadlearn.studies.rescoring import finished_runs, finished_traces, optima, rescore_curves, rescored_optima
 
-ON_BOTH_MODELS = ("CMA", "TPE")
+ON_BOTH_MODELS = ("CMA", "TPE", "GP")
 NONDETERMINISTIC_ONLY = ("CMA-NH",)
 MODERN_LEARNERS = ON_BOTH_MODELS + NONDETERMINISTIC_ONLY
-# The Gaussian-process learner's rules are fixed here, before its runs; the runs join ON_BOTH_MODELS when the
-# studies move to the space where the dynamics set the optimum (runs/README.md), so until then its claims read
-# "not measured".
-JOINING_AT_THE_RERUN = ("GP",)
+# TPE fits on a window of its points (its recent ones and its best), so that its own cost per proposal stays
+# below a trial's as its history grows (issue 20); the study's grids and its timings alike run with it.
+SETTINGS = {"search.tpe_window": 100}
 REFERENCE = "HC1"  # the learner every other is measured against
 
 
@@ -53,6 +52,7 @@ def group(learner_name: str, model: str) -> Group:
 
 
 def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
+    config = override(config, SETTINGS)
     return {"": (override(config, {"grid.learners": list(ON_BOTH_MODELS)}),
                  override(config, {"grid.learners": list(NONDETERMINISTIC_ONLY), "grid.models": ["nondeterministic"]}))}
 
@@ -250,7 +250,7 @@ def recommendations(data: dict) -> pd.DataFrame:
 # "<learner>/<model>"; the thesis's four are the chapter-5 grid's runs.
 MODERN_RULES = tuple(
     [Rule(f"{name} beats Hill Climbing 1 at its trial budget ({m})", "greater", group(name, m), group("HC1", m), "best",
-          thesis="past the thesis", paired=True) for name in MODERN_LEARNERS + JOINING_AT_THE_RERUN
+          thesis="past the thesis", paired=True) for name in MODERN_LEARNERS
      for m in ("deterministic", "nondeterministic")
      if m == "nondeterministic" or name not in NONDETERMINISTIC_ONLY]
     + [Rule("Noise handling helps CMA-ES (nondeterministic)", "greater", group("CMA-NH", "nondeterministic"),
@@ -274,11 +274,11 @@ def _comparison(context: Context, fresh_trials: int, curve_every: int, curve_tri
 
 
 def _rates(context: Context, seeds: int, iterations: int) -> dict:
-    return learner_rates(context.config, list(LEARNERS), range(seeds), iterations)
+    return learner_rates(override(context.config, SETTINGS), list(LEARNERS), range(seeds), iterations)
 
 
 def _proposal_cost(context: Context, iterations: int, seed: int) -> dict:
-    return proposal_cost(context.config, list(LEARNERS), iterations, seed)
+    return proposal_cost(override(context.config, SETTINGS), list(LEARNERS), iterations, seed)
 
 
 LEARNERS_STUDY = register(Study(

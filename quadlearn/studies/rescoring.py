@@ -205,7 +205,8 @@ def neighbourhood(sim: Simulator, policies: dict[str, np.ndarray], epsilon: np.n
                   upper: np.ndarray, trials: int, rng: np.random.Generator) -> dict:
     """Return, per named policy, its own `trials` fresh scores and, per parameter and step of SCAN_STEPS epsilons,
     the neighbour's scores on the same trial seeds (paired), or what refuses the neighbour: "the box", "reach" or
-    (where the simulator makes the control range a limit) "control range"."""
+    (where the simulator makes the control range a limit) "control range"; and each walked neighbour's mean share
+    of time with two or more feet up ("two_feet_up", by parameter and step)."""
     common = fresh_seeds(rng, trials)
     walked, result = [], {}
     for key, policy in policies.items():
@@ -223,10 +224,13 @@ def neighbourhood(sim: Simulator, policies: dict[str, np.ndarray], epsilon: np.n
                 else:
                     result[key]["steps"].setdefault(field, {})[str(step)] = len(walked)
                     walked.append(moved)
-    scores = sim.run(np.repeat(np.array(walked), trials, axis=0), np.tile(common, len(walked))).speed_mm_s
-    scores = scores.reshape(len(walked), trials).tolist()
+    out = sim.run(np.repeat(np.array(walked), trials, axis=0), np.tile(common, len(walked)))
+    scores = out.speed_mm_s.reshape(len(walked), trials).tolist()
+    up = out.airborne_fraction.reshape(len(walked), trials).mean(axis=1)
     for entry in result.values():
         entry["own"] = scores[entry["own"]]
+        entry["two_feet_up"] = {field: {step: float(up[index]) for step, index in steps.items()
+                                        if isinstance(index, int)} for field, steps in entry["steps"].items()}
         for steps in entry["steps"].values():
             for step, index in steps.items():
                 if isinstance(index, int):

@@ -269,4 +269,5 @@ ROBOT_BUDGET = register(Study(
     "robot_budget", "Learning on the hardware proxy with a robot's budget", "robot_budget", _grids,
     (Measurement("fine_tuning", _fine_tuning, reads=("chapter5",)),
      Measurement("budgets", _budgets, {"budgets": list(BUDGETS), "trials": 8, "seed": 0},
-                 {"budgets": [10, 20], "trials": 2}, uses=("fine_tuning",)))))
+                 {"budgets": [10, 20], "trials": 2}, uses=("fine_tuning",))),
+    notebooks=("07_beyond_learners",)))

@@ -9,6 +9,7 @@ import pandas as pd
 
 from quadlearn.experiments.store import Cell
 from quadlearn.learning.search import SearchTrace, gradient_step
+from quadlearn.simulation.gait import FIELDS
 
 
 def falls_during_search(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
@@ -71,17 +72,24 @@ def gradient_tilt_from_falls(traces: dict[Cell, SearchTrace], epsilon: np.ndarra
 
 
 def space_boundary(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
-    """Return, per algorithm and model, how often the reachable space cut a move back: the share of perturbations
-    cut (and cut to nothing), how far those asked beyond the legs' reach and the controls' range, and for policy
-    gradient the share of its steps cut and the mean share of a step kept."""
+    """Return, per algorithm and model, how the reachable space met the moves: the share of perturbations drawn
+    again (the thesis's moves) and how often, those left out after every redraw, the share cut back (and cut to
+    nothing), how far those asked beyond the legs' reach and the controls' range, and for policy gradient the
+    share of its steps cut and the mean share of a step kept."""
     rows = []
     for (algorithm, model, seed), trace in traces.items():
         kept = np.concatenate([np.array(k, dtype=float) for k in trace.perturbation_kept[1:]])
         reach = np.concatenate([np.array(r, dtype=float) for r in trace.perturbation_reach_asked[1:]])
         control = np.concatenate([np.array(c, dtype=float) for c in trace.perturbation_control_asked[1:]])
+        redraws = np.concatenate([np.zeros(0)] + [np.array(r, dtype=float) for r in trace.perturbation_redraws[1:]])
+        left_out = float(np.sum(trace.perturbations_left_out[1:]))
+        drawn = redraws > 0
         steps = np.array(trace.step_kept[1:])
         cut = kept < 1
         rows.append({"algorithm": algorithm, "model": model, "perturbations": len(kept),
+                     "drawn again": drawn.mean() if len(redraws) else 0.0,
+                     "redraws when drawn again, mean": redraws[drawn].mean() if drawn.any() else np.nan,
+                     "left out after every redraw": left_out / (len(kept) + left_out) if len(kept) else np.nan,
                      "cut back": cut.mean(), "cut to nothing": (kept == 0).mean(),
                      "asked beyond reach when cut, mean [mm]": 1000 * reach[cut].mean() if cut.any() else np.nan,
                      "asked beyond reach, most [mm]": 1000 * reach.max(initial=0.0),
@@ -92,6 +100,30 @@ def space_boundary(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
     return frame.groupby(["algorithm", "model"]).agg(
         runs=("perturbations", "size"), perturbations=("perturbations", "sum"),
         **{name: (name, "max" if "most" in name else "mean") for name in frame.columns[3:]}).reset_index()
+
+
+def hill_climbing_versions(grid: pd.DataFrame) -> pd.DataFrame:
+    """Return, per model, how Hill Climbing 1 (it moves to the best perturbation even when that scores below the
+    current policy) and Hill Climbing 2 (only when it scores above) differ run by run on the same seeds: the seeds
+    whose traces are identical, the iteration where they first part (median over the seeds that part), and the
+    iterations where Hill Climbing 1's held score fell."""
+    rows = []
+    for model, runs in grid[grid.algorithm.isin(["HC1", "HC2"])].groupby("model"):
+        parted, identical, fell, iterations = [], 0, 0, 0
+        for seed, run in runs.groupby("seed"):
+            first = run[run.algorithm == "HC1"].sort_values("iteration")
+            second = run[run.algorithm == "HC2"].sort_values("iteration")
+            held = ["score", *FIELDS]  # the policy held and its score
+            differs = np.flatnonzero((first[held].to_numpy() != second[held].to_numpy()).any(axis=1))
+            identical += not len(differs)
+            if len(differs):
+                parted.append(int(first.iteration.iloc[differs[0]]))
+            fell += int((np.diff(first.score.to_numpy()) < 0).sum())
+            iterations += len(first) - 1
+        rows.append({"model": model, "seeds": runs.seed.nunique(), "identical traces": identical,
+                     "first differ, median iteration": float(np.median(parted)) if parted else np.nan,
+                     "HC1's held score fell (iterations)": fell, "HC1 iterations": iterations})
+    return pd.DataFrame(rows)
 
 
 def learning_speed(grid: pd.DataFrame, share: float = 0.9) -> pd.DataFrame:

@@ -56,6 +56,9 @@ def test_a_neighbourhood_scan_walks_each_step_on_the_optimums_own_trial_seeds_an
     again = short_sim.run(np.array([start, start, moved, moved]), np.tile(data["trial_seeds"], 2)).speed_mm_s
     assert data["runs"]["a"]["own"] == again[:2].tolist()
     assert data["runs"]["a"]["steps"]["speed"]["1"] == again[2:].tolist()
+    up = short_sim.run(np.array([moved, moved]), np.array(data["trial_seeds"])).airborne_fraction
+    assert data["runs"]["a"]["two_feet_up"]["speed"]["1"] == up.mean()
+    assert "-1" not in data["runs"]["b"]["two_feet_up"]["lift_height"]  # a refused step walked nothing
 
 
 def test_an_optimum_is_interior_where_the_score_falls_on_both_sides_and_a_refused_step_names_its_limit():
@@ -68,6 +71,9 @@ def test_an_optimum_is_interior_where_the_score_falls_on_both_sides_and_a_refuse
     assert table.loc["speed", "interior"] and table.loc["speed", "down"] == table.loc["speed", "up"] == "falls"
     assert table.loc["fore_step", "up"] == "reach" and not table.loc["fore_step", "interior"]
     assert table.loc["leg_width", "down"] == "rises" and not table.loc["leg_width", "interior"]
+    data["runs"]["HC1/deterministic/0"]["two_feet_up"] = {"leg_width": {"-1": 0.2}}  # the rising step is no crawl
+    table = optimum_neighbourhood(data).set_index("parameter")
+    assert table.loc["leg_width", "down"] == "rises, not a crawl" and table.loc["speed", "up"] == "falls"
 
 
 class _LiftSim:
