@@ -6,6 +6,7 @@ import pytest
 import quadlearn as ql
 from quadlearn.simulation import footholds, gait
 from quadlearn.simulation.kinematics import TOE_RADIUS
+from quadlearn.simulation.reach import REACH_TOLERANCE
 
 START = ql.GaitParams.initial().to_array()[None]
 AWARE = ql.GaitDesign(terrain_aware=True)
@@ -48,7 +49,37 @@ def test_every_swing_clears_the_ground_under_its_path():
     y = (gait.HIP_POSITIONS[:, 1] + np.sign(gait.HIP_POSITIONS[:, 1]) * START[0, 5])[None, None]
     resting = footholds.resting_height(STEP, plan.foot_x, np.broadcast_to(y, plan.foot_x.shape))
     assert (plan.toe_z - resting)[plan.swinging].min() > -0.01
-    assert plan.toe_z[plan.swinging].max() > STEP.height + TOE_RADIUS + START[0, 2]  # some swing went over it
+    over_the_face = plan.swinging & (np.abs(plan.foot_x - STEP.distance) < TOE_RADIUS)
+    assert over_the_face.any()  # some swing went over the step's face, and above its top there
+    assert (plan.toe_z[over_the_face] > STEP.height + TOE_RADIUS).any()
+
+
+def test_a_swing_over_a_face_clears_it_by_edge_rise_not_by_its_lift_height_on_top():
+    steps = footholds.plan_steps(START, AWARE, [STEP], np.arange(-1, 12))
+    up = (steps.rest - footholds._previous(steps.rest)) > STEP.height / 2  # the swings that climb the face
+    assert up.any()
+    assert (steps.arc[up] < START[0, 2] + STEP.height).all()  # not the face's height on top of lift_height
+    assert (steps.arc[up] >= footholds.EDGE_RISE).all()
+    level = np.isclose(steps.rest, footholds._previous(steps.rest))  # both footholds at one height: the blind arc
+    assert np.allclose(steps.arc[level], START[0, 2])
+
+
+def test_the_torso_pitches_up_and_sits_back_with_its_front_feet_on_a_step_and_is_level_on_the_flat():
+    plan = footholds.world_plan(START, CYCLES, AWARE, [STEP])
+    on_top = ~plan.swinging & np.isclose(plan.toe_z, STEP.height + TOE_RADIUS)
+    before = plan.foot_x < STEP.distance - 0.3  # a foot whose swing, if any, stays on the flat before the face
+    front_up = on_top[..., :2].all(axis=-1) & before[..., 2:].all(axis=-1)  # the front pair stands on the top
+    flat = before.all(axis=-1)
+    assert front_up.any() and flat.any()
+    assert (np.degrees(plan.pitch[front_up]) > 3.0).all()
+    assert (plan.torso_shift[front_up] < -0.03).all()
+    assert np.allclose(plan.pitch[flat], 0.0, atol=1e-12) and np.allclose(plan.torso_shift[flat], 0.0, atol=1e-12)
+    assert np.allclose(plan.torso_z[flat], START[0, 0], atol=1e-12)
+
+
+def test_the_start_stays_within_reach_over_a_12_cm_step():
+    with ql.Simulator(ql.SimulatorConfig(gait=AWARE, terrain=STEP)) as sim:
+        assert sim.demands(START).reach_excess[0] <= REACH_TOLERANCE
 
 
 def test_footholds_move_off_a_steps_face_and_brink_and_stay_elsewhere():

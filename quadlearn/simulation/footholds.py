@@ -8,10 +8,11 @@ replans every `GaitDesign.replan_every` seconds). Each foot lands where the blin
 off a step's face or brink (`edge_shift`), at the height where its toe sphere rests on the ground there
 (`resting_height`: the highest contact over its footprint), and stands at that height until it lifts. A swing goes
 from one foothold to the next, rising before it moves (`lift_first`), on an arc raised so that it clears the ground
-under its path by at least what the blind arc clears flat ground by. The torso's height follows the mean of the
-four feet's ground heights (`shoulder_height` above it) and its pitch the slope from the hind feet's ground to the
-front feet's; each target is then put in that pitched torso frame. On flat ground the heights and the stance are
-the blind crawl's; only a swing's timing along its path differs. This module knows nothing of MuJoCo.
+under its path (`plan_steps`). The torso's height, pitch and how far it sits back of its path are those that
+fit the blind crawl's stance to the ground under the four feet (`torso_pose`): on a slope or a step the body
+pitches and sits back so that the legs stand to it as they stand to a level body on flat ground. Each target is
+then put in that pitched torso frame. On flat ground the pose, the heights and the stance are the blind crawl's;
+only a swing's timing along its path differs. This module knows nothing of MuJoCo.
 """
 
 from __future__ import annotations
@@ -112,28 +113,30 @@ def plan_steps(params: np.ndarray, design: GaitDesign, grounds: Sequence[Terrain
     foot_y = (HIP_POSITIONS[:, 1] + _SIDE * width[:, None])[..., None]
     foot_x = nominal_x + np.where(landing >= 0, _per_ground(grounds, edge_shift, nominal_x, foot_y), 0.0)
     rest = _per_ground(grounds, resting_height, foot_x, foot_y)
-    # A swing's arc is raised where the ground under its path comes above the straight line between its two
-    # footholds, so that the toe clears the ground there by at least what the blind arc clears flat ground by,
-    # and by the body's measured sag.
+    # A swing's arc (a parabola over the line between its two footholds) is the blind gait's lift_height, or, where
+    # the ground under its path comes above that line, EDGE_RISE higher than the lowest arc that touches it if that
+    # is higher; either way raised by the body's measured sag.
     along = np.arange(1, SWING_SAMPLES + 1) / (SWING_SAMPLES + 1)
     previous_x = _previous(foot_x)
     path = _per_ground(grounds, resting_height, previous_x[..., None] + lift_first(along)
                        * (foot_x - previous_x)[..., None], foot_y[..., None])  # (P, 4, M, K)
     line = _previous(rest)[..., None] + along * (rest - _previous(rest))[..., None]
-    need = (np.maximum(path - line, 0.0) / (4.0 * along * (1.0 - along))).max(axis=-1)
-    return Steps(int(numbers[0]), nominal_x, foot_x, rest, lift[:, None, None] + raised + need)
+    touching = (np.maximum(path - line, 0.0) / (4.0 * along * (1.0 - along))).max(axis=-1)
+    clearing = np.where(touching > 0.0, touching + EDGE_RISE, 0.0)
+    return Steps(int(numbers[0]), nominal_x, foot_x, rest, np.maximum(lift[:, None, None], clearing) + raised)
 
 
 @dataclass(frozen=True)
 class WorldPlan:
     """A terrain-aware plan at its samples (P, T, ...), in the world frame along the path."""
 
-    x: np.ndarray  # (P, T, 4) the toes' x in the level torso frame [m]
+    x: np.ndarray  # (P, T, 4) the toes' x in the level torso frame of the path's torso [m]
     y: np.ndarray  # (P, T, 4) the toes' y in the torso frame, the sway included [m]
     foot_x: np.ndarray  # (P, T, 4) the toes' world x [m]
     toe_z: np.ndarray  # (P, T, 4) the toe centres' world height [m]
     torso_z: np.ndarray  # (P, T) the torso's world height [m]
     pitch: np.ndarray  # (P, T) the torso's pitch [rad], nose up positive
+    torso_shift: np.ndarray  # (P, T) how far the torso sits ahead of its path [m] (negative: back; torso_pose)
     swinging: np.ndarray  # (P, T, 4)
 
 
@@ -161,23 +164,43 @@ def world_plan(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, groun
     shift = steps.x - steps.nominal_x
     x = x + np.where(swinging, (u - s) * stride, 0.0) + (1.0 - u) * take(_previous(shift)) + u * take(shift)
     ground_line = take(_previous(steps.rest)) + s * (take(steps.rest) - take(_previous(steps.rest)))
-    under = ground_line - TOE_RADIUS  # the ground's height under each foot
-    rise = under[..., _FRONT].mean(axis=-1) - under[..., ~_FRONT].mean(axis=-1)
-    run = x[..., _FRONT].mean(axis=-1) - x[..., ~_FRONT].mean(axis=-1)
+    torso_z, pitch, torso_shift = torso_pose(x, height, ground_line)
     sway = design.sway_at(params)[:, None, None] * _sway_shape(cycles, design)[..., None]
     foot_x = take(_previous(steps.x)) + u * (take(steps.x) - take(_previous(steps.x)))
     toe_z = ground_line + np.where(swinging, 4.0 * take(steps.arc) * s * (1.0 - s), 0.0)
-    return WorldPlan(x=x, y=y + sway, foot_x=foot_x, toe_z=toe_z, torso_z=height[:, None] + under.mean(axis=-1),
-                     pitch=np.arctan2(rise, run), swinging=swinging)
+    return WorldPlan(x=x, y=y + sway, foot_x=foot_x, toe_z=toe_z, torso_z=torso_z, pitch=pitch,
+                     torso_shift=torso_shift, swinging=swinging)
+
+
+def torso_pose(x: np.ndarray, height: np.ndarray, ground: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the torso's world height, pitch [rad] and shift along its path [m] (each (P, T)) that best fit the
+    blind crawl's stance to the ground: the least-squares rigid motion in the sagittal plane (Procrustes) that
+    carries each toe's blind target on flat ground (its x in the level torso frame `x` (P, T, 4), its height
+    TOE_RADIUS - `height` (P,) below the torso) onto the toe's resting point on the ground under it (the same x
+    on the path, the resting height `ground` (P, T, 4)). Flat ground gives the blind pose: level, `height` up, no
+    shift."""
+    below = (TOE_RADIUS - height)[:, None]  # every blind stance toe's height in the torso frame
+    centred = x - x.mean(axis=-1, keepdims=True)
+    pitch = np.arctan2((centred * (ground - ground.mean(axis=-1, keepdims=True))).sum(axis=-1),
+                       (centred**2).sum(axis=-1))
+    middle = x.mean(axis=-1)
+    torso_z = ground.mean(axis=-1) - np.sin(pitch) * middle - np.cos(pitch) * below
+    shift = middle * (1.0 - np.cos(pitch)) + np.sin(pitch) * below
+    return torso_z, pitch, shift
 
 
 def terrain_foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, grounds: Sequence[Terrain],
                          corrections: Corrections | None = None) -> np.ndarray:
     """Return the terrain-aware toe-centre targets (P, T, 4, 3) in the torso frame (`world_plan`, pitched)."""
-    plan = world_plan(params, cycles, design, grounds, corrections)
+    return torso_frame_targets(world_plan(params, cycles, design, grounds, corrections))
+
+
+def torso_frame_targets(plan: WorldPlan) -> np.ndarray:
+    """Return a terrain-aware plan's toe-centre targets (P, T, 4, 3) in its pitched torso's frame."""
+    dx = plan.x - plan.torso_shift[..., None]
     dz = plan.toe_z - plan.torso_z[..., None]
     pitch = plan.pitch[..., None]
-    return np.stack([plan.x * np.cos(pitch) + dz * np.sin(pitch), plan.y, dz * np.cos(pitch) - plan.x * np.sin(pitch)],
+    return np.stack([dx * np.cos(pitch) + dz * np.sin(pitch), plan.y, dz * np.cos(pitch) - dx * np.sin(pitch)],
                     axis=-1)
 
 

@@ -19,7 +19,13 @@ import numpy as np
 from mujoco import rollout
 
 from quadlearn.simulation import robot
-from quadlearn.simulation.footholds import Corrections, planned_speed, terrain_foot_targets
+from quadlearn.simulation.footholds import (
+    Corrections,
+    planned_speed,
+    terrain_foot_targets,
+    torso_frame_targets,
+    world_plan,
+)
 from quadlearn.simulation.gait import CYCLE_SAMPLES, GaitDesign, as_array, foot_targets, gait_cycles, in_swing
 from quadlearn.simulation.kinematics import (
     IK_TOLERANCE,
@@ -377,18 +383,20 @@ class Simulator:
     def _measured(self, params: np.ndarray, grounds: np.ndarray, corrections: Corrections, state: np.ndarray,
                   sensors: np.ndarray, step: int) -> Corrections:
         """Return `corrections` with what the state and sensor values (P, ...) at the end of physics step `step` - 1
-        tell: how far along the torso is against the nominal path, and how far its stance toes sit above their
-        targets in the torso frame (the mean over the legs in stance)."""
+        tell: how far along the torso is against the plan's torso (the nominal path and the plan's shift along it,
+        footholds.torso_pose), and how far its stance toes sit above their targets in the torso frame (the mean
+        over the legs in stance)."""
         qpos = state[:, self._slices["qpos"]]
         position = robot.torso_position(qpos)
         now = self.times[step]
         cycles = gait_cycles(params, np.array([now]))
-        targets = self.targets(params, cycles, grounds, corrections)[:, 0]  # (P, 4, 3)
+        plan = world_plan(params, cycles, self.config.gait, [self._grounds[k] for k in grounds], corrections)
+        targets = torso_frame_targets(plan)[:, 0]  # (P, 4, 3)
         toes = sensors[:, robot.TOE_SLICE].reshape(-1, 4, 3)
         achieved = _in_torso_frame(robot.torso_quaternion(qpos), toes - position[:, None])
         standing = ~in_swing(cycles[:, 0], self.config.gait)
         sag = np.where(standing, achieved[..., 2] - targets[..., 2], 0.0).sum(axis=1) / standing.sum(axis=1)
-        ahead = position[:, 0] - planned_speed(params, self.config.gait) * now
+        ahead = position[:, 0] - planned_speed(params, self.config.gait) * now - plan.torso_shift[:, 0]
         return Corrections(np.append(corrections.times, now), np.column_stack([corrections.ahead, ahead]),
                            np.column_stack([corrections.sag, sag]))
 
