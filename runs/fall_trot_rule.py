@@ -25,6 +25,7 @@ import numpy as np
 
 from quadlearn.reporting.decisions import compare
 from quadlearn.studies.rescoring import finished_traces
+from quadlearn.studies.search_analysis import perturbation_falls
 
 MARGIN = 0.01  # one percentage point of the perturbations
 CRAWL, TROT = "figures/data/fall_regime", "runs/fall_trot"
@@ -35,8 +36,7 @@ def fallen_shares(store: str) -> dict[int, float]:
     shares = {}
     for (algorithm, _, seed), trace in finished_traces(store).items():
         if algorithm == "HC1":
-            falls = [np.asarray(f, dtype=float) for f in trace.perturbation_falls[1:]]
-            shares[seed] = float(np.concatenate(falls).mean())
+            shares[seed] = float(perturbation_falls(trace).mean())
     return shares
 
 

@@ -12,15 +12,20 @@ from quadlearn.learning.search import SearchTrace, gradient_step
 from quadlearn.simulation.gait import FIELDS
 
 
+def perturbation_falls(trace: SearchTrace) -> np.ndarray:
+    """Return whether each perturbation trial a search scored fell (1) or not (0), over all its iterations."""
+    falls = trace.perturbation_falls[1:]
+    return np.concatenate([np.array(f, dtype=float) for f in falls]) if falls else np.zeros(0)
+
+
 def falls_during_search(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
     """Return, per algorithm and model, the perturbations scored, the share that fell, iterations with a fall."""
     rows = []
     for (algorithm, model, seed), trace in traces.items():
-        falls = trace.perturbation_falls[1:]
-        flat = np.concatenate([np.array(f, dtype=float) for f in falls]) if falls else np.zeros(0)
+        flat = perturbation_falls(trace)
         rows.append({"algorithm": algorithm, "model": model, "seed": seed, "perturbations": len(flat),
                      "fell (share)": flat.mean() if len(flat) else np.nan,
-                     "iterations with a fall": sum(np.any(np.array(f) > 0) for f in falls)})
+                     "iterations with a fall": sum(np.any(np.array(f) > 0) for f in trace.perturbation_falls[1:])})
     table = pd.DataFrame(rows).groupby(["algorithm", "model"])[["perturbations", "fell (share)",
                                                                  "iterations with a fall"]]
     return table.agg({"perturbations": "sum", "fell (share)": "mean", "iterations with a fall": "sum"}).reset_index()
