@@ -36,6 +36,10 @@ SWING_SAMPLES = 15  # points along each swing's path where the ground is looked 
 EDGE_CLEARANCE = 0.02  # [m]
 BRINK_MARGIN = 0.03  # [m]
 EDGE_RISE = 0.03  # [m]: a slope of 17 degrees over the 10 cm from the toe's centre to its clearance
+# The torso lags its commanded sway by about this much at every cycle rate (benchmarks/sway_lag.py: the median
+# over three policies at 0.6 to 1.8 Hz); the terrain-aware crawl's sway makes it up
+# (GaitDesign.sway_lag), so that its body leans over the stance feet when a hind foot lifts onto a step.
+SWAY_LAG = 0.11  # [s]
 
 
 def resting_height(ground: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -165,7 +169,7 @@ def world_plan(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, groun
     x = x + np.where(swinging, (u - s) * stride, 0.0) + (1.0 - u) * take(_previous(shift)) + u * take(shift)
     ground_line = take(_previous(steps.rest)) + s * (take(steps.rest) - take(_previous(steps.rest)))
     torso_z, pitch, torso_shift = torso_pose(x, height, ground_line)
-    sway = design.sway_at(params)[:, None, None] * _sway_shape(cycles, design)[..., None]
+    sway = design.sway_at(params)[:, None, None] * _sway_shape(cycles, design.commanded_lead(params))[..., None]
     foot_x = take(_previous(steps.x)) + u * (take(steps.x) - take(_previous(steps.x)))
     toe_z = ground_line + np.where(swinging, 4.0 * take(steps.arc) * s * (1.0 - s), 0.0)
     return WorldPlan(x=x, y=y + sway, foot_x=foot_x, toe_z=toe_z, torso_z=torso_z, pitch=pitch,

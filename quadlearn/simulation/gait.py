@@ -64,6 +64,9 @@ class GaitDesign:
     sway_lead: float | None = setting(
         None, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; None: "
                "the body leans furthest from a side midway through that side's swings)")
+    sway_lag: float = setting(
+        0.0, "the torso's lag behind its commanded sway that the command makes up [s]: the sway leads by `sway_lead` "
+             "plus this lag times the cycle rate (benchmarks/sway_lag.py measures it)", before=0.0)
     # Above this commanded sideways acceleration the sway rocks stance feet off the ground (a crawl keeps three
     # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
     sway_acceleration: float | None = setting(
@@ -98,6 +101,8 @@ class GaitDesign:
         if self.sway_lead is not None:
             object.__setattr__(self, "sway_lead", number("sway_lead", self.sway_lead,
                                                          meaning="a finite number or None (derived)"))
+        object.__setattr__(self, "sway_lag", number("sway_lag", self.sway_lag, 0.0,
+                                                    meaning="a non-negative time [s]"))
         if self.sway_acceleration is not None:
             object.__setattr__(self, "sway_acceleration", number(
                 "sway_acceleration", self.sway_acceleration, 0.0, above=True,
@@ -142,6 +147,11 @@ class GaitDesign:
         middles = 2 * np.pi * (self.lift_off()[left] + self.swing_fraction / 2)
         centre = np.arctan2(np.sin(middles).sum(), np.cos(middles).sum()) / (2 * np.pi)
         return float((0.25 - centre) % 1.0)
+
+    def commanded_lead(self, params: np.ndarray) -> np.ndarray:
+        """Return the commanded sway's lead [cycles] of policies (P, 6): `lead`, plus `sway_lag` times each one's
+        cycle rate, so that the lagging torso sways at `lead`."""
+        return self.lead + self.sway_lag * np.atleast_2d(params)[:, FIELDS.index("speed")]
 
     @property
     def swing_fraction(self) -> float:
@@ -293,9 +303,10 @@ def _footholds(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, neutr
     return np.broadcast_arrays(x, y, z)
 
 
-def _sway_shape(cycles: np.ndarray, design: GaitDesign) -> np.ndarray:
-    """Return the sway's offset of the feet per unit amplitude at cycle positions `cycles`."""
-    return np.sin(2 * np.pi * (cycles + design.lead))
+def _sway_shape(cycles: np.ndarray, lead: np.ndarray | float) -> np.ndarray:
+    """Return the sway's offset of the feet per unit amplitude at cycle positions `cycles` (P or 1, T), leading by
+    `lead` [cycles] (P,) or one for all."""
+    return np.sin(2 * np.pi * (cycles + np.reshape(lead, (-1, 1))))
 
 
 def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
@@ -306,7 +317,7 @@ def foot_targets(params: np.ndarray, cycles: np.ndarray, design: GaitDesign = DE
     """
     cycles = np.atleast_2d(cycles)
     x, y, z = _footholds(params, cycles, design, design.neutral_at(params))
-    y = y + design.sway_at(params)[:, None, None] * _sway_shape(cycles, design)[..., None]
+    y = y + design.sway_at(params)[:, None, None] * _sway_shape(cycles, design.commanded_lead(params))[..., None]
     return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
 
 
@@ -331,7 +342,7 @@ def _support_edges(params: np.ndarray, design: GaitDesign) -> tuple[np.ndarray, 
     normal = turning[..., None] * np.stack([-edge[..., 1], edge[..., 0]], axis=-1)
     normal /= np.linalg.norm(normal, axis=-1, keepdims=True)  # inward, whichever way the corners turn
     d0 = -(normal * corners).sum(axis=-1)
-    return d0, _sway_shape(cycles, design)[None, :, None] * normal[..., 1]
+    return d0, _sway_shape(cycles[None], design.lead)[..., None] * normal[..., 1]  # the torso's sway, lag made up
 
 
 def leaning_sway(params: np.ndarray) -> np.ndarray:

@@ -226,6 +226,8 @@ class Simulator:
         (a terrain-aware gait: over the whole trial, on the worst of the simulator's grounds)."""
         if not self.config.gait.terrain_aware:
             return self._path(params, None)[2]
+        if not len(params):
+            return Demands(np.zeros(0), np.zeros(0), self.config.control_limit)
         each = [self._path(params, np.full(len(params), k))[2] for k in range(len(self._grounds))]
         return Demands(np.max([d.reach_excess for d in each], axis=0),
                        np.max([d.control_excess for d in each], axis=0), self.config.control_limit)

@@ -1,6 +1,6 @@
 """Experiments behind the crawl's fixed choices (issue 10, notebook 04): which swing orders walk at which cycle
 rates, what the body's sway amplitude does at the start and at an optimum, and how an optimum's speed depends on
-each fixed choice changed alone. Each study returns its raw
+each fixed choice changed alone, and how far the torso lags its commanded sway (`sway_lag`). Each study returns its raw
 trials; the matching table function turns them into the table a test can recompute."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from itertools import permutations
 import numpy as np
 import pandas as pd
 
-from quadlearn.simulation.gait import FIELDS, NEUTRAL_REACH, GaitDesign
+from quadlearn.simulation.gait import FIELDS, NEUTRAL_REACH, GaitDesign, gait_cycles
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS
 from quadlearn.simulation.trial import AIR_GAP, Simulator, SimulatorConfig, fresh_seeds
 
@@ -30,6 +30,27 @@ def _trials(config: SimulatorConfig, design: GaitDesign, policies: np.ndarray, s
     return {"speed_mm_s": out.speed_mm_s.tolist(), "fell": out.fell.tolist(), "heading_drift": out.heading_drift.tolist(),
             "least_foot_rise": out.least_foot_rise.tolist(),
             "two_feet_up": out.airborne_fraction.tolist()}
+
+
+SETTLED = 2.0  # [s] into a trial before `sway_lag` fits the torso's sway
+
+
+def sway_lag(config: SimulatorConfig, policies: np.ndarray, seed: int = 7) -> tuple[np.ndarray, np.ndarray]:
+    """Return per policy (P, 6) how far the torso lags the sway its gait aims for (`GaitDesign.lead`) [cycles], and
+    its sway's amplitude as a share of the commanded one: a sinusoid at the cycle rate fitted to the torso's
+    sideways position after SETTLED seconds of one recorded trial each."""
+    with Simulator(config) as sim:
+        recording = sim.run(policies, np.arange(len(policies)) + seed, record=True).recording
+    keep = recording.time > SETTLED
+    lag, gain = np.empty(len(policies)), np.empty(len(policies))
+    for k, cycles in enumerate(gait_cycles(policies, recording.time[keep])):
+        fit = np.stack([np.sin(2 * np.pi * cycles), np.cos(2 * np.pi * cycles), np.ones_like(cycles),
+                        recording.time[keep]], axis=1)  # a sinusoid over a drift
+        a, b = np.linalg.lstsq(fit, recording.torso_position[k, keep, 1], rcond=None)[0][:2]
+        aimed = 2 * np.pi * config.gait.lead + np.pi  # the torso moves against the feet's sway
+        lag[k] = ((aimed - np.arctan2(b, a)) / (2 * np.pi) + 0.5) % 1.0 - 0.5
+        gain[k] = np.hypot(a, b) / config.gait.sway_at(policies[k : k + 1])[0]
+    return lag, gain
 
 
 def order_study(config: SimulatorConfig, start: np.ndarray, rates: list[float], seeds: int, seed: int = 0) -> dict:

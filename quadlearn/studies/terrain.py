@@ -177,25 +177,27 @@ def crossings(recording, ground: Terrain) -> dict[str, list]:
 
 
 def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBSTACLE_HEIGHTS, trials: int = 8,
-                   seed: int = 0, longest: float = LONGEST_TRIAL) -> dict:
+                   seed: int = 0, longest: float = LONGEST_TRIAL, kinds=("step", "bar")) -> dict:
     """Return `trials` fresh trials of each named policy on flat ground (its speed there) and, `longest` seconds
-    long, against a step and a bar of each height OBSTACLE_DISTANCE ahead (`crossings`, and whether it fell), and
-    each policy's highest reachable lift (the geometric ceiling of what it can step onto)."""
+    long, against an obstacle of each of `kinds` and height OBSTACLE_DISTANCE ahead (`crossings`, whether it fell
+    and how far its plan asks beyond the legs' reach there), and each policy's highest reachable lift (the geometric
+    ceiling of what it can step onto)."""
     rng = np.random.default_rng(seed)
     array = np.array(list(policies.values()), dtype=float)
     flat = np.mean(_walk(config, Terrain(), array, trials, rng)["speed"], axis=1)
     rows = []
-    for kind in ("step", "bar"):
+    for kind in kinds:
         for height in heights:
             ground = obstacle(kind, float(height))
             simulator = dataclasses.replace(config.simulator, terrain=ground, duration=longest)
             with Simulator(simulator) as sim:
                 out = sim.run(np.repeat(array, trials, axis=0), fresh_seeds(rng, len(array) * trials), record=True)
+                beyond = sim.demands(array).reach_excess
             crossed = crossings(out.recording, ground)
             for k, name in enumerate(policies):
                 mine = slice(k * trials, (k + 1) * trials)
                 rows.append({"policy": name, "kind": kind, "height": float(height), "fell": out.fell[mine].tolist(),
-                             **{key: values[mine] for key, values in crossed.items()}})
+                             "beyond_reach": float(beyond[k]), **{key: values[mine] for key, values in crossed.items()}})
     ceilings = {name: float(highest_lift(config, policy)[FIELDS.index("lift_height")])
                 for name, policy in policies.items()}
     return {"rows": rows, "policies": {name: list(map(float, p)) for name, p in policies.items()},
@@ -203,16 +205,16 @@ def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBST
             "seed": seed, "longest_trial": longest, "time_allowance": TIME_ALLOWANCE}
 
 
-def obstacle_table(data: dict) -> pd.DataFrame:
-    """Return, per policy and obstacle, the highest height at least half its trials crossed on time (in metres and
-    leg lengths, beside the thesis's goal of 2/3 of a leg length, our target of 1/3 and the policy's highest
-    reachable lift), and at the next height what became of its trials: crossed late (slow, not stopped), stopped
-    with no front foot on the top, stopped with the front feet up and no hind foot, or fell."""
+def crossing_outcomes(data: dict) -> pd.DataFrame:
+    """Return `obstacle_sweep`'s rows with what became of their trials: the share that crossed on time (the torso
+    PAST the far face within TIME_ALLOWANCE times what the policy's flat speed needs), crossed late (slow, not
+    stopped), stopped with no front foot on the top, stopped with the front feet up and no hind foot, or fell."""
     frame = pd.DataFrame(data["rows"])
     allowance = {name: data["time_allowance"] * (OBSTACLE_DISTANCE + PAST) / (speed / 1000.0)
                  for name, speed in data["flat_speed"].items()}  # [s] (the bar's 5 cm depth left out)
+    frame["allowed"] = frame.policy.map(allowance)
     times = frame.crossing_time.map(lambda t: np.array(t, dtype=float))
-    on_time = [t <= allowance[name] for t, name in zip(times, frame.policy)]  # NaN (never) compares False
+    on_time = [t <= allowed for t, allowed in zip(times, frame.allowed)]  # NaN (never) compares False
     frame["crossed"] = [np.mean(ok) for ok in on_time]
     frame["late"] = [np.mean(np.isfinite(t) & ~ok) for t, ok in zip(times, on_time)]
     fell, front, hind = (frame[name].map(lambda v: np.array(v, dtype=bool)) for name in ("fell", "front_on_top",
@@ -221,35 +223,54 @@ def obstacle_table(data: dict) -> pd.DataFrame:
     frame["no front foot up"] = [np.mean(n & ~f & ~down) for n, f, down in zip(never, front, fell)]
     frame["no hind foot up"] = [np.mean(n & f & ~h & ~down) for n, f, h, down in zip(never, front, hind, fell)]
     frame["fell share"] = [np.mean(n & down) for n, down in zip(never, fell)]
+    return frame
+
+
+def highest_crossed(runs: pd.DataFrame) -> float:
+    """Return the highest obstacle [m] that at least half of its trials crossed on time, of one policy's and kind's
+    `crossing_outcomes` rows (0 where none did)."""
+    passed = runs[runs.crossed >= 0.5]
+    return float(passed.height.max()) if len(passed) else 0.0
+
+
+def obstacle_table(data: dict) -> pd.DataFrame:
+    """Return, per policy and obstacle, the highest height at least half its trials crossed on time (in metres and
+    leg lengths, beside the thesis's goal of 2/3 of a leg length, our target of 1/3 and the policy's highest
+    reachable lift), and at the next height what became of its trials (`crossing_outcomes`) and how far its plan
+    asks beyond the legs' reach there (where the sweep measured it)."""
     rows = []
-    for (policy, kind), runs in frame.groupby(["policy", "kind"], sort=False):
+    for (policy, kind), runs in crossing_outcomes(data).groupby(["policy", "kind"], sort=False):
         runs = runs.sort_values("height")
-        passed = runs[runs.crossed >= 0.5]
-        best = passed.height.max() if len(passed) else 0.0
+        best = highest_crossed(runs)
         above = runs[runs.height > best].head(1)
         following = above.iloc[0] if len(above) else {}
-        rows.append({"policy": policy, "obstacle": kind, "flat speed [mm/s]": data["flat_speed"][policy],
-                     "time allowed [s]": allowance[policy], "highest crossed [m]": best,
-                     "highest crossed [leg lengths]": best / LEG_LENGTH, "thesis goal [leg lengths]": 2 / 3,
-                     "our target [leg lengths]": 1 / 3,
-                     "lift height [m]": data["policies"][policy][FIELDS.index("lift_height")],
-                     "highest reachable lift [m]": data["highest_lift"][policy],
-                     "next height [m]": following.get("height", np.nan),
-                     "next: crossed late (share)": following.get("late", np.nan),
-                     "next: stopped, no front foot up (share)": following.get("no front foot up", np.nan),
-                     "next: stopped, front feet up, no hind foot (share)": following.get("no hind foot up", np.nan),
-                     "next: fell (share)": following.get("fell share", np.nan)})
+        row = {"policy": policy, "obstacle": kind, "flat speed [mm/s]": data["flat_speed"][policy],
+               "time allowed [s]": runs.allowed.iloc[0], "highest crossed [m]": best,
+               "highest crossed [leg lengths]": best / LEG_LENGTH, "thesis goal [leg lengths]": 2 / 3,
+               "our target [leg lengths]": 1 / 3,
+               "lift height [m]": data["policies"][policy][FIELDS.index("lift_height")],
+               "highest reachable lift [m]": data["highest_lift"][policy],
+               "next height [m]": following.get("height", np.nan),
+               "next: crossed late (share)": following.get("late", np.nan),
+               "next: stopped, no front foot up (share)": following.get("no front foot up", np.nan),
+               "next: stopped, front feet up, no hind foot (share)": following.get("no hind foot up", np.nan),
+               "next: fell (share)": following.get("fell share", np.nan)}
+        if "beyond_reach" in runs:
+            row["next: beyond reach [mm]"] = 1000 * following.get("beyond_reach", np.nan)
+        rows.append(row)
     return pd.DataFrame(rows)
 
 
-def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh_trials: int, seed: int = 0) -> dict:
+def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh_trials: int, seed: int = 0,
+                   naming=None) -> dict:
     """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed ("policies"), and the
     gait design each group walks ("designs"): chapter 5's rule (its best held crawl, re-scored on its own training
     ground; a gait that swings two legs at once, its best held policy, as it has two feet up by design).
     "crawl on flat, <learner>" is that learner's nondeterministic runs from the first of
     `flat_stores` (the chapter-5 grid, then the learners' store; a missing one is skipped) that has them, for each
     of BUMP_LEARNERS, read to the rough-ground grids' iteration count (ITERATIONS
-    where none exists yet)."""
+    where none exists yet). `naming(grid, learner)` names the groups (default `group_name`)."""
+    naming = naming or group_name
     rng = np.random.default_rng(seed)
     budget = min((store_config(path).search.iterations for path in stores.values()), default=ITERATIONS)
     sources, taken = [], set()
@@ -270,8 +291,8 @@ def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh
         with Simulator(config.simulator) as sim:
             chosen = rescored_optima(sim, grid, fresh_seeds(rng, fresh_trials), CRAWL_LIMIT if gait.single_step else np.inf)
         for row in optima(grid, chosen).itertuples():
-            learned.setdefault(group_name(name, row.algorithm), {})[str(row.seed)] = [getattr(row, f) for f in FIELDS]
-            designs[group_name(name, row.algorithm)] = dataclasses.asdict(gait)
+            learned.setdefault(naming(name, row.algorithm), {})[str(row.seed)] = [getattr(row, f) for f in FIELDS]
+            designs[naming(name, row.algorithm)] = dataclasses.asdict(gait)
     return {"policies": learned, "designs": designs}
 
 
