@@ -169,5 +169,25 @@ def test_a_derived_design_asks_nothing_of_no_policies():
 
     design = gait.GaitDesign(sway=None, sway_lead=None, neutral_reach=None)
     assert gait.neutral_reach(np.zeros((0, 6))).shape == (0,) and design.sway_at(np.zeros((0, 6))).shape == (0,)
-    sim = ql.Simulator(gait=design, control_limit=None, duration=0.5)
-    assert sim.demands(np.zeros((0, 6))).reachable.shape == (0,)
+    for gait_design in (design, gait.GaitDesign(terrain_aware=True)):
+        sim = ql.Simulator(gait=gait_design, control_limit=None, duration=0.5)
+        assert sim.demands(np.zeros((0, 6))).reachable.shape == (0,)
+
+
+def test_a_sway_lag_advances_the_commanded_sway_by_lag_times_rate_and_leaves_the_balance_check_alone():
+    p = np.repeat(GaitParams.initial().to_array()[None], 2, axis=0)
+    p[1, gait.FIELDS.index("speed")] = 1.6
+    plain, lagged = gait.GaitDesign(), gait.GaitDesign(sway_lag=0.1)
+    assert lagged.commanded_lead(p) == pytest.approx(plain.lead + 0.1 * p[:, 1])
+    cycles = np.linspace(0.0, 1.0, 9)[None]
+    unswayed = gait.foot_targets(p, cycles, gait.GaitDesign(sway=0.0))[..., 1]
+    swayed = gait.foot_targets(p, cycles, lagged)[..., 1] - unswayed
+    expected = lagged.sway_at(p)[:, None] * np.sin(2 * np.pi * (cycles + plain.lead + 0.1 * p[:, 1:2]))
+    np.testing.assert_allclose(swayed, np.repeat(expected[..., None], 4, axis=-1), atol=1e-12)
+    amplitude = plain.sway_at(p)  # the torso, its lag made up, sways where the plain design aims
+    np.testing.assert_array_equal(gait.stability_margins(p, lagged, amplitude),
+                                  gait.stability_margins(p, plain, amplitude))
+    np.testing.assert_array_equal(gait.foot_targets(p, cycles, gait.GaitDesign(sway_lag=0.0)),
+                                  gait.foot_targets(p, cycles, plain))
+    with pytest.raises(ValueError, match=r"sway_lag.*-0.1"):
+        gait.GaitDesign(sway_lag=-0.1)

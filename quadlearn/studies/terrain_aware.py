@@ -10,9 +10,15 @@ apart (DESIGNS):
   crawl and in the blind crawl with the lag made up (the blind crawl without it is the terrain study's "crawl on a
   step"), each a grid of the terrain study's settings (10 seeds of ITERATIONS iterations, the nondeterministic
   model) from the start moved until its plan is reachable there.
-- `optima`: each run's optimum (chapter 5's rule, re-scored on the step).
-- `obstacles`: the start and the flat optimum (learned blind on flat ground) walked in each design, and each learned
-  optimum in its own design, at steps of every height of the sweep.
+- `FALL_GRID`: Hill Climbing 1 learning the terrain-aware crawl in the fall regime (notebook 06: a narrow track on
+  30 cm bumps, where 10% of the blind crawl's perturbations fall), from the narrow start moved until its plan is
+  reachable there; the blind crawl's runs there are the fall-regime study's.
+- `optima`: each run's optimum (chapter 5's rule, re-scored on its own training ground), and the blind crawl's in
+  the fall regime.
+- `obstacles`: the start and the flat optimum (learned blind on flat ground) walked in each design, and each
+  optimum learned on the step in its own design, at steps of every height of the sweep.
+- `fall_regime`: the share of each fall-regime search's perturbations that fell, and each fall-regime optimum
+  walked on those bumps and on flat ground.
 
     python -m quadlearn run terrain_aware      # run (or resume) into figures/data/terrain_aware, then measure
 """
@@ -26,10 +32,26 @@ from quadlearn.experiments.config import Config, override
 from quadlearn.reporting.decisions import Group, Rule, claims
 from quadlearn.simulation.footholds import SWAY_LAG
 from quadlearn.simulation.robot import LEG_LENGTH
+from quadlearn.simulation.terrain import Terrain
+from quadlearn.studies.fall_regime import FALL_REGIME, NARROW_START
 from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.rescoring import finished_traces
+from quadlearn.studies.search_analysis import perturbation_falls
 from quadlearn.studies.terrain import (
-    _BASE, _STEP, FLAT_CRAWL, LONGEST_TRIAL, OBSTACLE_HEIGHTS, _from_a_reachable_start, best_run, crossing_outcomes,
-    group_name, highest_crossed, learned_optima, obstacle_sweep)
+    _BASE,
+    _STEP,
+    FLAT_CRAWL,
+    LONGEST_TRIAL,
+    OBSTACLE_HEIGHTS,
+    _from_a_reachable_start,
+    _walk,
+    best_run,
+    crossing_outcomes,
+    group_name,
+    highest_crossed,
+    learned_optima,
+    obstacle_sweep,
+)
 
 DESIGNS = {  # name -> the gait design's settings
     "blind": {"terrain_aware": False, "sway_lag": 0.0},
@@ -42,8 +64,13 @@ STEP_GRIDS = {  # grid name -> its design
     "terrain-aware crawl on a step": "terrain-aware",
 }
 BLIND_ON_A_STEP = "crawl on a step"  # the terrain study's grid: the blind crawl, no lag made up
-STORE_NAMES = {name: name.replace(", ", "_").replace(" ", "_").replace("-", "_") for name in STEP_GRIDS}
+FALL_GRID = "terrain-aware crawl in the fall regime"
+BLIND_FALLS = "blind crawl in the fall regime"  # the fall-regime study's runs
+GRIDS = {**STEP_GRIDS, FALL_GRID: "terrain-aware"}  # every grid of this study -> its design
+STORE_NAMES = {name: name.replace(", ", "_").replace(" ", "_").replace("-", "_") for name in GRIDS}
 TARGET_STEP = 0.18  # [m]: a quarter of a leg length, issue 21's target
+KEPT_SPEED = 0.8  # issue 21's target: the share of its flat speed the terrain-aware crawl keeps in the fall regime
+FALL_GROUND = {name: value for name, value in FALL_REGIME.items() if name.startswith("simulator.terrain")}
 
 
 def _design(design: str) -> dict:
@@ -52,13 +79,19 @@ def _design(design: str) -> dict:
 
 
 def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
-    return {STORE_NAMES[name]: (_from_a_reachable_start(override(config, _BASE | _STEP | _design(design))),)
-            for name, design in STEP_GRIDS.items()}
+    grids = {name: override(config, _BASE | _STEP | _design(design)) for name, design in STEP_GRIDS.items()}
+    grids[FALL_GRID] = override(config, FALL_REGIME | {"grid.learners": ["HC1"], "search.start": list(NARROW_START)}
+                                | _design(GRIDS[FALL_GRID]))
+    return {STORE_NAMES[name]: (_from_a_reachable_start(grid),) for name, grid in grids.items()}
+
+
+def _named(grid: str, learner: str) -> str:
+    return f"{grid}, {learner}"
 
 
 def _optima(context: Context, fresh_trials: int, seed: int) -> dict:
-    stores = {name: context.stores("terrain_aware")[STORE_NAMES[name]] for name in STEP_GRIDS}
-    return learned_optima([], stores, fresh_trials, seed, naming=lambda grid, learner: grid)
+    stores = {name: context.stores("terrain_aware")[STORE_NAMES[name]] for name in GRIDS}
+    return learned_optima([], stores | {BLIND_FALLS: context.store("fall_regime")}, fresh_trials, seed, naming=_named)
 
 
 def _obstacles(context: Context, trials: int, seed: int, longest: float) -> dict:
@@ -67,7 +100,8 @@ def _obstacles(context: Context, trials: int, seed: int, longest: float) -> dict
     config = context.config
     named = {"start": np.array(config.search.start),
              "flat optimum (HC1)": best_run(context.load("terrain", "transfer"), group_name(FLAT_CRAWL, "HC1"), "flat")}
-    learned = dict(context.load("terrain_aware", "optima")["policies"])
+    optima = context.load("terrain_aware", "optima")["policies"]
+    learned = {grid: optima[_named(grid, "HC1")] for grid in STEP_GRIDS}
     learned[BLIND_ON_A_STEP] = context.load("terrain", "optima")["policies"][group_name(BLIND_ON_A_STEP, "HC1")]
     own = {grid: STEP_GRIDS.get(grid, "blind") for grid in learned}
     sweeps = {}
@@ -80,6 +114,28 @@ def _obstacles(context: Context, trials: int, seed: int, longest: float) -> dict
     return {"sweeps": sweeps, "learned": sorted(learned)}
 
 
+def _fall_regime(context: Context, trials: int, seed: int) -> dict:
+    """Return per fall-regime run (the terrain-aware crawl's and the blind crawl's Hill Climbing 1) the share of its
+    search's perturbations that fell, and its optimum's `trials` fresh trials on those bumps and on flat ground."""
+    rng = np.random.default_rng(seed)
+    optima = context.load("terrain_aware", "optima")["policies"]
+    stores = {FALL_GRID: context.stores("terrain_aware")[STORE_NAMES[FALL_GRID]], BLIND_FALLS: context.store("fall_regime")}
+    rows = []
+    for grid, path in stores.items():
+        config = override(context.config, FALL_GROUND | _design(GRIDS.get(grid, "blind")))
+        runs = optima[_named(grid, "HC1")]
+        policies = np.array([runs[k] for k in sorted(runs, key=int)])
+        walked = {ground: _walk(config, terrain, policies, trials, rng)
+                  for ground, terrain in (("bumps", config.simulator.terrain), ("flat", Terrain()))}
+        falls = {cell[2]: perturbation_falls(trace) for cell, trace in finished_traces(path).items() if cell[0] == "HC1"}
+        for k, run in enumerate(sorted(runs, key=int)):
+            rows.append({"grid": grid, "seed": int(run), "perturbations": len(falls[int(run)]),
+                         "fell (share)": float(falls[int(run)].mean()),
+                         **{f"{key} on {ground}": values[key][k] for ground, values in walked.items()
+                            for key in ("speed", "fell")}})
+    return {"rows": rows, "trials": trials, "seed": seed}
+
+
 def merged_sweep(data: dict) -> dict:
     """Return the designs' sweeps of `obstacles` as one `obstacle_sweep` result (its policies' names are unique)."""
     first = next(iter(data["sweeps"].values()))
@@ -88,6 +144,23 @@ def merged_sweep(data: dict) -> dict:
     for key in ("policies", "flat_speed", "highest_lift"):
         merged[key] = {name: value for sweep in data["sweeps"].values() for name, value in sweep[key].items()}
     return merged
+
+
+def fall_regime_table(data: dict) -> pd.DataFrame:
+    """Return per design in the fall regime: the share of its searches' perturbations that fell, its optima's mean
+    speed on the bumps and on flat ground (the mean over runs of the mean over trials), the share of the flat speed
+    kept on the bumps, and the optima's falls there."""
+    frame = pd.DataFrame(data["rows"])
+    rows = []
+    for grid, runs in frame.groupby("grid", sort=False):
+        bumps, flat = (runs[f"speed on {ground}"].map(np.mean) for ground in ("bumps", "flat"))
+        rows.append({"Hill Climbing 1, deterministic": grid, "runs": len(runs),
+                     "perturbations": int(runs.perturbations.sum()), "perturbations fell (share)":
+                     float((runs["fell (share)"] * runs.perturbations).sum() / runs.perturbations.sum()),
+                     "optima on the bumps [mm/s]": bumps.mean(), "optima on flat ground [mm/s]": flat.mean(),
+                     "kept on the bumps (share of flat)": bumps.mean() / flat.mean(),
+                     "optima fell on the bumps (share)": runs["fell on bumps"].map(np.mean).mean()})
+    return pd.DataFrame(rows)
 
 
 def learned_highest(data: dict) -> dict[str, np.ndarray]:
@@ -115,8 +188,9 @@ def learned_table(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _group(grid: str) -> Group:
-    return Group("terrain_aware", "HC1", "nondeterministic", variant=grid, measure="highest step", label=grid)
+def _group(grid: str, measure: str = "highest step", label: str = "") -> Group:
+    return Group("terrain_aware", "HC1", "nondeterministic" if grid in STEP_GRIDS or grid == BLIND_ON_A_STEP
+                 else "deterministic", variant=grid, measure=measure, label=label or grid)
 
 
 # Issue 21's rules, fixed here before the step grids they judge (this module: Hill Climbing 1 learning TRAINING_STEP,
@@ -135,14 +209,46 @@ TERRAIN_AWARE_RULES = (
 )
 
 
-def terrain_aware_claims(data: dict) -> pd.DataFrame:
-    """Return the claims of TERRAIN_AWARE_RULES (fixed before the runs) decided on `obstacles`."""
-    return claims({_group(grid): heights for grid, heights in learned_highest(data).items()}, TERRAIN_AWARE_RULES)
+# The fall regime's rules, fixed with FALL_GRID before its runs (Hill Climbing 1, 10 seeds of chapter 5's 200
+# iterations, the deterministic model, FALL_REGIME's ground and box). Measure "falls": the share of a search's
+# perturbations that fell; "speed": its optimum's mean speed over fresh trials, on those bumps or on flat ground.
+# Issue 21's targets as claims: at most half the blind crawl's falls, at least KEPT_SPEED of the flat speed.
+# Margins: half a percentage point of falls; for speeds the usual share of B.
+FALL_MARGIN = 0.005
+_HALF_BLIND = _group(BLIND_FALLS, "half the falls", "half the blind crawl's falls in the fall regime")
+_KEPT = _group(FALL_GRID, f"{KEPT_SPEED} of flat speed", f"{KEPT_SPEED} of its flat speed")
+FALL_REGIME_RULES = (
+    Rule("In the fall regime the terrain-aware crawl's perturbations fall at most half as often as the blind "
+         "crawl's (Hill Climbing 1)", "not greater", _group(FALL_GRID, "falls"), _HALF_BLIND, "falls", margin=FALL_MARGIN,
+         thesis="chapter 6: the crawl's rationale, balance on rough ground"),
+    Rule(f"In the fall regime the terrain-aware crawl keeps at least {KEPT_SPEED:.0%} of its flat speed (its optima, "
+         "paired)", "greater", _group(FALL_GRID, "speed"), _KEPT, "speed", paired=True,
+         thesis="issue 21's target"),
+    Rule("In the fall regime the terrain-aware crawl's optima are faster than the blind crawl's on the bumps",
+         "greater", _group(FALL_GRID, "speed"), _group(BLIND_FALLS, "speed"), "speed", thesis="past the thesis"),
+)
+
+
+def terrain_aware_claims(obstacles: dict, falls: dict) -> pd.DataFrame:
+    """Return the claims of TERRAIN_AWARE_RULES and FALL_REGIME_RULES (fixed before the runs) decided on
+    `obstacles` and `fall_regime`."""
+    groups = {_group(grid): heights for grid, heights in learned_highest(obstacles).items()}
+    frame = pd.DataFrame(falls["rows"]).sort_values(["grid", "seed"])
+    for grid, runs in frame.groupby("grid"):
+        groups[_group(grid, "falls")] = runs["fell (share)"].to_numpy()
+        groups[_group(grid, "speed")] = runs["speed on bumps"].map(np.mean).to_numpy()
+        if grid == BLIND_FALLS:
+            groups[_HALF_BLIND] = 0.5 * runs["fell (share)"].to_numpy()
+        else:
+            groups[_KEPT] = KEPT_SPEED * runs["speed on flat"].map(np.mean).to_numpy()
+    return claims(groups, TERRAIN_AWARE_RULES + FALL_REGIME_RULES)
 
 
 TERRAIN_AWARE_STUDY = register(Study(
     "terrain_aware", "The terrain-aware crawl against the blind one at a step (issue 21)", "terrain_aware", _grids,
-    (Measurement("optima", _optima, {"fresh_trials": 8, "seed": 0}, {"fresh_trials": 2}),
+    (Measurement("optima", _optima, {"fresh_trials": 8, "seed": 0}, {"fresh_trials": 2}, reads=("fall_regime",)),
      Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL}, {"trials": 2},
-                 reads=("terrain", "chapter5", "learners"), uses=("optima",))),
+                 reads=("terrain", "chapter5", "learners"), uses=("optima",)),
+     Measurement("fall_regime", _fall_regime, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("fall_regime",),
+                 uses=("optima",))),
     notebooks=()))

@@ -1,0 +1,97 @@
+"""The terrain-aware crawl's study (notebook 08): its designs and grids, and its reports on synthetic sweeps with
+known answers."""
+
+import numpy as np
+import pytest
+
+from quadlearn.experiments.config import default_config
+from quadlearn.simulation.footholds import SWAY_LAG
+from quadlearn.simulation.trial import Simulator
+from quadlearn.studies import STUDIES, terrain, terrain_aware
+
+GRIDS = list(terrain_aware.STEP_GRIDS)
+
+
+def sweep(highest: dict[str, float]) -> dict:
+    """An obstacle sweep of one design in which every trial of policy `name` crosses each step up to
+    highest[name] [m] in 8 s and stops at its face above that."""
+    rows = [{"policy": name, "kind": "step", "height": float(height), "fell": [False] * 2,
+             "crossing_time": [8.0 if height <= top else np.nan] * 2, "front_on_top": [height <= top] * 2,
+             "hind_on_top": [height <= top] * 2, "beyond_reach": 0.0}
+            for name, top in highest.items() for height in terrain.OBSTACLE_HEIGHTS]
+    return {"rows": rows, "policies": {name: [0.6, 1.0, 0.2, 0.1, 0.1, 0.3] for name in highest},
+            "flat_speed": dict.fromkeys(highest, 250.0), "highest_lift": dict.fromkeys(highest, 0.2), "trials": 2,
+            "seed": 0, "longest_trial": 30.0, "time_allowance": terrain.TIME_ALLOWANCE}
+
+
+def obstacles(aware_top: float, blind_top: float, seeds: int = 10) -> dict:
+    """`obstacles` data: the terrain-aware grid's optima cross up to aware_top, the other grids' up to blind_top."""
+    tops = {GRIDS[1]: aware_top, GRIDS[0]: blind_top, terrain_aware.BLIND_ON_A_STEP: blind_top}
+    design = {GRIDS[0]: "blind, lag made up", GRIDS[1]: "terrain-aware", terrain_aware.BLIND_ON_A_STEP: "blind"}
+    sweeps = {name: sweep({f"grid, {name}": 0.04} | {f"{grid}, seed {k}": top for grid, top in tops.items()
+                                                    if design[grid] == name for k in range(seeds)})
+              for name in terrain_aware.DESIGNS}
+    return {"sweeps": sweeps, "learned": sorted(tops)}
+
+
+def falls(aware: float, blind: float, bumps: float = 500.0, flat: float = 550.0, seeds: int = 10) -> dict:
+    """`fall_regime` data: each search's perturbations fell at these shares; the terrain-aware optima walk at
+    `bumps` and `flat` mm/s (give or take 1), the blind ones at 400 on the bumps."""
+    rows = [{"grid": grid, "seed": k, "perturbations": 2000, "fell (share)": share + 0.001 * (k % 3),
+             "speed on bumps": [speed + k % 2] * 2, "fell on bumps": [False] * 2, "speed on flat": [flat] * 2,
+             "fell on flat": [False] * 2}
+            for grid, share, speed in ((terrain_aware.FALL_GRID, aware, bumps), (terrain_aware.BLIND_FALLS, blind, 400.0))
+            for k in range(seeds)]
+    return {"rows": rows, "trials": 2, "seed": 0}
+
+
+def test_the_designs_tell_the_map_and_the_made_up_lag_apart_and_the_grids_walk_their_own():
+    designs = terrain_aware.DESIGNS
+    assert {(d["terrain_aware"], d["sway_lag"]) for d in designs.values()} == {
+        (False, 0.0), (False, SWAY_LAG), (True, SWAY_LAG), (True, 0.0)}
+    configs = STUDIES["terrain_aware"].configs(default_config())
+    for name, design in terrain_aware.STEP_GRIDS.items():
+        config = configs[terrain_aware.STORE_NAMES[name]][0]
+        gait = config.simulator.gait
+        assert (gait.terrain_aware, gait.sway_lag) == (designs[design]["terrain_aware"], designs[design]["sway_lag"])
+        assert config.simulator.terrain == terrain.TRAINING_STEP and config.grid.learners == ("HC1",)
+        with Simulator(config.simulator) as sim:  # its start was moved until its plan is reachable on the step
+            assert sim.demands(np.array(config.search.start)[None]).reachable[0]
+
+
+def test_each_seeds_highest_step_decides_the_claims():
+    higher = terrain_aware.terrain_aware_claims(obstacles(aware_top=0.2, blind_top=0.12), falls(0.02, 0.1))
+    higher = higher.set_index("claim")
+    rule = terrain_aware.TERRAIN_AWARE_RULES[0].claim
+    assert higher.loc[rule, "verdict"] == "reproduced"
+    assert higher.loc[rule, "difference (A - B)"] == pytest.approx(0.08)
+    same = terrain_aware.terrain_aware_claims(obstacles(aware_top=0.12, blind_top=0.12), falls(0.02, 0.1))
+    same = same.set_index("claim")
+    assert same.loc[rule, "verdict"] == "not reproduced"  # a difference of 0 is below the one-step margin
+    table = terrain_aware.learned_table(obstacles(aware_top=0.2, blind_top=0.12)).set_index("learned on the 12 cm step")
+    assert table.loc[GRIDS[1], "highest crossed, median [m]"] == pytest.approx(0.2)
+    assert table.loc[GRIDS[1], f"seeds crossing {terrain_aware.TARGET_STEP} m"] == 10
+    assert table.loc[GRIDS[0], f"seeds crossing {terrain_aware.TARGET_STEP} m"] == 0
+
+
+def test_the_merged_sweep_keeps_every_designs_policies():
+    data = obstacles(0.2, 0.12, seeds=2)
+    merged = terrain_aware.merged_sweep(data)
+    assert len(merged["flat_speed"]) == sum(len(s["flat_speed"]) for s in data["sweeps"].values())
+    table = terrain.obstacle_table(merged).set_index("policy")
+    assert table.loc[f"{GRIDS[1]}, seed 1", "highest crossed [m]"] == pytest.approx(0.2)
+    assert table.loc["grid, blind", "next: beyond reach [mm]"] == 0.0
+
+
+def test_the_fall_regimes_targets_are_decided_by_their_rules():
+    half, kept, faster = (rule.claim for rule in terrain_aware.FALL_REGIME_RULES)
+    met = terrain_aware.terrain_aware_claims(obstacles(0.2, 0.12), falls(0.02, 0.1)).set_index("claim")
+    assert met.loc[half, "verdict"] == "reproduced"  # 2% against half of 10%
+    assert met.loc[kept, "verdict"] == "reproduced"  # 500 of 550 mm/s: 91%
+    assert met.loc[faster, "verdict"] == "reproduced"
+    missed = terrain_aware.terrain_aware_claims(obstacles(0.2, 0.12), falls(0.08, 0.1, bumps=400.0)).set_index("claim")
+    assert missed.loc[half, "verdict"] == "not reproduced"  # 8% is above 5%
+    assert missed.loc[kept, "verdict"] == "not reproduced"  # 400 of 550: 73%
+    table = terrain_aware.fall_regime_table(falls(0.02, 0.1)).set_index("Hill Climbing 1, deterministic")
+    assert table.loc[terrain_aware.FALL_GRID, "perturbations fell (share)"] == pytest.approx(0.02 + 0.001 * 0.9)
+    assert table.loc[terrain_aware.FALL_GRID, "kept on the bumps (share of flat)"] == pytest.approx(500.5 / 550)
