@@ -47,20 +47,20 @@ TRAINING_BUMPS = Terrain("bumps", height=0.15, variants=16, seed=0)  # 0.21 leg 
 HELD_OUT_SEED = 1000  # evaluation fields start at this seed: none of them is a training field
 _BUMPS = {"simulator.terrain": TRAINING_BUMPS}
 # the trot by its own settings, so that a config's other gait settings (its neutral point, its sway lead) stay
-_TROT = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
+TROT_SETTINGS = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
 OBSTACLE_DISTANCE = 1.0  # [m] from the start to the near face
 TRAINING_STEP = Terrain("step", height=0.12, distance=OBSTACLE_DISTANCE)  # 0.17 leg lengths
-_STEP = {"simulator.terrain": TRAINING_STEP}
+ON_THE_STEP = {"simulator.terrain": TRAINING_STEP}
 ITERATIONS = 100  # per run: 1000 trials
-_BASE = {"grid.models": ["nondeterministic"], "grid.learners": ["HC1"], "search.iterations": ITERATIONS}
+GRID_BASE = {"grid.models": ["nondeterministic"], "grid.learners": ["HC1"], "search.iterations": ITERATIONS}
 # Chapter 5's best two (Policy Gradient 1 does not lag Hill Climbing 1 there) and the best learner past the thesis
 # (TPE: nearest Hill Climbing 1's score on both models, notebook 07).
 BUMP_LEARNERS = ("HC1", "PG1", "TPE")
 ROUGH_GRIDS = {  # name -> overrides of the chapter-5 config
-    "crawl on bumps": _BASE | _BUMPS | {"grid.learners": list(BUMP_LEARNERS)},
-    "trot on flat": _BASE | _TROT,
-    "trot on bumps": _BASE | _TROT | _BUMPS,
-    "crawl on a step": _BASE | _STEP,
+    "crawl on bumps": GRID_BASE | _BUMPS | {"grid.learners": list(BUMP_LEARNERS)},
+    "trot on flat": GRID_BASE | TROT_SETTINGS,
+    "trot on bumps": GRID_BASE | TROT_SETTINGS | _BUMPS,
+    "crawl on a step": GRID_BASE | ON_THE_STEP,
 }
 STORE_NAMES = {name: name.replace(" ", "_") for name in ROUGH_GRIDS}  # folder names under the terrain folder
 FLAT_CRAWL = "crawl on flat"  # the flat-learned crawls: the chapter-5 grid's and the learners' store's runs
@@ -72,7 +72,7 @@ def held_out(height: float, fields: int) -> Terrain:
     return Terrain("bumps", height=height, variants=fields, seed=HELD_OUT_SEED)
 
 
-def _walk(config: Config, ground: Terrain, policies: np.ndarray, trials: int, rng: np.random.Generator,
+def walk_on(config: Config, ground: Terrain, policies: np.ndarray, trials: int, rng: np.random.Generator,
           gait=None) -> dict[str, list]:
     """Return `trials` fresh trials of each policy (P, 6) on `ground`: speed [mm/s], fell, heading drift [deg],
     distance [m], per policy."""
@@ -93,7 +93,7 @@ def bump_sweep(config: Config, policies: dict[str, np.ndarray], heights=BUMP_HEI
     grounds = {0.0: Terrain()} | {h: held_out(h, fields) for h in heights}
     rows = []
     for height, ground in grounds.items():
-        walked = _walk(config, ground, array, trials, rng)
+        walked = walk_on(config, ground, array, trials, rng)
         for k, name in enumerate(policies):
             rows.append({"policy": name, "height": height, **{key: value[k] for key, value in walked.items()}})
     return {"rows": rows, "fields": fields, "trials": trials, "seed": seed}
@@ -123,7 +123,7 @@ def transfer(config: Config, learned: dict, fields: int = 16, trials: int = 8, s
         gait = GaitDesign(**learned["designs"][group])
         policies = np.array(list(runs.values()), dtype=float)
         for ground_name, ground in (("flat", Terrain()), ("bumps", held_out(TRAINING_BUMPS.height, fields))):
-            walked = _walk(config, ground, policies, trials, rng, gait)
+            walked = walk_on(config, ground, policies, trials, rng, gait)
             for k, run in enumerate(runs):
                 rows.append({"group": group, "seed": int(run), "ground": ground_name,
                              **{key: value[k] for key, value in walked.items()}})
@@ -155,7 +155,7 @@ def farthest_on(config: Config, policies: dict[str, list], ground: Terrain, tria
                 ) -> np.ndarray:
     """Return the policy of `policies` (by name) that walks farthest on `ground`, mean over `trials` fresh trials."""
     array = np.array(list(policies.values()), dtype=float)
-    distance = np.mean(_walk(config, ground, array, trials, np.random.default_rng(seed))["distance"], axis=1)
+    distance = np.mean(walk_on(config, ground, array, trials, np.random.default_rng(seed))["distance"], axis=1)
     return array[int(np.argmax(distance))]
 
 
@@ -184,7 +184,7 @@ def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBST
     ceiling of what it can step onto)."""
     rng = np.random.default_rng(seed)
     array = np.array(list(policies.values()), dtype=float)
-    flat = np.mean(_walk(config, Terrain(), array, trials, rng)["speed"], axis=1)
+    flat = np.mean(walk_on(config, Terrain(), array, trials, rng)["speed"], axis=1)
     rows = []
     for kind in kinds:
         for height in heights:
@@ -438,11 +438,11 @@ TERRAIN_RULES = (
 
 
 def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
-    return {STORE_NAMES[name]: (_from_a_reachable_start(override(config, changes)),)
+    return {STORE_NAMES[name]: (from_a_reachable_start(override(config, changes)),)
             for name, changes in ROUGH_GRIDS.items()}
 
 
-def _from_a_reachable_start(config: Config) -> Config:
+def from_a_reachable_start(config: Config) -> Config:
     """Return `config` searching from its start with the shoulder moved as far as its gait's space needs
     (`space.reachable_start`: the trot, swinging two legs at once, reaches less of the crawl's start)."""
     start = reachable_start(config.simulator, tuple(config.search.start))

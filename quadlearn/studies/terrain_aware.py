@@ -11,14 +11,16 @@ apart (DESIGNS):
   step"), each a grid of the terrain study's settings (10 seeds of ITERATIONS iterations, the nondeterministic
   model) from the start moved until its plan is reachable there.
 - `FALL_GRID`: Hill Climbing 1 learning the terrain-aware crawl in the fall regime (notebook 06: a narrow track on
-  30 cm bumps, where 10% of the blind crawl's perturbations fall), from the narrow start moved until its plan is
-  reachable there; the blind crawl's runs there are the fall-regime study's.
+  30 cm bumps, where a tenth of the blind crawl's perturbations fall), from the narrow start moved until its plan is
+  reachable there; the blind crawl's runs there are the fall-regime study's. `TROT_FALLS`: the diagonal trot
+  learned there the same way, to ask whether the crawl falls less than the trot.
 - `optima`: each run's optimum (chapter 5's rule, re-scored on its own training ground), and the blind crawl's in
   the fall regime.
 - `obstacles`: the start and the flat optimum (learned blind on flat ground) walked in each design, and each
   optimum learned on the step in its own design, at steps of every height of the sweep.
 - `fall_regime`: the share of each fall-regime search's perturbations that fell, and each fall-regime optimum
   walked on those bumps and on flat ground.
+- `climb`: one recorded trial each of the terrain-aware and the blind crawl learned on the step, for the playback.
 
     python -m quadlearn run terrain_aware      # run (or resume) into figures/data/terrain_aware, then measure
 """
@@ -33,24 +35,28 @@ from quadlearn.reporting.decisions import Group, Rule, claims
 from quadlearn.simulation.footholds import SWAY_LAG
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain
+from quadlearn.simulation.trial import Recording, Simulator
 from quadlearn.studies.fall_regime import FALL_REGIME, NARROW_START
 from quadlearn.studies.registry import Context, Measurement, Study, register
 from quadlearn.studies.rescoring import finished_traces
 from quadlearn.studies.search_analysis import perturbation_falls
 from quadlearn.studies.terrain import (
-    _BASE,
-    _STEP,
     FLAT_CRAWL,
+    GRID_BASE,
     LONGEST_TRIAL,
     OBSTACLE_HEIGHTS,
-    _from_a_reachable_start,
-    _walk,
+    ON_THE_STEP,
+    TROT_SETTINGS,
     best_run,
     crossing_outcomes,
+    crossings,
+    from_a_reachable_start,
     group_name,
     highest_crossed,
     learned_optima,
     obstacle_sweep,
+    obstacle_table,
+    walk_on,
 )
 
 DESIGNS = {  # name -> the gait design's settings
@@ -65,8 +71,9 @@ STEP_GRIDS = {  # grid name -> its design
 }
 BLIND_ON_A_STEP = "crawl on a step"  # the terrain study's grid: the blind crawl, no lag made up
 FALL_GRID = "terrain-aware crawl in the fall regime"
+TROT_FALLS = "trot in the fall regime"  # the blind diagonal trot, from the narrow start moved to where it reaches
 BLIND_FALLS = "blind crawl in the fall regime"  # the fall-regime study's runs
-GRIDS = {**STEP_GRIDS, FALL_GRID: "terrain-aware"}  # every grid of this study -> its design
+GRIDS = {**STEP_GRIDS, FALL_GRID: "terrain-aware", TROT_FALLS: "blind"}  # every grid of this study -> its design
 STORE_NAMES = {name: name.replace(", ", "_").replace(" ", "_").replace("-", "_") for name in GRIDS}
 TARGET_STEP = 0.18  # [m]: a quarter of a leg length, issue 21's target
 KEPT_SPEED = 0.8  # issue 21's target: the share of its flat speed the terrain-aware crawl keeps in the fall regime
@@ -79,10 +86,11 @@ def _design(design: str) -> dict:
 
 
 def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
-    grids = {name: override(config, _BASE | _STEP | _design(design)) for name, design in STEP_GRIDS.items()}
-    grids[FALL_GRID] = override(config, FALL_REGIME | {"grid.learners": ["HC1"], "search.start": list(NARROW_START)}
-                                | _design(GRIDS[FALL_GRID]))
-    return {STORE_NAMES[name]: (_from_a_reachable_start(grid),) for name, grid in grids.items()}
+    grids = {name: override(config, GRID_BASE | ON_THE_STEP | _design(design)) for name, design in STEP_GRIDS.items()}
+    in_the_fall_regime = FALL_REGIME | {"grid.learners": ["HC1"], "search.start": list(NARROW_START)}
+    grids[FALL_GRID] = override(config, in_the_fall_regime | _design(GRIDS[FALL_GRID]))
+    grids[TROT_FALLS] = override(config, in_the_fall_regime | TROT_SETTINGS)
+    return {STORE_NAMES[name]: (from_a_reachable_start(grid),) for name, grid in grids.items()}
 
 
 def _named(grid: str, learner: str) -> str:
@@ -119,13 +127,15 @@ def _fall_regime(context: Context, trials: int, seed: int) -> dict:
     search's perturbations that fell, and its optimum's `trials` fresh trials on those bumps and on flat ground."""
     rng = np.random.default_rng(seed)
     optima = context.load("terrain_aware", "optima")["policies"]
-    stores = {FALL_GRID: context.stores("terrain_aware")[STORE_NAMES[FALL_GRID]], BLIND_FALLS: context.store("fall_regime")}
+    own = context.stores("terrain_aware")
+    stores = {grid: own[STORE_NAMES[grid]] for grid in (FALL_GRID, TROT_FALLS)} | {BLIND_FALLS: context.store("fall_regime")}
     rows = []
     for grid, path in stores.items():
-        config = override(context.config, FALL_GROUND | _design(GRIDS.get(grid, "blind")))
+        config = override(context.config, FALL_GROUND | _design(GRIDS.get(grid, "blind"))
+                          | (TROT_SETTINGS if grid == TROT_FALLS else {}))
         runs = optima[_named(grid, "HC1")]
         policies = np.array([runs[k] for k in sorted(runs, key=int)])
-        walked = {ground: _walk(config, terrain, policies, trials, rng)
+        walked = {ground: walk_on(config, terrain, policies, trials, rng)
                   for ground, terrain in (("bumps", config.simulator.terrain), ("flat", Terrain()))}
         falls = {cell[2]: perturbation_falls(trace) for cell, trace in finished_traces(path).items() if cell[0] == "HC1"}
         for k, run in enumerate(sorted(runs, key=int)):
@@ -134,6 +144,41 @@ def _fall_regime(context: Context, trials: int, seed: int) -> dict:
                          **{f"{key} on {ground}": values[key][k] for ground, values in walked.items()
                             for key in ("speed", "fell")}})
     return {"rows": rows, "trials": trials, "seed": seed}
+
+
+def _climb(context: Context, seconds: float, frame_rate: float, seed: int) -> dict:
+    """Return one recorded trial each of the terrain-aware crawl's and the blind crawl's (lag made up) optimum
+    learned on the step, the seed's that crossed the highest (the lowest seed of a tie), on a step as high as the
+    terrain-aware one crossed, as poses at `frame_rate` (`climb_recording` makes the playback's Recording again)."""
+    obstacles = context.load("terrain_aware", "obstacles")
+    highest = learned_highest(obstacles)
+    optima = context.load("terrain_aware", "optima")["policies"]
+    aware = "terrain-aware crawl on a step"
+    height = float(max(highest[aware].max(), OBSTACLE_HEIGHTS[0]))
+    shown = []
+    for grid in (aware, "blind crawl on a step, lag made up"):
+        runs = optima[_named(grid, "HC1")]
+        best = sorted(runs, key=int)[int(np.argmax(highest[grid]))]
+        config = override(context.config, _design(STEP_GRIDS[grid]) | {
+            "simulator.terrain.kind": "step", "simulator.terrain.height": height, "simulator.duration": seconds})
+        with Simulator(config.simulator) as sim:
+            out = sim.run(np.array([runs[best]]), np.array([seed]), record=True)
+        recording = out.recording
+        every = max(1, round(1.0 / (frame_rate * (recording.time[1] - recording.time[0]))))
+        shown.append({"grid": grid, "seed": int(best), "policy": runs[best], "speed": float(out.speed_mm_s[0]),
+                      "crossed": bool(np.isfinite(crossings(recording, config.simulator.terrain)["crossing_time"][0])),
+                      **{name: getattr(recording, name)[0, ::every].tolist()
+                         for name in ("torso_position", "torso_quaternion", "joint_angles")},
+                      "time": recording.time[::every].tolist()})
+    return {"height": height, "gaits": shown, "seed": seed}
+
+
+def climb_recording(gait: dict) -> Recording:
+    """Return one gait of `climb` as a Recording of one trial that holds its poses (the forces and toes left 0)."""
+    poses = {name: np.array(gait[name])[None] for name in ("torso_position", "torso_quaternion", "joint_angles")}
+    frames = poses["torso_position"].shape[1]
+    return Recording(time=np.array(gait["time"]), **poses, actuator_force=np.zeros((1, frames, 12)),
+                     joint_torque=np.zeros((1, frames, 4, 4)), toe_position=np.zeros((1, frames, 4, 3)))
 
 
 def merged_sweep(data: dict) -> dict:
@@ -226,13 +271,22 @@ FALL_REGIME_RULES = (
          thesis="issue 21's target"),
     Rule("In the fall regime the terrain-aware crawl's optima are faster than the blind crawl's on the bumps",
          "greater", _group(FALL_GRID, "speed"), _group(BLIND_FALLS, "speed"), "speed", thesis="past the thesis"),
+    # Fixed before the trot's runs (commit 9aa6ca3, then runs/fall_trot_rule.py; the runs were made into runs/fall_trot
+    # and moved here unchanged): the grids share seeds 0-9, so the comparison is paired; margin one percentage point.
+    Rule("In the fall regime the crawl falls less than the trot (Hill Climbing 1, paired seeds)", "greater",
+         _group(TROT_FALLS, "falls"), _group(BLIND_FALLS, "falls"), "falls", margin=0.01, paired=True,
+         thesis="the crawl's rationale: three feet down keep the balance"),
 )
 
 
-def terrain_aware_claims(obstacles: dict, falls: dict) -> pd.DataFrame:
-    """Return the claims of TERRAIN_AWARE_RULES and FALL_REGIME_RULES (fixed before the runs) decided on
-    `obstacles` and `fall_regime`."""
-    groups = {_group(grid): heights for grid, heights in learned_highest(obstacles).items()}
+def step_claims(obstacles: dict) -> pd.DataFrame:
+    """Return the claims of TERRAIN_AWARE_RULES (fixed before the runs) decided on `obstacles`."""
+    return claims({_group(grid): heights for grid, heights in learned_highest(obstacles).items()}, TERRAIN_AWARE_RULES)
+
+
+def fall_regime_claims(falls: dict) -> pd.DataFrame:
+    """Return the claims of FALL_REGIME_RULES (fixed before the runs) decided on `fall_regime`."""
+    groups = {}
     frame = pd.DataFrame(falls["rows"]).sort_values(["grid", "seed"])
     for grid, runs in frame.groupby("grid"):
         groups[_group(grid, "falls")] = runs["fell (share)"].to_numpy()
@@ -241,14 +295,22 @@ def terrain_aware_claims(obstacles: dict, falls: dict) -> pd.DataFrame:
             groups[_HALF_BLIND] = 0.5 * runs["fell (share)"].to_numpy()
         else:
             groups[_KEPT] = KEPT_SPEED * runs["speed on flat"].map(np.mean).to_numpy()
-    return claims(groups, TERRAIN_AWARE_RULES + FALL_REGIME_RULES)
+    return claims(groups, FALL_REGIME_RULES)
+
+
+def designs_table(data: dict) -> pd.DataFrame:
+    """Return `terrain.obstacle_table` of `obstacles`'s start and flat optimum, each walked in every design."""
+    table = obstacle_table(merged_sweep(data))
+    return table[~table.policy.str.contains(", seed ")].reset_index(drop=True)
 
 
 TERRAIN_AWARE_STUDY = register(Study(
     "terrain_aware", "The terrain-aware crawl against the blind one at a step (issue 21)", "terrain_aware", _grids,
     (Measurement("optima", _optima, {"fresh_trials": 8, "seed": 0}, {"fresh_trials": 2}, reads=("fall_regime",)),
-     Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL}, {"trials": 2},
-                 reads=("terrain", "chapter5", "learners"), uses=("optima",)),
+     Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL},
+                 {"trials": 2, "longest": 10.0}, reads=("terrain", "chapter5", "learners"), uses=("optima",)),
      Measurement("fall_regime", _fall_regime, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("fall_regime",),
-                 uses=("optima",))),
+                 uses=("optima",)),
+     Measurement("climb", _climb, {"seconds": 20.0, "frame_rate": 25.0, "seed": 0}, {"seconds": 2.0},
+                 uses=("optima", "obstacles"))),
     notebooks=()))

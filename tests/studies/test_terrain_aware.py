@@ -34,13 +34,15 @@ def obstacles(aware_top: float, blind_top: float, seeds: int = 10) -> dict:
     return {"sweeps": sweeps, "learned": sorted(tops)}
 
 
-def falls(aware: float, blind: float, bumps: float = 500.0, flat: float = 550.0, seeds: int = 10) -> dict:
+def falls(aware: float, blind: float, bumps: float = 500.0, flat: float = 550.0, trot: float = 0.2,
+          seeds: int = 10) -> dict:
     """`fall_regime` data: each search's perturbations fell at these shares; the terrain-aware optima walk at
-    `bumps` and `flat` mm/s (give or take 1), the blind ones at 400 on the bumps."""
+    `bumps` and `flat` mm/s (give or take 1), the blind crawl's at 400 on the bumps, the trot's at 900."""
     rows = [{"grid": grid, "seed": k, "perturbations": 2000, "fell (share)": share + 0.001 * (k % 3),
              "speed on bumps": [speed + k % 2] * 2, "fell on bumps": [False] * 2, "speed on flat": [flat] * 2,
              "fell on flat": [False] * 2}
-            for grid, share, speed in ((terrain_aware.FALL_GRID, aware, bumps), (terrain_aware.BLIND_FALLS, blind, 400.0))
+            for grid, share, speed in ((terrain_aware.FALL_GRID, aware, bumps), (terrain_aware.BLIND_FALLS, blind, 400.0),
+                                       (terrain_aware.TROT_FALLS, trot, 900.0))
             for k in range(seeds)]
     return {"rows": rows, "trials": 2, "seed": 0}
 
@@ -60,13 +62,11 @@ def test_the_designs_tell_the_map_and_the_made_up_lag_apart_and_the_grids_walk_t
 
 
 def test_each_seeds_highest_step_decides_the_claims():
-    higher = terrain_aware.terrain_aware_claims(obstacles(aware_top=0.2, blind_top=0.12), falls(0.02, 0.1))
-    higher = higher.set_index("claim")
+    higher = terrain_aware.step_claims(obstacles(aware_top=0.2, blind_top=0.12)).set_index("claim")
     rule = terrain_aware.TERRAIN_AWARE_RULES[0].claim
     assert higher.loc[rule, "verdict"] == "reproduced"
     assert higher.loc[rule, "difference (A - B)"] == pytest.approx(0.08)
-    same = terrain_aware.terrain_aware_claims(obstacles(aware_top=0.12, blind_top=0.12), falls(0.02, 0.1))
-    same = same.set_index("claim")
+    same = terrain_aware.step_claims(obstacles(aware_top=0.12, blind_top=0.12)).set_index("claim")
     assert same.loc[rule, "verdict"] == "not reproduced"  # a difference of 0 is below the one-step margin
     table = terrain_aware.learned_table(obstacles(aware_top=0.2, blind_top=0.12)).set_index("learned on the 12 cm step")
     assert table.loc[GRIDS[1], "highest crossed, median [m]"] == pytest.approx(0.2)
@@ -81,15 +81,29 @@ def test_the_merged_sweep_keeps_every_designs_policies():
     table = terrain.obstacle_table(merged).set_index("policy")
     assert table.loc[f"{GRIDS[1]}, seed 1", "highest crossed [m]"] == pytest.approx(0.2)
     assert table.loc["grid, blind", "next: beyond reach [mm]"] == 0.0
+    named = terrain_aware.designs_table(data)
+    assert sorted(named.policy) == sorted(f"grid, {design}" for design in terrain_aware.DESIGNS)
+
+
+def test_a_climbs_poses_make_a_recording_the_playback_reads():
+    frames = 5
+    gait = {"time": np.arange(frames) * 0.04, "torso_position": np.zeros((frames, 3)),
+            "torso_quaternion": np.tile([1.0, 0, 0, 0], (frames, 1)), "joint_angles": np.zeros((frames, 4, 4))}
+    recording = terrain_aware.climb_recording({name: np.asarray(v).tolist() for name, v in gait.items()})
+    assert recording.torso_position.shape == (1, frames, 3) and recording.joint_angles.shape == (1, frames, 4, 4)
+    np.testing.assert_array_equal(recording.time, gait["time"])
 
 
 def test_the_fall_regimes_targets_are_decided_by_their_rules():
-    half, kept, faster = (rule.claim for rule in terrain_aware.FALL_REGIME_RULES)
-    met = terrain_aware.terrain_aware_claims(obstacles(0.2, 0.12), falls(0.02, 0.1)).set_index("claim")
+    half, kept, faster, trot = (rule.claim for rule in terrain_aware.FALL_REGIME_RULES)
+    met = terrain_aware.fall_regime_claims(falls(0.02, 0.1)).set_index("claim")
     assert met.loc[half, "verdict"] == "reproduced"  # 2% against half of 10%
     assert met.loc[kept, "verdict"] == "reproduced"  # 500 of 550 mm/s: 91%
     assert met.loc[faster, "verdict"] == "reproduced"
-    missed = terrain_aware.terrain_aware_claims(obstacles(0.2, 0.12), falls(0.08, 0.1, bumps=400.0)).set_index("claim")
+    assert met.loc[trot, "verdict"] == "reproduced" and met.loc[trot, "paired"]  # 20% against 10%
+    assert terrain_aware.fall_regime_claims(falls(0.02, 0.1, trot=0.1)).set_index("claim").loc[
+        trot, "verdict"] == "not reproduced"  # no difference: below the one-point margin
+    missed = terrain_aware.fall_regime_claims(falls(0.08, 0.1, bumps=400.0)).set_index("claim")
     assert missed.loc[half, "verdict"] == "not reproduced"  # 8% is above 5%
     assert missed.loc[kept, "verdict"] == "not reproduced"  # 400 of 550: 73%
     table = terrain_aware.fall_regime_table(falls(0.02, 0.1)).set_index("Hill Climbing 1, deterministic")
