@@ -15,6 +15,8 @@ terrain"; here we measure it there.
 - `obstacle_sweep`: the highest step and bar each gait crosses, and what stops it at the next height.
 
 - `search_falls`: the falls of the searches' own perturbations on their training ground.
+- `coarse_field`: the learned optima on the held-out bumps drawn on a coarser grid, paired with the 5 cm grid's
+  trials (COARSE_FIELD_RULES decides whether the cheaper ground changes results).
 
     python -m quadlearn run terrain      # run (or resume) into figures/data/terrain, then measure
 """
@@ -128,6 +130,52 @@ def transfer(config: Config, learned: dict, fields: int = 16, trials: int = 8, s
                 rows.append({"group": group, "seed": int(run), "ground": ground_name,
                              **{key: value[k] for key, value in walked.items()}})
     return {"rows": rows, "policies": learned["policies"], "fields": fields, "trials": trials, "seed": seed}
+
+
+COARSE_RESOLUTION = 0.2  # [m]: a coarser grid of the same bumps, which MuJoCo collides faster (benchmarks/terrain.py)
+
+
+def coarse_field(config: Config, learned: dict, fields: int = 16, trials: int = 8, seed: int = 0) -> dict:
+    """Return paired trials of the learned optima (`learned_optima`) on `fields` held-out bump fields of the training
+    height drawn on the 5 cm grid and on a COARSE_RESOLUTION grid: the same trial seeds (so the same fields and
+    noise) on both, each group walking the gait it was learned with."""
+    rng = np.random.default_rng(seed)
+    fine = held_out(TRAINING_BUMPS.height, fields)
+    rows = []
+    for group, runs in learned["policies"].items():
+        policies = np.repeat(np.array(list(runs.values()), dtype=float), trials, axis=0)
+        seeds = fresh_seeds(rng, len(policies))
+        speeds = {}
+        for name, ground in (("fine", fine), ("coarse", dataclasses.replace(fine, resolution=COARSE_RESOLUTION))):
+            simulator = dataclasses.replace(config.simulator, terrain=ground,
+                                            gait=GaitDesign(**learned["designs"][group]))
+            with Simulator(simulator) as sim:
+                speeds[name] = sim.run(policies, seeds).speed_mm_s.reshape(len(runs), trials)
+        rows += [{"group": group, "seed": int(run), "fine": speeds["fine"][k].tolist(),
+                  "coarse": speeds["coarse"][k].tolist()} for k, run in enumerate(runs)]
+    return {"rows": rows, "resolution": COARSE_RESOLUTION, "fields": fields, "trials": trials, "seed": seed}
+
+
+def coarse_field_table(data: dict) -> pd.DataFrame:
+    """Return per learned group (and over all) the optima's mean speed on the fine and the coarse field, the mean
+    paired change with its 95% bootstrap interval over the optima, and the spread of a trial's change."""
+    frame = pd.DataFrame(data["rows"])
+    rows = []
+    for group, runs in [*frame.groupby("group", sort=False), ("all optima", frame)]:
+        fine, coarse = (np.array(runs[name].tolist()) for name in ("fine", "coarse"))  # (optima, trials)
+        change = coarse.mean(axis=1) - fine.mean(axis=1)
+        low, high = mean_interval(change)
+        rows.append({"group": group, "optima": len(runs), "fine field [mm/s]": fine.mean(),
+                     f"{data['resolution']:g} m field [mm/s]": coarse.mean(), "change, mean [mm/s]": change.mean(),
+                     "change, low": low, "change, high": high, "a trial's change, sd [mm/s]": (coarse - fine).std()})
+    return pd.DataFrame(rows)
+
+
+def coarse_field_claims(data: dict) -> pd.DataFrame:
+    """Return the claim of COARSE_FIELD_RULES (fixed before its trials) decided on `coarse_field`."""
+    frame = pd.DataFrame(data["rows"])
+    return claims({rule.a if field == "coarse" else rule.b: frame[field].map(np.mean).to_numpy()
+                   for rule in COARSE_FIELD_RULES for field in ("coarse", "fine")}, COARSE_FIELD_RULES)
 
 
 def highest_lift(config: Config, policy: np.ndarray) -> np.ndarray:
@@ -437,6 +485,19 @@ TERRAIN_RULES = (
 )
 
 
+# Issue 21's rule for a cheaper ground, fixed before its trials: every learned optimum's mean speed on held-out
+# 15 cm bumps, paired by optimum (the same trial seeds on both fields); equivalent within the usual share of the
+# fine field's speed.
+COARSE_FIELD_RULES = (
+    Rule(f"A {COARSE_RESOLUTION:g} m grid of the bumps gives the learned optima the 5 cm grid's speeds (paired)",
+         "equivalent", Group("terrain", "all", "nondeterministic", variant="coarse field", measure="speed",
+                             label=f"learned optima on the {COARSE_RESOLUTION:g} m field"),
+         Group("terrain", "all", "nondeterministic", variant="fine field", measure="speed",
+               label="learned optima on the 5 cm field"), "speed", paired=True,
+         thesis="issue 21: cheaper rough ground only where results do not change"),
+)
+
+
 def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
     return {STORE_NAMES[name]: (from_a_reachable_start(override(config, changes)),)
             for name, changes in ROUGH_GRIDS.items()}
@@ -472,6 +533,10 @@ def named_gaits(config: Config, walked: dict) -> dict[str, np.ndarray]:
     return gaits
 
 
+def _coarse_field(context: Context, fields: int, trials: int, seed: int) -> dict:
+    return coarse_field(context.config, context.load("terrain", "optima"), fields, trials, seed)
+
+
 def _bump_sweep(context: Context, fields: int, trials: int, seed: int) -> dict:
     gaits = named_gaits(context.config, context.load("terrain", "transfer"))
     return bump_sweep(context.config, gaits, fields=fields, trials=trials, seed=seed)
@@ -497,5 +562,7 @@ TERRAIN_STUDY = register(Study(
                  reads=("chapter5", "learners"), uses=("transfer",)),
      Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL}, {"trials": 2},
                  reads=("chapter5", "learners"),
-                 uses=("optima", "transfer"))),
+                 uses=("optima", "transfer")),
+     Measurement("coarse_field", _coarse_field, {"fields": 16, "trials": 8, "seed": 0}, {"fields": 2, "trials": 2},
+                 reads=("chapter5", "learners"), uses=("optima",))),
     notebooks=("08_rough_terrain",)))

@@ -151,3 +151,22 @@ def test_the_farthest_walker_is_chosen_on_the_ground_given():
     # the 12 cm step stops the fast gait at its face; the start's shorter, slower steps get further
     assert terrain.farthest_on(config, policies, terrain.TRAINING_STEP, trials=2).tolist() == (
         policies["start"])
+
+
+def coarse_record(change: float) -> dict:
+    """`coarse_field` data: 10 optima of two groups at 600 to 690 mm/s on the fine field, `change` faster on the
+    coarse one, give or take 1 mm/s per trial."""
+    rows = [{"group": group, "seed": k, "fine": [600.0 + 10 * k, 600.0 + 10 * k],
+             "coarse": [600.0 + 10 * k + change + 1, 600.0 + 10 * k + change - 1]}
+            for group in ("crawl on flat, HC1", "crawl on bumps, HC1") for k in range(10)]
+    return {"rows": rows, "resolution": terrain.COARSE_RESOLUTION, "fields": 2, "trials": 2, "seed": 0}
+
+
+def test_a_coarse_field_is_taken_only_where_paired_trials_show_no_change():
+    claim = terrain.COARSE_FIELD_RULES[0].claim
+    assert terrain.coarse_field_claims(coarse_record(0.0)).set_index("claim").loc[claim, "verdict"] == "reproduced"
+    assert terrain.coarse_field_claims(coarse_record(60.0)).set_index("claim").loc[claim, "verdict"] == "not reproduced"
+    table = terrain.coarse_field_table(coarse_record(5.0)).set_index("group")
+    assert table.loc["all optima", "optima"] == 20
+    assert table.loc["all optima", "change, mean [mm/s]"] == pytest.approx(5.0)
+    assert table.loc["crawl on flat, HC1", "a trial's change, sd [mm/s]"] == pytest.approx(1.0)
