@@ -20,7 +20,8 @@ apart (DESIGNS):
   optimum learned on the step in its own design, at steps of every height of the sweep.
 - `fall_regime`: the share of each fall-regime search's perturbations that fell, and each fall-regime optimum
   walked on those bumps and on flat ground.
-- `climb`: one recorded trial each of the terrain-aware and the blind crawl learned on the step, for the playback.
+- `climb`: a recorded trial each of the terrain-aware and the blind crawl's typical optimum learned on the step, for
+  the playback.
 
     python -m quadlearn run terrain_aware      # run (or resume) into figures/data/terrain_aware, then measure
 """
@@ -146,31 +147,35 @@ def _fall_regime(context: Context, trials: int, seed: int) -> dict:
     return {"rows": rows, "trials": trials, "seed": seed}
 
 
-def _climb(context: Context, seconds: float, frame_rate: float, seed: int) -> dict:
-    """Return one recorded trial each of the terrain-aware crawl's and the blind crawl's (lag made up) optimum
-    learned on the step, the seed's that crossed the highest (the lowest seed of a tie), on a step as high as the
-    terrain-aware one crossed, as poses at `frame_rate` (`climb_recording` makes the playback's Recording again)."""
-    obstacles = context.load("terrain_aware", "obstacles")
-    highest = learned_highest(obstacles)
+def _climb(context: Context, seconds: float, frame_rate: float, trials: int, seed: int) -> dict:
+    """Return a recorded trial each of the terrain-aware crawl's and the blind crawl's (lag made up) typical optimum
+    learned on the step (the lowest seed whose optimum crossed its grid's median highest step) on a step as high as
+    the terrain-aware ones' median: of `trials` recorded trials, the one of median distance, as poses at
+    `frame_rate` (`climb_recording` makes the playback's Recording again)."""
+    highest = learned_highest(context.load("terrain_aware", "obstacles"))
     optima = context.load("terrain_aware", "optima")["policies"]
     aware = "terrain-aware crawl on a step"
-    height = float(max(highest[aware].max(), OBSTACLE_HEIGHTS[0]))
+    typical = {grid: float(np.sort(heights)[len(heights) // 2]) for grid, heights in highest.items()}
+    height = max(typical[aware], OBSTACLE_HEIGHTS[0])
+    seeds = np.random.default_rng(seed).integers(2**32, size=trials, dtype=np.uint64)
     shown = []
     for grid in (aware, "blind crawl on a step, lag made up"):
         runs = optima[_named(grid, "HC1")]
-        best = sorted(runs, key=int)[int(np.argmax(highest[grid]))]
+        chosen = sorted(runs, key=int)[int(np.flatnonzero(highest[grid] == typical[grid])[0])]
         config = override(context.config, _design(STEP_GRIDS[grid]) | {
             "simulator.terrain.kind": "step", "simulator.terrain.height": height, "simulator.duration": seconds})
         with Simulator(config.simulator) as sim:
-            out = sim.run(np.array([runs[best]]), np.array([seed]), record=True)
+            out = sim.run(np.repeat([runs[chosen]], trials, axis=0), seeds, record=True)
+        k = int(np.argsort(out.distance)[(trials - 1) // 2])  # the median trial (the lower of two middles)
         recording = out.recording
         every = max(1, round(1.0 / (frame_rate * (recording.time[1] - recording.time[0]))))
-        shown.append({"grid": grid, "seed": int(best), "policy": runs[best], "speed": float(out.speed_mm_s[0]),
-                      "crossed": bool(np.isfinite(crossings(recording, config.simulator.terrain)["crossing_time"][0])),
-                      **{name: getattr(recording, name)[0, ::every].tolist()
+        crossed = crossings(recording, config.simulator.terrain)["crossing_time"][k]
+        shown.append({"grid": grid, "seed": int(chosen), "policy": runs[chosen], "typical_highest": typical[grid],
+                      "speed": float(out.speed_mm_s[k]), "crossed": bool(np.isfinite(crossed)),
+                      **{name: getattr(recording, name)[k, ::every].tolist()
                          for name in ("torso_position", "torso_quaternion", "joint_angles")},
                       "time": recording.time[::every].tolist()})
-    return {"height": height, "gaits": shown, "seed": seed}
+    return {"height": height, "gaits": shown, "trials": trials, "seed": seed}
 
 
 def climb_recording(gait: dict) -> Recording:
@@ -293,7 +298,7 @@ def fall_regime_claims(falls: dict) -> pd.DataFrame:
         groups[_group(grid, "speed")] = runs["speed on bumps"].map(np.mean).to_numpy()
         if grid == BLIND_FALLS:
             groups[_HALF_BLIND] = 0.5 * runs["fell (share)"].to_numpy()
-        else:
+        if grid == FALL_GRID:
             groups[_KEPT] = KEPT_SPEED * runs["speed on flat"].map(np.mean).to_numpy()
     return claims(groups, FALL_REGIME_RULES)
 
@@ -311,6 +316,6 @@ TERRAIN_AWARE_STUDY = register(Study(
                  {"trials": 2, "longest": 10.0}, reads=("terrain", "chapter5", "learners"), uses=("optima",)),
      Measurement("fall_regime", _fall_regime, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("fall_regime",),
                  uses=("optima",)),
-     Measurement("climb", _climb, {"seconds": 20.0, "frame_rate": 25.0, "seed": 0}, {"seconds": 2.0},
+     Measurement("climb", _climb, {"seconds": 20.0, "frame_rate": 25.0, "trials": 3, "seed": 0}, {"seconds": 2.0},
                  uses=("optima", "obstacles"))),
     notebooks=()))

@@ -39,7 +39,8 @@ def falls(aware: float, blind: float, bumps: float = 500.0, flat: float = 550.0,
     """`fall_regime` data: each search's perturbations fell at these shares; the terrain-aware optima walk at
     `bumps` and `flat` mm/s (give or take 1), the blind crawl's at 400 on the bumps, the trot's at 900."""
     rows = [{"grid": grid, "seed": k, "perturbations": 2000, "fell (share)": share + 0.001 * (k % 3),
-             "speed on bumps": [speed + k % 2] * 2, "fell on bumps": [False] * 2, "speed on flat": [flat] * 2,
+             "speed on bumps": [speed + k % 2] * 2, "fell on bumps": [False] * 2,
+             "speed on flat": [flat if grid == terrain_aware.FALL_GRID else 2 * speed] * 2,
              "fell on flat": [False] * 2}
             for grid, share, speed in ((terrain_aware.FALL_GRID, aware, bumps), (terrain_aware.BLIND_FALLS, blind, 400.0),
                                        (terrain_aware.TROT_FALLS, trot, 900.0))
