@@ -256,7 +256,8 @@ def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBST
 def crossing_outcomes(data: dict) -> pd.DataFrame:
     """Return `obstacle_sweep`'s rows with what became of their trials: the share that crossed on time (the torso
     PAST the far face within TIME_ALLOWANCE times what the policy's flat speed needs), crossed late (slow, not
-    stopped), stopped with no front foot on the top, stopped with the front feet up and no hind foot, or fell."""
+    stopped), stopped with no front foot on the top, stopped with the front feet up and no hind foot, stopped with a
+    front and a hind foot up (the body did not follow them), or fell."""
     frame = pd.DataFrame(data["rows"])
     allowance = {name: data["time_allowance"] * (OBSTACLE_DISTANCE + PAST) / (speed / 1000.0)
                  for name, speed in data["flat_speed"].items()}  # [s] (the bar's 5 cm depth left out)
@@ -270,6 +271,7 @@ def crossing_outcomes(data: dict) -> pd.DataFrame:
     never = [~np.isfinite(t) for t in times]
     frame["no front foot up"] = [np.mean(n & ~f & ~down) for n, f, down in zip(never, front, fell)]
     frame["no hind foot up"] = [np.mean(n & f & ~h & ~down) for n, f, h, down in zip(never, front, hind, fell)]
+    frame["feet up, stopped"] = [np.mean(n & f & h & ~down) for n, f, h, down in zip(never, front, hind, fell)]
     frame["fell share"] = [np.mean(n & down) for n, down in zip(never, fell)]
     return frame
 
@@ -302,6 +304,7 @@ def obstacle_table(data: dict) -> pd.DataFrame:
                "next: crossed late (share)": following.get("late", np.nan),
                "next: stopped, no front foot up (share)": following.get("no front foot up", np.nan),
                "next: stopped, front feet up, no hind foot (share)": following.get("no hind foot up", np.nan),
+               "next: stopped, front and hind feet up (share)": following.get("feet up, stopped", np.nan),
                "next: fell (share)": following.get("fell share", np.nan)}
         if "beyond_reach" in runs:
             row["next: beyond reach [mm]"] = 1000 * following.get("beyond_reach", np.nan)

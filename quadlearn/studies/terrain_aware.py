@@ -226,15 +226,19 @@ def learned_highest(data: dict) -> dict[str, np.ndarray]:
 
 
 def learned_table(data: dict) -> pd.DataFrame:
-    """Return per learned grid the highest step its optima crossed on time: the median over seeds, its range, and
-    how many seeds crossed issue 21's TARGET_STEP (a quarter of a leg length)."""
+    """Return per learned grid the highest step its optima crossed on time: the median over seeds, its range, how
+    many seeds crossed issue 21's TARGET_STEP (a quarter of a leg length), and, averaged over the seeds, what became
+    of each optimum's trials at the first height it failed (`terrain.obstacle_table`'s "next" columns)."""
+    per_seed = obstacle_table(merged_sweep(data))
     rows = []
     for grid, heights in learned_highest(data).items():
+        mine = per_seed[per_seed.policy.str.startswith(f"{grid}, seed ")]
         rows.append({"learned on the 12 cm step": grid, "seeds": len(heights),
                      "highest crossed, median [m]": float(np.median(heights)),
                      "highest crossed, median [leg lengths]": float(np.median(heights)) / LEG_LENGTH,
                      "lowest [m]": heights.min(), "highest [m]": heights.max(),
-                     f"seeds crossing {TARGET_STEP} m": int((heights >= TARGET_STEP - 1e-9).sum())})
+                     f"seeds crossing {TARGET_STEP} m": int((heights >= TARGET_STEP - 1e-9).sum()),
+                     **mine.filter(like="next: ").mean().to_dict()})
     return pd.DataFrame(rows)
 
 

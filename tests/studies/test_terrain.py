@@ -41,6 +41,9 @@ def test_the_highest_obstacle_crossed_and_what_stops_the_gait_at_the_next():
     assert astride.loc["step", "next: stopped, front feet up, no hind foot (share)"] == 1
     assert astride.loc["step", "next: stopped, no front foot up (share)"] == 0
     assert astride.loc["step", "highest crossed [m]"] == 0.2
+    assert astride.loc["step", "next: stopped, front and hind feet up (share)"] == 0
+    up = terrain.obstacle_table(obstacle_record(0.2, {"front_on_top": [True] * 4, "hind_on_top": [True] * 4}))
+    assert up.set_index("obstacle").loc["step", "next: stopped, front and hind feet up (share)"] == 1
     assert terrain.obstacle_table(obstacle_record(0.0)).loc[0, "highest crossed [m]"] == 0.0
 
 
