@@ -1,6 +1,6 @@
 """Experiments behind the crawl's fixed choices (issue 10, notebook 04): which swing orders walk at which cycle
-rates, what the body's sway amplitude does at the start and at an optimum, and how an optimum's speed depends on
-each fixed choice changed alone, and how far the torso lags its commanded sway (`sway_lag`). Each study returns its raw
+rates, what the body's sway amplitude does at the start and at an optimum, how an optimum's speed depends on each
+fixed choice changed alone, and how far the torso lags its commanded sway (`sway_lag`). Each study returns its raw
 trials; the matching table function turns them into the table a test can recompute."""
 
 from __future__ import annotations

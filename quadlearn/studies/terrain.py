@@ -75,7 +75,7 @@ def held_out(height: float, fields: int) -> Terrain:
 
 
 def walk_on(config: Config, ground: Terrain, policies: np.ndarray, trials: int, rng: np.random.Generator,
-          gait=None) -> dict[str, list]:
+            gait=None) -> dict[str, list]:
     """Return `trials` fresh trials of each policy (P, 6) on `ground`: speed [mm/s], fell, heading drift [deg],
     distance [m], per policy."""
     simulator = dataclasses.replace(config.simulator, terrain=ground, gait=gait or config.simulator.gait)
@@ -174,8 +174,9 @@ def coarse_field_table(data: dict) -> pd.DataFrame:
 def coarse_field_claims(data: dict) -> pd.DataFrame:
     """Return the claim of COARSE_FIELD_RULES (fixed before its trials) decided on `coarse_field`."""
     frame = pd.DataFrame(data["rows"])
-    return claims({rule.a if field == "coarse" else rule.b: frame[field].map(np.mean).to_numpy()
-                   for rule in COARSE_FIELD_RULES for field in ("coarse", "fine")}, COARSE_FIELD_RULES)
+    (rule,) = COARSE_FIELD_RULES
+    return claims({rule.a: frame.coarse.map(np.mean).to_numpy(), rule.b: frame.fine.map(np.mean).to_numpy()},
+                  COARSE_FIELD_RULES)
 
 
 def highest_lift(config: Config, policy: np.ndarray) -> np.ndarray:

@@ -34,6 +34,7 @@ import pandas as pd
 from quadlearn.experiments.config import Config, override
 from quadlearn.reporting.decisions import Group, Rule, claims
 from quadlearn.simulation.footholds import SWAY_LAG
+from quadlearn.simulation.gait import GaitDesign
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain
 from quadlearn.simulation.trial import Recording, Simulator
@@ -124,19 +125,19 @@ def _obstacles(context: Context, trials: int, seed: int, longest: float) -> dict
 
 
 def _fall_regime(context: Context, trials: int, seed: int) -> dict:
-    """Return per fall-regime run (the terrain-aware crawl's and the blind crawl's Hill Climbing 1) the share of its
-    search's perturbations that fell, and its optimum's `trials` fresh trials on those bumps and on flat ground."""
+    """Return per fall-regime run of Hill Climbing 1 (the terrain-aware crawl's, the trot's and the blind crawl's)
+    the share of its search's perturbations that fell, and its optimum's `trials` fresh trials, in the gait it was
+    learned with, on those bumps and on flat ground."""
     rng = np.random.default_rng(seed)
-    optima = context.load("terrain_aware", "optima")["policies"]
+    optima = context.load("terrain_aware", "optima")
     own = context.stores("terrain_aware")
     stores = {grid: own[STORE_NAMES[grid]] for grid in (FALL_GRID, TROT_FALLS)} | {BLIND_FALLS: context.store("fall_regime")}
+    config = override(context.config, FALL_GROUND)
     rows = []
     for grid, path in stores.items():
-        config = override(context.config, FALL_GROUND | _design(GRIDS.get(grid, "blind"))
-                          | (TROT_SETTINGS if grid == TROT_FALLS else {}))
-        runs = optima[_named(grid, "HC1")]
+        runs, gait = optima["policies"][_named(grid, "HC1")], GaitDesign(**optima["designs"][_named(grid, "HC1")])
         policies = np.array([runs[k] for k in sorted(runs, key=int)])
-        walked = {ground: walk_on(config, terrain, policies, trials, rng)
+        walked = {ground: walk_on(config, terrain, policies, trials, rng, gait)
                   for ground, terrain in (("bumps", config.simulator.terrain), ("flat", Terrain()))}
         falls = {cell[2]: perturbation_falls(trace) for cell, trace in finished_traces(path).items() if cell[0] == "HC1"}
         for k, run in enumerate(sorted(runs, key=int)):
@@ -145,6 +146,9 @@ def _fall_regime(context: Context, trials: int, seed: int) -> dict:
                          **{f"{key} on {ground}": values[key][k] for ground, values in walked.items()
                             for key in ("speed", "fell")}})
     return {"rows": rows, "trials": trials, "seed": seed}
+
+
+POSE_DECIMALS = 5  # the climb's saved poses: 0.01 mm and 1e-5 rad, far finer than a playback shows
 
 
 def _climb(context: Context, seconds: float, frame_rate: float, trials: int, seed: int) -> dict:
@@ -172,9 +176,9 @@ def _climb(context: Context, seconds: float, frame_rate: float, trials: int, see
         crossed = crossings(recording, config.simulator.terrain)["crossing_time"][k]
         shown.append({"grid": grid, "seed": int(chosen), "policy": runs[chosen], "typical_highest": typical[grid],
                       "speed": float(out.speed_mm_s[k]), "crossed": bool(np.isfinite(crossed)),
-                      **{name: getattr(recording, name)[k, ::every].tolist()
+                      **{name: np.round(getattr(recording, name)[k, ::every], POSE_DECIMALS).tolist()
                          for name in ("torso_position", "torso_quaternion", "joint_angles")},
-                      "time": recording.time[::every].tolist()})
+                      "time": np.round(recording.time[::every], POSE_DECIMALS).tolist()})
     return {"height": height, "gaits": shown, "trials": trials, "seed": seed}
 
 
@@ -314,7 +318,8 @@ def designs_table(data: dict) -> pd.DataFrame:
 
 
 TERRAIN_AWARE_STUDY = register(Study(
-    "terrain_aware", "The terrain-aware crawl against the blind one at a step (issue 21)", "terrain_aware", _grids,
+    "terrain_aware", "The terrain-aware crawl against the blind one at a step and in the fall regime (issue 21)",
+    "terrain_aware", _grids,
     (Measurement("optima", _optima, {"fresh_trials": 8, "seed": 0}, {"fresh_trials": 2}, reads=("fall_regime",)),
      Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL},
                  {"trials": 2, "longest": 10.0}, reads=("terrain", "chapter5", "learners"), uses=("optima",)),
@@ -322,4 +327,4 @@ TERRAIN_AWARE_STUDY = register(Study(
                  uses=("optima",)),
      Measurement("climb", _climb, {"seconds": 20.0, "frame_rate": 25.0, "trials": 3, "seed": 0}, {"seconds": 2.0},
                  uses=("optima", "obstacles"))),
-    notebooks=()))
+    notebooks=("08_rough_terrain",)))
