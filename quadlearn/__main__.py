@@ -61,23 +61,25 @@ def main(argv: list[str] | None = None) -> None:
             if args.measure and (args.runs_only or args.study == "all"):
                 raise ValueError("--measure names measurements of one study; give a study, not 'all', and not "
                                  "--runs-only beside it")
+            bound = {name: STUDIES[name].bind(args.data, args.profile, chosen) for name in names}
+            progress = not args.no_progress
             if args.measure:
-                study = STUDIES[names[0]]
+                study = bound[names[0]]
                 for name in args.measure:
-                    study.measurement(name)  # an unknown name fails before anything runs
-                study.run(args.data, args.profile, chosen, progress=not args.no_progress, measure=False)
-                study.measure(args.data, args.profile, chosen, names=args.measure, progress=not args.no_progress)
+                    study.study.measurement(name)  # an unknown name fails before anything runs
+                study.run(progress=progress, measure=False)
+                study.measure(names=args.measure, progress=progress)
                 return
-            for name in names:  # every study's runs and fresh trials, then every timing on an otherwise idle machine
-                STUDIES[name].run(args.data, args.profile, chosen, progress=not args.no_progress, measure=False)
+            for study in bound.values():  # every study's runs and fresh trials, then every timing on an idle machine
+                study.run(progress=progress, measure=False)
                 if not args.runs_only:
-                    STUDIES[name].measure(args.data, args.profile, chosen, progress=not args.no_progress, timing=False)
-            for name in [] if args.runs_only else names:
-                STUDIES[name].measure(args.data, args.profile, chosen, progress=not args.no_progress, timing=True)
+                    study.measure(progress=progress, timing=False)
+            for study in [] if args.runs_only else bound.values():
+                study.measure(progress=progress, timing=True)
         elif args.command == "status":
             print(registry.status_table(args.data).to_markdown(index=False))
         else:
-            from quadlearn.reporting import notebook_runner  # papermill: the "reports" extra
+            from quadlearn import notebook_runner  # papermill: the "reports" extra
 
             notebook_runner.main(getattr(args, "names", None) or [], args.profile)
     except DamagedCells as error:

@@ -2,11 +2,9 @@
 by hand, every store belongs to a study, and the saved fresh trials are what the simulator gives again."""
 
 import importlib
-import io
 import json
 
 import numpy as np
-import pandas as pd
 import pytest
 
 import quadlearn as ql
@@ -14,12 +12,14 @@ from quadlearn.experiments import store
 from quadlearn.experiments.config import override
 from quadlearn.experiments.grid import run_cell
 from quadlearn.experiments.store import load_grid, load_traces, open_store, store_config
+from quadlearn.notebook_runner import FIGURES
 from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme
-from quadlearn.reporting.notebook_runner import FIGURES
+from quadlearn.reporting.artifacts import csv_text
 from quadlearn.simulation.gait import BOUND_REASONS, FIELDS
 from quadlearn.simulation.trial import fresh_seeds
 from quadlearn.studies import STUDIES, chapter5, fall_regime, registry, sweeps
+from tests.tolerance import assert_same_table, close
 
 pytestmark = pytest.mark.slow  # reads the committed stores (tens of megabytes)
 
@@ -30,25 +30,23 @@ DERIVED = {name: entry for name, entry in MANIFEST.items() if "computed_by" in e
 
 @pytest.fixture(scope="module")
 def trials():
-    return STUDIES["chapter5"].load(DATA, "trials")
+    return STUDIES["chapter5"].bind(DATA).load("trials")
 
 
 @pytest.fixture(scope="module")
 def chapter5_tables(trials):
-    others = (sweeps.claim_groups(STUDIES["sweeps"].load(DATA, "trials"))
-              | fall_regime.claim_groups(STUDIES["fall_regime"].load(DATA, "trials")))
-    memo = STUDIES["chapter5"].load(DATA, "memo_wall_time")
-    scan = STUDIES["chapter5"].load(DATA, "neighbourhood")
-    any_gait = STUDIES["chapter5"].load(DATA, "any_gait")
+    others = (sweeps.claim_groups(STUDIES["sweeps"].bind(DATA).load("trials"))
+              | fall_regime.claim_groups(STUDIES["fall_regime"].bind(DATA).load("trials")))
+    memo = STUDIES["chapter5"].bind(DATA).load("memo_wall_time")
+    scan = STUDIES["chapter5"].bind(DATA).load("neighbourhood")
+    any_gait = STUDIES["chapter5"].bind(DATA).load("any_gait")
     return chapter5.chapter5_tables(DATA / "grid", trials, scan, any_gait) | chapter5.analysis_tables(
-        DATA / "grid", trials, others, memo, DATA / "fall_regime", STUDIES["chapter5"].load(DATA, "curves"))
+        DATA / "grid", trials, others, memo, DATA / "fall_regime", STUDIES["chapter5"].bind(DATA).load("curves"))
 
 
 def test_every_chapter_5_table_recomputes_from_the_committed_data(chapter5_tables):
     for name, table in chapter5_tables.items():
-        committed = pd.read_csv(FIGURES / f"{name}.csv")
-        recomputed = pd.read_csv(io.StringIO(table.to_csv(index=False)))  # as a CSV reads it back
-        pd.testing.assert_frame_equal(recomputed, committed, check_dtype=False, rtol=1e-12, obj=name)
+        assert_same_table(csv_text(table), (FIGURES / f"{name}.csv").read_text(), name)
 
 
 @pytest.mark.parametrize("name", sorted(DERIVED))
@@ -56,7 +54,7 @@ def test_every_derived_table_recomputes_from_its_saved_data(name):
     module, function = DERIVED[name]["computed_by"].split(":")
     data = json.loads((FIGURES / DERIVED[name]["source"]).read_text())
     table = getattr(importlib.import_module(module), function)(data)
-    assert table.to_csv(index=False) == (FIGURES / name).read_text(), f"{name} differs from what its data gives"
+    assert_same_table(csv_text(table), (FIGURES / name).read_text(), f"{name} against what its data gives")
 
 
 def test_every_committed_table_is_recomputed_by_a_test(chapter5_tables):
@@ -80,9 +78,10 @@ def test_every_store_belongs_to_a_registered_study_and_every_published_study_is_
     """A study is published once a notebook reads it or figures/data has its folder; one that is neither is being
     run elsewhere first (runs/README.md)."""
     assert registry.unowned_stores(DATA) == []
-    for name, study in STUDIES.items():
-        if study.notebooks or (DATA / study.folder).exists():
-            assert study.finished(DATA), f"{name}: {study.status(DATA)['measurements']} (run {study.command()})"
+    for name, declared in STUDIES.items():
+        study = declared.bind(DATA)
+        if declared.notebooks or study.folder.exists():
+            assert study.finished(), f"{name}: {study.status()['measurements']} (run {study.command()})"
 
 
 def test_the_saved_fresh_trials_are_what_the_simulator_gives_again(trials):
@@ -97,14 +96,14 @@ def test_the_saved_fresh_trials_are_what_the_simulator_gives_again(trials):
     with ql.Simulator(config.simulator) as sim:
         again = sim.run(policies, seeds).speed_mm_s.reshape(-1, 2)
     for run, scores in zip(runs, again):
-        assert scores.tolist() == trials["reevaluated"][run][:2], run
-    curves = STUDIES["chapter5"].load(DATA, "curves")
+        assert close(scores.tolist(), trials["reevaluated"][run][:2]), run
+    curves = STUDIES["chapter5"].bind(DATA).load("curves")
     first = next(iter(curves["curves"]))  # the first cell's first point: the first seeds its stream drew
     seeds = fresh_seeds(np.random.default_rng(curves["seed"]), curves["trials"])
     start = load_traces(DATA / "grid")[tuple(first.split("/")[:2]) + (int(first.split("/")[2]),)].policies[0]
     with ql.Simulator(config.simulator) as sim:
-        assert sim.run(np.repeat([start], curves["trials"], axis=0), seeds).speed_mm_s.tolist() == (
-            curves["curves"][first]["scores"][0])
+        assert close(sim.run(np.repeat([start], curves["trials"], axis=0), seeds).speed_mm_s.tolist(),
+                     curves["curves"][first]["scores"][0])
 
 
 def test_no_chapter_5_optimum_sits_at_a_bound_that_is_not_physical(trials):
@@ -122,15 +121,22 @@ def test_every_chapter_5_optimum_is_a_crawl_with_two_feet_up_less_than_5_percent
 
 def test_the_readme_tables_are_the_committed_ones():
     text = (ROOT / "README.md").read_text()
-    assert "<!-- figures/table5-1_best_scores.md -->" in text
+    assert "<!-- made: reproduction -->" in text
     assert readme.refresh(text) == text, "README.md differs from figures/: run python -m quadlearn.reporting.readme"
 
 
-def test_the_current_code_reproduces_the_committed_store_bit_for_bit(tmp_path):
+def test_the_current_code_reproduces_the_committed_store(tmp_path):
+    """Bit for bit on the machine that made it; within the tolerance on any other."""
     config = override(store_config(DATA / "grid"), {"search.iterations": 2})
     open_store(tmp_path, config)
     for cell in [("HC1", "deterministic", 0), ("PG2", "nondeterministic", 1)]:
         again = run_cell(tmp_path, config, cell)
         stored = load_traces(DATA / "grid", iterations=2)[cell]
-        assert again.policies == stored.policies and again.scores == stored.scores
-        assert again.perturbation_scores == stored.perturbation_scores
+        assert close(again.policies, stored.policies) and close(again.scores, stored.scores)
+        assert close(again.perturbation_scores, stored.perturbation_scores)
+
+
+def test_status_names_every_store_under_the_data_folder():
+    named = set(registry.status_table(DATA).store)
+    on_disk = {path.parent.relative_to(DATA).as_posix() for path in DATA.rglob(store.CONFIG_FILE)}
+    assert on_disk - named == set()

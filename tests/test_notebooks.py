@@ -1,16 +1,86 @@
 """Every notebook runs headless under the quick profile, writing into a temporary folder (one test each)."""
 
 import json
+import shutil
 
+import nbformat
 import papermill
 import pytest
 
-from quadlearn.reporting import notebook_runner as notebooks
+from quadlearn import notebook_runner as notebooks
 from quadlearn.reporting.artifacts import MANIFEST
 from quadlearn.simulation.trial import NO_SIMULATION
 from quadlearn.studies import DATA, STUDIES
 
 READERS = sorted({name for study in STUDIES.values() for name in study.notebooks})  # notebooks 03 to 08
+EXECUTED_SIZE = 20e6  # bytes: the committed executed copies together stay under this
+
+
+def test_every_notebook_has_a_committed_executed_copy_with_outputs_no_traceback_and_nothing_of_the_machine():
+    copies = sorted(notebooks.EXECUTED.glob("*.ipynb"))
+    assert [p.name for p in copies] == [p.name for p in notebooks.notebook_paths()]
+    for path in copies:
+        text, notebook = path.read_text(), json.loads(path.read_text())
+        outputs = [o for c in notebook["cells"] if c["cell_type"] == "code" for o in c["outputs"]]
+        assert outputs, f"{path.name} has no outputs"
+        assert not [o for o in outputs if o["output_type"] == "error"], f"{path.name} holds a traceback"
+        assert str(notebooks.ROOT) not in text and "/tmp/" not in text, f"{path.name} names a path of the machine"
+        assert "papermill" not in notebook["metadata"] and '"execution"' not in text, f"{path.name} holds timings"
+    assert sum(p.stat().st_size for p in copies) < EXECUTED_SIZE
+
+
+def test_a_readable_copy_drops_timings_widgets_and_pages_and_keeps_unchanged_images(tmp_path):
+    import base64
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    def png(shift):
+        figure, axis = plt.subplots(figsize=(2, 2))
+        axis.plot([0, 1], [0, 1 + shift])
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format="png", metadata={"Software": f"test {shift}"})  # other bytes, same pixels
+        plt.close(figure)
+        return base64.b64encode(buffer.getvalue()).decode()
+
+    def executed(image):
+        cell = nbformat.v4.new_code_cell("plot()", metadata={"papermill": {"duration": 1.5},
+                                                            "execution": {"iopub.status.idle": "2026-12-21"}})
+        cell.outputs = [nbformat.v4.new_output("display_data", {"image/png": image, "text/plain": "<Figure>"}),
+                        nbformat.v4.new_output("display_data", {
+                            "application/vnd.jupyter.widget-view+json": {"model_id": "abc"}, "text/plain": "slider"}),
+                        nbformat.v4.new_output("display_data", {"text/html": '<div><iframe srcdoc="page">',
+                                                                "text/plain": "playback page"})]
+        notebook = nbformat.v4.new_notebook(cells=[cell])
+        notebook.metadata["papermill"] = {"input_path": str(tmp_path)}
+        return notebook
+
+    before = notebooks.readable(executed(png(0)))
+    assert "papermill" not in before.metadata and not before.cells[0].metadata
+    assert [list(o.data) for o in before.cells[0].outputs] == [["image/png", "text/plain"], ["text/plain"],
+                                                                ["text/plain"]]
+    same = notebooks.readable(executed(png(0.0000001)), before)
+    assert same.cells[0].outputs[0].data["image/png"] == before.cells[0].outputs[0].data["image/png"]
+    moved = notebooks.readable(executed(png(0.5)), before)
+    assert moved.cells[0].outputs[0].data["image/png"] != before.cells[0].outputs[0].data["image/png"]
+
+
+@pytest.mark.slow
+def test_the_main_job_writes_an_executed_copy_again_byte_for_byte(tmp_path, monkeypatch):
+    """Notebook 02 (it simulates nothing) run again under the full profile beside its committed copy: the same bytes
+    but for the parameters papermill injects (here another output folder)."""
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    path = notebooks.NOTEBOOK_DIR / "02_background_mdp.ipynb"
+    (tmp_path / "executed").mkdir()
+    shutil.copy(notebooks.EXECUTED / path.name, tmp_path / "executed" / path.name)
+    again = notebooks.run_notebook(path, tmp_path / "figures", "full", executed_dir=tmp_path / "executed")
+    cells = [nbformat.read(p, as_version=4).cells for p in (again, notebooks.EXECUTED / path.name)]
+    assert len(cells[0]) == len(cells[1])
+    for new, old in zip(*cells):
+        if "injected-parameters" not in new.metadata.get("tags", []):
+            assert new == old, new.source[:60]
 
 
 @pytest.mark.slow

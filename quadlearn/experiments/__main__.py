@@ -16,8 +16,8 @@ import typing
 from quadlearn.experiments.config import (
     CELL_SETTINGS,
     PROFILES,
+    base_config,
     default_config,
-    override,
     setting_help,
     setting_types,
     settings,
@@ -62,7 +62,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parse.parse_args(argv)
     chosen = {name: value for name, value in vars(args).items() if "." in name and value is not None}
     try:
-        config = override(override(default_config(), PROFILES[args.profile]), chosen)
+        config = base_config(args.profile, chosen)
         run_grid(config, args.store, threads=args.threads, progress=not args.no_progress)
     except DamagedCells as error:
         sys.exit(f"{parse.prog}: damaged cells (the others have run):\n{error}")

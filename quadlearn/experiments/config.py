@@ -199,12 +199,22 @@ KNOBS = {"noise": "simulator.noise", "duration": "simulator.duration", "scenario
          "iterations": "search.iterations", "seeds": "grid.seeds"}
 
 
-def notebook_config(profile: str, **knobs) -> Config:
-    """Return the default config with a profile's overrides, then each knob of KNOBS that is not None."""
+def check_profile(profile: str) -> str:
+    """Return `profile` if it is one of PROFILES, else raise ValueError naming them."""
     if profile not in PROFILES:
         raise ValueError(f"profile must be one of {list(PROFILES)}, got {profile!r}")
+    return profile
+
+
+def base_config(profile: str = "full", overrides: Mapping | None = None) -> Config:
+    """Return the default config with a profile's overrides, then `overrides` (dotted names): every study, notebook
+    and command line starts here."""
+    return override(override(default_config(), PROFILES[check_profile(profile)]), dict(overrides or {}))
+
+
+def notebook_config(profile: str, **knobs) -> Config:
+    """Return the default config with a profile's overrides, then each knob of KNOBS that is not None."""
     unknown = sorted(set(knobs) - set(KNOBS))
     if unknown:
         raise ValueError(f"unknown knob {unknown[0]!r}; the knobs are {list(KNOBS)}")
-    chosen = {KNOBS[name]: value for name, value in knobs.items() if value is not None}
-    return override(override(default_config(), PROFILES[profile]), chosen)
+    return base_config(profile, {KNOBS[name]: value for name, value in knobs.items() if value is not None})

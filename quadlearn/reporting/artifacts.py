@@ -1,24 +1,87 @@
 """Writing a notebook's products (figures, tables, raw data) with a manifest that says how each was made.
 
 Each file written through `Artifacts` gets an entry in `<output_dir>/manifest.json`: the notebook, its
-parameters, the seeds, the git commit of the code (with "-dirty" when the tree had uncommitted changes), the
-time it was written and the seconds since the notebook started.
+parameters, the seeds, the file's digest, the git commit of the code (with "-dirty" when the tree had uncommitted
+changes), the time it was written and the seconds since the notebook started.
+
+What is written does not move with the CPU. numpy's SIMD paths (AVX-512 or not) differ from CPU to CPU in the last
+one or two of a float's 17 digits, so numbers are written with SIGNIFICANT digits, and the tests that compare
+committed numbers with recomputed ones allow TOLERANCE. A file whose content is unchanged is left as it is, and so
+is its manifest entry, and a figure whose pixels differ from the committed one by at most IMAGE_TOLERANCE is kept:
+a rerun on another machine leaves the committed files as they were when no result changed.
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
 import json
+import math
 import os
 import time
 from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from quadlearn.provenance import code_version
 
 MANIFEST = "manifest.json"
+SIGNIFICANT = 10  # significant digits of every number written into a table or data file
+ABSOLUTE = 1e-12  # a number written smaller than this is written as 0: the rest of a cancellation, not a result
+TOLERANCE = 1e-8  # relative: how far a committed number and one recomputed on another CPU may differ
+IMAGE_TOLERANCE = 1.0  # RMS difference of pixels (0-255) under which a figure counts as unchanged
+
+
+def rounded(value):
+    """Return JSON-able data with every float rounded to SIGNIFICANT digits, and to 0 under ABSOLUTE (ints, strings
+    and None unchanged)."""
+    if isinstance(value, float | np.floating):
+        if not math.isfinite(value):
+            return float(value)
+        return float(f"{value:.{SIGNIFICANT}g}") if abs(value) >= ABSOLUTE else 0.0
+    if isinstance(value, dict):
+        return {key: rounded(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [rounded(item) for item in value]
+    return value
+
+
+def rounded_frame(frame: pd.DataFrame) -> pd.DataFrame:
+    """Return a table with every float `rounded`."""
+    return frame.apply(lambda column: column.map(rounded) if column.dtype.kind in "fO" else column)
+
+
+def csv_text(frame: pd.DataFrame) -> str:
+    """Return a table as its CSV file holds it: floats `rounded`."""
+    return rounded_frame(frame).to_csv(index=False)
+
+
+def data_text(obj) -> str:
+    """Return raw data as its JSON file holds it: floats with SIGNIFICANT digits."""
+    return json.dumps(rounded(obj), indent=1)
+
+
+def same_image(old: bytes, new: bytes, tolerance: float = IMAGE_TOLERANCE) -> bool:
+    """Return whether two images (PNG, or GIF frame by frame) have the same size and frames, each with pixels whose
+    RMS difference (0-255) is at most `tolerance`."""
+    from PIL import Image, ImageSequence  # the "playback" extra
+
+    frames = [[np.asarray(frame.convert("RGBA"), dtype=float) for frame in ImageSequence.Iterator(Image.open(
+        io.BytesIO(image)))] for image in (old, new)]
+    return len(frames[0]) == len(frames[1]) and all(
+        a.shape == b.shape and float(np.sqrt(np.mean((a - b) ** 2))) <= tolerance for a, b in zip(*frames))
+
+
+def write_if_changed(path: Path, content: str | bytes) -> bool:
+    """Write `content` to `path` unless the file already holds it; return whether it was written."""
+    content = content.encode() if isinstance(content, str) else content
+    if path.is_file() and path.read_bytes() == content:
+        return False
+    path.write_bytes(content)
+    return True
 
 
 class Artifacts:
@@ -33,16 +96,20 @@ class Artifacts:
 
     def figure(self, fig, name: str) -> Path:
         """Save a matplotlib figure as `<name>.png` and return its path."""
-        path = self.output_dir / f"{name}.png"
-        fig.savefig(path, dpi=120, bbox_inches="tight")
+        path, buffer = self.output_dir / f"{name}.png", io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=120, bbox_inches="tight")
+        if not (path.is_file() and same_image(path.read_bytes(), buffer.getvalue())):
+            path.write_bytes(buffer.getvalue())
         return self._record(path)
 
     def table(self, frame: pd.DataFrame, name: str, floatfmt: str = ".3g", **recompute: str) -> Path:
-        """Save a table as `<name>.csv` and `<name>.md`; return the CSV's path. `recompute` (computed_by, source)
-        goes into the CSV's manifest entry."""
+        """Save a table as `<name>.csv` and `<name>.md`, and name the frame after it (`frame.attrs["table"]`, what
+        `shown` links to); return the CSV's path. `recompute` (computed_by, source) goes into the CSV's manifest
+        entry."""
+        frame.attrs["table"] = name
         csv, markdown = self.output_dir / f"{name}.csv", self.output_dir / f"{name}.md"
-        frame.to_csv(csv, index=False)
-        markdown.write_text(frame.to_markdown(index=False, floatfmt=floatfmt) + "\n")
+        write_if_changed(markdown, rounded_frame(frame).to_markdown(index=False, floatfmt=floatfmt) + "\n")
+        write_if_changed(csv, csv_text(frame))
         self._record(markdown)
         return self._record(csv, **recompute)
 
@@ -52,9 +119,10 @@ class Artifacts:
         """Save the table `function(data)` as `<name>.csv` and `.md` and return it; the manifest names the function
         and the data's file, so the table can be recomputed from the saved data alone. The data is a study's saved
         measurement at `source`, or else is saved here as `data/<data_name or name>.json`."""
-        if source is None:
+        saved = source is None
+        if saved:
             source = self.data(data, data_name or name)
-        table = function(json.loads(json.dumps(data)))  # exactly what a later reader of the file gets
+        table = function(json.loads(data_text(data) if saved else json.dumps(data)))  # what a reader of the file gets
         self.table(table, name, floatfmt, computed_by=f"{function.__module__}:{function.__qualname__}",
                    source=self._relative(source))
         return table
@@ -63,7 +131,7 @@ class Artifacts:
         """Save JSON-serialisable raw data as `data/<name>.json` and return its path."""
         path = self.output_dir / "data" / f"{name}.json"
         path.parent.mkdir(exist_ok=True)
-        path.write_text(json.dumps(obj, indent=1))
+        write_if_changed(path, data_text(obj))
         return self._record(path)
 
     def record(self, path: str | Path) -> Path:
@@ -76,13 +144,19 @@ class Artifacts:
         return Path(os.path.relpath(Path(path).resolve(), self.output_dir.resolve())).as_posix()
 
     def _record(self, path: Path, **extra: str) -> Path:
+        """Enter a file in the manifest; an entry that names the same content made the same way stays as it was."""
         manifest_path = self.output_dir / MANIFEST
         manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
+        made = {"notebook": self.notebook, "parameters": self.parameters, "seeds": self.seeds,
+                "sha256": hashlib.sha256(path.read_bytes()).hexdigest()[:16], **extra}
+        entry = manifest.get(self._relative(path), {})
+        if all(entry.get(key) == value for key, value in json.loads(json.dumps(made)).items()):
+            return path
         manifest[self._relative(path)] = {
-            "notebook": self.notebook, "parameters": self.parameters, "seeds": self.seeds, "commit": self.commit,
+            **made, "commit": self.commit,
             "written": datetime.now(UTC).isoformat(timespec="seconds"),
-            "seconds_since_start": round(time.perf_counter() - self._started, 1), **extra}
-        manifest_path.write_text(json.dumps(dict(sorted(manifest.items())), indent=1) + "\n")
+            "seconds_since_start": round(time.perf_counter() - self._started, 1)}
+        write_if_changed(manifest_path, json.dumps(dict(sorted(manifest.items())), indent=1) + "\n")
         return path
 
 
@@ -91,5 +165,5 @@ def prune_manifest(output_dir: str | Path) -> list[str]:
     path = Path(output_dir) / MANIFEST
     manifest = json.loads(path.read_text())
     gone = [name for name in manifest if not (Path(output_dir) / name).is_file()]
-    path.write_text(json.dumps({k: v for k, v in manifest.items() if k not in gone}, indent=1) + "\n")
+    write_if_changed(path, json.dumps({k: v for k, v in manifest.items() if k not in gone}, indent=1) + "\n")
     return gone

@@ -5,17 +5,21 @@ a cylinder with a sphere at each end; the ellipsoid is meshcat's scaled sphere; 
 height field of rough ground a triangle mesh of its heights near the path, every other grid point),
 coloured from the model. `animate` builds one animation of one or more recorded trials, played at real time,
 each gait beside the last. `show` opens it in a notebook (the meshcat server listens on 127.0.0.1 only), and
-`export_html` writes one self-contained page (three.js is inlined) that works offline.
+`export_html` writes one self-contained page (three.js is inlined) that works offline. A page is the same bytes on
+every machine: its scene elements are numbered instead of meshcat's time-based ids, and its poses are rounded to
+POSE_DECIMALS, far below what a view shows and far above the last bits in which CPUs differ.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import html
 import io
 import shutil
 import subprocess
 import tempfile
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +28,8 @@ import meshcat.geometry as g
 import meshcat.transformations as tf
 import mujoco
 import numpy as np
+import PIL.Image
+import PIL.PngImagePlugin
 from IPython.display import HTML
 from meshcat.animation import Animation, AnimationClip, AnimationTrack
 
@@ -36,6 +42,8 @@ FLOOR_HALF_SIZE = 12.0  # the floor drawn [m] (the model's plane is infinite)
 FLOOR_THICKNESS = 0.01
 FIELD_HALF_SIZE = 6.0  # the part of a height field drawn [m]: around the start, beyond a ten-second walk
 FIELD_SPACING = 0.1  # [m] between the drawn points of a height field (at most its own grid's)
+PAGE_DIGEST = "quadlearn page sha256"  # a screenshot's text chunk: the digest of the page, time and size it shows
+POSE_DECIMALS = 5  # an animation's positions [m] and quaternions, rounded (0.01 mm)
 _Y_TO_Z = tf.rotation_matrix(np.pi / 2, [1, 0, 0])  # meshcat cylinders run along y, MuJoCo's along z
 
 
@@ -121,12 +129,13 @@ def geom_poses(model: mujoco.MjModel, recording: Recording, index: int = 0,
         for geom in range(model.ngeom):
             mujoco.mju_mat2Quat(wxyz, data.geom_xmat[geom])
             quaternions[f, geom] = wxyz[[1, 2, 3, 0]]
-    return recording.time[frames], positions, quaternions
+    return recording.time[frames], positions.round(POSE_DECIMALS), quaternions.round(POSE_DECIMALS)
 
 
 def animate(vis: meshcat.Visualizer, model: mujoco.MjModel, gaits: list[Gait], frame_rate: float = FRAME_RATE) -> None:
     """Put every gait's robot into the scene, each SPACING beside the last, and play their trials at real time."""
     nodes = scene_geometries(model)
+    numbered = (str(uuid.UUID(int=k)) for k in range(1, 2**32))  # the scene's ids, the same on every run
     animation = Animation(default_framerate=frame_rate)
     for k, gait in enumerate(gaits):
         root = vis[f"gait{k}"]
@@ -137,8 +146,11 @@ def animate(vis: meshcat.Visualizer, model: mujoco.MjModel, gaits: list[Gait], f
             colour, opacity = _colour(model, geom)
             material = g.MeshLambertMaterial(color=colour, opacity=opacity, transparent=opacity < 1)
             node = root[name]
+            material.uuid = next(numbered)
             for s, (shape, local) in enumerate(shapes):
-                node[f"shape{s}"].set_object(shape, material)
+                mesh = g.Mesh(shape, material)
+                shape.uuid, mesh.uuid = next(numbered), next(numbered)
+                node[f"shape{s}"].set_object(mesh)
                 node[f"shape{s}"].set_transform(local)
             if model.geom_bodyid[geom] == 0:  # world geoms (the floor) do not move
                 continue
@@ -181,25 +193,44 @@ def export_html(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, titl
     return path
 
 
-def inline(page: str | Path, height: int = 420) -> HTML:
+class Inline(HTML):
+    """A playback page embedded in a notebook; as text, the page's name (what a copy without the page shows)."""
+
+    def __init__(self, page: str | Path, height: int):
+        self.page = Path(page)
+        source = self.page.read_text().replace("&", "&amp;").replace('"', "&quot;")
+        super().__init__(f'<div><iframe srcdoc="{source}" style="width:100%;height:{height}px;border:none"></iframe></div>')
+
+    def __repr__(self) -> str:
+        return f"playback page {self.page.as_posix()} (open it in a browser)"
+
+
+def inline(page: str | Path, height: int = 420) -> Inline:
     """Return an IPython HTML object that embeds an exported playback page in a notebook (no server needed)."""
-    source = Path(page).read_text().replace("&", "&amp;").replace('"', "&quot;")
-    return HTML(f'<div><iframe srcdoc="{source}" style="width:100%;height:{height}px;border:none"></iframe></div>')
+    return Inline(page, height)
 
 
 def screenshot(page: str | Path, png: str | Path, milliseconds: int = 2000, size: tuple[int, int] = (900, 600)) -> Path:
     """Save a PNG of a playback page after `milliseconds` of its animation, taken by headless Chromium with every
-    network lookup refused (Debian's chromium; software WebGL through SwiftShader). Return the PNG's path."""
+    network lookup refused (Debian's chromium; software WebGL through SwiftShader). Return the PNG's path. The PNG
+    keeps the digest of the page and the view, and one taken of the same is kept: the frame caught depends on the host's clock."""
+    page, png = Path(page), Path(png)
+    digest = hashlib.sha256(page.read_bytes() + f"{milliseconds} {size}".encode()).hexdigest()
+    if png.is_file() and PIL.Image.open(png).text.get(PAGE_DIGEST) == digest:
+        return png
     chromium = shutil.which("chromium")
     if chromium is None:
         raise RuntimeError("Debian's chromium is missing: run .ci/system-packages")
-    png = Path(png)
     png.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as profile:
+        shot = Path(profile) / "shot.png"
         subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
                         "--enable-unsafe-swiftshader", "--disable-background-networking", "--disable-component-update",
                         "--disable-sync", "--no-first-run", "--host-resolver-rules=MAP * ~NOTFOUND",
                         f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
-                        f"--virtual-time-budget={milliseconds}", f"--screenshot={png.resolve()}",
-                        Path(page).resolve().as_uri()], check=True, capture_output=True, timeout=120)
+                        f"--virtual-time-budget={milliseconds}", f"--screenshot={shot}",
+                        page.resolve().as_uri()], check=True, capture_output=True, timeout=120)
+        info = PIL.PngImagePlugin.PngInfo()
+        info.add_text(PAGE_DIGEST, digest)
+        PIL.Image.open(shot).save(png, pnginfo=info)
     return png

@@ -6,12 +6,14 @@ libosmesa6) or MUJOCO_GL=egl (GPU) in the environment first.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import mujoco
 import numpy as np
 from PIL import Image, ImageDraw
 
+from quadlearn.reporting.artifacts import same_image
 from quadlearn.reporting.playback import Gait
 from quadlearn.simulation import robot
 
@@ -41,7 +43,8 @@ def render_frames(model: mujoco.MjModel, gait: Gait, seconds: float, fps: float,
 
 def render_gif(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, seconds: float = 6.0, fps: float = 10.0,
                height: int = 240, width: int = 320) -> Path:
-    """Write an animated GIF with the gaits side by side, each labelled, and return its path."""
+    """Write an animated GIF with the gaits side by side, each labelled, and return its path (a GIF there whose
+    frames match it, `artifacts.same_image`, is kept as it is)."""
     columns = [render_frames(model, gait, seconds, fps, height, width) for gait in gaits]
     images = []
     for row in zip(*columns):
@@ -53,5 +56,8 @@ def render_gif(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, secon
         images.append(image.convert("P", palette=Image.Palette.ADAPTIVE))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+    buffer = io.BytesIO()
+    images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+    if not (path.is_file() and same_image(path.read_bytes(), buffer.getvalue())):
+        path.write_bytes(buffer.getvalue())
     return path

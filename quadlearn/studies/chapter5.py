@@ -30,7 +30,7 @@ from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies import fall_regime, proxy, search_analysis, space, sweeps
-from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import (
     CRAWL_LIMIT,
     best_held_rescored,
@@ -537,38 +537,38 @@ def memo_wall_time_table(data: dict) -> pd.DataFrame:
                                  "trials": "trials simulated, mean", "memo_hits": "memo hits, mean"})
 
 
-def _trials(context: Context, fresh_trials: int, proxy_trials: int, seed: int) -> dict:
-    grid = load_grid(context.store("chapter5"), context.config.search.iterations)
-    return fresh_trials_of(context.config, grid, fresh_trials, seed, proxy_trials)
+def _trials(study: Bound, fresh_trials: int, proxy_trials: int, seed: int) -> dict:
+    grid = load_grid(study.store(), study.config.search.iterations)
+    return fresh_trials_of(study.config, grid, fresh_trials, seed, proxy_trials)
 
 
-def _any_gait(context: Context) -> dict:
+def _any_gait(study: Bound) -> dict:
     """Every run's best held policy, crawl or not, on the fresh trials of its crawl optimum (`trials`): what the
     search found, beside what the chapter calls its optimum, paired trial by trial."""
-    grid = load_grid(context.store("chapter5"), context.config.search.iterations)
-    with Simulator(context.config.simulator) as sim:
-        return best_held_rescored(sim, grid, context.load("chapter5", "trials")["trial_seeds"])
+    grid = load_grid(study.store(), study.config.search.iterations)
+    with Simulator(study.config.simulator) as sim:
+        return best_held_rescored(sim, grid, study.load("trials")["trial_seeds"])
 
 
-def _curves(context: Context, every: int, trials: int, seed: int) -> dict:
-    traces = load_traces(context.store("chapter5"), context.config.search.iterations)
-    return rescore_curves(context.config.simulator, traces, every, trials, seed)
+def _curves(study: Bound, every: int, trials: int, seed: int) -> dict:
+    traces = load_traces(study.store(), study.config.search.iterations)
+    return rescore_curves(study.config.simulator, traces, every, trials, seed)
 
 
-def _neighbourhood(context: Context, learners: list[str], trials: int, seed: int) -> dict:
+def _neighbourhood(study: Bound, learners: list[str], trials: int, seed: int) -> dict:
     """Every named learner's optima (as `trials` chose them) scanned SCAN_STEPS epsilons along each parameter."""
-    grid = load_grid(context.store("chapter5"), context.config.search.iterations)
-    best = optima(grid, context.load("chapter5", "trials"))
+    grid = load_grid(study.store(), study.config.search.iterations)
+    best = optima(grid, study.load("trials"))
     best = best[best.algorithm.isin(learners)]
-    search = context.config.search
-    with Simulator(context.config.simulator) as sim:
+    search = study.config.search
+    with Simulator(study.config.simulator) as sim:
         return neighbourhood(sim, {run_key(row): row[list(FIELDS)].to_numpy(float) for _, row in best.iterrows()},
                              np.array(search.epsilon), np.array(search.lower), np.array(search.upper), trials,
                              np.random.default_rng(seed))
 
 
-def _memo_wall_time(context: Context, seeds: int, iterations: int) -> dict:
-    return memo_wall_time(context.config, range(seeds), iterations)
+def _memo_wall_time(study: Bound, seeds: int, iterations: int) -> dict:
+    return memo_wall_time(study.config, range(seeds), iterations)
 
 
 CHAPTER5 = register(Study(

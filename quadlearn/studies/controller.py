@@ -18,7 +18,7 @@ from quadlearn.learning.models import DeterministicModel, NondeterministicModel
 from quadlearn.simulation import gait
 from quadlearn.simulation.trial import Simulator
 from quadlearn.studies import epsilon_probes, gait_design, space
-from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.registry import Bound, Measurement, Study, register
 
 OPTIMUM = "chapter 5's optimum"  # the walked policy that comes from chapter 5: its best Hill Climbing 1 crawl
 
@@ -32,23 +32,23 @@ def walked_policies(config: Config, optimum=None) -> dict[str, np.ndarray]:
     return policies
 
 
-def chapter5_optimum(context: Context) -> list[float] | None:
+def chapter5_optimum(study: Bound) -> list[float] | None:
     """Return chapter 5's optimum where its grid has run (its `trials` measurement's), else None."""
-    return context.load("chapter5", "trials")["optimum"] if context.stores("chapter5") else None
+    return study.other("chapter5").load("trials")["optimum"] if study.other("chapter5").stores() else None
 
 
-def _epsilon_probes(context: Context, trials: int, start_trials: int, ladder_steps: list[int] | None,
+def _epsilon_probes(study: Bound, trials: int, start_trials: int, ladder_steps: list[int] | None,
                     seed: int) -> dict:
     ladders = epsilon_probes.LADDERS if ladder_steps is None else {
         name: steps[slice(*ladder_steps)] for name, steps in epsilon_probes.LADDERS.items()}
-    with Simulator(context.config.simulator) as sim:
-        return epsilon_probes.measure_epsilons(sim, gait.GaitParams(*context.config.search.start), trials=trials,
+    with Simulator(study.config.simulator) as sim:
+        return epsilon_probes.measure_epsilons(sim, gait.GaitParams(*study.config.search.start), trials=trials,
                                                start_trials=start_trials, ladders=ladders, seed=seed)
 
 
-def _reachable_extent(context: Context, steps: int, seed: int) -> dict:
-    with Simulator(context.config.simulator) as sim:
-        return space.reachable_extent(sim, np.array(context.config.search.start), steps=steps, seed=seed)
+def _reachable_extent(study: Bound, steps: int, seed: int) -> dict:
+    with Simulator(study.config.simulator) as sim:
+        return space.reachable_extent(sim, np.array(study.config.search.start), steps=steps, seed=seed)
 
 
 def initial_gait_trials(sim: Simulator, start, trials: int) -> dict:
@@ -72,42 +72,42 @@ def noise_spread_trials(sim: Simulator, start, trials: int, scenario_counts: lis
     return {"fresh": fresh.tolist(), "deterministic": estimates}
 
 
-def _initial_gait(context: Context, trials: int) -> dict:
-    with Simulator(context.config.simulator) as sim:
-        return initial_gait_trials(sim, gait.GaitParams(*context.config.search.start), trials)
+def _initial_gait(study: Bound, trials: int) -> dict:
+    with Simulator(study.config.simulator) as sim:
+        return initial_gait_trials(sim, gait.GaitParams(*study.config.search.start), trials)
 
 
-def _noise_spread(context: Context, trials: int, scenario_counts: list[int], model_seeds: int, seed: int) -> dict:
-    with Simulator(context.config.simulator) as sim:
-        return noise_spread_trials(sim, gait.GaitParams(*context.config.search.start), trials, scenario_counts,
+def _noise_spread(study: Bound, trials: int, scenario_counts: list[int], model_seeds: int, seed: int) -> dict:
+    with Simulator(study.config.simulator) as sim:
+        return noise_spread_trials(sim, gait.GaitParams(*study.config.search.start), trials, scenario_counts,
                                    model_seeds, seed)
 
 
-def _swing_orders(context: Context, rates: list[float], trials: int, seed: int) -> dict:
-    return gait_design.order_study(context.config.simulator, np.array(context.config.search.start), rates, trials, seed)
+def _swing_orders(study: Bound, rates: list[float], trials: int, seed: int) -> dict:
+    return gait_design.order_study(study.config.simulator, np.array(study.config.search.start), rates, trials, seed)
 
 
-def _sway(context: Context, rates: list[float], sways: list[float], trials: int, seed: int) -> dict:
-    start = np.array(context.config.search.start, dtype=float)
+def _sway(study: Bound, rates: list[float], sways: list[float], trials: int, seed: int) -> dict:
+    start = np.array(study.config.search.start, dtype=float)
     policies = {f"start at {rate:g} Hz": np.where(np.arange(6) == gait.FIELDS.index("speed"), rate, start)
                 for rate in rates}
-    walked = walked_policies(context.config, chapter5_optimum(context))
+    walked = walked_policies(study.config, chapter5_optimum(study))
     policies |= {name: policy for name, policy in walked.items() if name != "start"}
-    return gait_design.sway_study(context.config.simulator, policies, sways, trials, seed)
+    return gait_design.sway_study(study.config.simulator, policies, sways, trials, seed)
 
 
-def _fixed_choices(context: Context, trials: int, seed: int) -> dict:
+def _fixed_choices(study: Bound, trials: int, seed: int) -> dict:
     """Chapter 5's optimum (the start where its grid has not run) under each fixed choice of the design changed
     alone."""
-    walked = walked_policies(context.config, chapter5_optimum(context))
+    walked = walked_policies(study.config, chapter5_optimum(study))
     name = OPTIMUM if OPTIMUM in walked else "start"
-    return gait_design.fixed_choices_study(context.config.simulator, walked[name], trials, seed) | {"walked": name}
+    return gait_design.fixed_choices_study(study.config.simulator, walked[name], trials, seed) | {"walked": name}
 
 
-def _tracking(context: Context, every: int, trials: int, seed: int) -> dict:
+def _tracking(study: Bound, every: int, trials: int, seed: int) -> dict:
     """The reachable space's sampled walk (every `every`-th policy), walked: saturation and tracking across it."""
-    walk = np.array(context.load("controller", "reachable_extent")["walk"])[::every]
-    with Simulator(context.config.simulator) as sim:
+    walk = np.array(study.load("reachable_extent")["walk"])[::every]
+    with Simulator(study.config.simulator) as sim:
         return space.tracking_study(sim, walk, trials, seed)
 
 
@@ -124,9 +124,9 @@ def common_noise_trials(sim: Simulator, start, trials: int, seed: int) -> dict:
             "a_other": a_other.tolist(), "b": b.tolist()}
 
 
-def _common_noise(context: Context, trials: int, seed: int) -> dict:
-    with Simulator(context.config.simulator) as sim:
-        return common_noise_trials(sim, gait.GaitParams(*context.config.search.start), trials, seed)
+def _common_noise(study: Bound, trials: int, seed: int) -> dict:
+    with Simulator(study.config.simulator) as sim:
+        return common_noise_trials(sim, gait.GaitParams(*study.config.search.start), trials, seed)
 
 
 CONTROLLER_STUDY = register(Study(

@@ -25,7 +25,7 @@ from quadlearn.learning.search import SearchLoop
 from quadlearn.reporting.decisions import Group
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.trial import Simulator, fresh_seeds
-from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import finished_traces, rescore_curves, store_trials
 from quadlearn.studies.space import reachable_start
 
@@ -111,20 +111,20 @@ def claim_groups(trials: dict) -> dict[Group, np.ndarray]:
             for learner, per_seed in trials.get(STORE, {}).items()}
 
 
-def _trials(context: Context, trials: int, seed: int) -> dict:
-    return store_trials({STORE: context.store("fall_regime")}, trials, seed)
+def _trials(study: Bound, trials: int, seed: int) -> dict:
+    return store_trials({STORE: study.store()}, trials, seed)
 
 
-def _curves(context: Context, every: int, trials: int, seed: int) -> dict:
-    store = context.store("fall_regime")
+def _curves(study: Bound, every: int, trials: int, seed: int) -> dict:
+    store = study.store()
     return rescore_curves(store_config(store).simulator, finished_traces(store), every, trials, seed)
 
 
-def _probe(context: Context, perturbations: int, seed: int) -> dict:
+def _probe(study: Bound, perturbations: int, seed: int) -> dict:
     """The search for a fall regime, around the start and chapter 5's optimum (its best Hill Climbing 1 crawl)."""
-    optimum = np.array(context.load("chapter5", "trials")["optimum"])
-    policies = {"start": np.array(context.config.search.start), "chapter 5 optimum": optimum}
-    return fall_probe(context.config, policies, perturbations, seed)
+    optimum = np.array(study.other("chapter5").load("trials")["optimum"])
+    policies = {"start": np.array(study.config.search.start), "chapter 5 optimum": optimum}
+    return fall_probe(study.config, policies, perturbations, seed)
 
 
 FALL_REGIME_STUDY = register(Study(

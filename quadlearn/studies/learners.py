@@ -30,7 +30,7 @@ from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval, me
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
-from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import finished_runs, finished_traces, optima, rescore_curves, rescored_optima
 
 ON_BOTH_MODELS = ("CMA", "TPE", "GP")
@@ -266,19 +266,19 @@ SHARES = (0.95, 1.0)
 BUDGET_SHARE = 0.10
 
 
-def _comparison(context: Context, fresh_trials: int, curve_every: int, curve_trials: int, seed: int) -> dict:
-    stores = [context.store("chapter5"), context.store("learners")]
+def _comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials: int, seed: int) -> dict:
+    stores = [study.other("chapter5").store(), study.store()]
     grid = pd.concat([finished_runs(store) for store in stores], ignore_index=True)
     traces = {cell: trace for store in stores for cell, trace in finished_traces(store).items()}
-    return comparison_data(context.config, grid, traces, fresh_trials, curve_every, curve_trials, seed)
+    return comparison_data(study.config, grid, traces, fresh_trials, curve_every, curve_trials, seed)
 
 
-def _rates(context: Context, seeds: int, iterations: int) -> dict:
-    return learner_rates(override(context.config, SETTINGS), list(LEARNERS), range(seeds), iterations)
+def _rates(study: Bound, seeds: int, iterations: int) -> dict:
+    return learner_rates(override(study.config, SETTINGS), list(LEARNERS), range(seeds), iterations)
 
 
-def _proposal_cost(context: Context, iterations: int, seed: int) -> dict:
-    return proposal_cost(override(context.config, SETTINGS), list(LEARNERS), iterations, seed)
+def _proposal_cost(study: Bound, iterations: int, seed: int) -> dict:
+    return proposal_cost(override(study.config, SETTINGS), list(LEARNERS), iterations, seed)
 
 
 LEARNERS_STUDY = register(Study(

@@ -40,7 +40,7 @@ from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies import proxy
-from quadlearn.studies.registry import Context, Measurement, Study, in_profile, register
+from quadlearn.studies.registry import Bound, Measurement, Study, in_profile, register
 
 BUDGETS = (50, 100, 200)  # trials a robot owner may spend
 ROBOT_LEARNERS = tuple(LEARNERS)
@@ -246,23 +246,23 @@ def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
     return {STORES["start"]: budget_configs(config, config.search.start)}
 
 
-def _fine_tuning(context: Context) -> dict:
+def _fine_tuning(study: Bound) -> dict:
     """Run (or resume) every learner from the simulation's optimum on the proxy; return where it started."""
-    trials = context.load("chapter5", "trials")
-    start = simulation_optimum(context.config, trials)
-    store = context.data / ROBOT_BUDGET.folder / STORES["simulation"]
-    parts = in_profile(budget_configs(context.config, start), context.config, context.profile)
+    trials = study.other("chapter5").load("trials")
+    start = simulation_optimum(study.config, trials)
+    store = study.folder / STORES["simulation"]
+    parts = in_profile(budget_configs(study.config, start), study.config, study.profile)
     for part in parts:
         run_grid(part, store, progress=False)
     return {"start": start.tolist(), "from run": trials["optimum_run"],
             "cells": [list(cell) for part in parts for cell in cells(part)]}
 
 
-def _budgets(context: Context, budgets: list[int], trials: int, seed: int) -> dict:
-    start = context.load("robot_budget", "fine_tuning")["start"]
-    folder = context.data / ROBOT_BUDGET.folder
+def _budgets(study: Bound, budgets: list[int], trials: int, seed: int) -> dict:
+    start = study.load("fine_tuning")["start"]
+    folder = study.folder
     picks = {name: budget_picks(folder / STORES[name], budgets) for name in STARTS}
-    return rescore(context.config, picks, np.array(start), trials, seed)
+    return rescore(study.config, picks, np.array(start), trials, seed)
 
 
 ROBOT_BUDGET = register(Study(

@@ -176,7 +176,7 @@ def tracking_table(data: dict, bins: int = 5) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=128)
 def reachable_start(simulator: SimulatorConfig, start: tuple[float, ...]) -> tuple[float, ...]:
     """Return `start` if its targets are reachable under `simulator`, else with its shoulder height moved in
     SHOULDER_STEP steps, the way whose first step asks less beyond the legs' reach, until they are (the other

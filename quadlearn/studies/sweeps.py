@@ -17,7 +17,7 @@ import pandas as pd
 
 from quadlearn.experiments.config import Config, override
 from quadlearn.reporting.decisions import Group, mean_interval
-from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import store_trials
 
 SWEEP_SEEDS = 5  # seeds per setting of a sweep (5 on one model, as the issue sizes it)
@@ -47,9 +47,9 @@ def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
     return {name: (override(config, changes),) for name, changes in SWEEPS.items()}
 
 
-def _trials(context: Context, trials: int, seed: int) -> dict:
+def _trials(study: Bound, trials: int, seed: int) -> dict:
     """Fresh trials of every finished sweep run's optimum (`store_trials`), by sweep, learner and seed."""
-    return store_trials(context.stores("sweeps"), trials, seed)
+    return store_trials(study.stores(), trials, seed)
 
 
 def claim_groups(trials: dict) -> dict[Group, np.ndarray]:

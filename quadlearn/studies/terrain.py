@@ -39,7 +39,7 @@ from quadlearn.simulation.reach import project_along
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain, roughness
 from quadlearn.simulation.trial import Simulator, fresh_seeds
-from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import CRAWL_LIMIT, finished_runs, finished_traces, optima, rescored_optima
 from quadlearn.studies.search_analysis import falls_during_search
 from quadlearn.studies.space import reachable_start
@@ -519,13 +519,13 @@ def rough_stores(stores: dict[str, Path]) -> dict[str, Path]:
     return {name: stores[STORE_NAMES[name]] for name in ROUGH_GRIDS if STORE_NAMES[name] in stores}
 
 
-def _optima(context: Context, fresh_trials: int, seed: int) -> dict:
-    flat = [context.store("chapter5"), context.store("learners")]
-    return learned_optima(flat, rough_stores(context.stores("terrain")), fresh_trials, seed)
+def _optima(study: Bound, fresh_trials: int, seed: int) -> dict:
+    flat = [study.other("chapter5").store(), study.other("learners").store()]
+    return learned_optima(flat, rough_stores(study.stores()), fresh_trials, seed)
 
 
-def _transfer(context: Context, fields: int, trials: int, seed: int) -> dict:
-    return transfer(context.config, context.load("terrain", "optima"), fields, trials, seed)
+def _transfer(study: Bound, fields: int, trials: int, seed: int) -> dict:
+    return transfer(study.config, study.load("optima"), fields, trials, seed)
 
 
 def named_gaits(config: Config, walked: dict) -> dict[str, np.ndarray]:
@@ -537,21 +537,21 @@ def named_gaits(config: Config, walked: dict) -> dict[str, np.ndarray]:
     return gaits
 
 
-def _coarse_field(context: Context, fields: int, trials: int, seed: int) -> dict:
-    return coarse_field(context.config, context.load("terrain", "optima"), fields, trials, seed)
+def _coarse_field(study: Bound, fields: int, trials: int, seed: int) -> dict:
+    return coarse_field(study.config, study.load("optima"), fields, trials, seed)
 
 
-def _bump_sweep(context: Context, fields: int, trials: int, seed: int) -> dict:
-    gaits = named_gaits(context.config, context.load("terrain", "transfer"))
-    return bump_sweep(context.config, gaits, fields=fields, trials=trials, seed=seed)
+def _bump_sweep(study: Bound, fields: int, trials: int, seed: int) -> dict:
+    gaits = named_gaits(study.config, study.load("transfer"))
+    return bump_sweep(study.config, gaits, fields=fields, trials=trials, seed=seed)
 
 
-def _obstacles(context: Context, trials: int, seed: int, longest: float) -> dict:
-    config = context.config
-    gaits = named_gaits(config, context.load("terrain", "transfer"))
+def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> dict:
+    config = study.config
+    gaits = named_gaits(config, study.load("transfer"))
     climbers = gaits | {f"{name}, highest reachable lift": highest_lift(config, gaits[name])
                         for name in ("start", "flat optimum (HC1)")}
-    on_step = context.load("terrain", "optima")["policies"].get(group_name("crawl on a step", "HC1"))
+    on_step = study.load("optima")["policies"].get(group_name("crawl on a step", "HC1"))
     if on_step:
         climbers["step optimum (HC1)"] = farthest_on(config, on_step, TRAINING_STEP, trials, seed)
     return obstacle_sweep(config, climbers, trials=trials, seed=seed, longest=longest)

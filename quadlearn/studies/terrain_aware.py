@@ -39,7 +39,7 @@ from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain
 from quadlearn.simulation.trial import Recording, Simulator
 from quadlearn.studies.fall_regime import FALL_REGIME, NARROW_START
-from quadlearn.studies.registry import Context, Measurement, Study, register
+from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import finished_traces
 from quadlearn.studies.search_analysis import perturbation_falls
 from quadlearn.studies.terrain import (
@@ -99,20 +99,20 @@ def _named(grid: str, learner: str) -> str:
     return f"{grid}, {learner}"
 
 
-def _optima(context: Context, fresh_trials: int, seed: int) -> dict:
-    stores = {name: context.stores("terrain_aware")[STORE_NAMES[name]] for name in GRIDS}
-    return learned_optima([], stores | {BLIND_FALLS: context.store("fall_regime")}, fresh_trials, seed, naming=_named)
+def _optima(study: Bound, fresh_trials: int, seed: int) -> dict:
+    stores = {name: study.stores()[STORE_NAMES[name]] for name in GRIDS}
+    return learned_optima([], stores | {BLIND_FALLS: study.other("fall_regime").store()}, fresh_trials, seed, naming=_named)
 
 
-def _obstacles(context: Context, trials: int, seed: int, longest: float) -> dict:
+def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> dict:
     """Walk the start and the flat optimum in every design, and every learned optimum (this study's and the terrain
     study's blind crawl on a step) in its own, at steps of every OBSTACLE_HEIGHTS; one sweep per design."""
-    config = context.config
+    config = study.config
     named = {"start": np.array(config.search.start),
-             "flat optimum (HC1)": best_run(context.load("terrain", "transfer"), group_name(FLAT_CRAWL, "HC1"), "flat")}
-    optima = context.load("terrain_aware", "optima")["policies"]
+             "flat optimum (HC1)": best_run(study.other("terrain").load("transfer"), group_name(FLAT_CRAWL, "HC1"), "flat")}
+    optima = study.load("optima")["policies"]
     learned = {grid: optima[_named(grid, "HC1")] for grid in STEP_GRIDS}
-    learned[BLIND_ON_A_STEP] = context.load("terrain", "optima")["policies"][group_name(BLIND_ON_A_STEP, "HC1")]
+    learned[BLIND_ON_A_STEP] = study.other("terrain").load("optima")["policies"][group_name(BLIND_ON_A_STEP, "HC1")]
     own = {grid: STEP_GRIDS.get(grid, "blind") for grid in learned}
     sweeps = {}
     for design in DESIGNS:
@@ -124,15 +124,15 @@ def _obstacles(context: Context, trials: int, seed: int, longest: float) -> dict
     return {"sweeps": sweeps, "learned": sorted(learned)}
 
 
-def _fall_regime(context: Context, trials: int, seed: int) -> dict:
+def _fall_regime(study: Bound, trials: int, seed: int) -> dict:
     """Return per fall-regime run of Hill Climbing 1 (the terrain-aware crawl's, the trot's and the blind crawl's)
     the share of its search's perturbations that fell, and its optimum's `trials` fresh trials, in the gait it was
     learned with, on those bumps and on flat ground."""
     rng = np.random.default_rng(seed)
-    optima = context.load("terrain_aware", "optima")
-    own = context.stores("terrain_aware")
-    stores = {grid: own[STORE_NAMES[grid]] for grid in (FALL_GRID, TROT_FALLS)} | {BLIND_FALLS: context.store("fall_regime")}
-    config = override(context.config, FALL_GROUND)
+    optima = study.load("optima")
+    own = study.stores()
+    stores = {grid: own[STORE_NAMES[grid]] for grid in (FALL_GRID, TROT_FALLS)} | {BLIND_FALLS: study.other("fall_regime").store()}
+    config = override(study.config, FALL_GROUND)
     rows = []
     for grid, path in stores.items():
         runs, gait = optima["policies"][_named(grid, "HC1")], GaitDesign(**optima["designs"][_named(grid, "HC1")])
@@ -151,13 +151,13 @@ def _fall_regime(context: Context, trials: int, seed: int) -> dict:
 POSE_DECIMALS = 5  # the climb's saved poses: 0.01 mm and 1e-5 rad, far finer than a playback shows
 
 
-def _climb(context: Context, seconds: float, frame_rate: float, trials: int, seed: int) -> dict:
+def _climb(study: Bound, seconds: float, frame_rate: float, trials: int, seed: int) -> dict:
     """Return a recorded trial each of the terrain-aware crawl's and the blind crawl's (lag made up) typical optimum
     learned on the step (the lowest seed whose optimum crossed its grid's median highest step) on a step as high as
     the terrain-aware ones' median: of `trials` recorded trials, the one of median distance, as poses at
     `frame_rate` (`climb_recording` makes the playback's Recording again)."""
-    highest = learned_highest(context.load("terrain_aware", "obstacles"))
-    optima = context.load("terrain_aware", "optima")["policies"]
+    highest = learned_highest(study.load("obstacles"))
+    optima = study.load("optima")["policies"]
     aware = "terrain-aware crawl on a step"
     typical = {grid: float(np.sort(heights)[len(heights) // 2]) for grid, heights in highest.items()}
     height = max(typical[aware], OBSTACLE_HEIGHTS[0])
@@ -166,7 +166,7 @@ def _climb(context: Context, seconds: float, frame_rate: float, trials: int, see
     for grid in (aware, "blind crawl on a step, lag made up"):
         runs = optima[_named(grid, "HC1")]
         chosen = sorted(runs, key=int)[int(np.flatnonzero(highest[grid] == typical[grid])[0])]
-        config = override(context.config, _design(STEP_GRIDS[grid]) | {
+        config = override(study.config, _design(STEP_GRIDS[grid]) | {
             "simulator.terrain.kind": "step", "simulator.terrain.height": height, "simulator.duration": seconds})
         with Simulator(config.simulator) as sim:
             out = sim.run(np.repeat([runs[chosen]], trials, axis=0), seeds, record=True)

@@ -1,12 +1,25 @@
 """The registry of studies and the command line on tiny data folders: bad input, status, unfinished studies."""
 
+import re
+import sys
+from pathlib import Path
+
 import pytest
 
 from quadlearn.__main__ import main
 from quadlearn.experiments.config import default_config
 from quadlearn.experiments.store import open_store
-from quadlearn.reporting.notebook_runner import check_studies
+from quadlearn.notebook_runner import check_studies
 from quadlearn.studies import STUDIES, Unfinished, registry
+
+
+def test_every_module_that_registers_a_study_is_imported_and_its_study_registered():
+    folder = Path(registry.__file__).parent
+    registering = {path.stem: re.findall(r'register\(Study\(\s*(?:name=)?"(\w+)"', path.read_text())
+                   for path in folder.glob("*.py") if "register(Study(" in path.read_text()}
+    imported = {name.rsplit(".", 1)[-1] for name in sys.modules if name.startswith("quadlearn.studies.")}
+    assert set(registering) <= imported, f"registering modules not imported: {set(registering) - imported}"
+    assert sorted(name for names in registering.values() for name in names) == sorted(STUDIES)
 
 
 def test_run_of_an_unknown_study_names_the_known_ones_and_exits_2(capsys):
@@ -37,31 +50,31 @@ def test_report_of_an_unfinished_study_names_the_missing_cells_and_the_command(t
 
 def test_a_missing_measurement_is_refused_with_the_command_that_makes_it(tmp_path):
     with pytest.raises(Unfinished, match="measurement 'trials' is missing; make it with: python -m quadlearn run"):
-        STUDIES["sweeps"].load(tmp_path, "trials")
+        STUDIES["sweeps"].bind(tmp_path).load("trials")
     with pytest.raises(ValueError, match="has no measurement 'nothing'"):
-        STUDIES["sweeps"].load(tmp_path, "nothing")
+        STUDIES["sweeps"].bind(tmp_path).load("nothing")
 
 
 def test_a_users_overrides_win_over_the_profiles_and_a_grown_store_makes_its_measurements_stale(tmp_path):
     study = STUDIES["chapter5"]
     small = {"grid.learners": ["HC1"], "grid.models": ["deterministic"], "simulator.duration": 0.5}
-    study.run(tmp_path, "quick", small, progress=False, measure=False)
-    study.measure(tmp_path, "quick", small, names=["curves"], progress=False)
-    assert study.status(tmp_path, "quick", small)["measurements"]["curves"] == "up to date"
+    study.bind(tmp_path, "quick", small).run(progress=False, measure=False)
+    study.bind(tmp_path, "quick", small).measure(names=["curves"], progress=False)
+    assert study.bind(tmp_path, "quick", small).status()["measurements"]["curves"] == "up to date"
     longer = small | {"search.iterations": 3}  # the quick profile's is 2: the override wins
     configs = study.configs(registry.base_config("quick", longer), "quick")[""]
     assert configs[0].search.iterations == 3 and configs[0].simulator.duration == 0.5
-    study.run(tmp_path, "quick", longer, progress=False, measure=False)
-    assert study.status(tmp_path, "quick", longer)["measurements"]["curves"] == "stale"
-    assert study.status(tmp_path, "quick", longer)["stores"][""]["finished"] == [("HC1", "deterministic", 0)]
+    study.bind(tmp_path, "quick", longer).run(progress=False, measure=False)
+    assert study.bind(tmp_path, "quick", longer).status()["measurements"]["curves"] == "stale"
+    assert study.bind(tmp_path, "quick", longer).status()["stores"][""]["finished"] == [("HC1", "deterministic", 0)]
 
 
 def test_a_study_without_a_grid_is_listed_by_status_and_its_measurement_goes_stale_with_the_settings(tmp_path, capsys):
     study = STUDIES["controller"]
-    study.measure(tmp_path, "quick", {"simulator.duration": 0.5}, names=["initial_gait"], progress=False)
-    data = study.load(tmp_path, "initial_gait", "quick", {"simulator.duration": 0.5})
+    study.bind(tmp_path, "quick", {"simulator.duration": 0.5}).measure(names=["initial_gait"], progress=False)
+    data = study.bind(tmp_path, "quick", {"simulator.duration": 0.5}).load("initial_gait")
     assert len(data["speed_mm_s"]) == 4 and not any(data["fell"])
-    assert study.status(tmp_path, "quick", {"simulator.duration": 0.6})["measurements"]["initial_gait"] == "stale"
+    assert study.bind(tmp_path, "quick", {"simulator.duration": 0.6}).status()["measurements"]["initial_gait"] == "stale"
     main(["status", "--data", str(tmp_path)])
     row = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("| controller"))
     assert "(no grid)" in row and "epsilon_probes (missing)" in row
@@ -105,6 +118,6 @@ def test_run_measure_makes_only_the_named_measurements_and_refuses_an_unknown_on
     assert "no measurement 'tials'" in capsys.readouterr().err and not (tmp_path / "grid").exists()
     main(["run", "chapter5", "--measure", "trials", *flags])
     small = {"grid.learners": ["HC1"], "grid.models": ["deterministic"], "simulator.duration": 0.5}
-    made = STUDIES["chapter5"].status(tmp_path, "quick", small)["measurements"]
+    made = STUDIES["chapter5"].bind(tmp_path, "quick", small).status()["measurements"]
     assert made == {"trials": "up to date", "any_gait": "missing", "curves": "missing", "neighbourhood": "missing",
                     "memo_wall_time": "missing"}

@@ -139,20 +139,20 @@ def test_the_study_fine_tunes_from_chapter_5s_optimum_once_chapter_5_is_measured
 
     small = {"grid.learners": ["HC1"], "simulator.duration": 0.5, "simulator.control_limit": None}
     study = STUDIES["robot_budget"]
-    study.run(tmp_path, "quick", small, progress=False, measure=False)
+    study.bind(tmp_path, "quick", small).run(progress=False, measure=False)
     with pytest.raises(Unfinished, match="chapter5"):
-        study.measure(tmp_path, "quick", small, progress=False)
-    STUDIES["chapter5"].run(tmp_path, "quick", small, progress=False, measure=False)
-    STUDIES["chapter5"].measure(tmp_path, "quick", small, names=["trials"], progress=False)
-    assert study.measure(tmp_path, "quick", small, progress=False) == ["fine_tuning", "budgets"]
-    tuned = study.load(tmp_path, "fine_tuning", "quick", small)
-    optimum = STUDIES["chapter5"].load(tmp_path, "trials", "quick", small)["optimum"]
+        study.bind(tmp_path, "quick", small).measure(progress=False)
+    STUDIES["chapter5"].bind(tmp_path, "quick", small).run(progress=False, measure=False)
+    STUDIES["chapter5"].bind(tmp_path, "quick", small).measure(names=["trials"], progress=False)
+    assert study.bind(tmp_path, "quick", small).measure(progress=False) == ["fine_tuning", "budgets"]
+    tuned = study.bind(tmp_path, "quick", small).load("fine_tuning")
+    optimum = STUDIES["chapter5"].bind(tmp_path, "quick", small).load("trials")["optimum"]
     start = default_config().search.start
     assert tuned["start"][1] == pytest.approx(start[1] + proxy.SPEED_KEPT * (optimum[1] - start[1]))  # rate cut
     assert tuned["start"][0] == optimum[0] and tuned["start"][2:] == optimum[2:]  # the rest kept
-    data = study.load(tmp_path, "budgets", "quick", small)
+    data = study.bind(tmp_path, "quick", small).load("budgets")
     assert set(data["picks"]["simulation"]) == {"HC1/0/10", "HC1/0/20"}
     ten, twenty = data["picks"]["simulation"]["HC1/0/10"], data["picks"]["simulation"]["HC1/0/20"]
     assert (ten["trials"], twenty["trials"]) == (10, 20) and twenty["held"] >= ten["held"]  # the best held so far
-    assert study.status(tmp_path, "quick", small)["measurements"] == {"fine_tuning": "up to date",
+    assert study.bind(tmp_path, "quick", small).status()["measurements"] == {"fine_tuning": "up to date",
                                                                       "budgets": "up to date"}

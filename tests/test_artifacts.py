@@ -1,0 +1,91 @@
+"""What the main job writes does not move with the CPU: numbers a few ulps apart give the same bytes, an unchanged
+file keeps its manifest entry, and the committed-results checks allow exactly the stated tolerance."""
+
+import io
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from quadlearn.reporting.artifacts import (
+    ABSOLUTE,
+    MANIFEST,
+    SIGNIFICANT,
+    TOLERANCE,
+    Artifacts,
+    csv_text,
+    data_text,
+    same_image,
+)
+from tests.tolerance import assert_same_table, close
+
+VALUES = [788.6467235552777, 2.0808829739393326, 0.23275811659958573, 12.608171720998754, 1e-3, 42.0]
+
+
+def nudged(values, ulps=3):
+    """Return the values moved by a few units in the last place, as another CPU's SIMD path may give them."""
+    return [float(np.nextafter(v, np.inf) if ulps == 1 else v + ulps * np.spacing(v)) for v in values]
+
+
+def test_a_table_from_numbers_a_few_ulps_apart_is_written_byte_for_byte_the_same():
+    table = pd.DataFrame({"name": ["a", "b", "c", "d", "e", "f"], "value": VALUES, "cancelled": [0.0, 8.9e-16] * 3})
+    again = table.assign(value=nudged(VALUES), cancelled=[2.8e-17, 0.0] * 3)
+    assert csv_text(again) == csv_text(table)
+    assert data_text({"x": nudged(VALUES)}) == data_text({"x": VALUES})
+    assert csv_text(table.assign(value=[v * (1 + 10 ** -(SIGNIFICANT - 2)) for v in VALUES])) != csv_text(table)
+
+
+def test_the_committed_checks_pass_within_the_tolerance_and_fail_past_it():
+    assert close({"a": VALUES, "b": [1, "x"]}, {"a": nudged(VALUES), "b": [1, "x"]})
+    assert close(0.0, 8.9e-16) and not close(0.0, 100 * ABSOLUTE)
+    past = VALUES[:2] + [VALUES[2] * (1 + 10 * TOLERANCE)] + VALUES[3:]
+    assert not close(VALUES, past)
+    assert not close({"a": 1.0}, {"b": 1.0}) and not close([1.0], [1.0, 2.0]) and not close("x", "y")
+    table = pd.DataFrame({"name": list("abcdef"), "value": VALUES})
+    assert_same_table(table.assign(value=nudged(VALUES)).to_csv(index=False), table.to_csv(index=False), "nudged")
+    with pytest.raises(AssertionError):
+        assert_same_table(table.assign(value=past).to_csv(index=False), table.to_csv(index=False), "past")
+
+
+def test_an_unchanged_file_keeps_its_bytes_and_its_manifest_entry(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    def drawn(values):
+        figure, axis = plt.subplots()
+        axis.plot(values)
+        return figure
+
+    table = pd.DataFrame({"value": VALUES})
+    first = Artifacts(tmp_path, "nb", {"profile": "full"})
+    first.table(table, "t")
+    first.figure(drawn(VALUES), "f")
+    entries = json.loads((tmp_path / MANIFEST).read_text())
+    pictures = (tmp_path / "f.png").read_bytes()
+    second = Artifacts(tmp_path, "nb", {"profile": "full"})
+    second.commit = "another commit"
+    second.table(table.assign(value=nudged(VALUES)), "t")
+    second.figure(drawn([v * (1 + 1e-12) for v in VALUES]), "f")  # a line a trillionth away: the same pixels
+    assert json.loads((tmp_path / MANIFEST).read_text()) == entries
+    assert (tmp_path / "f.png").read_bytes() == pictures
+    second.table(table.assign(value=[v + 1 for v in VALUES]), "t")
+    assert json.loads((tmp_path / MANIFEST).read_text())["t.csv"]["commit"] == "another commit"
+    plt.close("all")
+
+
+def test_images_count_as_the_same_only_within_the_pixel_tolerance():
+    from PIL import Image
+
+    def png(pixels):
+        buffer = io.BytesIO()
+        Image.fromarray(pixels.astype(np.uint8)).save(buffer, format="PNG")
+        return buffer.getvalue()
+
+    base = np.full((20, 20, 3), 200)
+    speck = base.copy()
+    speck[0, 0] = 190
+    assert same_image(png(base), png(speck))
+    assert not same_image(png(base), png(base - 40))
+    assert not same_image(png(base), png(np.full((20, 21, 3), 200)))
