@@ -1,4 +1,6 @@
-"""Where a result came from: the repository, the git commit of the code, the command that ran."""
+"""Where a result came from: the repository, the git commit of the code, the command that ran, and numpy's SIMD path
+(its float64 math, sin or exp, differs in the last bits between paths, and a ten-second trial's contacts can
+amplify that to a percent of its distance: a result replays bit for bit only on its own path)."""
 
 from __future__ import annotations
 
@@ -23,6 +25,23 @@ def code_version() -> str:
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     return commit + ("-dirty" if dirty else "")
+
+
+SIMD_LEVELS = ("AVX512_SKX", "AVX2")  # numpy's x86 dispatch levels whose float64 math differs, widest first
+SIMD_BEFORE_RECORDED = "AVX512_SKX"  # the path of every run that recorded none: the machines of the sessions before
+# issue 33, where the committed stores replayed bit for bit (one without AVX-512 does not)
+
+
+def simd_path() -> str:
+    """Return the widest of SIMD_LEVELS numpy dispatches to in this process ("baseline" for none; not x86: the
+    machine's name), as NPY_DISABLE_CPU_FEATURES leaves it."""
+    import platform
+
+    from numpy._core._multiarray_umath import __cpu_features__
+
+    if platform.machine() not in ("x86_64", "AMD64"):
+        return platform.machine()
+    return next((level for level in SIMD_LEVELS if __cpu_features__.get(level)), "baseline")
 
 
 def command_line() -> str:

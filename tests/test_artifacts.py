@@ -89,3 +89,12 @@ def test_images_count_as_the_same_only_within_the_pixel_tolerance():
     assert same_image(png(base), png(speck))
     assert not same_image(png(base), png(base - 40))
     assert not same_image(png(base), png(np.full((20, 21, 3), 200)))
+
+
+def test_replayed_trials_count_as_the_same_within_the_trial_tolerance_only():
+    from tests.tolerance import TRIAL_TOLERANCE, close_trials
+
+    saved = [926.1364216858909, 210.7892293203586]
+    assert close_trials([928.6669523461934, 210.1236219936311], saved)  # another SIMD path's replay of them
+    assert not close_trials([saved[0] * (1 + 2 * TRIAL_TOLERANCE), saved[1]], saved)
+    assert not close_trials(saved[:1], saved)

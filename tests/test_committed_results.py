@@ -13,19 +13,26 @@ from quadlearn.experiments.config import override
 from quadlearn.experiments.grid import run_cell
 from quadlearn.experiments.store import load_grid, load_traces, open_store, store_config
 from quadlearn.notebook_runner import FIGURES
-from quadlearn.provenance import ROOT
+from quadlearn.provenance import ROOT, simd_path
 from quadlearn.reporting import readme
 from quadlearn.reporting.artifacts import csv_text
 from quadlearn.simulation.gait import BOUND_REASONS, FIELDS
 from quadlearn.simulation.trial import fresh_seeds
 from quadlearn.studies import STUDIES, chapter5, fall_regime, registry, sweeps
-from tests.tolerance import assert_same_table, close
+from tests.tolerance import assert_same_table, close_trials
 
 pytestmark = pytest.mark.slow  # reads the committed stores (tens of megabytes)
 
 DATA = FIGURES / "data"
 MANIFEST = json.loads((FIGURES / "manifest.json").read_text())
 DERIVED = {name: entry for name, entry in MANIFEST.items() if "computed_by" in entry}
+REPLAYS_BIT_FOR_BIT = store.simd_paths(DATA / "grid") == {simd_path()}  # this machine's numpy path made the store
+
+
+def replayed(again: list[float], saved: list[float]) -> bool:
+    """Return whether re-simulated trials are the saved ones: equal on the SIMD path that saved them, else within
+    the trial tolerance."""
+    return again == saved if REPLAYS_BIT_FOR_BIT else close_trials(again, saved)
 
 
 @pytest.fixture(scope="module")
@@ -85,7 +92,8 @@ def test_every_store_belongs_to_a_registered_study_and_every_published_study_is_
 
 
 def test_the_saved_fresh_trials_are_what_the_simulator_gives_again(trials):
-    """A sample of the saved re-scoring trials, simulated again from their saved seeds, bit for bit."""
+    """A sample of the saved re-scoring trials, simulated again from their saved seeds: bit for bit on the SIMD path
+that made them, within the trial tolerance on another."""
     grid = load_grid(DATA / "grid")
     config = store_config(DATA / "grid")
     runs = sorted(trials["optimum_iteration"])[::37][:3]
@@ -96,14 +104,14 @@ def test_the_saved_fresh_trials_are_what_the_simulator_gives_again(trials):
     with ql.Simulator(config.simulator) as sim:
         again = sim.run(policies, seeds).speed_mm_s.reshape(-1, 2)
     for run, scores in zip(runs, again):
-        assert close(scores.tolist(), trials["reevaluated"][run][:2]), run
+        assert replayed(scores.tolist(), trials["reevaluated"][run][:2]), run
     curves = STUDIES["chapter5"].bind(DATA).load("curves")
     first = next(iter(curves["curves"]))  # the first cell's first point: the first seeds its stream drew
     seeds = fresh_seeds(np.random.default_rng(curves["seed"]), curves["trials"])
     start = load_traces(DATA / "grid")[tuple(first.split("/")[:2]) + (int(first.split("/")[2]),)].policies[0]
     with ql.Simulator(config.simulator) as sim:
-        assert close(sim.run(np.repeat([start], curves["trials"], axis=0), seeds).speed_mm_s.tolist(),
-                     curves["curves"][first]["scores"][0])
+        assert replayed(sim.run(np.repeat([start], curves["trials"], axis=0), seeds).speed_mm_s.tolist(),
+                        curves["curves"][first]["scores"][0])
 
 
 def test_no_chapter_5_optimum_sits_at_a_bound_that_is_not_physical(trials):
@@ -126,14 +134,20 @@ def test_the_readme_tables_are_the_committed_ones():
 
 
 def test_the_current_code_reproduces_the_committed_store(tmp_path):
-    """Bit for bit on the machine that made it; within the tolerance on any other."""
+    """Bit for bit on the SIMD path that made it. On another, the first iteration (its perturbations are drawn from
+    the seed before any score) within the trial tolerance: the held policies part where two scores swap."""
     config = override(store_config(DATA / "grid"), {"search.iterations": 2})
     open_store(tmp_path, config)
     for cell in [("HC1", "deterministic", 0), ("PG2", "nondeterministic", 1)]:
         again = run_cell(tmp_path, config, cell)
         stored = load_traces(DATA / "grid", iterations=2)[cell]
-        assert close(again.policies, stored.policies) and close(again.scores, stored.scores)
-        assert close(again.perturbation_scores, stored.perturbation_scores)
+        if REPLAYS_BIT_FOR_BIT:
+            assert again.policies == stored.policies and again.scores == stored.scores
+            assert again.perturbation_scores == stored.perturbation_scores
+        else:
+            assert again.policies[0] == stored.policies[0]
+            assert close_trials(again.scores[:1] + again.perturbation_scores[1],
+                                stored.scores[:1] + stored.perturbation_scores[1])
 
 
 def test_status_names_every_store_under_the_data_folder():

@@ -14,10 +14,10 @@ from quadlearn.reporting.decisions import (
     median_within,
     verdict,
 )
-from quadlearn.studies import chapter5, learners, sweeps, terrain
+from quadlearn.studies import chapter5, learner_comparison, rough_ground, sweeps
 from quadlearn.studies.chapter5 import CHAPTER5_RULES
-from quadlearn.studies.learners import MODERN_RULES
-from quadlearn.studies.terrain import TERRAIN_RULES
+from quadlearn.studies.learner_comparison import MODERN_RULES
+from quadlearn.studies.rough_ground import TERRAIN_RULES
 
 RNG = np.random.default_rng(12)
 
@@ -133,7 +133,7 @@ def test_the_chapter_5_claims_on_synthetic_groups_with_known_effects():
 
 def test_the_modern_learners_claims_on_synthetic_groups_with_known_effects():
     rng = np.random.default_rng(2)
-    groups = {learners.group(name, m): mean + rng.normal(0, 5, 10) for m in ("deterministic", "nondeterministic")
+    groups = {learner_comparison.group(name, m): mean + rng.normal(0, 5, 10) for m in ("deterministic", "nondeterministic")
               for name, mean in (("HC1", 500), ("CMA", 540), ("TPE", 500), ("CMA-NH", 540))
               if m == "nondeterministic" or name != "CMA-NH"}
     verdicts = claims(groups, MODERN_RULES).set_index("claim").verdict
@@ -158,8 +158,8 @@ def test_the_median_trials_to_a_score_is_decided_by_its_interval(values, expecte
     (lambda: chapter5.group("HC3", "deterministic"), "chapter 5 has no group 'HC3'"),
     (lambda: chapter5.group("HC1", "determinstic"), "chapter 5 has no group 'HC1', 'determinstic'"),
     (lambda: sweeps.group("eta=3"), "unknown sweep setting 'eta=3'"),
-    (lambda: learners.group("CMA-NH", "deterministic"), "no runs of 'CMA-NH' on 'deterministic'"),
-    (lambda: terrain.group("crawl on ice", "HC1", "flat"), "no learned group 'crawl on ice'")])
+    (lambda: learner_comparison.group("CMA-NH", "deterministic"), "no runs of 'CMA-NH' on 'deterministic'"),
+    (lambda: rough_ground.group("crawl on ice", "HC1", "flat"), "no learned group 'crawl on ice'")])
 def test_a_claim_group_that_no_study_measures_raises_where_it_is_named(make, message):
     with pytest.raises(ValueError, match=message):
         make()

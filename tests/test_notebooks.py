@@ -11,6 +11,7 @@ from quadlearn import notebook_runner as notebooks
 from quadlearn.reporting.artifacts import MANIFEST
 from quadlearn.simulation.trial import NO_SIMULATION
 from quadlearn.studies import DATA, STUDIES
+from tests.tolerance import assert_same_table
 
 READERS = sorted({name for study in STUDIES.values() for name in study.notebooks})  # notebooks 03 to 08
 EXECUTED_SIZE = 20e6  # bytes: the committed executed copies together stay under this
@@ -129,4 +130,4 @@ def test_the_reading_notebooks_read_the_committed_studies_without_simulating(nam
     written = {p.name for p in (tmp_path / "figures").glob("*.csv")}
     assert written and written <= {p.name for p in notebooks.FIGURES.glob("*.csv")}
     for table in written - {"run_times.csv"}:
-        assert (tmp_path / "figures" / table).read_text() == (notebooks.FIGURES / table).read_text(), table
+        assert_same_table((tmp_path / "figures" / table).read_text(), (notebooks.FIGURES / table).read_text(), table)

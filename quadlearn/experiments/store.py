@@ -25,7 +25,7 @@ import pandas as pd
 
 from quadlearn.experiments.config import CELL_SETTINGS, Config, default_config, from_dict, settings, to_dict
 from quadlearn.learning.search import SearchTrace
-from quadlearn.provenance import code_version, command_line
+from quadlearn.provenance import SIMD_BEFORE_RECORDED, code_version, command_line, simd_path
 from quadlearn.simulation.gait import FIELDS
 
 CONFIG_FILE = "config.json"
@@ -95,10 +95,17 @@ def store_config(store: str | Path) -> Config:
 
 
 def log_run(store: Path) -> None:
-    """Append who is writing to the store now (time, commit, command) to its runs file."""
+    """Append who is writing to the store now (time, commit, command, numpy's SIMD path) to its runs file."""
     with open(store / RUNS_FILE, "a") as runs:
         runs.write(json.dumps({"started": datetime.now(UTC).isoformat(timespec="seconds"), "commit": code_version(),
-                               "command": command_line()}) + "\n")
+                               "command": command_line(), "simd": simd_path()}) + "\n")
+
+
+def simd_paths(store: str | Path) -> set[str]:
+    """Return the SIMD paths of the runs that wrote to a store (`provenance.SIMD_BEFORE_RECORDED` for one that
+    recorded none): its results replay bit for bit only on a machine on the same one path."""
+    lines = (Path(store) / RUNS_FILE).read_text().splitlines()
+    return {json.loads(line).get("simd", SIMD_BEFORE_RECORDED) for line in lines if line.strip()}
 
 
 def write_atomically(path: Path, text: str) -> None:
@@ -241,8 +248,8 @@ def save_measurement(folder: str | Path, name: str, data: dict, key: dict, secon
     path.parent.mkdir(parents=True, exist_ok=True)
     write_atomically(path, json.dumps(data, indent=1))
     keys = measurement_keys(folder)
-    keys[name] = {"key": key, "commit": code_version(), "command": command_line(), "seconds": round(seconds, 1),
-                  "written": datetime.now(UTC).isoformat(timespec="seconds")}
+    keys[name] = {"key": key, "commit": code_version(), "command": command_line(), "simd": simd_path(),
+                  "seconds": round(seconds, 1), "written": datetime.now(UTC).isoformat(timespec="seconds")}
     write_atomically(path.parent / _KEYS, json.dumps(dict(sorted(keys.items())), indent=1) + "\n")
     return path
 

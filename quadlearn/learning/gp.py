@@ -43,6 +43,105 @@ CHECKED = 16  # candidates per posterior sample whose reach is checked at a time
 REFIT = 5  # the kernel's hyperparameters are fitted every REFIT generations (from the last ones), else kept
 
 
+class TrustRegion:
+    """TuRBO-1's state, ask/tell: the points and scores seen, the Gaussian process on them, the trust region around
+    the incumbent. `ask` proposes a batch inside the reachable space of `search`, `tell` takes their scores and moves
+    the region, `held` is the incumbent with its observed score."""
+
+    def __init__(self, search: SearchLoop, batch: int, seed: int):
+        self.search, self.batch = search, batch
+        self.low, self.span = search.lower, search.upper - search.lower
+        self.x: list[np.ndarray] = []
+        self.y: list[float] = []
+        self.length, self.successes, self.best, self.incumbent = LENGTH, 0, -np.inf, search.start
+        self.kernel, self.fits = None, 0
+        self.rng = np.random.default_rng([seed, 1])  # its own stream: SearchLoop's draws nothing for this learner
+
+    def ask(self) -> Candidates:
+        """Propose one batch inside the trust region (random points until the model has STARTUP of them), on one
+        BLAS thread."""
+        with threadpool_limits(1):
+            centre = self._unit(self.incumbent)[0]
+            if len(self.y) < STARTUP:
+                weights, gp = np.ones(len(centre)), None
+            else:
+                gp, seen = self._fitted()
+                scales = gp.kernel_.k1.k2.length_scale
+                weights = scales / np.exp(np.mean(np.log(scales)))
+                self.incumbent = seen[int(np.argmax(gp.predict(self._unit(seen))))]  # among the points it was fitted on
+                centre = self._unit(self.incumbent)[0]
+            half = np.clip(weights * self.length / 2, 0, 0.5)
+            lo, hi = np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
+            points = lo + (hi - lo) * self.rng.random((CANDIDATES, len(centre)))
+            samples = None if gp is None else _thompson(gp, points, self.batch, self.rng)
+            chosen = self._choose(self.low + points * self.span, samples)
+            return self.search.keep_inside(self.incumbent, self.low + points[chosen] * self.span)
+
+    def tell(self, policies: np.ndarray, scores) -> None:
+        """Add evaluated policies and their scores; double the region after SUCCESSES improving generations, halve it
+        after one that does not (restarting it below MIN_LENGTH)."""
+        scores = np.asarray(scores, dtype=float)
+        improved = len(scores) and scores.max() > self.best + 1e-3 * abs(self.best)
+        self.x += [p for p in policies]
+        self.y += scores.tolist()
+        if len(self.y) > len(scores) and len(self.y) > STARTUP:  # not the start, not the random points
+            self.successes = self.successes + 1 if improved else 0
+            if self.successes >= SUCCESSES:
+                self.length, self.successes = min(2 * self.length, MAX_LENGTH), 0
+            elif not improved:
+                self.length /= 2
+                if self.length < MIN_LENGTH:
+                    self.length = LENGTH  # restart around the incumbent
+        if len(scores) and scores.max() > self.best:
+            self.best = float(scores.max())
+            if len(self.y) <= STARTUP:
+                self.incumbent = policies[int(np.argmax(scores))]
+
+    def held(self) -> tuple[np.ndarray, float]:
+        """Return the incumbent and its score as observed (the policy the model believes best, not the luckiest)."""
+        x = np.array(self.x)
+        k = int(np.flatnonzero((x == self.incumbent).all(axis=1))[0])
+        return x[k], self.y[k]
+
+    def _unit(self, policies: np.ndarray) -> np.ndarray:
+        return (np.atleast_2d(policies) - self.low) / self.span
+
+    def _fitted(self) -> tuple[GaussianProcessRegressor, np.ndarray]:
+        """Return the model fitted on the recent and the best points, and those points."""
+        x, y = np.array(self.x), np.array(self.y)
+        keep = np.union1d(np.arange(max(len(y) - WINDOW, 0), len(y)), np.argsort(y)[-BEST_KEPT:])
+        kernel = self.kernel or (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(np.full(x.shape[1], 0.5), (1e-2, 1e2),
+                                                                           nu=2.5) + WhiteKernel(1e-2, (1e-6, 1.0)))
+        refit = self.fits % REFIT == 0
+        gp = GaussianProcessRegressor(kernel, normalize_y=True, optimizer="fmin_l_bfgs_b" if refit else None)
+        self.fits += 1
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)  # a flat likelihood is expected early on
+            gp.fit(self._unit(x[keep]), y[keep])
+        self.kernel = gp.kernel_
+        return gp, x[keep]
+
+    def _choose(self, policies: np.ndarray, samples: np.ndarray | None) -> np.ndarray:
+        """Return the indices of the batch among the candidate `policies`: per posterior sample (a column of
+        `samples`; None: the random points in the order drawn) its best. With `redraws` > 0 (the candidates then
+        stand in for redrawn proposals) that is its best inside the reachable space not taken by an earlier sample
+        (its best not taken, if none is inside; `keep_inside` moves it back)."""
+        if not self.search.redraws:
+            return np.arange(self.batch) if samples is None else np.argmax(samples, axis=0)
+        order = (np.tile(np.arange(len(policies))[:, None], (1, self.batch)) if samples is None
+                 else np.argsort(-samples, axis=0))
+        inside = np.zeros(len(policies), dtype=bool)
+        checked = np.zeros(len(policies), dtype=bool)
+        for depth in range(CHECKED, len(policies) + CHECKED, CHECKED):  # reach is checked CHECKED ranks at a time
+            ask = np.unique(order[:depth])
+            ask = ask[~checked[ask]]
+            inside[ask], checked[ask] = self.search.inside(policies[ask]), True
+            taken, settled = _picks(order, inside, checked)
+            if settled:
+                return taken
+        return taken
+
+
 def gp_turbo(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, epsilon=None, lower=None,
              upper=None, redraws: int = 0, resume: list[dict] | None = None,
              on_iteration: Callable | None = None) -> SearchTrace:
@@ -53,125 +152,39 @@ def gp_turbo(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *
         raise ValueError(f"trials = {trials} is less than one generation of batch = {batch}")
     search = SearchLoop(model, start, trials // batch, batch, seed, epsilon, lower, upper, redraws)
     trace = SearchTrace("gp_turbo", search.settings(seed=seed))
-    low, span = search.lower, search.upper - search.lower
-    state = {"x": [], "y": [], "length": LENGTH, "successes": 0, "best": -np.inf, "incumbent": search.start,
-             "kernel": None, "fits": 0}
-    rng = np.random.default_rng([seed, 1])  # its own stream: SearchLoop's draws nothing for this learner
-
-    def unit(policies: np.ndarray) -> np.ndarray:
-        return (np.atleast_2d(policies) - low) / span
-
-    def fitted() -> tuple[GaussianProcessRegressor, np.ndarray]:
-        """Return the model fitted on the recent and the best points, and those points."""
-        x, y = np.array(state["x"]), np.array(state["y"])
-        keep = np.union1d(np.arange(max(len(y) - WINDOW, 0), len(y)), np.argsort(y)[-BEST_KEPT:])
-        kernel = state["kernel"] or (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(np.full(x.shape[1], 0.5), (1e-2, 1e2),
-                                                                              nu=2.5) + WhiteKernel(1e-2, (1e-6, 1.0)))
-        refit = state["fits"] % REFIT == 0
-        gp = GaussianProcessRegressor(kernel, normalize_y=True, optimizer="fmin_l_bfgs_b" if refit else None)
-        state["fits"] += 1
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ConvergenceWarning)  # a flat likelihood is expected early on
-            gp.fit(unit(x[keep]), y[keep])
-        state["kernel"] = gp.kernel_
-        return gp, x[keep]
-
-    def generation() -> Candidates:
-        """Propose one batch inside the trust region (random points until the model has STARTUP of them)."""
-        centre = unit(state["incumbent"])[0]
-        if len(state["y"]) < STARTUP:
-            weights, gp = np.ones(len(centre)), None
-        else:
-            gp, seen = fitted()
-            scales = gp.kernel_.k1.k2.length_scale
-            weights = scales / np.exp(np.mean(np.log(scales)))
-            state["incumbent"] = seen[int(np.argmax(gp.predict(unit(seen))))]  # among the points it was fitted on
-            centre = unit(state["incumbent"])[0]
-        half = np.clip(weights * state["length"] / 2, 0, 0.5)
-        lo, hi = np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
-        points = lo + (hi - lo) * rng.random((CANDIDATES, len(centre)))
-        samples = None if gp is None else _thompson(gp, points, batch, rng)
-        return search.keep_inside(state["incumbent"], low + points[choose(low + points * span, samples)] * span)
-
-    def choose(policies: np.ndarray, samples: np.ndarray | None) -> np.ndarray:
-        """Return the indices of the batch among the candidate `policies`: per posterior sample (a column of
-        `samples`; None: the random points in the order drawn) its best. With `redraws` > 0 (the candidates then
-        stand in for redrawn proposals) that is its best inside the reachable space not taken by an earlier sample
-        (its best not taken, if none is inside; `keep_inside` moves it back)."""
-        if not search.redraws:
-            return np.arange(batch) if samples is None else np.argmax(samples, axis=0)
-        order = (np.tile(np.arange(len(policies))[:, None], (1, batch)) if samples is None
-                 else np.argsort(-samples, axis=0))
-        inside = np.zeros(len(policies), dtype=bool)
-        checked = np.zeros(len(policies), dtype=bool)
-        for depth in range(CHECKED, len(policies) + CHECKED, CHECKED):  # reach is checked CHECKED ranks at a time
-            ask = np.unique(order[:depth])
-            ask = ask[~checked[ask]]
-            inside[ask], checked[ask] = search.inside(policies[ask]), True
-            taken, settled = _picks(order, inside, checked)
-            if settled:
-                return taken
-        return taken
-
-    def _picks(order: np.ndarray, inside: np.ndarray, checked: np.ndarray) -> tuple[np.ndarray, bool]:
-        """Return each column's first candidate inside, not taken by an earlier column (its first not taken, if
-        none is), and whether every choice is settled (no unchecked candidate ranked before it)."""
-        taken: list[int] = []
-        settled = True
-        for column in order.T:
-            free = [k for k in column if k not in taken]
-            first = next((n for n, k in enumerate(free) if not checked[k] or inside[k]), None)
-            if first is not None and not checked[free[first]]:
-                settled = False
-            taken.append(free[first] if first is not None and inside[free[first]] else free[0])
-        return np.array(taken), settled
-
-    def tell(policies: np.ndarray, scores) -> None:
-        scores = np.asarray(scores, dtype=float)
-        improved = len(scores) and scores.max() > state["best"] + 1e-3 * abs(state["best"])
-        state["x"] += [p for p in policies]
-        state["y"] += scores.tolist()
-        if len(state["y"]) > len(scores) and len(state["y"]) > STARTUP:  # not the start, not the random points
-            state["successes"] = state["successes"] + 1 if improved else 0
-            if state["successes"] >= SUCCESSES:
-                state["length"], state["successes"] = min(2 * state["length"], MAX_LENGTH), 0
-            elif not improved:
-                state["length"] /= 2
-                if state["length"] < MIN_LENGTH:
-                    state["length"] = LENGTH  # restart around the incumbent
-        if len(scores) and scores.max() > state["best"]:
-            state["best"] = float(scores.max())
-            if len(state["y"]) <= STARTUP:
-                state["incumbent"] = policies[int(np.argmax(scores))]
-
-    def held() -> tuple[np.ndarray, float]:
-        """Return the incumbent and its score as observed (the policy the model believes best, not the luckiest)."""
-        x = np.array(state["x"])
-        k = int(np.flatnonzero((x == state["incumbent"]).all(axis=1))[0])
-        return x[k], state["y"][k]
+    region = TrustRegion(search, batch, seed)
 
     def begin() -> Step:
         step = search.score_start()
-        tell(search.start[None], [step.score])
+        region.tell(search.start[None], [step.score])
         return step
 
     def step(policy: np.ndarray, score: float) -> Step:
-        with threadpool_limits(1):
-            candidates = generation()
+        candidates = region.ask()
         evaluation = search.evaluate(candidates.policies)
         search.note_perturbations(trace, candidates, evaluation)
-        tell(candidates.policies, evaluation.scores)
-        policy, held_score = held()
-        return Step(policy, held_score, evaluation.new_trials, evaluation.memo_hits)
+        region.tell(candidates.policies, evaluation.scores)
+        return Step(*region.held(), evaluation.new_trials, evaluation.memo_hits)
 
     if resume:  # replay: the same proposals and scores rebuild the model and the region exactly
-        tell(search.start[None], [resume[0]["entry"]["scores"]])
+        region.tell(search.start[None], [resume[0]["entry"]["scores"]])
         for record in resume[1:]:
-            with threadpool_limits(1):
-                proposals = generation().policies
-            tell(proposals, record["entry"]["perturbation_scores"])
+            region.tell(region.ask().policies, record["entry"]["perturbation_scores"])
     return search.run(trace, begin, step, resume, on_iteration)
 
+
+def _picks(order: np.ndarray, inside: np.ndarray, checked: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Return each column's first candidate inside, not taken by an earlier column (its first not taken, if none
+    is), and whether every choice is settled (no unchecked candidate ranked before it)."""
+    taken: list[int] = []
+    settled = True
+    for column in order.T:
+        free = [k for k in column if k not in taken]
+        first = next((n for n, k in enumerate(free) if not checked[k] or inside[k]), None)
+        if first is not None and not checked[free[first]]:
+            settled = False
+        taken.append(free[first] if first is not None and inside[free[first]] else free[0])
+    return np.array(taken), settled
 
 
 def _thompson(gp: GaussianProcessRegressor, points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:

@@ -5,7 +5,7 @@ Bumps are a MuJoCo height field, as dm_control's escape task uses: white noise f
 by a Gaussian of the given spatial scale, scaled so its highest point is `height` above the floor, and blended
 to flat inside `start_patch` of the origin, where every trial starts. It is drawn on a 5 cm grid; a coarser
 `resolution` samples the same bumps every so many points, which MuJoCo collides faster (fewer triangles under a
-toe; benchmarks/terrain.py measures the speed and what it does to a gait's score). The floor plane stays under
+toe; benchmarks/rough_ground_throughput.py measures the speed and what it does to a gait's score). The floor plane stays under
 it (the field's lowest point lies on it). Blocks are the same kind of field drawn otherwise: squares `scale` on a
 side, each a uniform random height up to `height` (random steps, each edge rising over one grid interval). An
 obstacle is a box across the whole path, its near face `distance` ahead of the start: a step (a platform `height` high that goes on to the field's end) or a bar (`height` high, `depth` deep).

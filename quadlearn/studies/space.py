@@ -183,14 +183,15 @@ def reachable_start(simulator: SimulatorConfig, start: tuple[float, ...]) -> tup
     parameters stay); raise ValueError if the box's shoulder range ends first."""
     policy = np.array(start, dtype=float)
     low, high = GaitParams.LOWER.shoulder_height, GaitParams.UPPER.shoulder_height
+    shoulder = FIELDS.index("shoulder_height")
     with Simulator(simulator) as sim:
-        moved = policy + np.outer([0, -SHOULDER_STEP, SHOULDER_STEP], np.eye(len(policy))[0])
+        moved = policy + np.outer([0, -SHOULDER_STEP, SHOULDER_STEP], np.eye(len(policy))[shoulder])
         demands = sim.demands(moved)  # the start, one step down and one step up
         step = SHOULDER_STEP if demands.reach_excess[2] < demands.reach_excess[1] else -SHOULDER_STEP
         reachable = demands.reachable[0]
         while not reachable:
-            policy[0] = round(policy[0] + step, 6)
-            if not low <= policy[0] <= high:
+            policy[shoulder] = round(policy[shoulder] + step, 6)
+            if not low <= policy[shoulder] <= high:
                 raise ValueError(f"no shoulder height in [{low}, {high}] makes the start {list(start)} reachable "
                                  f"in this space")
             reachable = sim.demands(policy[None]).reachable[0]

@@ -41,8 +41,7 @@ from quadlearn.simulation.trial import Recording, Simulator
 from quadlearn.studies.fall_regime import FALL_REGIME, NARROW_START
 from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import finished_traces
-from quadlearn.studies.search_analysis import perturbation_falls
-from quadlearn.studies.terrain import (
+from quadlearn.studies.rough_ground import (
     FLAT_CRAWL,
     GRID_BASE,
     LONGEST_TRIAL,
@@ -60,6 +59,7 @@ from quadlearn.studies.terrain import (
     obstacle_table,
     walk_on,
 )
+from quadlearn.studies.search_analysis import perturbation_falls
 
 DESIGNS = {  # name -> the gait design's settings
     "blind": {"terrain_aware": False, "sway_lag": 0.0},

@@ -7,7 +7,7 @@ import pytest
 from quadlearn.experiments.config import default_config
 from quadlearn.simulation.footholds import SWAY_LAG
 from quadlearn.simulation.trial import Simulator
-from quadlearn.studies import STUDIES, terrain, terrain_aware
+from quadlearn.studies import STUDIES, rough_ground, terrain_aware
 
 GRIDS = list(terrain_aware.STEP_GRIDS)
 
@@ -18,10 +18,10 @@ def sweep(highest: dict[str, float]) -> dict:
     rows = [{"policy": name, "kind": "step", "height": float(height), "fell": [False] * 2,
              "crossing_time": [8.0 if height <= top else np.nan] * 2, "front_on_top": [height <= top] * 2,
              "hind_on_top": [height <= top] * 2, "beyond_reach": 0.0}
-            for name, top in highest.items() for height in terrain.OBSTACLE_HEIGHTS]
+            for name, top in highest.items() for height in rough_ground.OBSTACLE_HEIGHTS]
     return {"rows": rows, "policies": {name: [0.6, 1.0, 0.2, 0.1, 0.1, 0.3] for name in highest},
             "flat_speed": dict.fromkeys(highest, 250.0), "highest_lift": dict.fromkeys(highest, 0.2), "trials": 2,
-            "seed": 0, "longest_trial": 30.0, "time_allowance": terrain.TIME_ALLOWANCE}
+            "seed": 0, "longest_trial": 30.0, "time_allowance": rough_ground.TIME_ALLOWANCE}
 
 
 def obstacles(aware_top: float, blind_top: float, seeds: int = 10) -> dict:
@@ -57,7 +57,7 @@ def test_the_designs_tell_the_map_and_the_made_up_lag_apart_and_the_grids_walk_t
         config = configs[terrain_aware.STORE_NAMES[name]][0]
         gait = config.simulator.gait
         assert (gait.terrain_aware, gait.sway_lag) == (designs[design]["terrain_aware"], designs[design]["sway_lag"])
-        assert config.simulator.terrain == terrain.TRAINING_STEP and config.grid.learners == ("HC1",)
+        assert config.simulator.terrain == rough_ground.TRAINING_STEP and config.grid.learners == ("HC1",)
         with Simulator(config.simulator) as sim:  # its start was moved until its plan is reachable on the step
             assert sim.demands(np.array(config.search.start)[None]).reachable[0]
 
@@ -79,7 +79,7 @@ def test_the_merged_sweep_keeps_every_designs_policies():
     data = obstacles(0.2, 0.12, seeds=2)
     merged = terrain_aware.merged_sweep(data)
     assert len(merged["flat_speed"]) == sum(len(s["flat_speed"]) for s in data["sweeps"].values())
-    table = terrain.obstacle_table(merged).set_index("policy")
+    table = rough_ground.obstacle_table(merged).set_index("policy")
     assert table.loc[f"{GRIDS[1]}, seed 1", "highest crossed [m]"] == pytest.approx(0.2)
     assert table.loc["grid, blind", "next: beyond reach [mm]"] == 0.0
     named = terrain_aware.designs_table(data)

@@ -8,7 +8,7 @@ import pytest
 
 import quadlearn as ql
 from quadlearn.simulation.robot import LEG_LENGTH
-from quadlearn.studies import terrain
+from quadlearn.studies import rough_ground
 
 FLAT_SPEED = 250.0  # [mm/s]: the synthetic gait's time allowed is 2 x 1.7 m / 0.25 m/s = 13.6 s
 
@@ -18,7 +18,7 @@ def obstacle_record(crossed_up_to: float, beyond: dict | None = None) -> dict:
     (no foot on its top), or does what `beyond` says there."""
     rows = []
     for kind in ("step", "bar"):
-        for height in terrain.OBSTACLE_HEIGHTS:
+        for height in rough_ground.OBSTACLE_HEIGHTS:
             crossed = height <= crossed_up_to
             row = {"policy": "gait", "kind": kind, "height": float(height), "fell": [False] * 4,
                    "crossing_time": [8.0 if crossed else np.nan] * 4, "front_on_top": [bool(crossed)] * 4,
@@ -26,40 +26,40 @@ def obstacle_record(crossed_up_to: float, beyond: dict | None = None) -> dict:
             rows.append(row | ({} if crossed or beyond is None else beyond))
     return {"rows": rows, "policies": {"gait": [0.6, 1.0, 0.2, 0.1, 0.1, 0.3]}, "flat_speed": {"gait": FLAT_SPEED},
             "highest_lift": {"gait": 0.23}, "trials": 4, "seed": 0, "longest_trial": 30.0,
-            "time_allowance": terrain.TIME_ALLOWANCE}
+            "time_allowance": rough_ground.TIME_ALLOWANCE}
 
 
 def test_the_highest_obstacle_crossed_and_what_stops_the_gait_at_the_next():
-    table = terrain.obstacle_table(obstacle_record(0.2)).set_index("obstacle")
+    table = rough_ground.obstacle_table(obstacle_record(0.2)).set_index("obstacle")
     assert table.loc["step", "highest crossed [m]"] == 0.2
     assert table.loc["bar", "highest crossed [leg lengths]"] == pytest.approx(0.2 / LEG_LENGTH)
     assert table.loc["bar", "time allowed [s]"] == pytest.approx(2 * 1.7 / 0.25)
     assert table.loc["bar", "next height [m]"] == 0.24
     assert table.loc["bar", "next: stopped, no front foot up (share)"] == 1
     assert table.loc["bar", "next: stopped, front feet up, no hind foot (share)"] == 0
-    astride = terrain.obstacle_table(obstacle_record(0.2, {"front_on_top": [True] * 4})).set_index("obstacle")
+    astride = rough_ground.obstacle_table(obstacle_record(0.2, {"front_on_top": [True] * 4})).set_index("obstacle")
     assert astride.loc["step", "next: stopped, front feet up, no hind foot (share)"] == 1
     assert astride.loc["step", "next: stopped, no front foot up (share)"] == 0
     assert astride.loc["step", "highest crossed [m]"] == 0.2
     assert astride.loc["step", "next: stopped, front and hind feet up (share)"] == 0
-    up = terrain.obstacle_table(obstacle_record(0.2, {"front_on_top": [True] * 4, "hind_on_top": [True] * 4}))
+    up = rough_ground.obstacle_table(obstacle_record(0.2, {"front_on_top": [True] * 4, "hind_on_top": [True] * 4}))
     assert up.set_index("obstacle").loc["step", "next: stopped, front and hind feet up (share)"] == 1
-    assert terrain.obstacle_table(obstacle_record(0.0)).loc[0, "highest crossed [m]"] == 0.0
+    assert rough_ground.obstacle_table(obstacle_record(0.0)).loc[0, "highest crossed [m]"] == 0.0
 
 
 def test_a_gait_that_crosses_only_with_more_time_is_reported_as_slow_not_as_stopped():
     late = {"crossing_time": [20.0] * 4, "front_on_top": [True] * 4, "hind_on_top": [True] * 4}
-    table = terrain.obstacle_table(obstacle_record(0.2, late)).set_index("obstacle")
+    table = rough_ground.obstacle_table(obstacle_record(0.2, late)).set_index("obstacle")
     assert table.loc["step", "highest crossed [m]"] == 0.2  # 20 s is past its 13.6 s: not crossed on time
     assert table.loc["step", "next: crossed late (share)"] == 1
     assert table.loc["step", "next: stopped, no front foot up (share)"] == 0
     assert table.loc["step", "next: stopped, front feet up, no hind foot (share)"] == 0
-    on_time = terrain.obstacle_table(obstacle_record(0.2, late | {"crossing_time": [12.0] * 4}))
-    assert on_time.set_index("obstacle").loc["step", "highest crossed [m]"] == max(terrain.OBSTACLE_HEIGHTS)
+    on_time = rough_ground.obstacle_table(obstacle_record(0.2, late | {"crossing_time": [12.0] * 4}))
+    assert on_time.set_index("obstacle").loc["step", "highest crossed [m]"] == max(rough_ground.OBSTACLE_HEIGHTS)
 
 
 def test_crossings_read_the_torso_and_the_toes_of_a_recording():
-    step = terrain.obstacle("step", 0.12)
+    step = rough_ground.obstacle("step", 0.12)
     time = np.arange(5) * 1.0
     torso = np.zeros((2, 5, 3))
     torso[0, :, 0] = [0.0, 0.5, 1.0, 1.6, 1.8]  # past 1.7 m at 4 s
@@ -70,7 +70,7 @@ def test_crossings_read_the_torso_and_the_toes_of_a_recording():
     recording = ql.Recording(time=time, torso_position=torso, torso_quaternion=np.zeros((2, 5, 4)),
                              joint_angles=np.zeros((2, 5, 4, 4)), actuator_force=np.zeros((2, 5, 12)),
                              joint_torque=np.zeros((2, 5, 4, 4)), toe_position=toes)
-    crossed = terrain.crossings(recording, step)
+    crossed = rough_ground.crossings(recording, step)
     assert crossed["crossing_time"][0] == 4.0 and np.isnan(crossed["crossing_time"][1])
     assert crossed["front_on_top"] == [True, False] and crossed["hind_on_top"] == [True, False]
 
@@ -92,9 +92,9 @@ SPEEDS = {("crawl on flat, HC1", "flat"): 500, ("crawl on flat, HC1", "bumps"): 
 
 def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
     data = transfer_record(SPEEDS)
-    table = terrain.transfer_table(data).set_index("group")
+    table = rough_ground.transfer_table(data).set_index("group")
     assert table.loc["crawl on flat, HC1", "kept on bumps (share of flat)"] == pytest.approx(0.7, abs=0.02)
-    verdicts = terrain.terrain_claims(data).set_index("claim").verdict
+    verdicts = rough_ground.terrain_claims(data).set_index("claim").verdict
     assert verdicts["The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)"] == "reproduced"
     assert verdicts["Learning on bumps pays on bumps (Hill Climbing 1, against the flat-learned crawl)"] == "reproduced"
     # equal speeds: the interval lies below the 2% margin, so the claim is decided against
@@ -104,7 +104,7 @@ def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
 def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
     speeds = SPEEDS | {("crawl on bumps, PG1", "bumps"): 400, ("crawl on flat, PG1", "bumps"): 400,
                        ("crawl on bumps, TPE", "bumps"): 440, ("crawl on flat, TPE", "bumps"): 300}
-    verdicts = terrain.terrain_claims(transfer_record(speeds)).set_index("claim").verdict
+    verdicts = rough_ground.terrain_claims(transfer_record(speeds)).set_index("claim").verdict
     assert verdicts["On bumps Hill Climbing 1 beats Policy Gradient 1 (each learned there)"] == "reproduced"
     assert verdicts["On bumps TPE beats Hill Climbing 1 (each learned there)"] == "not reproduced"
     assert verdicts["Learning on bumps pays on bumps (TPE, against the flat-learned crawl)"] == "reproduced"
@@ -115,8 +115,8 @@ def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
 @pytest.mark.slow
 def test_each_bump_learners_flat_crawl_is_read_from_the_stores_that_have_it_a_missing_one_skipped(tmp_path):
     data = Path(__file__).resolve().parents[2] / "figures" / "data"
-    learned = terrain.learned_optima([data / "grid", tmp_path / "no store", data / "learners"], {}, fresh_trials=1)
-    assert set(learned["policies"]) == {f"crawl on flat, {name}" for name in terrain.BUMP_LEARNERS}
+    learned = rough_ground.learned_optima([data / "grid", tmp_path / "no store", data / "learners"], {}, fresh_trials=1)
+    assert set(learned["policies"]) == {f"crawl on flat, {name}" for name in rough_ground.BUMP_LEARNERS}
     assert all(len(runs) == 10 for runs in learned["policies"].values())
     assert all(ql.GaitDesign(**design).single_step for design in learned["designs"].values())
 
@@ -126,22 +126,22 @@ def test_the_best_run_is_the_fastest_on_the_named_ground():
     for row in data["rows"]:
         if row["group"] == "crawl on bumps, HC1" and row["ground"] == "bumps" and row["seed"] == 7:
             row["speed"] = [900.0] * 4
-    assert terrain.best_run(data, "crawl on bumps, HC1", "bumps")[1] == pytest.approx(1.07)
+    assert rough_ground.best_run(data, "crawl on bumps, HC1", "bumps")[1] == pytest.approx(1.07)
     with pytest.raises(ValueError, match="no runs of 'trot on flat, HC1' on 'bumps'"):
-        terrain.best_run(data, "trot on flat, HC1", "bumps")
+        rough_ground.best_run(data, "trot on flat, HC1", "bumps")
 
 
 def test_an_unknown_group_names_the_grids_and_grounds():
     with pytest.raises(ValueError, match="no learned group 'ice', 'HC1'; the grids are"):
-        terrain.group("ice", "HC1", "flat")
+        rough_ground.group("ice", "HC1", "flat")
     with pytest.raises(ValueError, match="walks on \\['flat', 'bumps'\\]"):
-        terrain.group("crawl on bumps", "HC1", "mud")
+        rough_ground.group("crawl on bumps", "HC1", "mud")
 
 
 def test_the_highest_lift_stays_reachable_and_raises_the_lift():
     config = ql.default_config()
     start = np.array(config.search.start)
-    raised = terrain.highest_lift(config, start)
+    raised = rough_ground.highest_lift(config, start)
     with ql.Simulator(config.simulator) as sim:
         assert sim.demands(raised[None]).reachable[0]
     assert raised[2] > start[2] and np.array_equal(np.delete(raised, 2), np.delete(start, 2))
@@ -150,9 +150,9 @@ def test_the_highest_lift_stays_reachable_and_raises_the_lift():
 def test_the_farthest_walker_is_chosen_on_the_ground_given():
     config = ql.override(ql.default_config(), {"simulator.duration": 4.0})
     policies = {"start": ql.GaitParams.initial().to_array().tolist(), "fast": [0.63, 1.6, 0.15, 0.15, 0.12, 0.30]}
-    assert terrain.farthest_on(config, policies, ql.Terrain(), trials=2).tolist() == policies["fast"]
+    assert rough_ground.farthest_on(config, policies, ql.Terrain(), trials=2).tolist() == policies["fast"]
     # the 12 cm step stops the fast gait at its face; the start's shorter, slower steps get further
-    assert terrain.farthest_on(config, policies, terrain.TRAINING_STEP, trials=2).tolist() == (
+    assert rough_ground.farthest_on(config, policies, rough_ground.TRAINING_STEP, trials=2).tolist() == (
         policies["start"])
 
 
@@ -162,14 +162,14 @@ def coarse_record(change: float) -> dict:
     rows = [{"group": group, "seed": k, "fine": [600.0 + 10 * k, 600.0 + 10 * k],
              "coarse": [600.0 + 10 * k + change + 1, 600.0 + 10 * k + change - 1]}
             for group in ("crawl on flat, HC1", "crawl on bumps, HC1") for k in range(10)]
-    return {"rows": rows, "resolution": terrain.COARSE_RESOLUTION, "fields": 2, "trials": 2, "seed": 0}
+    return {"rows": rows, "resolution": rough_ground.COARSE_RESOLUTION, "fields": 2, "trials": 2, "seed": 0}
 
 
 def test_a_coarse_field_is_taken_only_where_paired_trials_show_no_change():
-    claim = terrain.COARSE_FIELD_RULES[0].claim
-    assert terrain.coarse_field_claims(coarse_record(0.0)).set_index("claim").loc[claim, "verdict"] == "reproduced"
-    assert terrain.coarse_field_claims(coarse_record(60.0)).set_index("claim").loc[claim, "verdict"] == "not reproduced"
-    table = terrain.coarse_field_table(coarse_record(5.0)).set_index("group")
+    claim = rough_ground.COARSE_FIELD_RULES[0].claim
+    assert rough_ground.coarse_field_claims(coarse_record(0.0)).set_index("claim").loc[claim, "verdict"] == "reproduced"
+    assert rough_ground.coarse_field_claims(coarse_record(60.0)).set_index("claim").loc[claim, "verdict"] == "not reproduced"
+    table = rough_ground.coarse_field_table(coarse_record(5.0)).set_index("group")
     assert table.loc["all optima", "optima"] == 20
     assert table.loc["all optima", "change, mean [mm/s]"] == pytest.approx(5.0)
     assert table.loc["crawl on flat, HC1", "a trial's change, sd [mm/s]"] == pytest.approx(1.0)

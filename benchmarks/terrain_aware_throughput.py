@@ -3,11 +3,11 @@ the terrain-aware crawl replanned every half second (both with the sway's lag ma
 flat ground and on a step, in one run, in alternation, with a bare mujoco.rollout of the blind crawl's trials on
 flat ground as the yardstick.
 
-    python benchmarks/terrain_aware.py [--policies 64] [--repeats 3] [--height 0.12]
+    python benchmarks/terrain_aware_throughput.py [--policies 64] [--repeats 3] [--height 0.12]
 
 The policies are distinct walking gaits near the start (throughput.distinct_policies); each design and ground gets
 its own Simulator (the default space: soft control limits, derived sway and neutral point). Prints each one's best
-round, its median ratio to the bare rollout over the rounds and, on the step, the share of trials whose torso got `quadlearn.studies.terrain.PAST` beyond the step's face in the
+round, its median ratio to the bare rollout over the rounds and, on the step, the share of trials whose torso got `quadlearn.studies.rough_ground.PAST` beyond the step's face in the
 ten-second trial.
 """
 
@@ -20,7 +20,7 @@ from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
 from quadlearn.simulation.footholds import SWAY_LAG
-from quadlearn.studies.terrain import PAST
+from quadlearn.studies.rough_ground import PAST
 
 DESIGNS = {"blind": {}, "terrain-aware, open loop": {"terrain_aware": True, "sway_lag": SWAY_LAG, "replan_every": None},
            "terrain-aware, replanned": {"terrain_aware": True, "sway_lag": SWAY_LAG}}

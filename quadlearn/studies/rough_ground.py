@@ -132,7 +132,7 @@ def transfer(config: Config, learned: dict, fields: int = 16, trials: int = 8, s
     return {"rows": rows, "policies": learned["policies"], "fields": fields, "trials": trials, "seed": seed}
 
 
-COARSE_RESOLUTION = 0.2  # [m]: a coarser grid of the same bumps, which MuJoCo collides faster (benchmarks/terrain.py)
+COARSE_RESOLUTION = 0.2  # [m]: a coarser grid of the same bumps, which MuJoCo collides faster (benchmarks/rough_ground_throughput.py)
 
 
 def coarse_field(config: Config, learned: dict, fields: int = 16, trials: int = 8, seed: int = 0) -> dict:

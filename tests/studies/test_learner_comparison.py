@@ -3,8 +3,8 @@
 import numpy as np
 
 from quadlearn.simulation.gait import FIELDS, GaitParams
-from quadlearn.studies import learners
-from quadlearn.studies.learners import learner_rates_table, proposal_cost_table
+from quadlearn.studies import learner_comparison
+from quadlearn.studies.learner_comparison import learner_rates_table, proposal_cost_table
 
 EPS = GaitParams.EPSILON.to_array()
 START = GaitParams.initial().to_array()
@@ -33,7 +33,7 @@ def record(reach_at: dict[str, float | None], final: dict[str, float], seeds: in
 
 def test_trials_to_reach_counts_runs_that_never_get_there_and_judges_the_budget():
     data = record({"HC1": 1500, "CMA": 100, "TPE": None}, {"HC1": 500, "CMA": 520, "TPE": 300})
-    table = learners.trials_to_reach(data).set_index(["learner", "share of HC1's score"])
+    table = learner_comparison.trials_to_reach(data).set_index(["learner", "share of HC1's score"])
     assert table.loc[("CMA", 1.0), "trials to reach, median"] == 100
     assert table.loc[("CMA", 1.0), "verdict"] == "reproduced"  # 100 <= 10% of 2000
     assert table.loc[("TPE", 0.95), "runs not reaching it"] == 10
@@ -43,7 +43,7 @@ def test_trials_to_reach_counts_runs_that_never_get_there_and_judges_the_budget(
 
 def test_optimum_regions_measure_the_distance_to_hill_climbing_1s_optima_in_epsilons():
     data = record({"HC1": 1500, "CMA": 100, "TPE": None}, {"HC1": 500, "CMA": 520, "TPE": 300})
-    regions = learners.optimum_regions(data).set_index("learner")
+    regions = learner_comparison.optimum_regions(data).set_index("learner")
     assert np.isclose(regions.loc["CMA", "distance to HC1's optima [eps], mean"], 6, atol=1e-9)
     assert np.isclose(regions.loc["TPE", "distance to HC1's optima [eps], mean"], 12, atol=1e-9)
     assert regions.loc["HC1", "distance to HC1's optima [eps], mean"] < 1  # +-0 around its own mean, leave-one-out
@@ -52,11 +52,11 @@ def test_optimum_regions_measure_the_distance_to_hill_climbing_1s_optima_in_epsi
 
 def test_recommendations_name_the_fastest_and_the_highest_learner():
     data = record({"HC1": 1500, "CMA": 100, "TPE": 900}, {"HC1": 500, "CMA": 480, "TPE": 540})
-    row = learners.recommendations(data).iloc[0]
+    row = learner_comparison.recommendations(data).iloc[0]
     # CMA gets to 95% of HC1's score in 100 trials but never to 100%; TPE gets to 100% in 900
     assert row["fewest trials to HC1's score"] == "TPE" and row["share reached"] == 1.0 and row["median trials"] == 900
     assert row["highest final score"] == "TPE"
-    claims = learners.modern_claims(data).set_index("claim").verdict
+    claims = learner_comparison.modern_claims(data).set_index("claim").verdict
     assert claims["TPE beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "reproduced"
     assert claims["CMA beats Hill Climbing 1 at its trial budget (nondeterministic)"] == "not reproduced"
 

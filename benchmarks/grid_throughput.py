@@ -1,6 +1,6 @@
 """The thesis grid (4 algorithms x 2 models x 1 seed) at a reduced iteration count, projected to 200 iterations.
 
-    python benchmarks/grid.py [--iterations 20]
+    python benchmarks/grid_throughput.py [--iterations 20]
 
 Runs the grid twice into temporary stores: all cells at once on one simulator with every core's thread, their
 trials gathered into common batches (run_grid's local mode), and cells in parallel on a process pool of one

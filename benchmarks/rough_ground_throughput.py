@@ -1,7 +1,7 @@
 """Trials per second on each kind of terrain against flat ground, measured in one run, in alternation, and what
 the cheaper height fields and MuJoCo's collision settings buy.
 
-    python benchmarks/terrain.py [--policies 64] [--repeats 3] [--store figures/data/terrain/crawl_on_bumps]
+    python benchmarks/rough_ground_throughput.py [--policies 64] [--repeats 3] [--store figures/data/terrain/crawl_on_bumps]
 
 Two sets of distinct policies: near the start (one epsilon step in random directions; they walk about 2 m, much of
 it on the start patch) and near the crawls Hill Climbing 1 learned on bumps (the store's last policies, stepped

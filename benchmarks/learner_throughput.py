@@ -1,6 +1,6 @@
 """Trials per second of each learner of the registry on the same budget, measured in one run, in alternation.
 
-    python benchmarks/learners.py [--learners HC1 CMA CMA-NH TPE] [--iterations 8] [--seeds 4] [--rounds 2]
+    python benchmarks/learner_throughput.py [--learners HC1 CMA CMA-NH TPE] [--iterations 8] [--seeds 4] [--rounds 2]
 
 Each round runs, for every learner in turn, a batched grid of `seeds` cells on the nondeterministic model for
 `iterations` iterations (generations) of 10 trials, into a temporary store, and prints its trials per second
