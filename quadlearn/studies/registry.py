@@ -19,6 +19,7 @@ the work:
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import time
 from collections.abc import Callable, Mapping
@@ -53,9 +54,25 @@ class Measurement:
     uses: tuple[str, ...] = ()  # measurements of its own study that it reads (made before it)
     timing: bool = False  # a wall-time measurement: its numbers are the host's at the time it ran
 
+    def __post_init__(self):
+        """Check the parameters against `compute`'s signature: each of its keyword parameters given once, under every
+        profile; the quick profile changes only parameters the full one has, to values of their kind."""
+        wanted = list(inspect.signature(self.compute).parameters)[1:]  # after the bound study
+        if sorted(self.parameters) != sorted(wanted):
+            raise ValueError(f"measurement {self.name!r}: parameters {sorted(self.parameters)} are not those of "
+                             f"{self.compute.__name__}, {sorted(wanted)}")
+        for name, value in self.quick.items():
+            if name not in self.parameters:
+                raise ValueError(f"measurement {self.name!r}: the quick profile changes {name!r}, which is not one of "
+                                 f"its parameters {sorted(self.parameters)}")
+            full = self.parameters[name]
+            if full is not None and value is not None and not isinstance(value, type(full)):
+                raise ValueError(f"measurement {self.name!r}: the quick profile's {name} = {value!r} is not of the "
+                                 f"full profile's kind ({type(full).__name__})")
+
     def settings(self, profile: str) -> dict[str, object]:
         """Return the parameters under a profile."""
-        return dict(self.parameters) | (dict(self.quick) if profile == "quick" else {})
+        return dict(self.parameters) | (dict(self.quick) if check_profile(profile) == "quick" else {})
 
 
 @dataclass(frozen=True)

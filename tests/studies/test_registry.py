@@ -121,3 +121,18 @@ def test_run_measure_makes_only_the_named_measurements_and_refuses_an_unknown_on
     made = STUDIES["chapter5"].bind(tmp_path, "quick", small).status()["measurements"]
     assert made == {"trials": "up to date", "any_gait": "missing", "curves": "missing", "neighbourhood": "missing",
                     "memo_wall_time": "missing"}
+
+
+def test_a_measurement_whose_parameters_are_not_its_computes_is_refused_when_declared():
+    def compute(study, trials: int, seed: int) -> dict:
+        return {}
+
+    registry.Measurement("fine", compute, {"trials": 8, "seed": 0}, {"trials": 2})
+    with pytest.raises(ValueError, match=r"parameters \['seed', 'trails'\] are not those of compute"):
+        registry.Measurement("typo", compute, {"trails": 8, "seed": 0})
+    with pytest.raises(ValueError, match="the quick profile changes 'iterations'"):
+        registry.Measurement("extra", compute, {"trials": 8, "seed": 0}, {"iterations": 2})
+    with pytest.raises(ValueError, match="the quick profile's trials = 2.5 is not of the full profile's kind"):
+        registry.Measurement("kind", compute, {"trials": 8, "seed": 0}, {"trials": 2.5})
+    with pytest.raises(ValueError, match="profile must be one of"):
+        registry.Measurement("fine", compute, {"trials": 8, "seed": 0}).settings("medium")
