@@ -80,6 +80,9 @@ class GaitDesign:
         before=False)
     planned_speed_share: float = setting(
         1.0, "terrain-aware: the share of its kinematic speed the plan takes the torso to walk at", before=1.0)
+    load_feedforward: bool = setting(
+        False, "add to each stance leg's command the force that carries its share of the weight, over the servo's "
+               "gain (quadlearn.simulation.load), so the torso does not sag on its servos", before=False)
     replan_every: float | None = setting(
         0.5, "terrain-aware: remake the plan this often [s] from the torso's measured progress (None: open loop)",
         before=0.5)
@@ -275,20 +278,20 @@ def gait_cycles(params: np.ndarray, times: np.ndarray) -> np.ndarray:
     return params[:, FIELDS.index("speed"), None] * np.maximum(times, 0.0)[None, :]
 
 
-def _leg_phase(cycles: np.ndarray, design: GaitDesign) -> np.ndarray:
+def leg_phase(cycles: np.ndarray, design: GaitDesign) -> np.ndarray:
     """Return each leg's phase (..., 4) in [0, 1): 0 at lift-off, the swing fraction at touch-down."""
     return (np.asarray(cycles)[..., None] - design.lift_off()) % 1.0
 
 
 def in_swing(cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
     """Return where each leg is in the air (..., 4) at gait-cycle positions `cycles` (...)."""
-    return _leg_phase(cycles, design) < design.swing_fraction
+    return leg_phase(cycles, design) < design.swing_fraction
 
 
 def _footholds(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, neutral: np.ndarray) -> tuple:
     """Return the toe targets' x, y (without the sway) and z (P, T, 4) in the torso frame."""
     height, _, lift, fore, aft, width = (params[:, i, None, None] for i in range(len(FIELDS)))
-    phase = _leg_phase(cycles, design)
+    phase = leg_phase(cycles, design)
     touchdown = np.where(_FRONT, fore, aft)
     liftoff = -np.where(_FRONT, aft, fore)
     fraction = design.swing_fraction

@@ -56,11 +56,23 @@ def ankle_angle(joints: np.ndarray) -> np.ndarray:
     return -(joints[..., 1] + joints[..., 2])
 
 
+def shin_reach(joints: np.ndarray) -> np.ndarray:
+    """Return the shin's reach (..., 4) in the leg plane, knee to ankle, for joints (..., 4, 3) = yaw, pitch, knee:
+    how far a vertical force on the toe is from the knee's axis."""
+    # A rotation by angle q about the leg's y axis turns an in-plane direction at angle a into a - q.
+    return _L2 * np.cos(_A2 - joints[..., 1] - joints[..., 2])
+
+
+def leg_reach(joints: np.ndarray) -> np.ndarray:
+    """Return the leg's reach (..., 4) in its plane, hip to ankle (= to toe: the foot hangs vertically), for joints
+    (..., 4, 3): how far a vertical force on the toe is from the pitch joint's axis."""
+    return _L1 * np.cos(_A1 - joints[..., 1]) + shin_reach(joints)
+
+
 def forward_kinematics(joints: np.ndarray) -> np.ndarray:
     """Return toe-centre positions (..., 4, 3) in the torso frame for joints (..., 4, 3) = yaw, pitch, knee."""
     yaw, pitch, knee = joints[..., 0], joints[..., 1], joints[..., 2]
-    # A rotation by angle q about the leg's y axis turns an in-plane direction at angle a into a - q.
-    reach = _L1 * np.cos(_A1 - pitch) + _L2 * np.cos(_A2 - pitch - knee)
+    reach = leg_reach(joints)
     up = _L1 * np.sin(_A1 - pitch) + _L2 * np.sin(_A2 - pitch - knee) - FOOT_LENGTH
     heading = HIP_YAW0 + yaw
     return HIP_POSITIONS + np.stack([reach * np.cos(heading), reach * np.sin(heading), up], axis=-1)

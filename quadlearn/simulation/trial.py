@@ -26,7 +26,15 @@ from quadlearn.simulation.footholds import (
     torso_frame_targets,
     world_plan,
 )
-from quadlearn.simulation.gait import CYCLE_SAMPLES, GaitDesign, as_array, foot_targets, gait_cycles, in_swing
+from quadlearn.simulation.gait import (
+    CYCLE_SAMPLES,
+    GaitDesign,
+    as_array,
+    foot_targets,
+    gait_cycles,
+    in_swing,
+    leg_phase,
+)
 from quadlearn.simulation.kinematics import (
     IK_TOLERANCE,
     TOE_RADIUS,
@@ -34,6 +42,7 @@ from quadlearn.simulation.kinematics import (
     feedforward_controls,
     inverse_kinematics,
 )
+from quadlearn.simulation.load import GRAVITY, foot_loading, load_offsets
 from quadlearn.simulation.reach import Demands
 from quadlearn.simulation.robot import RobotConfig
 from quadlearn.simulation.terrain import Terrain
@@ -183,6 +192,8 @@ class Simulator:
         self.nstep = self.settle_steps + round(self.duration / self.timestep)
         self._ctrl_low, self._ctrl_high = self.model.actuator_ctrlrange.T
         self._tau = robot.activation_time_constant(self.model)
+        self._weight = float(self.model.body_subtreemass[1]) * GRAVITY  # the whole robot's [N]
+        self._gains = self.model.actuator_gainprm[:, 0].copy()  # the servos' kp
         self._slices = robot.state_slices(self.model)
         self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
         self._pool = rollout.Rollout(nthread=self.nthread)
@@ -258,8 +269,13 @@ class Simulator:
         per_cycle = self._samples_per_cycle
         count = per_cycle if cyclic else int(np.ceil(params[:, 1].max() * self.duration * per_cycle)) + 2
         samples = np.arange(count) / per_cycle
-        solution = inverse_kinematics(self.targets(params, samples, grounds))
+        toes = self.targets(params, samples, grounds)
+        solution = inverse_kinematics(toes)
         lengths = actuator_lengths(solution.joints)  # (P, N, 12)
+        if self.config.gait.load_feedforward:
+            design = self.config.gait
+            loading = np.broadcast_to(foot_loading(leg_phase(samples, design), design.swing_fraction), toes.shape[:-1])
+            lengths += load_offsets(solution.joints, toes, loading, self._weight, self._gains)
         following = np.roll(lengths, -1, axis=1) if cyclic else np.concatenate([lengths[:, 1:], lengths[:, -1:]], 1)
         rate = (following - lengths) * (per_cycle * params[:, 1, None, None])  # per second
         lead = self._tau * rate
