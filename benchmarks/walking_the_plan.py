@@ -6,7 +6,7 @@ fed forward (`GaitDesign.load_feedforward`, quadlearn.simulation.load) and with 
 
 Prints per policy and controller, means over the trials: the torso's height against the plan's shoulder height, the
 least foot rise as a share of lift_height (the lowest-stepping foot's highest rise in a trial), the front and hind
-feet's 99th-percentile rise as a share of it, the toes' tracking RMS, the saturated share of control samples, the
+feet's 99th-percentile rise as a share of it, the share of swings in which a foot did not step (`missed_steps`), the toes' tracking RMS, the saturated share of control samples, the
 speed, the share of time with two or more feet up, and the falls. Each policy's trials share their seeds across the
 controllers (paired).
 """
@@ -41,8 +41,8 @@ def main() -> None:
     seeds = np.arange(parser.parse_args().seeds) + 100
     named = policies()
     batch = np.repeat(np.array(list(named.values())), len(seeds), axis=0)
-    print("policy | controller | torso height / plan [m] | least rise | front, hind 99% rise | tracking RMS [mm] | "
-          "saturated | speed [mm/s] | two feet up | falls")
+    print("policy | controller | torso height / plan [m] | least rise | front, hind 99% rise | missed steps | "
+          "tracking RMS [mm] | saturated | speed [mm/s] | two feet up | falls")
     for controller, changes in CONTROLLERS.items():
         with Simulator(override(default_config(), changes).simulator) as sim:
             out = sim.run(batch, np.tile(seeds, len(named)), record=True)
@@ -52,7 +52,8 @@ def main() -> None:
             part = slice(k * len(seeds), (k + 1) * len(seeds))
             print(f"{name} | {controller} | {height[part].mean():.3f} / {policy[0]:.3f} | "
                   f"{np.mean(out.least_foot_rise[part]) / policy[2]:.2f} | {rise[part, :2].mean():.2f}, "
-                  f"{rise[part, 2:].mean():.2f} | {out.tracking_rms_mm[part].mean():.1f} | "
+                  f"{rise[part, 2:].mean():.2f} | {out.missed_steps[part].mean():.2f} | "
+                  f"{out.tracking_rms_mm[part].mean():.1f} | "
                   f"{out.saturated[part].mean():.3f} | {out.speed_mm_s[part].mean():.0f} | "
                   f"{out.airborne_fraction[part].mean():.3f} | {int(out.fell[part].sum())}")
 

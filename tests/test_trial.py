@@ -229,3 +229,36 @@ def test_with_a_crawl_limit_a_trial_ends_where_it_has_had_two_feet_up_that_long_
     np.testing.assert_array_equal(crawl.speed_mm_s, free.run([GaitParams.initial()] * 2, [0, 1]).speed_mm_s)
     with pytest.raises(ValueError, match="crawl_limit.*1.5"):
         ql.SimulatorConfig(crawl_limit=1.5)
+
+
+def test_a_foot_that_drags_misses_its_steps_and_one_that_lifts_half_its_lift_steps():
+    from quadlearn.simulation.gait import gait_cycles, in_swing
+    from quadlearn.simulation.trial import STEP_SHARE
+
+    with ql.Simulator(duration=4.0, noise=0.0) as sim:
+        params = np.array([ql.GaitParams.initial().to_array()])
+        swinging = in_swing(gait_cycles(params, sim.times[sim.first_scored_step:]))  # (1, T, 4)
+        lift = params[0, 2]
+        steps = swinging.shape[1] - 1
+        every_foot = np.where(swinging, lift, 0.0)
+        dragged = every_foot * np.array([1.0, 1.0, 1.0, 0.9 * STEP_SHARE])  # the back-left foot under half its lift
+        just = every_foot * np.array([1.0, 1.0, 1.0, STEP_SHARE])
+        assert sim._missed_steps(params, every_foot, np.array([steps]))[0] == 0.0
+        assert sim._missed_steps(params, just, np.array([steps]))[0] == 0.0
+        assert sim._missed_steps(params, dragged, np.array([steps]))[0] == pytest.approx(0.25, abs=0.05)
+        early = sim._missed_steps(params, dragged, np.array([steps // 2]))[0]  # a trial that ended half way
+        assert 0.15 < early < 0.35
+
+
+def test_todays_start_drags_its_hind_feet_and_the_load_fed_forward_with_the_lag_made_up_lifts_them():
+    from quadlearn.experiments.config import default_config, override
+    from quadlearn.simulation.footholds import SWAY_LAG
+
+    start = np.array(default_config().search.start)
+    missed = {}
+    for name, changes in {"today": {}, "walked": {"simulator.gait.sway_lag": SWAY_LAG,
+                                                  "simulator.gait.load_feedforward": True}}.items():
+        config = override(default_config(), changes | {"simulator.duration": 4.0})
+        with ql.Simulator(config.simulator) as sim:
+            missed[name] = sim.run([start], seeds=[0]).missed_steps[0]
+    assert missed["today"] > 0.4 and missed["walked"] < 0.1

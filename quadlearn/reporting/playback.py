@@ -33,6 +33,7 @@ import PIL.PngImagePlugin
 from IPython.display import HTML
 from meshcat.animation import Animation, AnimationClip, AnimationTrack
 
+from quadlearn.provenance import ROOT
 from quadlearn.simulation import robot
 from quadlearn.simulation.trial import Recording
 
@@ -194,7 +195,8 @@ def export_html(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, titl
 
 
 class Inline(HTML):
-    """A playback page embedded in a notebook; as text, the page's name (what a copy without the page shows)."""
+    """A playback page embedded in a notebook; as text, the page's name in the repository (what a copy without the
+    page shows)."""
 
     def __init__(self, page: str | Path, height: int):
         self.page = Path(page)
@@ -202,7 +204,9 @@ class Inline(HTML):
         super().__init__(f'<div><iframe srcdoc="{source}" style="width:100%;height:{height}px;border:none"></iframe></div>')
 
     def __repr__(self) -> str:
-        return f"playback page {self.page.as_posix()} (open it in a browser)"
+        page = self.page.resolve()
+        name = page.relative_to(ROOT).as_posix() if page.is_relative_to(ROOT) else page.name
+        return f"playback page {name} (open it in a browser)"
 
 
 def inline(page: str | Path, height: int = 420) -> Inline:

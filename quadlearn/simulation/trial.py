@@ -28,6 +28,7 @@ from quadlearn.simulation.footholds import (
 )
 from quadlearn.simulation.gait import (
     CYCLE_SAMPLES,
+    FIELDS,
     GaitDesign,
     as_array,
     foot_targets,
@@ -50,6 +51,7 @@ from quadlearn.validation import number, setting
 
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
+STEP_SHARE = 0.5  # a foot steps in a swing when it rises at least this share of the planned lift_height in it
 TRACKING_EVERY = 4  # the toes' tracking error is measured every 4 physics steps (20 ms)
 # A terrain-aware plan runs its IK on this many phases of each cycle of the trial (a quarter of CYCLE_SAMPLES, so
 # lift-off and touch-down still fall on samples; the blind gait's one cycle takes CYCLE_SAMPLES).
@@ -150,6 +152,8 @@ class Outcome:
     tracking_max_mm: np.ndarray  # the largest such distance [mm]
     least_foot_rise: np.ndarray  # the least, over the four toes, of a toe's highest rise above resting on the ground
     # under it, up to a fall [m]: a foot whose swing never lifts it shows here (the gait's lift_height is the plan's)
+    missed_steps: np.ndarray  # share of the feet's whole swings in the scored part, up to its end, in which the foot
+    # rose less than STEP_SHARE of the planned lift_height: a dragged foot is not a step (0: every foot stepped)
     recording: Recording | None = None
 
     @classmethod
@@ -479,7 +483,27 @@ class Simulator:
             control_excess=plan.demands.control_excess, saturated=saturated, tracking_rms_mm=rms,
             tracking_max_mm=largest,
             least_foot_rise=np.where(within[..., None], np.nan_to_num(rise, nan=-np.inf), -np.inf).max(axis=1).min(axis=1),
+            missed_steps=self._missed_steps(plan.params, rise, first),
             recording=self._recording(state, sensors) if record else None)
+
+    def _missed_steps(self, params: np.ndarray, rise: np.ndarray, first: np.ndarray) -> np.ndarray:
+        """Return per trial the share of its feet's whole swings, within the scored part up to step `first`, in which
+        the foot rose less than STEP_SHARE of the policy's lift_height (its rise (P, T, 4) above the ground under it)."""
+        design = self.config.gait
+        cycles = gait_cycles(params, self.times[self.first_scored_step:])  # (P, T)
+        swing = np.floor(cycles[..., None] - design.lift_off())  # (P, T, 4): which swing of its leg a step is in
+        swinging = in_swing(cycles, design)
+        at_end = np.arange(len(first)), first
+        start = np.ceil(cycles[:, :1] - design.lift_off())  # (P, 4): each leg's first swing begun in the scored part
+        end = swing[at_end] + ~swinging[at_end]  # (P, 4): its first swing not ended by step `first`
+        whole = swinging & (swing >= start[:, None]) & (swing < end[:, None])
+        count = int(np.nanmax(swing, initial=0)) + 2
+        highest = np.full((*rise.shape[:1], 4, count), -np.inf)
+        p, t, leg = np.nonzero(whole)
+        np.maximum.at(highest, (p, leg, swing[p, t, leg].astype(int)), np.nan_to_num(rise[p, t, leg], nan=-np.inf))
+        counted = np.isfinite(highest)
+        missed = counted & (highest < STEP_SHARE * params[:, FIELDS.index("lift_height"), None, None])
+        return missed.sum(axis=(1, 2)) / np.maximum(counted.sum(axis=(1, 2)), 1)
 
     def _tracking(self, params: np.ndarray, grounds: np.ndarray, position: np.ndarray, quaternion: np.ndarray,
                   toes: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
