@@ -26,15 +26,16 @@ def test_a_foot_takes_its_load_after_touch_down_and_gives_it_before_lift_off():
 
 def test_the_offsets_push_the_loaded_legs_down_and_leave_a_leg_in_the_air_alone():
     joints = inverse_kinematics(FEET).joints
-    offsets = load_offsets(joints, FEET, np.array([1.0, 1.0, 1.0, 0.0]), 1000.0, np.full(12, 1000.0)).reshape(4, 3)
+    offsets = load_offsets(joints, FEET, np.array([1.0, 1.0, 1.0, 0.0]), 1000.0, np.zeros(3),
+                           np.full(12, 1000.0)).reshape(4, 3)
     assert np.all(offsets[:, 0] == 0.0) and np.all(offsets[3] == 0.0)
     assert np.all(offsets[[0, 2], 1] > 0) and np.all(np.abs(offsets[1]) < 1e-9)
     assert np.all(np.abs(offsets) < 1.0)
 
 
 def test_with_the_load_fed_forward_the_start_no_longer_sags_on_its_servos():
-    """At the start the torso stands 5.6 cm under its planned height on the servos alone; fed forward, within 2 cm
-    (benchmarks/walking_the_plan.py: 1.4 cm above; the legs' own weight is not in the shares yet)."""
+    """At the start the torso stands 5.6 cm under its planned height on the servos alone; fed forward, within 1 cm
+    (benchmarks/walking_the_plan.py)."""
     start = np.array(default_config().search.start)
     heights = {}
     for fed in (False, True):
@@ -42,4 +43,13 @@ def test_with_the_load_fed_forward_the_start_no_longer_sags_on_its_servos():
         with ql.Simulator(config.simulator) as sim:
             heights[fed] = sim.run([start], seeds=[0], record=True).recording.torso_position[0, :, 2].mean()
     assert start[0] - heights[False] > 0.04
-    assert abs(heights[True] - start[0]) < 0.02
+    assert abs(heights[True] - start[0]) < 0.01
+
+
+def test_a_legs_segment_masses_are_read_from_the_model():
+    from quadlearn.simulation import robot
+
+    with ql.Simulator(duration=1.0) as sim:
+        masses = robot.leg_segment_masses(sim.model)
+        torso = float(sim.model.body("torso").mass[0])
+        assert np.all(masses > 0) and np.isclose(torso + 4 * masses.sum(), sim.model.body_subtreemass[1])

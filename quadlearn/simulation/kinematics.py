@@ -63,10 +63,15 @@ def shin_reach(joints: np.ndarray) -> np.ndarray:
     return _L2 * np.cos(_A2 - joints[..., 1] - joints[..., 2])
 
 
+def thigh_reach(joints: np.ndarray) -> np.ndarray:
+    """Return the thigh's reach (..., 4) in the leg plane, hip to knee, for joints (..., 4, 3) = yaw, pitch, knee."""
+    return _L1 * np.cos(_A1 - joints[..., 1])
+
+
 def leg_reach(joints: np.ndarray) -> np.ndarray:
     """Return the leg's reach (..., 4) in its plane, hip to ankle (= to toe: the foot hangs vertically), for joints
     (..., 4, 3): how far a vertical force on the toe is from the pitch joint's axis."""
-    return _L1 * np.cos(_A1 - joints[..., 1]) + shin_reach(joints)
+    return thigh_reach(joints) + shin_reach(joints)
 
 
 def forward_kinematics(joints: np.ndarray) -> np.ndarray:

@@ -9,7 +9,9 @@ leg's static share of the weight, cancels that lag in stance:
   planned to be: zero in swing, rising linearly from touch-down and falling before lift-off over LOAD_RAMP of a
   cycle (a foot loaded or unloaded at once would ask a step of force of the servos);
 - torques: a vertical force f on a toe whose foot hangs vertically turns the pitch joint by f times the ankle's
-  reach from the hip, the knee by f times the shin's reach, the ankle not at all (`kinematics`' leg plane);
+  reach from the hip, the knee by f times the shin's reach, the ankle not at all (`kinematics`' leg plane); the
+  leg's own segments (their masses from the model, each centred on its segment, the foot and toe below the ankle)
+  pull the other way, in stance and in swing alike;
 - forces: the lift tendon (0.5 pitch - 0.5 ankle) and the extend tendon (0.25 pitch - 0.5 knee + 0.25 ankle)
   give those torques with the soft equality pitch + knee + ankle = 0 taking the rest; the yaw carries nothing.
 """
@@ -18,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from quadlearn.simulation.kinematics import leg_reach, shin_reach
+from quadlearn.simulation.kinematics import leg_reach, shin_reach, thigh_reach
 
 GRAVITY = 9.81  # [m/s^2]
 LOAD_RAMP = 0.05  # part of a cycle over which a foot takes its load after touch-down and gives it before lift-off
@@ -46,12 +48,17 @@ def stance_shares(toes: np.ndarray, loading: np.ndarray) -> np.ndarray:
     return shares / np.maximum(shares.sum(axis=-1, keepdims=True), 1e-12)
 
 
-def load_offsets(joints: np.ndarray, toes: np.ndarray, loading: np.ndarray, weight: float,
+def load_offsets(joints: np.ndarray, toes: np.ndarray, loading: np.ndarray, weight: float, leg_masses: np.ndarray,
                  gains: np.ndarray) -> np.ndarray:
-    """Return the command offsets (..., 12) that carry the stance feet's shares of `weight` [N] with servos of
-    `gains` (12,) [force per unit of actuator length], at joints (..., 4, 3) = yaw, pitch, knee and toes (..., 4, 3)."""
+    """Return the command offsets (..., 12) that carry the stance feet's shares of `weight` [N] and each leg's own
+    segments, thigh, shin, and foot with toe, of `leg_masses` (3,) [kg], with servos of `gains` (12,) [force per unit
+    of actuator length], at joints (..., 4, 3) = yaw, pitch, knee and toes (..., 4, 3)."""
     force = weight * stance_shares(toes, loading)  # (..., 4) [N] on each toe, upwards
-    pitch_torque, knee_torque = force * leg_reach(joints), force * shin_reach(joints)
+    thigh, shin = thigh_reach(joints), shin_reach(joints)
+    thigh_mass, shin_mass, foot_mass = np.asarray(leg_masses, dtype=float) * GRAVITY  # [N]
+    pitch_torque = force * leg_reach(joints) - (thigh_mass * thigh / 2 + shin_mass * (thigh + shin / 2)
+                                                + foot_mass * (thigh + shin))
+    knee_torque = force * shin - (shin_mass * shin / 2 + foot_mass * shin)
     # pitch: 0.5 lift + 0.25 extend + c = torque; knee: -0.5 extend + c = torque; ankle: -0.5 lift + 0.25 extend + c = 0
     # (c the equality's force): pitch less ankle gives lift, then the knee gives extend
     lift = pitch_torque

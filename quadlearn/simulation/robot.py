@@ -94,6 +94,13 @@ def make_model(config: RobotConfig = RobotConfig(), floor_half_size: float = FLO
     return model
 
 
+def leg_segment_masses(model: mujoco.MjModel) -> np.ndarray:
+    """Return one leg's segment masses (3,) [kg]: thigh (the hip body), shin (the knee body), foot with toe (the ankle
+    and toe bodies); the four legs are alike (the front left one is read)."""
+    mass = lambda body: float(model.body(f"{body}_front_left").mass[0])
+    return np.array([mass("hip"), mass("knee"), mass("ankle") + mass("toe")])
+
+
 def activation_time_constant(model: mujoco.MjModel) -> float:
     """Return the time constant [s] of the actuators' first-order activation filter."""
     return float(model.actuator_dynprm[0, 0])

@@ -198,6 +198,7 @@ class Simulator:
         self._tau = robot.activation_time_constant(self.model)
         self._weight = float(self.model.body_subtreemass[1]) * GRAVITY  # the whole robot's [N]
         self._gains = self.model.actuator_gainprm[:, 0].copy()  # the servos' kp
+        self._leg_masses = robot.leg_segment_masses(self.model)
         self._slices = robot.state_slices(self.model)
         self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
         self._pool = rollout.Rollout(nthread=self.nthread)
@@ -279,7 +280,7 @@ class Simulator:
         if self.config.gait.load_feedforward:
             design = self.config.gait
             loading = np.broadcast_to(foot_loading(leg_phase(samples, design), design.swing_fraction), toes.shape[:-1])
-            lengths += load_offsets(solution.joints, toes, loading, self._weight, self._gains)
+            lengths += load_offsets(solution.joints, toes, loading, self._weight, self._leg_masses, self._gains)
         following = np.roll(lengths, -1, axis=1) if cyclic else np.concatenate([lengths[:, 1:], lengths[:, -1:]], 1)
         rate = (following - lengths) * (per_cycle * params[:, 1, None, None])  # per second
         lead = self._tau * rate
