@@ -171,8 +171,6 @@ def write_run_times(seconds: dict[str, float]) -> None:
     for name in registry.in_reading_order():
         study = STUDIES[name].bind()
         for path in study.stores().values():
-            if not (path / store.CONFIG_FILE).exists():
-                continue
             where = path.relative_to(FIGURES.parent).as_posix()
             for learner, runs in store.load_grid(path).groupby("algorithm", sort=False):
                 last = runs.sort_values("iteration").groupby(["model", "seed"]).seconds.last()

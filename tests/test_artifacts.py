@@ -25,7 +25,7 @@ VALUES = [788.6467235552777, 2.0808829739393326, 0.23275811659958573, 12.6081717
 
 def nudged(values, ulps=3):
     """Return the values moved by a few units in the last place, as another CPU's SIMD path may give them."""
-    return [float(np.nextafter(v, np.inf) if ulps == 1 else v + ulps * np.spacing(v)) for v in values]
+    return [float(v + ulps * np.spacing(v)) for v in values]
 
 
 def test_a_table_from_numbers_a_few_ulps_apart_is_written_byte_for_byte_the_same():
@@ -98,3 +98,25 @@ def test_replayed_trials_count_as_the_same_within_the_trial_tolerance_only():
     assert close_trials([928.6669523461934, 210.1236219936311], saved)  # another SIMD path's replay of them
     assert not close_trials([saved[0] * (1 + 2 * TRIAL_TOLERANCE), saved[1]], saved)
     assert not close_trials(saved[:1], saved)
+
+
+def test_a_saved_wide_table_shows_its_key_columns_and_links_the_whole_table():
+    from quadlearn.reporting import shown
+
+    wide = pd.DataFrame({f"column {k}": [float(k)] for k in range(12)})
+    assert shown.html_of(wide) == wide._repr_html_()  # never saved: as pandas shows it
+    wide.attrs["table"] = "some_table"
+    page = shown.html_of(wide)
+    assert "column 7" in page and "column 8" not in page and 'href="../some_table.md"' in page
+
+
+def test_every_key_column_is_a_column_of_its_committed_table():
+    from quadlearn.provenance import ROOT
+    from quadlearn.reporting import shown
+
+    for path in sorted((ROOT / "figures").glob("*.csv")):
+        columns = list(pd.read_csv(path, nrows=0).columns)
+        if len(columns) > shown.MAX_COLUMNS:
+            wanted = shown.KEY_COLUMNS.get(path.stem, shown.CLAIM_COLUMNS if path.stem.endswith("claims") else ())
+            assert set(wanted) <= set(columns), f"{path.stem}: no column {sorted(set(wanted) - set(columns))}"
+            assert len(shown.key_columns(pd.DataFrame(columns=columns), path.stem)) == shown.MAX_COLUMNS, path.stem

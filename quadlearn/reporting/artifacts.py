@@ -75,13 +75,17 @@ def same_image(old: bytes, new: bytes, tolerance: float = IMAGE_TOLERANCE) -> bo
         a.shape == b.shape and float(np.sqrt(np.mean((a - b) ** 2))) <= tolerance for a, b in zip(*frames))
 
 
-def write_if_changed(path: Path, content: str | bytes) -> bool:
-    """Write `content` to `path` unless the file already holds it; return whether it was written."""
+def write_if_changed(path: Path, content: str | bytes) -> None:
+    """Write `content` to `path` unless the file already holds it."""
     content = content.encode() if isinstance(content, str) else content
-    if path.is_file() and path.read_bytes() == content:
-        return False
-    path.write_bytes(content)
-    return True
+    if not (path.is_file() and path.read_bytes() == content):
+        path.write_bytes(content)
+
+
+def write_image_if_changed(path: Path, image: bytes) -> None:
+    """Write an image (PNG or GIF) to `path` unless the file there is the `same_image`."""
+    if not (path.is_file() and same_image(path.read_bytes(), image)):
+        path.write_bytes(image)
 
 
 class Artifacts:
@@ -98,8 +102,7 @@ class Artifacts:
         """Save a matplotlib figure as `<name>.png` and return its path."""
         path, buffer = self.output_dir / f"{name}.png", io.BytesIO()
         fig.savefig(buffer, format="png", dpi=120, bbox_inches="tight")
-        if not (path.is_file() and same_image(path.read_bytes(), buffer.getvalue())):
-            path.write_bytes(buffer.getvalue())
+        write_image_if_changed(path, buffer.getvalue())
         return self._record(path)
 
     def table(self, frame: pd.DataFrame, name: str, floatfmt: str = ".3g", **recompute: str) -> Path:

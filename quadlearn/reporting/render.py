@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw
 
-from quadlearn.reporting.artifacts import same_image
+from quadlearn.reporting.artifacts import write_image_if_changed
 from quadlearn.reporting.playback import Gait
 from quadlearn.simulation import robot
 
@@ -44,7 +44,7 @@ def render_frames(model: mujoco.MjModel, gait: Gait, seconds: float, fps: float,
 def render_gif(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, seconds: float = 6.0, fps: float = 10.0,
                height: int = 240, width: int = 320) -> Path:
     """Write an animated GIF with the gaits side by side, each labelled, and return its path (a GIF there whose
-    frames match it, `artifacts.same_image`, is kept as it is)."""
+    frames match it is kept, `artifacts.write_image_if_changed`)."""
     columns = [render_frames(model, gait, seconds, fps, height, width) for gait in gaits]
     images = []
     for row in zip(*columns):
@@ -58,6 +58,5 @@ def render_gif(model: mujoco.MjModel, gaits: list[Gait], path: str | Path, secon
     path.parent.mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()
     images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
-    if not (path.is_file() and same_image(path.read_bytes(), buffer.getvalue())):
-        path.write_bytes(buffer.getvalue())
+    write_image_if_changed(path, buffer.getvalue())
     return path
