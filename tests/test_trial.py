@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
+from quadlearn.experiments.config import WALKED
 from quadlearn.simulation import gait, kinematics, robot, trial
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
@@ -209,56 +210,123 @@ def test_the_least_foot_rise_is_the_lowest_legs_highest_lift_above_the_ground(sh
     assert out.least_foot_rise[1] < out.least_foot_rise[0] <= GaitParams.initial().lift_height + 0.01
 
 
+WALKED_GAIT = {name.removeprefix("simulator.gait."): value for name, value in WALKED.items()
+               if name.startswith("simulator.gait.")}
+
+
+def _forward(recording, steps: np.ndarray) -> np.ndarray:
+    """Return how far each recorded trial's torso got along x by step `steps` (P,) [m]."""
+    return recording.torso_position[np.arange(len(steps)), steps, 0] - recording.torso_position[:, 0, 0]
+
+
 def test_with_a_crawl_limit_a_trial_ends_where_it_has_had_two_feet_up_that_long_and_keeps_its_distance(short_sim):
-    amble = GaitParams(0.78, 1.8, 0.28, 0.22, 0.23, 0.32)  # front feet land late: two feet up a quarter of the time
-    free = ql.Simulator(dataclasses.replace(short_sim.config, control_limit=None, gait=ql.GaitDesign(
-        sway=None, sway_lead=None, neutral_reach=None)))
+    # The walked controller without its swing pause: every foot steps, but each lands as the next lifts.
+    overlapping = ql.GaitDesign(**WALKED_GAIT | {"swing_pause": 0.0})
+    free = ql.Simulator(dataclasses.replace(short_sim.config, gait=overlapping))
     limited = ql.Simulator(dataclasses.replace(free.config, crawl_limit=0.05))
     seeds = [0, 1, 2]
-    full, cut = free.run([amble] * 3, seeds, record=True), limited.run([amble] * 3, seeds)
-    assert (full.airborne_fraction > 0.05).all() and np.isnan(full.crawl_end_time).all()
+    start = GaitParams.initial()
+    full, cut = free.run([start] * 3, seeds, record=True), limited.run([start] * 3, seeds)
+    assert (full.airborne_fraction > 0.05).all() and (full.missed_steps == 0).all()
+    assert np.isnan(full.crawl_end_time).all()
     rec = full.recording
     up = ((rec.toe_position[..., 2] - kinematics.TOE_RADIUS) > trial.AIR_GAP).sum(axis=-1) >= 2
     ends = np.argmax(np.cumsum(up, axis=1) >= 0.05 * up.shape[1], axis=1)  # where 5% of the trial's time is used up
     np.testing.assert_allclose(cut.crawl_end_time, ends * short_sim.timestep)
-    forward = rec.torso_position[np.arange(3), ends, 0] - rec.torso_position[:, 0, 0]
-    np.testing.assert_allclose(cut.distance, forward, atol=0.01)  # along the initial heading, as far as it got
+    np.testing.assert_allclose(cut.distance, _forward(rec, ends), atol=0.01)  # along the initial heading
     assert (cut.speed_mm_s < full.speed_mm_s).all() and not cut.fell.any()
-    crawl = limited.run([GaitParams.initial()] * 2, [0, 1])  # the start keeps the crawl: its trials run in full
-    assert np.isnan(crawl.crawl_end_time).all()
-    np.testing.assert_array_equal(crawl.speed_mm_s, free.run([GaitParams.initial()] * 2, [0, 1]).speed_mm_s)
     with pytest.raises(ValueError, match="crawl_limit.*1.5"):
         ql.SimulatorConfig(crawl_limit=1.5)
 
 
+def test_with_a_crawl_limit_a_trial_ends_at_the_end_of_the_first_swing_of_a_dragged_foot(short_sim):
+    from quadlearn.simulation.gait import gait_cycles, in_swing
+
+    free = ql.Simulator(dataclasses.replace(short_sim.config, noise=0.0))  # today's controller drags its hind feet
+    limited = ql.Simulator(dataclasses.replace(free.config, crawl_limit=0.05))
+    params = GaitParams.initial().to_array()[None]
+    full, cut = free.run(params, [0], record=True), limited.run(params, [0])
+    rec = full.recording
+    rise = rec.toe_position[0, :, :, 2] - kinematics.TOE_RADIUS
+    cycles = gait_cycles(params, free.times[free.first_scored_step:])[0]  # the recording's steps
+    swinging = in_swing(cycles, params=params)  # (T, 4)
+    ends = []  # per whole swing of each leg after the first cycle: (step after it, highest rise in it)
+    for leg in range(4):
+        edges = np.flatnonzero(np.diff(swinging[:, leg].astype(int))) + 1
+        lifts, lands = edges[swinging[edges, leg]], edges[~swinging[edges, leg]]
+        lifts = lifts[cycles[lifts] >= 1]
+        ends += [(land, rise[lift:land, leg].max()) for lift, land in zip(lifts, lands[lands > lifts[0]])]
+    dragged = min(end for end, highest in ends if highest < trial.STEP_SHARE * params[0, 2])
+    assert full.missed_steps[0] > 0 and np.isnan(full.crawl_end_time[0])
+    assert cut.crawl_end_time[0] == pytest.approx(dragged * free.timestep)
+    assert cut.distance[0] == pytest.approx(_forward(rec, np.array([dragged]))[0], abs=1e-3)  # along its heading
+    assert cut.speed_mm_s[0] < full.speed_mm_s[0]
+
+
 def test_a_foot_that_drags_misses_its_steps_and_one_that_lifts_half_its_lift_steps():
     from quadlearn.simulation.gait import gait_cycles, in_swing
-    from quadlearn.simulation.trial import STEP_SHARE
+    from quadlearn.simulation.trial import STEP_SHARE, _missed_share
 
     with ql.Simulator(duration=4.0, noise=0.0) as sim:
         params = np.array([ql.GaitParams.initial().to_array()])
         swinging = in_swing(gait_cycles(params, sim.times[sim.first_scored_step:]))  # (1, T, 4)
         lift = params[0, 2]
-        steps = swinging.shape[1] - 1
+        steps = np.array([swinging.shape[1] - 1])
         every_foot = np.where(swinging, lift, 0.0)
+
+        def missed(rise, first):
+            highest, ends = sim._swings(params, rise, first)
+            return _missed_share(highest, ends, highest < STEP_SHARE * lift, first)[0]
+
         dragged = every_foot * np.array([1.0, 1.0, 1.0, 0.9 * STEP_SHARE])  # the back-left foot under half its lift
         just = every_foot * np.array([1.0, 1.0, 1.0, STEP_SHARE])
-        assert sim._missed_steps(params, every_foot, np.array([steps]))[0] == 0.0
-        assert sim._missed_steps(params, just, np.array([steps]))[0] == 0.0
-        assert sim._missed_steps(params, dragged, np.array([steps]))[0] == pytest.approx(0.25, abs=0.05)
-        early = sim._missed_steps(params, dragged, np.array([steps // 2]))[0]  # a trial that ended half way
-        assert 0.15 < early < 0.35
+        assert missed(every_foot, steps) == 0.0
+        assert missed(just, steps) == 0.0
+        assert missed(dragged, steps) == pytest.approx(0.25, abs=0.05)
+        assert 0.15 < missed(dragged, steps // 2) < 0.35  # a trial that ended half way
 
 
-def test_todays_start_drags_its_hind_feet_and_the_load_fed_forward_with_the_lag_made_up_lifts_them():
+def test_a_swing_pause_shortens_each_swing_by_the_pause_at_the_policys_cycle_rate_at_most_by_half_a_step():
+    from quadlearn.simulation.gait import gait_cycles, in_swing
+
+    design = ql.GaitDesign(swing_pause=0.09)
+    slow, fast = GaitParams.initial().to_array(), GaitParams.initial().to_array()
+    fast[1] = 3.0
+    np.testing.assert_allclose(design.swing_share(np.stack([slow, fast])), [0.25 - 0.09, 0.125])
+    cycles = np.linspace(0, 2, 961)
+    swinging = in_swing(cycles, design, slow[None])
+    assert swinging.any(axis=-1).mean() == pytest.approx(4 * 0.16, abs=0.01)  # all four stand in the pauses
+    assert swinging.sum(axis=-1).max() == 1
+    with pytest.raises(ValueError, match="swing pause.*params"):
+        in_swing(cycles, design)
+    targets = gait.foot_targets(slow[None], gait_cycles(slow[None], cycles / slow[1]), design)[0]
+    up = targets[..., 2] > targets[..., 2].min() + 1e-9
+    np.testing.assert_array_equal(up, swinging & (cycles[:, None] % 0.25 > 0))  # the arc lies within the swing
+
+
+def test_a_command_lead_runs_the_legs_commands_that_far_ahead_of_the_plans_clock():
+    params = GaitParams.initial().to_array()[None]
+    lead = 0.07
+    with ql.Simulator(duration=2.0, noise=0.0) as on_time, \
+            ql.Simulator(duration=2.0, noise=0.0, gait=ql.GaitDesign(command_lead=lead)) as early:
+        shift = round(lead / on_time.timestep)
+        walk = slice(on_time.settle_steps + shift, on_time.nstep - shift)
+        ahead = slice(on_time.settle_steps + 2 * shift, on_time.nstep)
+        same = np.isclose(early.plan(params).controls[:, walk], on_time.plan(params).controls[:, ahead], atol=1e-9)
+        assert same.all(axis=-1).mean() > 0.99  # but where a step falls on a sample and the feed-forward's rate jumps
+
+
+def test_the_walked_controller_lifts_every_foot_of_the_start_most_of_its_lift_where_todays_drags_the_hind_ones():
     from quadlearn.experiments.config import default_config, override
-    from quadlearn.simulation.footholds import SWAY_LAG
 
     start = np.array(default_config().search.start)
-    missed = {}
-    for name, changes in {"today": {}, "walked": {"simulator.gait.sway_lag": SWAY_LAG,
-                                                  "simulator.gait.load_feedforward": True}}.items():
-        config = override(default_config(), changes | {"simulator.duration": 4.0})
+    rise, missed = {}, {}
+    for name, changes in {"today": {}, "walked": WALKED}.items():  # the whole trials, not kept to the crawl
+        config = override(default_config(), changes | {"simulator.duration": 4.0, "simulator.crawl_limit": None})
         with ql.Simulator(config.simulator) as sim:
-            missed[name] = sim.run([start], seeds=[0]).missed_steps[0]
-    assert missed["today"] > 0.4 and missed["walked"] < 0.1
+            out = sim.run([start] * 2, seeds=[0, 1])
+        rise[name], missed[name] = out.least_foot_rise / start[2], out.missed_steps
+    assert (rise["today"] < 0.2).all() and (missed["today"] > 0.4).all()
+    assert (rise["walked"] > 0.7).all() and (missed["walked"] < 0.05).all()
+
+

@@ -22,7 +22,9 @@ from dataclasses import dataclass, field
 from quadlearn.learning.learners import THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS, ModelConfig
 from quadlearn.learning.search import SearchConfig
-from quadlearn.simulation.trial import SimulatorConfig
+from quadlearn.simulation.footholds import SWAY_LAG
+from quadlearn.simulation.gait import COMMAND_LEAD, EQUAL_LEAN, SWING_PAUSE
+from quadlearn.simulation.trial import CRAWL_SHARE, SimulatorConfig
 from quadlearn.validation import NOT_ADDED, non_negative_int, setting
 
 
@@ -65,6 +67,15 @@ def default_config() -> Config:
     """Return the configuration of the thesis's chapter-5 grid."""
     return Config()
 
+
+# The controller that walks its plan (issue 34), as overrides until every study is rerun in it: every foot lifts at
+# the same lean, the legs' commands lead by the servos' measured lag (the sway's own lead makes up the rest of the
+# torso's), each swing ends before the next lift-off by the feet's measured touch-down lag, the stance load is fed
+# forward, and a trial keeps counting only while it is a crawl (quadlearn.simulation.gait.COMMAND_LEAD and
+# SWING_PAUSE, benchmarks/step_timing.py; benchmarks/walking_the_plan.py measures it against today's).
+WALKED = {"simulator.gait.sway_lead": EQUAL_LEAN, "simulator.gait.command_lead": COMMAND_LEAD,
+          "simulator.gait.sway_lag": SWAY_LAG - COMMAND_LEAD, "simulator.gait.swing_pause": SWING_PAUSE,
+          "simulator.gait.load_feedforward": True, "simulator.crawl_limit": CRAWL_SHARE}
 
 # Profiles of the notebooks and the command line, as overrides: "quick" shrinks every loop (the tests use it).
 PROFILES = {"full": {}, "quick": {"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]}}

@@ -101,7 +101,8 @@ def plan_steps(params: np.ndarray, design: GaitDesign, grounds: Sequence[Terrain
     policies (P, 6) on their grounds, replanned by `corrections` where given."""
     _, speed, lift, fore, aft, width = params.T
     neutral = design.neutral_at(params)
-    landing = numbers[None, None, :] + design.lift_off()[None, :, None] + design.swing_fraction  # touch-down cycles
+    landing = numbers[None, None, :] + design.lift_off()[None, :, None] + design.swing_share(params)[:, None, None]
+    # (the touch-down cycles)
     ahead = (planned_speed(params, design) / speed)[:, None, None] * np.maximum(landing, 0)  # the torso's x then
     raised = 0.0
     if corrections is not None and len(corrections.times):
@@ -154,7 +155,7 @@ def world_plan(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, groun
         raise ValueError(f"one ground per policy: got {len(grounds)} grounds for {len(params)} policies")
     x, y, _ = _footholds(params, cycles, design, design.neutral_at(params))  # the blind gait's, level torso frame
     height, _, _, fore, aft, _ = params.T
-    fraction, lift_off = design.swing_fraction, design.lift_off()
+    fraction, lift_off = design.swing_share(params)[:, None, None], design.lift_off()
     numbers = np.floor(cycles[..., None] - lift_off).astype(int)  # each leg's step: lift-offs so far - 1
     steps = plan_steps(params, design, grounds, np.arange(int(numbers.min()) - 1, int(numbers.max()) + 1),
                        corrections)
@@ -239,6 +240,6 @@ def edge_shift(ground: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def planned_speed(params: np.ndarray, design: GaitDesign) -> np.ndarray:
     """Return the torso speed [m/s] the terrain-aware plan assumes for policies (P, 6): `planned_speed_share` of the
-    kinematic speed, stride x cycle rate / (1 - swing fraction)."""
+    kinematic speed, stride x cycle rate / (1 - swing share)."""
     stride = params[:, FIELDS.index("fore_step")] + params[:, FIELDS.index("aft_step")]
-    return design.planned_speed_share * stride * params[:, FIELDS.index("speed")] / (1.0 - design.swing_fraction)
+    return design.planned_speed_share * stride * params[:, FIELDS.index("speed")] / (1.0 - design.swing_share(params))

@@ -16,8 +16,10 @@ middle of the leg's reachable stride at the stance height and width (`neutral_re
 the body leans furthest from a side midway through that side's swings (which maximises the static stability
 margin, `stability_margins`), and its amplitude half the way from the hips' centre line to the feet's
 (`leaning_sway`), capped by the sideways acceleration that rocks stance feet up.
-The ideal ground speed is (fore_step + aft_step) * speed / (1 - swing fraction): 4/3 of stride times cycle rate
-for the crawl, twice it for the trot. This module knows nothing of MuJoCo.
+The ideal ground speed is (fore_step + aft_step) * speed / (1 - swing share): 4/3 of stride times cycle rate
+for the crawl, twice it for the trot. A design may end each swing `swing_pause` seconds before the next step lifts
+its foot, so that a foot that lands late is down first; the swing share is then a step less that pause.
+This module knows nothing of MuJoCo.
 """
 
 from __future__ import annotations
@@ -37,6 +39,15 @@ CYCLE_SAMPLES = 240  # samples per gait cycle (IK, plots); a multiple of 8 so ev
 # side, about where the splayed legs reach the ground at rest (the chapter-5 grid of ec8b70a used it).
 NEUTRAL_REACH = 0.3
 BALANCE_PHASES = 48  # phases per cycle at which `stability_margins` checks the support triangle
+# The controller that walks its plan (issue 34) times its legs by three measured lags (benchmarks/step_timing.py,
+# the start and chapter 5's optimum at 0.6 to 1.4 Hz, blind on flat ground, the stance load fed forward):
+EQUAL_LEAN = 0.125  # a sway lead [cycles] at which every foot lifts off at the same lean away from it
+# The legs' commands lead the plan by this much [s]: with it the feet lift off on time (their median lift-off lag
+# is within 5 ms of 0; 55 ms without it).
+COMMAND_LEAD = 0.07
+# Each swing ends this long before the next lift-off [s]: 9 in 10 feet have landed by then (the 90th percentile of
+# the touch-down lag with COMMAND_LEAD and no pause).
+SWING_PAUSE = 0.09
 LEAN_SHARE = 0.5  # a derived sway leans the body this share of the way from the hips' centre line to the feet's
 UNITS = {"shoulder_height": "m", "speed": "Hz", "lift_height": "m", "fore_step": "m", "aft_step": "m",
          "leg_width": "m"}
@@ -86,6 +97,13 @@ class GaitDesign:
     replan_every: float | None = setting(
         0.5, "terrain-aware: remake the plan this often [s] from the torso's measured progress (None: open loop)",
         before=0.5)
+    command_lead: float = setting(
+        0.0, "the legs' commands run this far [s] ahead of the plan's clock, which making up the servos' lag keeps the "
+             "feet on time (COMMAND_LEAD: the feet's measured lift-off lag, benchmarks/step_timing.py)", before=0.0)
+    swing_pause: float = setting(
+        0.0, "each leg's swing ends this long [s] before the next step's lift-off, all four feet standing in between, "
+             "so that a foot that lands late is down before the next lifts (SWING_PAUSE: the feet's measured "
+             "touch-down lag, benchmarks/step_timing.py); at most half of a step (`swing_share`)", before=0.0)
 
     def __post_init__(self) -> None:
         order = tuple(self.swing_order)
@@ -106,6 +124,10 @@ class GaitDesign:
                                                          meaning="a finite number or None (derived)"))
         object.__setattr__(self, "sway_lag", number("sway_lag", self.sway_lag, 0.0,
                                                     meaning="a non-negative time [s]"))
+        object.__setattr__(self, "command_lead", number("command_lead", self.command_lead, 0.0,
+                                                        meaning="a non-negative time [s]"))
+        object.__setattr__(self, "swing_pause", number("swing_pause", self.swing_pause, 0.0,
+                                                       meaning="a non-negative time [s]"))
         if self.sway_acceleration is not None:
             object.__setattr__(self, "sway_acceleration", number(
                 "sway_acceleration", self.sway_acceleration, 0.0, above=True,
@@ -158,8 +180,15 @@ class GaitDesign:
 
     @property
     def swing_fraction(self) -> float:
-        """Return the part of a cycle each leg spends in the air: one step of the swing order."""
+        """Return the part of a cycle one step of the swing order takes (its leg's swing and then the pause)."""
         return 1.0 / len(self.swing_order)
+
+    def swing_share(self, params: np.ndarray) -> np.ndarray:
+        """Return the part of a cycle each leg of policies (P, 6) spends in the air (P,): a step less the pause at
+        each one's cycle rate, the pause taking at most half of the step (past that the swing could not keep
+        its arc: at 3 Hz a step lasts 83 ms)."""
+        speed = np.atleast_2d(params)[:, FIELDS.index("speed")]
+        return self.swing_fraction - np.minimum(self.swing_pause * speed, self.swing_fraction / 2)
 
     @property
     def single_step(self) -> bool:
@@ -283,9 +312,17 @@ def leg_phase(cycles: np.ndarray, design: GaitDesign) -> np.ndarray:
     return (np.asarray(cycles)[..., None] - design.lift_off()) % 1.0
 
 
-def in_swing(cycles: np.ndarray, design: GaitDesign = DESIGN) -> np.ndarray:
-    """Return where each leg is in the air (..., 4) at gait-cycle positions `cycles` (...)."""
-    return leg_phase(cycles, design) < design.swing_fraction
+def in_swing(cycles: np.ndarray, design: GaitDesign = DESIGN, params: np.ndarray | None = None) -> np.ndarray:
+    """Return where each leg is in the air (P, ..., 4) at the gait-cycle positions (P, ...) of policies (P, 6), each
+    swinging for its `swing_share` (one policy's positions may also be given as (T,)). A design without a swing
+    pause may leave out `params`: its legs swing for the whole of their step."""
+    cycles = np.asarray(cycles)
+    if params is None:
+        if design.swing_pause:
+            raise ValueError(f"a design with a swing pause ({design.swing_pause} s) swings each policy for its own "
+                             f"share of the cycle: give in_swing the policies (params)")
+        return leg_phase(cycles, design) < design.swing_fraction
+    return leg_phase(cycles, design) < design.swing_share(params).reshape(-1, *[1] * cycles.ndim)
 
 
 def _footholds(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, neutral: np.ndarray) -> tuple:
@@ -294,7 +331,7 @@ def _footholds(params: np.ndarray, cycles: np.ndarray, design: GaitDesign, neutr
     phase = leg_phase(cycles, design)
     touchdown = np.where(_FRONT, fore, aft)
     liftoff = -np.where(_FRONT, aft, fore)
-    fraction = design.swing_fraction
+    fraction = design.swing_share(params)[:, None, None]
     swinging = phase < fraction
     swing = phase / fraction
     stance = (phase - fraction) / (1.0 - fraction)
@@ -336,8 +373,11 @@ def _support_edges(params: np.ndarray, design: GaitDesign) -> tuple[np.ndarray, 
     """Return per policy, phase and edge of the support triangle the centre of mass's inward distance to the edge
     without sway (P, K, 3), and how much one metre of sway amplitude takes from it there (P, K, 3)."""
     cycles = (np.arange(BALANCE_PHASES) + 0.5) / BALANCE_PHASES
+    # The three feet that stand through each step (in a swing pause the fourth stands too: their triangle is the
+    # least of the support then).
+    stepping = leg_phase(cycles, design) < design.swing_fraction
     x, y, _ = _footholds(params, cycles[None], design, design.neutral_at(params))
-    stance = np.array([np.flatnonzero(~row) for row in in_swing(cycles, design)])  # (K, 3)
+    stance = np.array([np.flatnonzero(~row) for row in stepping])  # (K, 3)
     phases = np.arange(BALANCE_PHASES)[:, None]
     corners = np.stack([x[:, phases, stance], y[:, phases, stance]], axis=-1)  # (P, K, 3, 2)
     edge = np.roll(corners, -1, axis=2) - corners

@@ -26,12 +26,13 @@ GRAVITY = 9.81  # [m/s^2]
 LOAD_RAMP = 0.05  # part of a cycle over which a foot takes its load after touch-down and gives it before lift-off
 
 
-def foot_loading(phase: np.ndarray, swing_fraction: float) -> np.ndarray:
-    """Return how loaded each foot is planned to be (..., 4) in [0, 1] at leg phases (..., 4) (0 at lift-off, the
-    swing fraction at touch-down): 0 in swing, ramping over LOAD_RAMP after touch-down and before lift-off."""
-    since_touchdown = phase - swing_fraction
+def foot_loading(phase: np.ndarray, swing_share: np.ndarray | float) -> np.ndarray:
+    """Return how loaded each foot is planned to be (..., 4) in [0, 1] at leg phases (..., 4) (0 at lift-off,
+    `swing_share` (broadcast against them) at touch-down): 0 in swing, ramping over LOAD_RAMP after touch-down and
+    before lift-off."""
+    since_touchdown = phase - swing_share
     until_liftoff = 1.0 - phase
-    return np.where(phase < swing_fraction, 0.0,
+    return np.where(phase < swing_share, 0.0,
                     np.clip(np.minimum(since_touchdown, until_liftoff) / LOAD_RAMP, 0.0, 1.0))
 
 

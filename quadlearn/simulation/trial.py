@@ -52,6 +52,7 @@ from quadlearn.validation import number, setting
 NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) and held in between
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
 STEP_SHARE = 0.5  # a foot steps in a swing when it rises at least this share of the planned lift_height in it
+CRAWL_SHARE = 0.05  # a crawl has two or more feet up at most this share of the time (and every foot steps)
 TRACKING_EVERY = 4  # the toes' tracking error is measured every 4 physics steps (20 ms)
 # A terrain-aware plan runs its IK on this many phases of each cycle of the trial (a quarter of CYCLE_SAMPLES, so
 # lift-off and touch-down still fall on samples; the blind gait's one cycle takes CYCLE_SAMPLES).
@@ -80,9 +81,10 @@ class SimulatorConfig:
              "policy to count as reachable (None: no limit; the controls are clipped in simulation and scored)",
         before=0.0)
     crawl_limit: float | None = setting(
-        None, "a trial ends, keeping the distance it made, once two or more feet have been up for this share of its "
-              "scored duration: a gait that leaves the crawl is scored as far as it stayed one (None: every trial "
-              "runs its full duration)", before=None)
+        None, "a trial ends, keeping the distance it made, where it leaves the crawl: at the end of a swing in which "
+              "a foot rose less than STEP_SHARE of its lift (a dragged foot is not a step), or once two or more feet "
+              "have been up for this share of its scored duration; a gait is scored as far as it stayed a crawl "
+              "(None: every trial runs its full duration)", before=None)
     robot: RobotConfig = field(default_factory=RobotConfig, metadata={"help": "changes to the robot's physics"})
     gait: GaitDesign = field(default_factory=GaitDesign, metadata={"help": "the crawl's fixed swing order and sway"})
     terrain: Terrain = field(default_factory=Terrain, metadata={"help": "the ground: flat, or bumps (a height field)"})
@@ -140,7 +142,8 @@ class Outcome:
     fell: np.ndarray  # the fall test (robot.has_fallen) held at some step, or the simulation diverged
     fall_time: np.ndarray  # seconds into the trial of the first fallen step; NaN if it did not fall
     crawl_end_time: np.ndarray  # seconds into the trial where it stopped counting as a crawl (the simulator's
-    # crawl_limit), so its score ends there; NaN if it kept the crawl, fell first or no limit was set
+    # crawl_limit: a dragged foot's swing ended, or two feet had been up too long), so its score ends there; NaN if
+    # it kept the crawl, fell first or no limit was set
     airborne_fraction: np.ndarray  # fraction of time with two or more feet off the ground
     heading_drift: np.ndarray  # change of the torso's heading over the trial [deg], left positive
     diverged: np.ndarray  # the integrator blew up (reported as a fall, with a warning)
@@ -152,8 +155,9 @@ class Outcome:
     tracking_max_mm: np.ndarray  # the largest such distance [mm]
     least_foot_rise: np.ndarray  # the least, over the four toes, of a toe's highest rise above resting on the ground
     # under it, up to a fall [m]: a foot whose swing never lifts it shows here (the gait's lift_height is the plan's)
-    missed_steps: np.ndarray  # share of the feet's whole swings in the scored part, up to its end, in which the foot
-    # rose less than STEP_SHARE of the planned lift_height: a dragged foot is not a step (0: every foot stepped)
+    missed_steps: np.ndarray  # share of the feet's whole swings after the walk's first cycle, up to the trial's end,
+    # in which the foot rose less than STEP_SHARE of the planned lift_height: a dragged foot is not a step (0: every
+    # foot stepped)
     recording: Recording | None = None
 
     @classmethod
@@ -237,6 +241,11 @@ class Simulator:
         """Return the gait clock at every physics step [s]: negative while settling, 0 when the trial starts."""
         return (np.arange(self.nstep) - self.settle_steps) * self.timestep
 
+    @property
+    def _command_times(self) -> np.ndarray:
+        """Return the plan's clock the commands read at every physics step [s]: `times`, run `command_lead` ahead."""
+        return self.times + self.config.gait.command_lead
+
     def demands(self, params: np.ndarray) -> Demands:
         """Return how far policies (P, 6) ask beyond the legs' reach and the controls' range over one gait cycle
         (a terrain-aware gait: over the whole trial, on the worst of the simulator's grounds)."""
@@ -279,7 +288,8 @@ class Simulator:
         lengths = actuator_lengths(solution.joints)  # (P, N, 12)
         if self.config.gait.load_feedforward:
             design = self.config.gait
-            loading = np.broadcast_to(foot_loading(leg_phase(samples, design), design.swing_fraction), toes.shape[:-1])
+            share = design.swing_share(params)[:, None, None]
+            loading = np.broadcast_to(foot_loading(leg_phase(samples, design), share), toes.shape[:-1])
             lengths += load_offsets(solution.joints, toes, loading, self._weight, self._leg_masses, self._gains)
         following = np.roll(lengths, -1, axis=1) if cyclic else np.concatenate([lengths[:, 1:], lengths[:, -1:]], 1)
         rate = (following - lengths) * (per_cycle * params[:, 1, None, None])  # per second
@@ -308,7 +318,7 @@ class Simulator:
         """
         solution, lengths, demands = self._path(params, grounds)
         samples = lengths.shape[1]
-        position = gait_cycles(params, self.times) * self._samples_per_cycle  # (P, nstep), in samples
+        position = gait_cycles(params, self._command_times) * self._samples_per_cycle  # (P, nstep), in samples
         below = np.floor(position)
         weight = (position - below)[..., None]
         below = below.astype(np.int64)
@@ -417,7 +427,7 @@ class Simulator:
         targets = torso_frame_targets(plan)[:, 0]  # (P, 4, 3)
         toes = sensors[:, robot.TOE_SLICE].reshape(-1, 4, 3)
         achieved = _in_torso_frame(robot.torso_quaternion(qpos), toes - position[:, None])
-        standing = ~in_swing(cycles[:, 0], self.config.gait)
+        standing = ~in_swing(cycles[:, 0], self.config.gait, params)
         sag = np.where(standing, achieved[..., 2] - targets[..., 2], 0.0).sum(axis=1) / standing.sum(axis=1)
         ahead = position[:, 0] - planned_speed(params, self.config.gait) * now - plan.torso_shift[:, 0]
         return Corrections(np.append(corrections.times, now), np.column_stack([corrections.ahead, ahead]),
@@ -427,7 +437,7 @@ class Simulator:
                          b: int) -> np.ndarray:
         """Return the noise-free feed-forward controls (P, b - a, 12) of physics steps a to b - 1 of a terrain-aware
         plan with `corrections`, its IK run on the AWARE_SAMPLES-per-cycle samples those steps lie between."""
-        position = gait_cycles(params, self.times[a:min(b + 1, self.nstep)]) * AWARE_SAMPLES
+        position = gait_cycles(params, self._command_times[a:min(b + 1, self.nstep)]) * AWARE_SAMPLES
         below = np.floor(position)
         weight = (position - below)[..., None]
         below = below.astype(np.int64)
@@ -459,11 +469,15 @@ class Simulator:
             ground[mine] = self._grounds[k].ground_height(toes[mine, ..., 0], toes[mine, ..., 1])
         rise = toes[..., 2] - ground - TOE_RADIUS  # (P, T, 4)
         airborne = (rise > AIR_GAP).sum(axis=-1) >= 2
+        highest, ends = self._swings(plan.params, rise, first)
+        dragged = highest < STEP_SHARE * plan.params[:, FIELDS.index("lift_height"), None, None]  # whole swings only
         left_crawl = np.zeros(len(first), dtype=bool)
         if self.config.crawl_limit is not None:
             over = np.cumsum(airborne, axis=1) >= self.config.crawl_limit * steps
-            left_crawl = over.any(axis=1) & (over.argmax(axis=1) < first)
-            first = np.where(left_crawl, over.argmax(axis=1), first)
+            crawl_end = np.minimum(np.where(over.any(axis=1), over.argmax(axis=1), steps),
+                                   np.where(dragged & np.isfinite(highest), ends, steps).min(axis=(1, 2)))
+            left_crawl = crawl_end < first
+            first = np.where(left_crawl, crawl_end, first)
             fell &= ~left_crawl  # a fall after the trial ended is not the trial's
         last_good = np.where(broken[np.arange(len(first)), first], np.maximum(first - 1, 0), first)
         heading0 = robot.torso_heading(quaternion[:, 0])
@@ -484,27 +498,25 @@ class Simulator:
             control_excess=plan.demands.control_excess, saturated=saturated, tracking_rms_mm=rms,
             tracking_max_mm=largest,
             least_foot_rise=np.where(within[..., None], np.nan_to_num(rise, nan=-np.inf), -np.inf).max(axis=1).min(axis=1),
-            missed_steps=self._missed_steps(plan.params, rise, first),
+            missed_steps=_missed_share(highest, ends, dragged, first),
             recording=self._recording(state, sensors) if record else None)
 
-    def _missed_steps(self, params: np.ndarray, rise: np.ndarray, first: np.ndarray) -> np.ndarray:
-        """Return per trial the share of its feet's whole swings, within the scored part up to step `first`, in which
-        the foot rose less than STEP_SHARE of the policy's lift_height (its rise (P, T, 4) above the ground under it)."""
+    def _swings(self, params: np.ndarray, rise: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return per trial, leg and swing (P, 4, S) the foot's highest rise in it (its rise (P, T, 4) above the
+        ground under it) and the step of the scored part at which it ends (the first after it). Counted are the
+        swings ended by step `first` after the walk's first cycle, which starts from standing (-inf for the rest)."""
         design = self.config.gait
         cycles = gait_cycles(params, self.times[self.first_scored_step:])  # (P, T)
         swing = np.floor(cycles[..., None] - design.lift_off())  # (P, T, 4): which swing of its leg a step is in
-        swinging = in_swing(cycles, design)
-        at_end = np.arange(len(first)), first
-        start = np.ceil(cycles[:, :1] - design.lift_off())  # (P, 4): each leg's first swing begun in the scored part
-        end = swing[at_end] + ~swinging[at_end]  # (P, 4): its first swing not ended by step `first`
-        whole = swinging & (swing >= start[:, None]) & (swing < end[:, None])
         count = int(np.nanmax(swing, initial=0)) + 2
-        highest = np.full((*rise.shape[:1], 4, count), -np.inf)
-        p, t, leg = np.nonzero(whole)
-        np.maximum.at(highest, (p, leg, swing[p, t, leg].astype(int)), np.nan_to_num(rise[p, t, leg], nan=-np.inf))
-        counted = np.isfinite(highest)
-        missed = counted & (highest < STEP_SHARE * params[:, FIELDS.index("lift_height"), None, None])
-        return missed.sum(axis=(1, 2)) / np.maximum(counted.sum(axis=(1, 2)), 1)
+        ending = np.arange(count) + (design.lift_off()[:, None] + design.swing_share(params)[:, None, None])  # cycles
+        ends = np.stack([np.searchsorted(c, e) for c, e in zip(cycles, ending)])  # (P, 4, S)
+        p, t, leg = np.nonzero(in_swing(cycles, design, params) & (swing >= 1))
+        k = swing[p, t, leg].astype(int)
+        whole = ends[p, leg, k] <= first[p]
+        highest = np.full(ends.shape, -np.inf)
+        np.maximum.at(highest, (p[whole], leg[whole], k[whole]), np.nan_to_num(rise[p, t, leg][whole], nan=-np.inf))
+        return highest, ends
 
     def _tracking(self, params: np.ndarray, grounds: np.ndarray, position: np.ndarray, quaternion: np.ndarray,
                   toes: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -530,6 +542,12 @@ class Simulator:
             actuator_force=sensors[..., robot.ACTUATOR_FORCE_SLICE].copy(),
             joint_torque=sensors[..., robot.JOINT_TORQUE_SLICE].reshape(*shape, 4, 4).copy(),
             toe_position=sensors[..., robot.TOE_SLICE].reshape(*shape, 4, 3).copy())  # the buffers are reused
+
+
+def _missed_share(highest: np.ndarray, ends: np.ndarray, dragged: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """Return per trial the share of its feet's whole swings (P, 4, S) ended by step `first` that were `dragged`."""
+    counted = np.isfinite(highest) & (ends <= first[:, None, None])
+    return (counted & dragged).sum(axis=(1, 2)) / np.maximum(counted.sum(axis=(1, 2)), 1)
 
 
 def _in_torso_frame(quaternion: np.ndarray, vectors: np.ndarray) -> np.ndarray:

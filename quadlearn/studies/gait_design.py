@@ -1,6 +1,7 @@
 """Experiments behind the crawl's fixed choices (issue 10, notebook 04): which swing orders walk at which cycle
 rates, what the body's sway amplitude does at the start and at an optimum, how an optimum's speed depends on each
-fixed choice changed alone, and how far the torso lags its commanded sway (`sway_lag`). Each study returns its raw
+fixed choice changed alone, how far the torso lags its commanded sway (`sway_lag`) and how late the feet lift and
+land against their planned swings (`step_lags`). Each study returns its raw
 trials; the matching table function turns them into the table a test can recompute."""
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.simulation.gait import FIELDS, NEUTRAL_REACH, GaitDesign, gait_cycles
-from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS
+from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
 from quadlearn.simulation.trial import AIR_GAP, Simulator, SimulatorConfig, fresh_seeds
 
 
@@ -51,6 +52,33 @@ def sway_lag(config: SimulatorConfig, policies: np.ndarray, seed: int = 7) -> tu
         lag[k] = ((aimed - np.arctan2(b, a)) / (2 * np.pi) + 0.5) % 1.0 - 0.5
         gain[k] = np.hypot(a, b) / config.gait.sway_at(policies[k : k + 1])[0]
     return lag, gain
+
+
+def step_lags(config: SimulatorConfig, policies: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Return how late each foot lifts off and lands against its planned swing [s], over every whole swing of one
+    recorded trial per policy (P, 6) and seed: lift-off where its toe first rises AIR_GAP above the flat ground
+    after the planned lift-off, touch-down where it first comes back under that after rising; NaN where the foot
+    did not rise in the swing's step (or did not land before the trial's end)."""
+    with Simulator(config) as sim:
+        recording = sim.run(policies, seeds, record=True).recording
+    design, time = config.gait, recording.time
+    up = recording.toe_position[..., 2] - TOE_RADIUS > AIR_GAP  # (P, T, 4)
+    lift_offs, touch_downs = [], []
+    for k, params in enumerate(policies):
+        speed, share = params[FIELDS.index("speed")], design.swing_share(params)[0]
+        for j in range(len(LEGS)):
+            first = int(np.ceil(time[0] * speed - design.lift_off()[j]))
+            for swing in range(first, int(np.floor(time[-1] * speed - design.lift_off()[j] - 1))):
+                planned = (swing + design.lift_off()[j]) / speed  # [s]
+                rising = up[k, :, j] & (time >= planned) & (time < planned + design.swing_fraction / speed)
+                if not rising.any():
+                    lift_offs.append(np.nan), touch_downs.append(np.nan)
+                    continue
+                lifted = int(rising.argmax())
+                down = np.flatnonzero(~up[k, lifted:, j])
+                lift_offs.append(time[lifted] - planned)
+                touch_downs.append(time[lifted + down[0]] - planned - share / speed if len(down) else np.nan)
+    return np.array(lift_offs), np.array(touch_downs)
 
 
 def order_study(config: SimulatorConfig, start: np.ndarray, rates: list[float], seeds: int, seed: int = 0) -> dict:

@@ -27,11 +27,11 @@ from quadlearn.experiments.store import Cell, load_grid, load_traces, store_conf
 from quadlearn.learning.search import SearchTrace
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
-from quadlearn.simulation.trial import Simulator, SimulatorConfig, fresh_seeds
+from quadlearn.simulation.trial import CRAWL_SHARE, Simulator, SimulatorConfig, fresh_seeds
 
 # A single-step crawl keeps three feet on the ground: a policy the chapter calls a run's optimum must have two or
 # more feet up less than this share of the time in its re-scoring trials (`rescored_optima` applies it).
-CRAWL_LIMIT = 0.05
+CRAWL_LIMIT = CRAWL_SHARE
 
 
 def run_key(row) -> str:
