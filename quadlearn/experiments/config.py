@@ -74,7 +74,7 @@ def default_config() -> Config:
 # forward, and a trial keeps counting only while it is a crawl (quadlearn.simulation.gait.COMMAND_LEAD and
 # SWING_PAUSE, benchmarks/step_timing.py; benchmarks/walking_the_plan.py measures it against today's).
 WALKED = {"simulator.gait.sway_lead": EQUAL_LEAN, "simulator.gait.command_lead": COMMAND_LEAD,
-          "simulator.gait.sway_lag": SWAY_LAG - COMMAND_LEAD, "simulator.gait.swing_pause": SWING_PAUSE,
+          "simulator.gait.sway_lag": round(SWAY_LAG - COMMAND_LEAD, 9), "simulator.gait.swing_pause": SWING_PAUSE,
           "simulator.gait.load_feedforward": True, "simulator.crawl_limit": CRAWL_SHARE}
 
 # Profiles of the notebooks and the command line, as overrides: "quick" shrinks every loop (the tests use it).
