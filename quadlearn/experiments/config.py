@@ -23,7 +23,7 @@ from quadlearn.learning.learners import THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS, ModelConfig
 from quadlearn.learning.search import SearchConfig
 from quadlearn.simulation.footholds import SWAY_LAG
-from quadlearn.simulation.gait import COMMAND_LEAD, EQUAL_LEAN, SWING_PAUSE
+from quadlearn.simulation.gait import COMMAND_LEAD, EQUAL_LEAN, SWING_PAUSE, WALKED_EPSILON
 from quadlearn.simulation.trial import CRAWL_SHARE, SimulatorConfig
 from quadlearn.validation import NOT_ADDED, non_negative_int, setting
 
@@ -72,25 +72,33 @@ def default_config() -> Config:
 # the same lean, the legs' commands lead by the servos' measured lag (the sway's own lead makes up the rest of the
 # torso's), each swing ends before the next lift-off by the feet's measured touch-down lag, the stance load is fed
 # forward, and a trial keeps counting only while it is a crawl (quadlearn.simulation.gait.COMMAND_LEAD and
-# SWING_PAUSE, benchmarks/step_timing.py; benchmarks/walking_the_plan.py measures it against today's).
+# SWING_PAUSE, benchmarks/step_timing.py; benchmarks/walking_the_plan.py measures it against today's); the searches
+# step by the epsilons the thesis's rule gives there (gait.WALKED_EPSILON).
 WALKED = {"simulator.gait.sway_lead": EQUAL_LEAN, "simulator.gait.command_lead": COMMAND_LEAD,
           "simulator.gait.sway_lag": round(SWAY_LAG - COMMAND_LEAD, 9), "simulator.gait.swing_pause": SWING_PAUSE,
-          "simulator.gait.load_feedforward": True, "simulator.crawl_limit": CRAWL_SHARE}
+          "simulator.gait.load_feedforward": True, "simulator.crawl_limit": CRAWL_SHARE, "search.epsilon": WALKED_EPSILON}
 
 # Profiles of the notebooks and the command line, as overrides: "quick" shrinks every loop (the tests use it).
 PROFILES = {"full": {}, "quick": {"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]}}
 
 
 def _walk(config_class: type, leaf) -> dict[str, object]:
-    """Return `leaf(config_class, field, type)` for every setting of a config class, by its dotted name."""
+    """Return `leaf(owner, field, type)` for every setting of a config class, by its dotted name."""
+    return {name: leaf(owner, f, kind) for name, owner, f, kind in _leaves(config_class)}
+
+
+@functools.cache
+def _leaves(config_class: type) -> tuple[tuple[str, type, dataclasses.Field, object], ...]:
+    """Return every setting of a config class as (dotted name, owning class, field, type), resolved once (the type
+    hints of a module with postponed annotations cost a compile each time)."""
     hints = typing.get_type_hints(config_class)
-    flat = {}
+    leaves = []
     for f in dataclasses.fields(config_class):
         if dataclasses.is_dataclass(hints[f.name]):
-            flat |= {f"{f.name}.{name}": value for name, value in _walk(hints[f.name], leaf).items()}
+            leaves += [(f"{f.name}.{name}", *rest) for name, *rest in _leaves(hints[f.name])]
         else:
-            flat[f.name] = leaf(config_class, f, hints[f.name])
-    return flat
+            leaves.append((f.name, config_class, f, hints[f.name]))
+    return tuple(leaves)
 
 
 def settings(config) -> dict[str, object]:
@@ -145,8 +153,9 @@ def override(config, overrides: Mapping[str, object], prefix: str = ""):
     return dataclasses.replace(config, **changes)
 
 
+@functools.cache
 def _components(config_class: type) -> dict[str, type]:
-    """Return every component (a nested config class) of a config class by its dotted name."""
+    """Return every component (a nested config class) of a config class by its dotted name (not to be changed)."""
     hints = typing.get_type_hints(config_class)
     found = {}
     for f in dataclasses.fields(config_class):

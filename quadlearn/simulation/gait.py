@@ -45,9 +45,9 @@ EQUAL_LEAN = 0.125  # a sway lead [cycles] at which every foot lifts off at the 
 # The legs' commands lead the plan by this much [s]: with it the feet lift off on time (their median lift-off lag
 # is within 5 ms of 0; 55 ms without it).
 COMMAND_LEAD = 0.07
-# Each swing ends this long before the next lift-off [s]: 9 in 10 feet have landed by then (the 90th percentile of
-# the touch-down lag with COMMAND_LEAD and no pause).
-SWING_PAUSE = 0.09
+# Each swing ends this long before the next lift-off [s]: about the 90th percentile of the feet's touch-down lag
+# measured with this pause (a shorter swing lands later: 9 in 10 feet are down before the next lifts).
+SWING_PAUSE = 0.12
 LEAN_SHARE = 0.5  # a derived sway leans the body this share of the way from the hips' centre line to the feet's
 UNITS = {"shoulder_height": "m", "speed": "Hz", "lift_height": "m", "fore_step": "m", "aft_step": "m",
          "leg_width": "m"}
@@ -273,6 +273,12 @@ _INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
 # 0.02 m). Shoulder height moves the score by no measurable amount up to 8 cm and lift height only at 8 cm, so
 # those two take the 1 cm of the other lengths rather than a step as large as half their range.
 _EPSILON = (0.01, 0.025, 0.01, 0.01, 0.01, 0.02)
+# The same rule in the walked controller (quadlearn.experiments.config.WALKED), its start's trials run whole
+# (runs/walked_epsilons/whole; runs/README.md gives the command): shoulder height 0.04 m, speed 0.05 Hz, fore step
+# 0.01 m, aft step 0.02 m, leg width 0.08 m; lift height moves the score by no measurable amount up to 8 cm, so it
+# takes the 1 cm of the fore step. With the crawl kept (runs/walked_epsilons/crawl_kept) the start's trials end where
+# two feet have been up too long, and the spread of where that falls hides the steps of every parameter but two.
+WALKED_EPSILON = (0.04, 0.05, 0.01, 0.01, 0.02, 0.08)
 
 
 def _unchecked(values) -> GaitParams:
