@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from quadlearn.reporting import decisions
 from quadlearn.reporting.decisions import (
     KINDS,
     Group,
@@ -191,3 +192,27 @@ def test_a_rule_needs_a_positive_margin_and_both_thesis_values_or_neither():
         Rule("x", "greater", a, b, "best", margin_share=0)
     with pytest.raises(ValueError, match="give both thesis_a and thesis_b"):
         Rule("x", "greater", a, b, "best", thesis_a=3.0)
+
+
+def test_an_effect_the_design_can_detect_beyond_the_margin_is_decided_about_80_percent_of_the_time():
+    rng = np.random.default_rng(3)
+    n, sd, margin = 10, 20.0, 5.0
+    a, b = rng.normal(0, sd, n), rng.normal(0, sd, n)
+    noise_only = decisions.detectable(a, b, paired=True)
+    assert noise_only == pytest.approx((1.959964 + 0.841621) * np.std(a - b, ddof=1) / np.sqrt(n), rel=1e-5)
+    expected = (1.959964 + 0.841621) * sd * np.sqrt(2 / n)  # the design's, from the true spread of a pair
+    decided = []
+    for k in range(200):
+        pairs = rng.normal(margin + expected, sd * np.sqrt(2), n)
+        low, high = decisions.bootstrap_interval(pairs, np.zeros(n), paired=True, seed=k, resamples=2000)
+        decided.append(decisions.verdict("greater", low, high, margin) == "reproduced")
+    assert 0.65 < np.mean(decided) < 0.92  # about 80%: the bootstrap's interval is a little narrower than t's
+
+
+def test_the_design_says_whether_an_effect_of_the_thesiss_size_was_in_reach():
+    def result(verdict, low, high):
+        return decisions.Comparison("greater", (low + high) / 2, low, high, 0.0, 1.0, 10, 10, verdict, 1.0)
+
+    assert decisions.design_for_the_thesis(result("reproduced", 3.0, 9.0), 5.0) == "decided"
+    assert decisions.design_for_the_thesis(result("inconclusive", -2.0, 4.0), 5.0) == "within reach: ours is smaller"
+    assert decisions.design_for_the_thesis(result("inconclusive", -2.0, 4.0), -2.0) == "needs more seeds"

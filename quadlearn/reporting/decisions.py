@@ -16,13 +16,18 @@ claim's kind:
 - "not greater" (A does not beat B by the margin, e.g. "a higher learning rate does not help"): reproduced if
   the whole interval is below the margin; not reproduced if it lies wholly above it; otherwise inconclusive.
 
-"Inconclusive" is a verdict, not a failure. Where the thesis gives both magnitudes, each claim also sets ours
-beside its: the difference as a share of B, ours and the thesis's, and whether they agree within MAGNITUDE_FACTOR.
+"Inconclusive" is a verdict, not a failure, stated with the smallest effect the design detects: `detectable`, how
+far the true difference must lie beyond the rule's boundary for the interval to clear it with POWER (80%) of the
+time, (z(0.975) + z(0.8)) standard errors of the difference over the seeds. Where the thesis gives both magnitudes,
+each claim also sets ours beside its: the difference as a share of B, ours and the thesis's, whether they agree
+within MAGNITUDE_FACTOR, and what the design says of an effect of the thesis's size (`design`): decided, within
+reach but not what we found, or under the interval's half-width (more seeds needed).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
@@ -37,6 +42,7 @@ LEVEL = 0.95  # two-sided interval
 RESAMPLES = 10_000  # bootstrap resamples
 MIN_SEEDS = 10  # a comparison between learners or models needs at least this many seeds per group
 MAGNITUDE_FACTOR = 2.0  # our effect agrees with the thesis's when the two shares of B differ by at most this factor
+POWER = 0.8  # the chance with which the smallest detectable effect (`detectable`) is decided
 
 
 @dataclass(frozen=True)
@@ -52,6 +58,7 @@ class Comparison:
     n_a: int
     n_b: int
     verdict: str
+    detectable: float  # the smallest distance of the true difference from the rule's boundary decided with POWER
 
 
 def bootstrap_interval(a: np.ndarray, b: np.ndarray, paired: bool = False, seed: int = 0,
@@ -78,6 +85,18 @@ def hedges_g(a: np.ndarray, b: np.ndarray) -> float:
     if pooled == 0:
         return 0.0 if difference == 0 else float(np.sign(difference) * np.inf)
     return float(difference / pooled * correction)
+
+
+def detectable(a: np.ndarray, b: np.ndarray, paired: bool = False, power: float = POWER, level: float = LEVEL) -> float:
+    """Return how far the true mean(a) - mean(b) must lie beyond a rule's boundary for a `level` interval to clear
+    it with probability `power`: (z((1 + level) / 2) + z(power)) standard errors of the difference (of the pairs'
+    differences where `paired`)."""
+    if paired:
+        error = np.std(a - b, ddof=1) / np.sqrt(len(a))
+    else:
+        error = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
+    normal = NormalDist()
+    return float((normal.inv_cdf((1 + level) / 2) + normal.inv_cdf(power)) * error)
 
 
 def verdict(kind: str, low: float, high: float, margin: float) -> str:
@@ -111,7 +130,7 @@ def compare(a, b, kind: str, margin: float = 0.0, paired: bool = False, seed: in
         raise ValueError(f"margin must be a non-negative number, got {margin!r}")
     low, high = bootstrap_interval(a, b, paired, seed)
     return Comparison(kind, float(a.mean() - b.mean()), low, high, hedges_g(a, b), float(margin), len(a), len(b),
-                      verdict(kind, low, high, margin))
+                      verdict(kind, low, high, margin), detectable(a, b, paired))
 
 
 @dataclass(frozen=True)
@@ -191,18 +210,32 @@ def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
             "verdict": result.verdict, "why": "", "paired": rule.paired, "A mean": a.mean(), "B mean": b.mean(),
             "difference (A - B)": result.difference, "95% interval, low": result.low, "95% interval, high": result.high,
             "relative to B": ours, "Hedges g": result.hedges_g, "margin": margin,
-            "n (A, B)": f"{result.n_a}, {result.n_b}", "thesis": rule.thesis} | _beside_the_thesis(rule, ours))
+            "detectable at 80% power": result.detectable, "n (A, B)": f"{result.n_a}, {result.n_b}",
+            "thesis": rule.thesis} | _beside_the_thesis(rule, ours, result, b.mean()))
     return pd.DataFrame(rows)
 
 
-def _beside_the_thesis(rule: Rule, ours: float) -> dict:
-    """Return the thesis's effect as a share of B and whether ours agrees with it within MAGNITUDE_FACTOR."""
+def _beside_the_thesis(rule: Rule, ours: float, result: Comparison, b_mean: float) -> dict:
+    """Return the thesis's effect as a share of B, whether ours agrees with it within MAGNITUDE_FACTOR, and what the
+    design says of an effect of its size in our units (`design_for_the_thesis`)."""
     if rule.thesis_b is None:
         return {}
     theirs = (rule.thesis_a - rule.thesis_b) / rule.thesis_b
     ratio = ours / theirs if theirs else np.nan
     agrees = bool(np.isfinite(ratio) and 1 / MAGNITUDE_FACTOR <= ratio <= MAGNITUDE_FACTOR)
-    return {"thesis relative to B": theirs, "ours / thesis": ratio, f"agrees within x{MAGNITUDE_FACTOR:g}": agrees}
+    return {"thesis relative to B": theirs, "ours / thesis": ratio, f"agrees within x{MAGNITUDE_FACTOR:g}": agrees,
+            "design": design_for_the_thesis(result, theirs * b_mean)}
+
+
+def design_for_the_thesis(result: Comparison, thesis_effect: float) -> str:
+    """Return what a comparison's design says of an effect of the thesis's size (in the groups' unit): "decided"
+    where the verdict is not inconclusive, "within reach" where it is but the effect exceeds the interval's
+    half-width (an effect that large would have shown: ours is smaller), and "needs more seeds" where the effect is
+    under the half-width (this many seeds cannot decide an effect of the thesis's size)."""
+    if result.verdict != "inconclusive":
+        return "decided"
+    half_width = (result.high - result.low) / 2
+    return "within reach: ours is smaller" if abs(thesis_effect) > half_width else "needs more seeds"
 
 
 def median_within(values, limit: float, seed: int = 0, resamples: int = RESAMPLES,

@@ -14,8 +14,8 @@ import pandas as pd
 
 MAX_COLUMNS = 8
 EXECUTED_TO_FIGURES = ".."  # from figures/notebooks/, where the executed copies are read, to figures/
-CLAIM_COLUMNS = ("claim", "verdict", "A mean", "B mean", "difference (A - B)", "95% interval, low",
-                 "95% interval, high", "thesis")
+CLAIM_COLUMNS = ("claim", "verdict", "difference (A - B)", "95% interval, low", "95% interval, high",
+                 "detectable at 80% power", "design", "thesis")
 KEY_COLUMNS = {
     "table5-1_best_scores": ("algorithm", "model", "held score, mean [mm/s]", "re-scored, mean [mm/s]",
                              "95% interval, low", "95% interval, high", "re-scored [leg lengths/s]", "thesis [mm/s]"),

@@ -119,9 +119,10 @@ def _tracking(trials: dict, keys: list[str]) -> dict:
             "tracking error max, worst run [mm]": per_run["tracking_max_mm"].max()} | rise
 
 
-def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams) -> pd.DataFrame:
+def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams, epsilon: np.ndarray) -> pd.DataFrame:
     """Return Table 5.2: the initial and the optimal parameters of Hill Climbing 1 on both models, with the
-    direction of each change in every seed beside the thesis's."""
+    direction of each change (a change under a thousandth of the search's `epsilon` is none) in every seed beside
+    the thesis's."""
     best = optima(grid, trials)
     best = best[best.algorithm == "HC1"]
     rows = []
@@ -134,7 +135,7 @@ def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams) -> pd.DataF
                 row[f"sd, {model}"] = values.std(ddof=1) if len(values) > 1 else np.nan
         values = best[name].to_numpy()
         up, down = _DIRECTION_WORDS[name]
-        moved = np.sign(np.round((values - initial.to_array()[j]) / GaitParams.EPSILON.to_array()[j], 6))
+        moved = np.sign(np.round((values - initial.to_array()[j]) / epsilon[j], 6))
         row["ours"] = f"{up} in {int((moved > 0).sum())}, {down} in {int((moved < 0).sum())} of {len(values)} runs"
         row["thesis"] = "{} ({} -> {})".format(THESIS_TABLE_5_2[name][2], *THESIS_TABLE_5_2[name][:2])
         rows.append(row)
@@ -265,14 +266,15 @@ def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
     return Group("chapter5", learner_name, model, measure=measure, label=label)
 
 
-def claim_groups(grid: pd.DataFrame, trials: dict, others: dict[Group, np.ndarray] | None = None,
+def claim_groups(grid: pd.DataFrame, trials: dict, epsilon: np.ndarray, others: dict[Group, np.ndarray] | None = None,
                  memo_time: dict | None = None, fall_traces: dict | None = None,
                  curves: dict | None = None) -> dict[Group, np.ndarray]:
-    """Return the per-seed values each rule of CHAPTER5_RULES compares, by group: from the grid and its fresh
-    trials, the other studies' groups (`others`: the sweeps', the fall regime's), the memo-table timing, and the
-    fall regime's traces (for the tilt of policy gradient's step) and the re-scored curves."""
+    """Return the per-seed values each rule of CHAPTER5_RULES compares, by group: from the grid (its searches
+    stepping by `epsilon`) and its fresh trials, the other studies' groups (`others`: the sweeps', the fall
+    regime's), the memo-table timing, and the fall regime's traces (for the tilt of policy gradient's step) and the
+    re-scored curves."""
     best = optima(grid, trials)
-    eps = GaitParams.EPSILON.to_array()
+    eps = np.asarray(epsilon, dtype=float)
     groups = {group("start"): np.array(trials["start"]), group("start", measure="on the proxy"):
               np.array(trials["proxy_start"])}
     for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
@@ -381,7 +383,8 @@ def chapter5_tables(store: str | Path, trials: dict, scan: dict, any_gait: dict)
     of its optima's neighbourhoods and its best held policies of any gait."""
     grid = load_grid(store)
     return {"table5-1_best_scores": table_5_1(grid, trials, any_gait),
-            "table5-2_parameters": table_5_2(grid, trials, GaitParams(*store_config(store).search.start)),
+            "table5-2_parameters": table_5_2(grid, trials, GaitParams(*store_config(store).search.start),
+                                             np.array(store_config(store).search.epsilon)),
             "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials),
             "optima_neighbourhood": neighbourhood_summary(scan)}
 
@@ -396,7 +399,7 @@ def analysis_tables(store: str | Path, trials: dict, others: dict[Group, np.ndar
     grid, traces = load_grid(store), load_traces(store)
     epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
     fall_traces = {} if fall_store is None else finished_traces(fall_store)
-    groups = claim_groups(grid, trials, others, memo_time, fall_traces, curves)
+    groups = claim_groups(grid, trials, epsilon, others, memo_time, fall_traces, curves)
     tables = {"falls_during_search": search_analysis.falls_during_search(traces),
               "gradient_tilt_from_falls": search_analysis.gradient_tilt_from_falls(traces, epsilon),
               "space_boundary": search_analysis.space_boundary(traces),

@@ -64,17 +64,26 @@ def _record(per_run: dict, key: str, out, part: slice, seeds: np.ndarray) -> Non
     per_run.setdefault("trial_seeds", {})[key] = seeds[part].tolist()
 
 
-def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl_limit: float = CRAWL_LIMIT) -> dict:
+def optimum_crawl_limit(config: SimulatorConfig) -> float:
+    """Return the share of time with two or more feet up from which `rescored_optima` passes a held policy over, for
+    runs of this simulator config: none (inf) where the trials keep the crawl themselves (`crawl_limit` set: the
+    search's own score is the crawl's, so a run's optimum is its best held policy, the thesis's definition) or the
+    gait swings legs together (a trot is no crawl); else CRAWL_LIMIT, the rule of the searches run before it."""
+    return np.inf if config.crawl_limit is not None or not config.gait.single_step else CRAWL_LIMIT
+
+
+def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl_limit: float | None = None) -> dict:
     """Return every run's optimum and its fresh trials, one on each of `seeds` (the same for every run): its best
     held policy that is a crawl, found by re-scoring held policies in descending held score until one has two or
-    more feet up less than `crawl_limit` of the time (a run with none keeps its last; a limit above 1 takes the
-    best held policy of any gait). Keys: "optimum_iteration", "not a crawl" (those passed
+    more feet up less than `crawl_limit` of the time (None: `optimum_crawl_limit` of the simulator's config; a run
+    with none keeps its last; a limit above 1 takes the best held policy of any gait). Keys: "optimum_iteration", "not a crawl" (those passed
     over), "reevaluated" [mm/s], "two_feet_up", "fell", "saturated" (share of control samples clipped),
     "tracking_rms_mm", "tracking_max_mm", "least_foot_rise" [m] and "trial_seeds" (those trials' seeds, so a reader
     can simulate any of them again), each by run "<learner>/<model>/<seed>".
 
     A run still looking re-scores its next ranks in one batch, twice as many each round (1, 2, 4, ...): the choice
     is the one rank by rank would make (a policy's trials do not depend on its batch), in a few rollout calls."""
+    crawl_limit = optimum_crawl_limit(sim.config) if crawl_limit is None else crawl_limit
     runs = _by_run(grid)
     ranked = {key: _ranked(run) for key, run in runs.items()}
     chosen, passed_over = {}, {}

@@ -40,7 +40,7 @@ from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain, roughness
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Bound, Measurement, Study, register
-from quadlearn.studies.rescoring import CRAWL_LIMIT, finished_runs, finished_traces, optima, rescored_optima
+from quadlearn.studies.rescoring import finished_runs, finished_traces, optima, rescored_optima
 from quadlearn.studies.search_analysis import falls_during_search
 from quadlearn.studies.space import reachable_start
 
@@ -341,7 +341,7 @@ def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh
             continue
         gait = config.simulator.gait
         with Simulator(config.simulator) as sim:
-            chosen = rescored_optima(sim, grid, fresh_seeds(rng, fresh_trials), CRAWL_LIMIT if gait.single_step else np.inf)
+            chosen = rescored_optima(sim, grid, fresh_seeds(rng, fresh_trials))
         for row in optima(grid, chosen).itertuples():
             learned.setdefault(naming(name, row.algorithm), {})[str(row.seed)] = [getattr(row, f) for f in FIELDS]
             designs[naming(name, row.algorithm)] = dataclasses.asdict(gait)

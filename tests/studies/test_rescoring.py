@@ -80,6 +80,7 @@ class _LiftSim:
     """A stand-in simulator: two feet are up half the time when the lift is 0.2 m or more; counts its calls."""
 
     calls = 0
+    config = ql.SimulatorConfig()  # the searches before the crawl was kept inside them: the best held crawl
 
     def run(self, policies, seeds):
         self.calls += 1
@@ -132,3 +133,13 @@ def test_a_stores_runs_are_rescored_at_their_optimum_by_chapter_5s_rule(tmp_path
         chosen = nothing_crawls(sim, grid, seeds)
         best = rescoring.best_held_rescored(sim, grid, chosen["trial_seeds"])
     assert scores == chosen["reevaluated"]["HC1/deterministic/0"] != best["reevaluated"]["HC1/deterministic/0"]
+
+
+def test_where_the_trials_keep_the_crawl_a_runs_optimum_is_its_best_held_policy():
+    from quadlearn.simulation.gait import TROT
+    from quadlearn.simulation.trial import SimulatorConfig
+    from quadlearn.studies.rescoring import CRAWL_LIMIT, optimum_crawl_limit
+
+    assert optimum_crawl_limit(SimulatorConfig()) == CRAWL_LIMIT  # the searches run before: the best held crawl
+    assert optimum_crawl_limit(SimulatorConfig(crawl_limit=0.05)) == np.inf  # the search's own score is the crawl's
+    assert optimum_crawl_limit(SimulatorConfig(gait=TROT)) == np.inf  # a trot is no crawl
