@@ -10,7 +10,7 @@ iteration to its journal in the store (quadlearn.experiments.store), so a stoppe
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
 from pathlib import Path
 
@@ -81,8 +81,9 @@ def run_cell(store: str | Path, config: Config, cell: Cell, threads: int | None 
 
 
 def run_grid(config: Config, store: str | Path, executor: Executor | None = None, *, threads: int | None = None,
-             progress: bool = True) -> dict[Cell, SearchTrace]:
+             progress: bool = True, record: Mapping[str, str] | None = None) -> dict[Cell, SearchTrace]:
     """Run every cell of the config's grid into `store`, resuming what it holds; return the traces by cell.
+    `record` adds to the store's runs file what else it should say of this run (`store.log_run`).
 
     With no executor, all cells run at once in threads on one local Simulator, their trials gathered into
     common rollout batches; with an executor, each cell is a task and each worker simulates on its own Simulator.
@@ -99,7 +100,7 @@ def run_grid(config: Config, store: str | Path, executor: Executor | None = None
             damaged.append(error)
     todo = [cell for cell in done if done[cell] < iterations]
     if todo:
-        stores.log_run(store)  # who wrote what: one line per run that has work to do, resumed runs included
+        stores.log_run(store, record)  # who wrote what: one line per run that has work to do, resumed runs included
     bar = tqdm(total=len(done) * iterations, initial=sum(min(n, iterations) for n in done.values()), desc="grid",
                unit="iter", disable=not progress)
     try:

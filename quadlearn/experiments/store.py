@@ -17,6 +17,7 @@ import hashlib
 import json
 import os
 import re
+from collections.abc import Mapping
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -94,11 +95,19 @@ def store_config(store: str | Path) -> Config:
     return from_dict(json.loads((Path(store) / CONFIG_FILE).read_text()))
 
 
-def log_run(store: Path) -> None:
-    """Append who is writing to the store now (time, commit, command, numpy's SIMD path) to its runs file."""
+def log_run(store: Path, record: Mapping[str, str] | None = None) -> None:
+    """Append who is writing to the store now (time, commit, command, numpy's SIMD path, and what else `record`
+    says of the run, e.g. the digest of the rules that judge it) to its runs file."""
     with open(store / RUNS_FILE, "a") as runs:
         runs.write(json.dumps({"started": datetime.now(UTC).isoformat(timespec="seconds"), "commit": code_version(),
-                               "command": command_line(), "simd": simd_path()}) + "\n")
+                               "command": command_line(), "simd": simd_path(), **(record or {})}) + "\n")
+
+
+def first_run(store: str | Path) -> dict:
+    """Return the first entry of a store's runs file, who began it with what (empty where none has run)."""
+    path = Path(store) / RUNS_FILE
+    lines = [line for line in path.read_text().splitlines() if line.strip()] if path.exists() else []
+    return json.loads(lines[0]) if lines else {}
 
 
 def simd_paths(store: str | Path) -> set[str]:

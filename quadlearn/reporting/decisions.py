@@ -26,6 +26,7 @@ reach but not what we found, or under the interval's half-width (more seeds need
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 from statistics import NormalDist
 
@@ -186,6 +187,12 @@ class Rule:
 
 
 
+def rules_digest(rules) -> str:
+    """Return a digest of decision rules (each Rule's every field): a store's runs file records it when a run
+    begins, so that rules changed after the runs they judge began show (`registry.Bound.rules_state`)."""
+    return hashlib.sha256("\n".join(map(repr, rules)).encode()).hexdigest()[:16]
+
+
 def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
     """Return every claim of `rules` decided by its rule (fixed before the run), with the effect, its 95% interval,
     Hedges' g and the thesis's magnitude; a rule whose groups were not measured says so."""
@@ -211,13 +218,14 @@ def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
             "difference (A - B)": result.difference, "95% interval, low": result.low, "95% interval, high": result.high,
             "relative to B": ours, "Hedges g": result.hedges_g, "margin": margin,
             "detectable at 80% power": result.detectable, "n (A, B)": f"{result.n_a}, {result.n_b}",
-            "thesis": rule.thesis} | _beside_the_thesis(rule, ours, result, b.mean()))
+            "thesis": rule.thesis, "design": ""} | _beside_the_thesis(rule, ours, result, b.mean()))
     return pd.DataFrame(rows)
 
 
 def _beside_the_thesis(rule: Rule, ours: float, result: Comparison, b_mean: float) -> dict:
     """Return the thesis's effect as a share of B, whether ours agrees with it within MAGNITUDE_FACTOR, and what the
-    design says of an effect of its size in our units (`design_for_the_thesis`)."""
+    design says of an effect of its size in our units (`design_for_the_thesis`; empty where the thesis gives no
+    magnitudes)."""
     if rule.thesis_b is None:
         return {}
     theirs = (rule.thesis_a - rule.thesis_b) / rule.thesis_b

@@ -584,4 +584,4 @@ CHAPTER5 = register(Study(
                  uses=("trials",)),
      Measurement("memo_wall_time", _memo_wall_time, {"seeds": 10, "iterations": 50}, {"seeds": 2, "iterations": 2},
                  timing=True)),
-    notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain")))
+    rules=CHAPTER5_RULES, notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain")))

@@ -287,4 +287,4 @@ LEARNERS_STUDY = register(Study(
                  {"fresh_trials": 2, "curve_every": 1, "curve_trials": 2}, reads=("chapter5",)),
      Measurement("rates", _rates, {"seeds": 3, "iterations": 10}, {"seeds": 1, "iterations": 2}, timing=True),
      Measurement("proposal_cost", _proposal_cost, {"iterations": 200, "seed": 0}, {"iterations": 5}, timing=True)),
-    notebooks=("07_beyond_learners", "08_rough_terrain")))
+    rules=MODERN_RULES, notebooks=("07_beyond_learners", "08_rough_terrain")))

@@ -33,6 +33,7 @@ from quadlearn.experiments import store as stores
 from quadlearn.experiments.config import PROFILES, Config, base_config, check_profile, key_settings, override, settings
 from quadlearn.experiments.grid import cells, run_grid
 from quadlearn.provenance import ROOT
+from quadlearn.reporting.decisions import Rule, rules_digest
 
 DATA = ROOT / "figures" / "data"  # the committed studies' folders
 
@@ -85,6 +86,7 @@ class Study:
     grids: Callable[[Config], Mapping[str, tuple[Config, ...]]]  # store ("" is the folder itself) -> its configs
     measurements: tuple[Measurement, ...] = ()
     notebooks: tuple[str, ...] = ()  # the notebooks that read it (`report` checks it is finished first)
+    rules: tuple[Rule, ...] = ()  # the decision rules of its claims (their groups may name other studies' runs)
 
     def bind(self, data: str | Path = DATA, profile: str = "full", overrides: Mapping | None = None) -> Bound:
         """Return the study under a data folder, a profile and overrides (dotted settings): what runs and reads it."""
@@ -147,9 +149,10 @@ class Bound:
         """Run (or resume) every grid of the study into its stores, then make its missing or stale measurements
         (the timings last, when nothing else of the study runs beside them)."""
         paths = self.store_paths()
+        record = {"rules": rules_digest(rules_judging(self.study.name))}
         for name, parts in self.configs().items():
             for part in parts:
-                run_grid(part, paths[name], progress=progress)
+                run_grid(part, paths[name], progress=progress, record=record)
         if measure:
             for timing in (False, True):
                 self.measure(progress=progress, timing=timing)
@@ -212,6 +215,18 @@ class Bound:
                     "trials": sum(s[1] for s in summaries), "minutes": max((s[2] for s in summaries), default=0) / 60}
         result["measurements"] = {m.name: self._state(m) for m in self.study.measurements}
         return result
+
+    def rules_state(self) -> dict[str, str]:
+        """Return per existing store whether the rules that judge its runs (`rules_judging`) were fixed before they
+        began: "fixed before its runs" where its first run recorded their digest as it is now, "changed after its
+        runs began" where it recorded another, "not recorded" for a store begun before runs recorded it."""
+        digest = rules_digest(rules_judging(self.study.name))
+        states = {}
+        for name, path in self.stores().items():
+            recorded = stores.first_run(path).get("rules")
+            states[name] = ("not recorded" if recorded is None else "fixed before its runs" if recorded == digest
+                            else "changed after its runs began")
+        return states
 
     def finished(self) -> bool:
         """Return whether every cell has run to its iteration count and every measurement is up to date."""
@@ -304,20 +319,28 @@ def unowned_stores(data: str | Path = DATA) -> list[Path]:
                                                                     for folder in folders))
 
 
+def rules_judging(name: str) -> tuple[Rule, ...]:
+    """Return every registered study's rules that compare runs of study `name` (a group of theirs names it)."""
+    return tuple(rule for study in _REGISTRY.values() for rule in study.rules
+                 if name in (rule.a.study, rule.b.study))
+
+
 def status_table(data: str | Path = DATA):
-    """Return one row per study and store: cells finished, partial and missing, trials, wall time, measurements
-    (and a row for each store that belongs to no study)."""
+    """Return one row per study and store: cells finished, partial and missing, trials, wall time, whether the
+    rules that judge it were fixed before its runs, measurements (and a row for each store that belongs to no study)."""
     import pandas as pd
 
     rows = []
     for name in in_reading_order():
-        state = _REGISTRY[name].bind(data).status()
+        bound = _REGISTRY[name].bind(data)
+        state, rules = bound.status(), bound.rules_state()
         made = ", ".join(f"{m} ({s})" for m, s in state["measurements"].items())
-        for row in state["stores"].values():
+        for store, row in state["stores"].items():
             rows.append({"study": name, "store": Path(row["path"]).relative_to(Path(data)).as_posix(),
                          "finished": len(row["finished"]), "partial": len(row["partial"]),
                          "missing": len(row["missing"]), "trials": row["trials"],
-                         "wall time [min]": round(row["minutes"], 1), "measurements": made})
+                         "wall time [min]": round(row["minutes"], 1), "rules": rules.get(store, ""),
+                         "measurements": made})
             made = ""
         if not state["stores"]:
             rows.append({"study": name, "store": "(no grid)", "measurements": made})

@@ -270,4 +270,4 @@ ROBOT_BUDGET = register(Study(
     (Measurement("fine_tuning", _fine_tuning, reads=("chapter5",)),
      Measurement("budgets", _budgets, {"budgets": list(BUDGETS), "trials": 8, "seed": 0},
                  {"budgets": [10, 20], "trials": 2}, uses=("fine_tuning",))),
-    notebooks=("07_beyond_learners",)))
+    rules=BUDGET_RULES, notebooks=("07_beyond_learners",)))

@@ -569,4 +569,4 @@ TERRAIN_STUDY = register(Study(
                  uses=("optima", "transfer")),
      Measurement("coarse_field", _coarse_field, {"fields": 16, "trials": 8, "seed": 0}, {"fields": 2, "trials": 2},
                  reads=("chapter5", "learners"), uses=("optima",))),
-    notebooks=("08_rough_terrain",)))
+    rules=TERRAIN_RULES + COARSE_FIELD_RULES, notebooks=("08_rough_terrain",)))

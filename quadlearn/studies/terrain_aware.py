@@ -327,4 +327,4 @@ TERRAIN_AWARE_STUDY = register(Study(
                  uses=("optima",)),
      Measurement("climb", _climb, {"seconds": 20.0, "frame_rate": 25.0, "trials": 3, "seed": 0}, {"seconds": 2.0},
                  uses=("optima", "obstacles"))),
-    notebooks=("08_rough_terrain",)))
+    rules=TERRAIN_AWARE_RULES + FALL_REGIME_RULES, notebooks=("08_rough_terrain",)))

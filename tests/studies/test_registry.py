@@ -136,3 +136,33 @@ def test_a_measurement_whose_parameters_are_not_its_computes_is_refused_when_dec
         registry.Measurement("kind", compute, {"trials": 8, "seed": 0}, {"trials": 2.5})
     with pytest.raises(ValueError, match="profile must be one of"):
         registry.Measurement("fine", compute, {"trials": 8, "seed": 0}).settings("medium")
+
+
+def test_a_store_records_the_rules_that_judge_it_when_its_runs_begin_and_a_rule_changed_after_shows(tmp_path,
+                                                                                                     monkeypatch):
+    import dataclasses
+
+    study = STUDIES["chapter5"]
+    small = {"grid.learners": ["HC1"], "grid.models": ["deterministic"], "simulator.duration": 0.5}
+    open_store(tmp_path / "learners", default_config())  # a store begun before runs recorded their rules
+    assert STUDIES["learners"].bind(tmp_path).rules_state() == {"": "not recorded"}
+    study.bind(tmp_path, "quick", small).run(progress=False, measure=False)
+    assert study.bind(tmp_path, "quick", small).rules_state() == {"": "fixed before its runs"}
+    looser = dataclasses.replace(study.rules[0], margin_share=0.5)  # a margin moved after the runs began
+    changed = dataclasses.replace(study, rules=(looser, *study.rules[1:]))
+    monkeypatch.setitem(registry._REGISTRY, "chapter5", changed)
+    assert changed.bind(tmp_path, "quick", small).rules_state() == {"": "changed after its runs began"}
+    # A rule of another study that compares chapter 5's runs judges them too.
+    sweeps = dataclasses.replace(STUDIES["sweeps"], rules=(study.rules[0],))
+    monkeypatch.setitem(registry._REGISTRY, "chapter5", study)
+    monkeypatch.setitem(registry._REGISTRY, "sweeps", sweeps)
+    assert study.bind(tmp_path, "quick", small).rules_state() == {"": "changed after its runs began"}
+
+
+def test_every_store_that_recorded_its_rules_is_judged_by_the_rules_it_recorded():
+    from quadlearn.provenance import ROOT
+
+    for data in (registry.DATA, ROOT / "runs" / "walked"):
+        for name, study in STUDIES.items():
+            states = study.bind(data).rules_state()
+            assert "changed after its runs began" not in states.values(), (data, name, states)
