@@ -17,6 +17,9 @@ EXECUTED_TO_FIGURES = ".."  # from figures/notebooks/, where the executed copies
 CLAIM_COLUMNS = ("claim", "verdict", "difference (A - B)", "95% interval, low", "95% interval, high",
                  "detectable at 80% power", "design", "thesis")
 KEY_COLUMNS = {
+    "space_tracking": ("cycle rate [Hz]", "policies", "speed, mean [mm/s]", "saturated controls, median",
+                       "tracking RMS, median [mm]", "tracking RMS, 95th percentile [mm]",
+                       "crawls in every trial (share of policies)", "a foot drags (share of policies)"),
     "table5-1_best_scores": ("algorithm", "model", "held score, mean [mm/s]", "re-scored, mean [mm/s]",
                              "95% interval, low", "95% interval, high", "re-scored [leg lengths/s]", "thesis [mm/s]"),
     "table5-3_transfer_to_proxy": ("policy (simulated hardware proxy)", "mm/s", "sd [mm/s]", "leg lengths/s",

@@ -160,6 +160,13 @@ class Outcome:
     # foot stepped)
     recording: Recording | None = None
 
+    @property
+    def crawled(self) -> np.ndarray:
+        """Return per trial whether it kept the crawl (thesis section 4.1.1, counted per foot): every foot stepped in
+        every whole swing after the walk's first cycle (`missed_steps` 0) and two or more feet were up less than
+        CRAWL_SHARE of the time."""
+        return (self.missed_steps == 0) & (self.airborne_fraction < CRAWL_SHARE)
+
     @classmethod
     def concatenate(cls, parts: list[Outcome]) -> Outcome:
         """Return the Outcome of all trials of `parts`, in order (recordings too, if every part has one)."""

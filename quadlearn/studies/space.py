@@ -150,18 +150,22 @@ def bounds_table(data: dict) -> pd.DataFrame:
 
 
 def tracking_study(sim: Simulator, policies: np.ndarray, trials: int, seed: int = 0) -> dict:
-    """Return `trials` fresh trials of each policy (P, 6): speed, the saturated share of its controls and the toes'
-    tracking error, with what its feed-forward asks beyond the control range."""
+    """Return `trials` fresh trials of each policy (P, 6), means over them: speed, the saturated share of its controls,
+    the toes' tracking error, what its feed-forward asks beyond the control range, and the share of trials that kept
+    the crawl (`Outcome.crawled`), with the missed steps and two or more feet up that decide it."""
     out = sim.run(np.repeat(policies, trials, axis=0), fresh_seeds(np.random.default_rng(seed), len(policies) * trials))
-    per = {name: getattr(out, name).reshape(len(policies), trials).mean(axis=1).tolist()
-           for name in ("speed_mm_s", "saturated", "tracking_rms_mm", "tracking_max_mm", "control_excess")}
+    per = {name: np.asarray(getattr(out, name), dtype=float).reshape(len(policies), trials).mean(axis=1).tolist()
+           for name in ("speed_mm_s", "saturated", "tracking_rms_mm", "tracking_max_mm", "control_excess", "crawled",
+                        "missed_steps", "airborne_fraction")}
     return {"policies": policies.tolist(), "trials": trials, **per}
 
 
 def tracking_table(data: dict, bins: int = 5) -> pd.DataFrame:
-    """Return, per cycle-rate band of the policies walked, their count, mean speed, and the median and 95th
-    percentile of the saturated share of controls and of the toes' RMS tracking error."""
-    frame = pd.DataFrame({k: data[k] for k in ("speed_mm_s", "saturated", "tracking_rms_mm", "control_excess")})
+    """Return, per cycle-rate band of the policies walked, their count, mean speed, the median and 95th percentile of
+    the saturated share of controls and of the toes' RMS tracking error, and where the crawl holds: the share of
+    policies whose every trial kept it (`Outcome.crawled`) and of those with a dragged foot's missed step."""
+    frame = pd.DataFrame({k: data[k] for k in ("speed_mm_s", "saturated", "tracking_rms_mm", "control_excess",
+                                               "crawled", "missed_steps")})
     frame["rate"] = np.array(data["policies"])[:, FIELDS.index("speed")]
     frame["band"] = pd.cut(frame.rate, bins)
     rows = []
@@ -172,7 +176,9 @@ def tracking_table(data: dict, bins: int = 5) -> pd.DataFrame:
                      "saturated controls, median": part.saturated.median(),
                      "saturated controls, 95th percentile": part.saturated.quantile(0.95),
                      "tracking RMS, median [mm]": part.tracking_rms_mm.median(),
-                     "tracking RMS, 95th percentile [mm]": part.tracking_rms_mm.quantile(0.95)})
+                     "tracking RMS, 95th percentile [mm]": part.tracking_rms_mm.quantile(0.95),
+                     "crawls in every trial (share of policies)": (part.crawled == 1).mean(),
+                     "a foot drags (share of policies)": (part.missed_steps > 0).mean()})
     return pd.DataFrame(rows)
 
 
