@@ -14,13 +14,13 @@ ROOT = Path(__file__).resolve().parent.parent  # the repository: notebooks/, fig
 
 @cache
 def code_version() -> str:
-    """Return the git commit of this checkout, suffixed "-dirty" if code differs from it (results under figures/,
-    which runs write as they go, do not count), or "unknown". Read once per process, at its first call: a long
+    """Return the git commit of this checkout, suffixed "-dirty" if code differs from it (results under figures/ and
+    runs/, which runs write as they go, do not count), or "unknown". Read once per process, at its first call: a long
     run keeps the code it loaded, whatever is committed while it runs."""
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                                 check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!figures"],
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!figures", ":!runs"],
                                cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
