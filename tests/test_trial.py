@@ -330,3 +330,18 @@ def test_the_walked_controller_lifts_every_foot_of_the_start_most_of_its_lift_wh
     assert (rise["walked"] > 0.7).all() and (missed["walked"] < 0.05).all()
 
 
+
+
+def test_the_achieved_toe_paths_follow_the_plan_closer_in_the_walked_controller_than_in_todays():
+    from quadlearn.experiments.config import default_config, override
+
+    start = np.array(default_config().search.start)
+    miss = {}
+    for name, changes in {"today": {}, "walked": WALKED}.items():
+        config = override(default_config(), changes | {"simulator.duration": 4.0})
+        with ql.Simulator(config.simulator) as sim:
+            went = sim.achieved_toe_paths([start], [0], phases=24)
+        assert went.shape == (1, 24, 4, 3) and np.isfinite(went).all()
+        planned = gait.foot_targets(start[None], ((np.arange(24) + 0.5) / 24)[None], config.simulator.gait)
+        miss[name] = np.linalg.norm(went - planned, axis=-1).mean()
+    assert miss["walked"] < 0.8 * miss["today"] and miss["walked"] < 0.06  # [m]

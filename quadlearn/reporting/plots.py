@@ -34,9 +34,12 @@ def step_order(ax, cycles: float = 2.0, design: gait.GaitDesign = gait.DESIGN) -
     ax.set_title("swing phases (numbers: step order)")
 
 
-def foot_paths(ax_top, ax_side, params: GaitParams) -> None:
-    """Draw the four toe paths over one cycle in the torso frame: top view and side view (our Fig. 4-2, right)."""
-    targets = gait.foot_targets(params.to_array()[None], _CYCLE)[0]
+def foot_paths(ax_top, ax_side, params: GaitParams, achieved: np.ndarray | None = None,
+               design: gait.GaitDesign = gait.DESIGN) -> None:
+    """Draw the four toe paths over one cycle in the torso frame that `design` plans, top view and side view (our
+    Fig. 4-2, right), and dashed beside them where the toes went (`achieved`, (phases, 4, 3), from
+    `Simulator.achieved_toe_paths`) if given."""
+    targets = gait.foot_targets(params.to_array()[None], _CYCLE, design)[0]
     ax_top.add_patch(Ellipse((0, 0), 0.6, 0.54, color="0.85"))
     for j, leg in enumerate(LEGS):
         colour = _COLOURS[leg]
@@ -45,10 +48,15 @@ def foot_paths(ax_top, ax_side, params: GaitParams) -> None:
         order = gait.DESIGN.step_of(leg) + 1
         ax_top.annotate(str(order), targets[:, j, :2].mean(axis=0), ha="center", va="center", fontsize=12)
         ax_side.plot(targets[:, j, 0], targets[:, j, 2] + params.shoulder_height - TOE_RADIUS, color=colour)
+        if achieved is not None:
+            went = np.vstack([achieved[:, j], achieved[:1, j]])  # the cycle closed
+            ax_top.plot(went[:, 0], went[:, 1], "--", color=colour, linewidth=1)
+            ax_side.plot(went[:, 0], went[:, 2] + params.shoulder_height - TOE_RADIUS, "--", color=colour, linewidth=1)
     ax_top.set_aspect("equal")
     ax_top.set(xlabel="x forward [m]", ylabel="y left [m]", title="toe paths, top view (torso frame)")
     ax_top.legend(fontsize=7, loc="center")
-    ax_side.set(xlabel="x forward [m]", ylabel="toe height above ground [m]", title="toe paths, side view")
+    ax_side.set(xlabel="x forward [m]", ylabel="toe height above ground [m]",
+                title="toe paths, side view" + (" (dashed: where they went)" if achieved is not None else ""))
 
 
 def leg_parameters(ax_side, ax_front, params: GaitParams) -> None:

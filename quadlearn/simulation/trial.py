@@ -538,6 +538,24 @@ class Simulator:
         rms = np.sqrt(np.where(within, error**2, 0.0).sum(axis=(1, 2)) / counted)
         return 1000.0 * rms, 1000.0 * np.where(within, error, 0.0).max(axis=(1, 2))
 
+    def achieved_toe_paths(self, policies, seeds, phases: int = 48) -> np.ndarray:
+        """Return where the toes went over a cycle (P, phases, 4, 3), in the torso frame as `foot_targets` plans
+        them: one recorded trial per (policy, seed) pair, its toes' mean position in each of `phases` equal parts of
+        the cycle over the cycles after the walk's first (up to a fall); NaN in a part none reached."""
+        params = as_array(policies)
+        out = self.run(params, seeds, record=True)
+        rec = out.recording
+        toes = _in_torso_frame(rec.torso_quaternion, rec.toe_position - rec.torso_position[:, :, None, :])
+        cycles = gait_cycles(params, rec.time)  # (P, T)
+        kept = (cycles >= 1) & ~(out.fell[:, None] & (rec.time[None, :] >= np.nan_to_num(out.fall_time)[:, None]))
+        part = np.minimum((cycles % 1.0 * phases).astype(int), phases - 1)
+        paths = np.full((len(params), phases, 4, 3), np.nan)
+        for k in range(phases):
+            chosen = (kept & (part == k))[..., None, None]
+            count = chosen.sum(axis=1)
+            paths[:, k] = np.where(count > 0, np.where(chosen, toes, 0.0).sum(axis=1) / np.maximum(count, 1), np.nan)
+        return paths
+
     def _recording(self, state: np.ndarray, sensors: np.ndarray) -> Recording:
         qpos = state[:, self.first_scored_step:, self._slices["qpos"]]
         sensors = sensors[:, self.first_scored_step:]

@@ -111,6 +111,16 @@ def _tracking(study: Bound, every: int, trials: int, seed: int) -> dict:
         return space.tracking_study(sim, walk, trials, seed)
 
 
+def _toe_paths(study: Bound, phases: int, seed: int) -> dict:
+    """Where the toes go over a cycle against their plan (Figs. 4-2 and 5-5), at the start and chapter 5's optimum:
+    one trial each (`Simulator.achieved_toe_paths`)."""
+    walked = walked_policies(study.config, chapter5_optimum(study))
+    with Simulator(study.config.simulator) as sim:
+        paths = sim.achieved_toe_paths(np.array(list(walked.values())), np.full(len(walked), seed), phases)
+    return {"policies": {name: policy.tolist() for name, policy in walked.items()},
+            "achieved": {name: path.tolist() for name, path in zip(walked, paths)}, "phases": phases}
+
+
 def common_noise_trials(sim: Simulator, start, trials: int, seed: int) -> dict:
     """Return chapter 3's check on the quadruped: the deterministic score (m = 1), fresh trials, and the start
     and a neighbour one fore-step epsilon further walked on shared noise seeds (a, b) and on other seeds (a_other)."""
@@ -146,5 +156,6 @@ CONTROLLER_STUDY = register(Study(
      Measurement("common_noise", _common_noise, {"trials": 64, "seed": 0}, {"trials": 8}),
      Measurement("fixed_choices", _fixed_choices, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("chapter5",)),
      Measurement("tracking", _tracking, {"every": 10, "trials": 2, "seed": 0}, {"every": 25, "trials": 1},
-                 uses=("reachable_extent",))),
+                 uses=("reachable_extent",)),
+     Measurement("toe_paths", _toe_paths, {"phases": 48, "seed": 0}, reads=("chapter5",))),
     notebooks=("03_policy_search_by_dp", "04_controller")))
