@@ -237,6 +237,8 @@ def test_with_a_crawl_limit_a_trial_ends_where_it_has_had_two_feet_up_that_long_
     assert (cut.speed_mm_s < full.speed_mm_s).all() and not cut.fell.any()
     with pytest.raises(ValueError, match="crawl_limit.*1.5"):
         ql.SimulatorConfig(crawl_limit=1.5)
+    with pytest.raises(ValueError, match=r"crawl_limit 0.05 keeps a single-step crawl.*front_left\+back_right"):
+        ql.SimulatorConfig(crawl_limit=0.05, gait=gait.TROT)
 
 
 def test_with_a_crawl_limit_a_trial_ends_at_the_end_of_the_first_swing_of_a_dragged_foot(short_sim):

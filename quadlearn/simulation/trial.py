@@ -106,6 +106,9 @@ class SimulatorConfig:
                 or not isinstance(self.terrain, Terrain):
             raise TypeError(f"robot, gait and terrain must be a RobotConfig, a GaitDesign and a Terrain, got "
                             f"{self.robot!r}, {self.gait!r}, {self.terrain!r}")
+        if self.crawl_limit is not None and not self.gait.single_step:
+            raise ValueError(f"crawl_limit {self.crawl_limit} keeps a single-step crawl, but the swing order "
+                             f"{list(self.gait.swing_order)} swings legs together: set crawl_limit None for it")
 
 
 @dataclass(frozen=True)

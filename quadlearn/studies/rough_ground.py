@@ -48,8 +48,10 @@ BUMP_HEIGHTS = (0.05, 0.10, 0.15, 0.20, 0.25)  # [m]: 0.07 to 0.36 leg lengths
 TRAINING_BUMPS = Terrain("bumps", height=0.15, variants=16, seed=0)  # 0.21 leg lengths, issue 12's target height
 HELD_OUT_SEED = 1000  # evaluation fields start at this seed: none of them is a training field
 _BUMPS = {"simulator.terrain": TRAINING_BUMPS}
-# the trot by its own settings, so that a config's other gait settings (its neutral point, its sway lead) stay
-TROT_SETTINGS = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway}
+# the trot by its own settings (and no crawl limit: a trot is no crawl), so that a config's other gait settings (its
+# neutral point, its sway lead) stay
+TROT_SETTINGS = {"simulator.gait.swing_order": list(TROT.swing_order), "simulator.gait.sway": TROT.sway,
+                 "simulator.crawl_limit": None}
 OBSTACLE_DISTANCE = 1.0  # [m] from the start to the near face
 TRAINING_STEP = Terrain("step", height=0.12, distance=OBSTACLE_DISTANCE)  # 0.17 leg lengths
 ON_THE_STEP = {"simulator.terrain": TRAINING_STEP}
