@@ -191,3 +191,12 @@ def test_a_sway_lag_advances_the_commanded_sway_by_lag_times_rate_and_leaves_the
                                   gait.foot_targets(p, cycles, plain))
     with pytest.raises(ValueError, match=r"sway_lag.*-0.1"):
         gait.GaitDesign(sway_lag=-0.1)
+
+
+def test_the_remembered_neutral_point_of_a_stance_is_the_one_computed_afresh_whatever_its_batch():
+    rng = np.random.default_rng(4)
+    policies = gait.GaitParams.initial().to_array() + rng.normal(0, 0.02, (9, 6))
+    fresh = gait._neutral_reach(policies)
+    gait._NEUTRAL.clear()
+    assert np.array_equal(gait.neutral_reach(policies[::2]), fresh[::2])
+    assert np.array_equal(gait.neutral_reach(policies[::-1]), fresh[::-1])  # half of them remembered now

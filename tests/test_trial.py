@@ -347,3 +347,17 @@ def test_the_achieved_toe_paths_follow_the_plan_closer_in_the_walked_controller_
         planned = gait.foot_targets(start[None], ((np.arange(24) + 0.5) / 24)[None], config.simulator.gait)
         miss[name] = np.linalg.norm(went - planned, axis=-1).mean()
     assert miss["walked"] < 0.8 * miss["today"] and miss["walked"] < 0.06  # [m]
+
+
+def test_a_blind_gaits_remembered_demands_are_those_computed_afresh_whatever_their_batch(short_sim):
+    rng = np.random.default_rng(5)
+    policies = GaitParams.initial().to_array() + rng.normal(0, 0.03, (7, 6))
+    with ql.Simulator(short_sim.config) as fresh:
+        whole = fresh._path(policies, None)[2]
+        for batch in (policies[3:], policies[::-1], policies[:1]):
+            again = fresh.demands(batch)
+            expected = fresh._path(batch, None)[2]
+            assert np.array_equal(again.reach_excess, expected.reach_excess)
+            assert np.array_equal(again.control_excess, expected.control_excess)
+        assert np.array_equal(fresh.demands(policies).control_excess, whole.control_excess)
+        assert len(fresh._demanded) == 7 and len(fresh.demands(policies[:0]).reach_excess) == 0

@@ -25,7 +25,6 @@ This module knows nothing of MuJoCo.
 from __future__ import annotations
 
 from dataclasses import astuple, dataclass, fields
-from functools import lru_cache
 from typing import ClassVar
 
 import numpy as np
@@ -402,18 +401,24 @@ def leaning_sway(params: np.ndarray) -> np.ndarray:
 
 def neutral_reach(params: np.ndarray, grid: int = 61, halvings: int = 10) -> np.ndarray:
     """Return, per policy (P, 6), the middle of the leg's reachable stride at the stance height and width
-    (`_neutral_reach`, remembered for the last few batches: a terrain-aware plan asks it for every part it replans)."""
+    (`_neutral_reach`), remembered per stance (height, width) pair: a search's policies lie on a lattice of few
+    stances, and a row's value does not depend on the rest of its batch."""
     params = np.atleast_2d(np.asarray(params, dtype=float))
-    stance = np.ascontiguousarray(params[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]])
-    return _neutral_reach_of(stance.tobytes(), len(params), grid, halvings).copy()
+    stances = np.ascontiguousarray(params[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]])
+    keys = [(row.tobytes(), grid, halvings) for row in stances]
+    missing = list(dict.fromkeys(key for key in keys if key not in _NEUTRAL))
+    if missing:
+        if len(_NEUTRAL) + len(missing) > NEUTRAL_CACHE:
+            _NEUTRAL.clear()
+        heights_widths = np.array([np.frombuffer(key[0]) for key in missing])
+        batch = np.zeros((len(missing), len(FIELDS)))
+        batch[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]] = heights_widths
+        _NEUTRAL.update(zip(missing, _neutral_reach(batch, grid, halvings)))
+    return np.array([_NEUTRAL[key] for key in keys], dtype=float)
 
 
-@lru_cache(maxsize=16)
-def _neutral_reach_of(stance: bytes, count: int, grid: int, halvings: int) -> np.ndarray:
-    heights_widths = np.frombuffer(stance).reshape(count, 2)
-    params = np.zeros((count, len(FIELDS)))
-    params[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]] = heights_widths
-    return _neutral_reach(params, grid, halvings)
+NEUTRAL_CACHE = 200_000  # stances `neutral_reach` remembers (then it starts afresh)
+_NEUTRAL: dict[tuple[bytes, int, int], float] = {}
 
 
 def _neutral_reach(params: np.ndarray, grid: int = 61, halvings: int = 10) -> np.ndarray:

@@ -57,6 +57,7 @@ TRACKING_EVERY = 4  # the toes' tracking error is measured every 4 physics steps
 # A terrain-aware plan runs its IK on this many phases of each cycle of the trial (a quarter of CYCLE_SAMPLES, so
 # lift-off and touch-down still fall on samples; the blind gait's one cycle takes CYCLE_SAMPLES).
 AWARE_SAMPLES = CYCLE_SAMPLES // 4
+DEMANDS_CACHE = 200_000  # policies whose demands a Simulator remembers (then it starts afresh)
 MAX_BATCH = 64  # trials per rollout call: bounds the memory of the trajectories (~100 MB, kept and reused)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
 SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
@@ -216,6 +217,7 @@ class Simulator:
         self._slices = robot.state_slices(self.model)
         self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
         self._pool = rollout.Rollout(nthread=self.nthread)
+        self._demanded: dict[bytes, tuple[float, float]] = {}  # a blind gait's demands by policy (`demands`)
         # The rollout writes into these every call (fresh arrays would be page-faulted in each time).
         nstate = mujoco.mj_stateSize(self.model, robot.STATE_SPEC)
         self._state = np.empty((MAX_BATCH, self.nstep, nstate))
@@ -258,9 +260,20 @@ class Simulator:
 
     def demands(self, params: np.ndarray) -> Demands:
         """Return how far policies (P, 6) ask beyond the legs' reach and the controls' range over one gait cycle
-        (a terrain-aware gait: over the whole trial, on the worst of the simulator's grounds)."""
+        (a terrain-aware gait: over the whole trial, on the worst of the simulator's grounds). A blind gait's are
+        remembered per policy (a search asks again for the policies it revisits; a row's demands do not depend on
+        the rest of its batch)."""
         if not self.config.gait.terrain_aware:
-            return self._path(params, None)[2]
+            params = np.atleast_2d(np.asarray(params, dtype=float))
+            keys = [row.tobytes() for row in params]
+            missing = list(dict.fromkeys(key for key in keys if key not in self._demanded))
+            if missing:
+                if len(self._demanded) + len(missing) > DEMANDS_CACHE:
+                    self._demanded.clear()
+                made = self._path(np.array([np.frombuffer(key) for key in missing]), None)[2]
+                self._demanded.update(zip(missing, zip(made.reach_excess, made.control_excess)))
+            rows = np.array([self._demanded[key] for key in keys], dtype=float).reshape(len(keys), 2)
+            return Demands(rows[:, 0], rows[:, 1], self.config.control_limit)
         if not len(params):
             return Demands(np.zeros(0), np.zeros(0), self.config.control_limit)
         each = [self._path(params, np.full(len(params), k))[2] for k in range(len(self._grounds))]
