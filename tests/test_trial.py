@@ -361,3 +361,12 @@ def test_a_blind_gaits_remembered_demands_are_those_computed_afresh_whatever_the
             assert np.array_equal(again.control_excess, expected.control_excess)
         assert np.array_equal(fresh.demands(policies).control_excess, whole.control_excess)
         assert len(fresh._demanded) == 7 and len(fresh.demands(policies[:0]).reach_excess) == 0
+
+
+def test_a_trial_is_a_crawl_only_if_every_foot_stepped_and_two_feet_were_up_under_the_crawls_share():
+    from quadlearn.simulation.trial import CRAWL_SHARE
+
+    fields = {name: np.zeros(4) for name in trial._PER_TRIAL}
+    fields["missed_steps"] = np.array([0.0, 0.02, 0.0, 0.0])  # the second dragged a foot once
+    fields["airborne_fraction"] = np.array([0.01, 0.01, CRAWL_SHARE, 0.049])  # the third had two up too long
+    np.testing.assert_array_equal(trial.Outcome(**fields).crawled, [True, False, False, True])

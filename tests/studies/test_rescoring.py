@@ -143,3 +143,10 @@ def test_where_the_trials_keep_the_crawl_a_runs_optimum_is_its_best_held_policy(
     assert optimum_crawl_limit(SimulatorConfig()) == CRAWL_LIMIT  # the searches run before: the best held crawl
     assert optimum_crawl_limit(SimulatorConfig(crawl_limit=0.05)) == np.inf  # the search's own score is the crawl's
     assert optimum_crawl_limit(SimulatorConfig(gait=TROT)) == np.inf  # a trot is no crawl
+    lifts = [0.30, 0.29, 0.15]  # its best held policies have two feet up half the time (_LiftSim)
+    rows = [{"algorithm": "HC1", "model": "deterministic", "seed": 0, "iteration": i, "score": 100.0 - i,
+             **dict(zip(FIELDS, [0.6, 1.0, lift, 0.1, 0.1, 0.3]))} for i, lift in enumerate(lifts)]
+    kept = _LiftSim()
+    kept.config = SimulatorConfig(crawl_limit=0.05)  # its trials kept the crawl themselves
+    chosen = rescored_optima(kept, pd.DataFrame(rows), fresh_seeds(np.random.default_rng(0), 3))
+    assert chosen["optimum_iteration"] == {"HC1/deterministic/0": 0} and not chosen["not a crawl"]
