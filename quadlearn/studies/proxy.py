@@ -11,6 +11,9 @@ of the config) were fixed before any result on the proxy was looked at:
 - actuator filter time constant 0.1 s -> 0.15 s (slower servos)
 - joint noise 3% -> 5% of each control range (sloppier joints)
 
+A trial on the proxy runs to its end, as a hardware trial does: the crawl limit (`simulator.crawl_limit`) is the
+simulated searches' scoring rule, not the robot's.
+
 The speed cut: the thesis kept a third of its optimiser's speed increase ((5000 - 2000) / (11000 - 2000));
 `proxy_speed` does the same to ours.
 """
@@ -24,7 +27,7 @@ from quadlearn.simulation.gait import GaitParams
 
 PROXY = {"simulator.robot.toe_friction": 1.0, "simulator.robot.torso_mass_factor": 1.15,
          "simulator.robot.stiffness_factor": 0.8, "simulator.robot.filter_time_constant": 0.15,
-         "simulator.noise": 0.05}
+         "simulator.noise": 0.05, "simulator.crawl_limit": None}
 SPEED_KEPT = (5000 - 2000) / (11000 - 2000)  # the thesis's share of the cycle-rate increase kept on hardware
 
 

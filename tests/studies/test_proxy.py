@@ -1,7 +1,7 @@
 import numpy as np
 
 import quadlearn as ql
-from quadlearn.experiments.config import default_config, settings
+from quadlearn.experiments.config import WALKED, default_config, override, settings
 from quadlearn.simulation import robot
 from quadlearn.simulation.kinematics import LEGS
 from quadlearn.studies import proxy
@@ -10,7 +10,8 @@ from quadlearn.studies import proxy
 def test_the_proxy_changes_exactly_the_documented_physics():
     config = proxy.hardware_proxy(default_config())
     changed_settings = {k for k, v in settings(config).items() if settings(default_config())[k] != v}
-    assert changed_settings == set(proxy.PROXY)
+    assert changed_settings == set(proxy.PROXY) - {"simulator.crawl_limit"}  # the default has none to clear
+    assert proxy.hardware_proxy(override(default_config(), WALKED)).simulator.crawl_limit is None  # runs to its end
     base, changed = robot.make_model(), robot.make_model(config.simulator.robot)
     toes = [base.geom(f"toe_{leg}").id for leg in LEGS]
     assert (changed.geom_friction[toes, 0] == 1.0).all() and (base.geom_friction[toes, 0] == 1.5).all()
