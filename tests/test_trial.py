@@ -370,3 +370,19 @@ def test_a_trial_is_a_crawl_only_if_every_foot_stepped_and_two_feet_were_up_unde
     fields["missed_steps"] = np.array([0.0, 0.02, 0.0, 0.0])  # the second dragged a foot once
     fields["airborne_fraction"] = np.array([0.01, 0.01, CRAWL_SHARE, 0.049])  # the third had two up too long
     np.testing.assert_array_equal(trial.Outcome(**fields).crawled, [True, False, False, True])
+
+
+def test_the_remembered_demands_and_neutral_points_hold_when_searches_in_other_threads_fill_and_clear_them(
+        short_sim, monkeypatch):
+    from concurrent.futures import ThreadPoolExecutor
+
+    monkeypatch.setattr(trial, "DEMANDS_CACHE", 5)  # cleared again and again while the others read
+    monkeypatch.setattr(gait, "NEUTRAL_CACHE", 5)
+    rng = np.random.default_rng(6)
+    batches = [GaitParams.initial().to_array() + rng.normal(0, 0.03, (4, 6)) for _ in range(24)]
+    with ql.Simulator(short_sim.config) as shared:
+        expected = [shared._path(batch, None)[2].reach_excess for batch in batches]
+        with ThreadPoolExecutor(8) as pool:
+            got = list(pool.map(lambda batch: shared.demands(batch).reach_excess, batches * 3))
+    for k, reach in enumerate(got):
+        assert np.array_equal(reach, expected[k % len(batches)])

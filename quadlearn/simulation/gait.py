@@ -406,15 +406,17 @@ def neutral_reach(params: np.ndarray, grid: int = 61, halvings: int = 10) -> np.
     params = np.atleast_2d(np.asarray(params, dtype=float))
     stances = np.ascontiguousarray(params[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]])
     keys = [(row.tobytes(), grid, halvings) for row in stances]
-    missing = list(dict.fromkeys(key for key in keys if key not in _NEUTRAL))
+    known = {key: _NEUTRAL.get(key) for key in keys}  # read once: a search in another thread may clear it
+    missing = [key for key, value in known.items() if value is None]
     if missing:
-        if len(_NEUTRAL) + len(missing) > NEUTRAL_CACHE:
-            _NEUTRAL.clear()
-        heights_widths = np.array([np.frombuffer(key[0]) for key in missing])
         batch = np.zeros((len(missing), len(FIELDS)))
-        batch[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]] = heights_widths
-        _NEUTRAL.update(zip(missing, _neutral_reach(batch, grid, halvings)))
-    return np.array([_NEUTRAL[key] for key in keys], dtype=float)
+        batch[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]] = [np.frombuffer(k[0]) for k in missing]
+        new = dict(zip(missing, _neutral_reach(batch, grid, halvings).tolist()))
+        known |= new
+        if len(_NEUTRAL) + len(new) > NEUTRAL_CACHE:
+            _NEUTRAL.clear()
+        _NEUTRAL.update(new)
+    return np.array([known[key] for key in keys], dtype=float)
 
 
 NEUTRAL_CACHE = 200_000  # stances `neutral_reach` remembers (then it starts afresh)

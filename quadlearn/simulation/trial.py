@@ -266,13 +266,16 @@ class Simulator:
         if not self.config.gait.terrain_aware:
             params = np.atleast_2d(np.asarray(params, dtype=float))
             keys = [row.tobytes() for row in params]
-            missing = list(dict.fromkeys(key for key in keys if key not in self._demanded))
+            known = {key: self._demanded.get(key) for key in keys}  # read once: another search may clear it
+            missing = [key for key, value in known.items() if value is None]
             if missing:
-                if len(self._demanded) + len(missing) > DEMANDS_CACHE:
-                    self._demanded.clear()
                 made = self._path(np.array([np.frombuffer(key) for key in missing]), None)[2]
-                self._demanded.update(zip(missing, zip(made.reach_excess, made.control_excess)))
-            rows = np.array([self._demanded[key] for key in keys], dtype=float).reshape(len(keys), 2)
+                new = dict(zip(missing, zip(made.reach_excess.tolist(), made.control_excess.tolist())))
+                known |= new
+                if len(self._demanded) + len(new) > DEMANDS_CACHE:
+                    self._demanded.clear()
+                self._demanded.update(new)
+            rows = np.array([known[key] for key in keys], dtype=float).reshape(len(keys), 2)
             return Demands(rows[:, 0], rows[:, 1], self.config.control_limit)
         if not len(params):
             return Demands(np.zeros(0), np.zeros(0), self.config.control_limit)
