@@ -31,6 +31,7 @@ import numpy as np
 
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS, inverse_kinematics
 from quadlearn.simulation.reach import REACH_TOLERANCE
+from quadlearn.simulation.remembered import remembered
 from quadlearn.validation import number, setting
 
 CYCLE_SAMPLES = 240  # samples per gait cycle (IK, plots); a multiple of 8 so every phase event lies on a sample
@@ -406,17 +407,13 @@ def neutral_reach(params: np.ndarray, grid: int = 61, halvings: int = 10) -> np.
     params = np.atleast_2d(np.asarray(params, dtype=float))
     stances = np.ascontiguousarray(params[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]])
     keys = [(row.tobytes(), grid, halvings) for row in stances]
-    known = {key: _NEUTRAL.get(key) for key in keys}  # read once: a search in another thread may clear it
-    missing = [key for key, value in known.items() if value is None]
-    if missing:
+
+    def compute(missing: list) -> list:
         batch = np.zeros((len(missing), len(FIELDS)))
         batch[:, [FIELDS.index("shoulder_height"), FIELDS.index("leg_width")]] = [np.frombuffer(k[0]) for k in missing]
-        new = dict(zip(missing, _neutral_reach(batch, grid, halvings).tolist()))
-        known |= new
-        if len(_NEUTRAL) + len(new) > NEUTRAL_CACHE:
-            _NEUTRAL.clear()
-        _NEUTRAL.update(new)
-    return np.array([known[key] for key in keys], dtype=float)
+        return _neutral_reach(batch, grid, halvings).tolist()
+
+    return np.array(remembered(_NEUTRAL, keys, compute, NEUTRAL_CACHE), dtype=float)
 
 
 NEUTRAL_CACHE = 200_000  # stances `neutral_reach` remembers (then it starts afresh)

@@ -45,6 +45,7 @@ from quadlearn.simulation.kinematics import (
 )
 from quadlearn.simulation.load import GRAVITY, foot_loading, load_offsets
 from quadlearn.simulation.reach import Demands
+from quadlearn.simulation.remembered import remembered
 from quadlearn.simulation.robot import RobotConfig
 from quadlearn.simulation.terrain import Terrain
 from quadlearn.validation import number, setting
@@ -266,16 +267,12 @@ class Simulator:
         if not self.config.gait.terrain_aware:
             params = np.atleast_2d(np.asarray(params, dtype=float))
             keys = [row.tobytes() for row in params]
-            known = {key: self._demanded.get(key) for key in keys}  # read once: another search may clear it
-            missing = [key for key, value in known.items() if value is None]
-            if missing:
+
+            def compute(missing: list) -> list:
                 made = self._path(np.array([np.frombuffer(key) for key in missing]), None)[2]
-                new = dict(zip(missing, zip(made.reach_excess.tolist(), made.control_excess.tolist())))
-                known |= new
-                if len(self._demanded) + len(new) > DEMANDS_CACHE:
-                    self._demanded.clear()
-                self._demanded.update(new)
-            rows = np.array([known[key] for key in keys], dtype=float).reshape(len(keys), 2)
+                return list(zip(made.reach_excess.tolist(), made.control_excess.tolist()))
+
+            rows = np.array(remembered(self._demanded, keys, compute, DEMANDS_CACHE), dtype=float).reshape(len(keys), 2)
             return Demands(rows[:, 0], rows[:, 1], self.config.control_limit)
         if not len(params):
             return Demands(np.zeros(0), np.zeros(0), self.config.control_limit)
