@@ -35,7 +35,7 @@ def policies() -> dict[str, np.ndarray]:
     """Return the start and chapter 5's optimum (from the committed trials measurement)."""
     start = np.array(default_config().search.start, dtype=float)
     trials = STUDIES["chapter5"].bind().load("trials")
-    return {"start": start, f"chapter 5's optimum ({trials['optimum_run']})": np.array(trials["optimum"])}
+    return {"start": start, f"chapter 5's optimum ({trials.optimum_run})": np.array(trials.optimum)}
 
 
 def main() -> None:

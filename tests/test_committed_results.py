@@ -1,7 +1,6 @@
 """The committed results are what the committed stores, measurements and code give: nothing in figures/ is edited
 by hand, every store belongs to a study, and the saved fresh trials are what the simulator gives again."""
 
-import importlib
 import json
 
 import numpy as np
@@ -15,7 +14,7 @@ from quadlearn.experiments.store import load_grid, load_traces, open_store, stor
 from quadlearn.notebook_runner import FIGURES
 from quadlearn.provenance import ROOT, simd_path
 from quadlearn.reporting import readme
-from quadlearn.reporting.artifacts import csv_text
+from quadlearn.reporting.artifacts import csv_text, recompute
 from quadlearn.simulation.gait import BOUND_REASONS, FIELDS
 from quadlearn.simulation.trial import fresh_seeds
 from quadlearn.studies import STUDIES, chapter5, fall_regime, registry, sweeps
@@ -58,9 +57,7 @@ def test_every_chapter_5_table_recomputes_from_the_committed_data(chapter5_table
 
 @pytest.mark.parametrize("name", sorted(DERIVED))
 def test_every_derived_table_recomputes_from_its_saved_data(name):
-    module, function = DERIVED[name]["computed_by"].split(":")
-    data = json.loads((FIGURES / DERIVED[name]["source"]).read_text())
-    table = getattr(importlib.import_module(module), function)(data)
+    table = recompute(DERIVED[name], FIGURES)
     assert_same_table(csv_text(table), (FIGURES / name).read_text(), f"{name} against what its data gives")
 
 
@@ -91,31 +88,42 @@ def test_every_store_belongs_to_a_registered_study_and_every_published_study_is_
             assert study.finished(), f"{name}: {study.status()['measurements']} (run {study.command()})"
 
 
+def test_every_committed_measurement_reads_back_as_its_record():
+    read = 0
+    for declared in STUDIES.values():
+        study = declared.bind(DATA)
+        for measurement in declared.measurements:
+            if study.status()["measurements"][measurement.name] == "up to date":
+                assert isinstance(study.load(measurement.name), measurement.record), measurement.name
+                read += 1
+    assert read >= 30  # every published study's measurements
+
+
 def test_the_saved_fresh_trials_are_what_the_simulator_gives_again(trials):
     """A sample of the saved re-scoring trials, simulated again from their saved seeds: bit for bit on the SIMD path
 that made them, within the trial tolerance on another."""
     grid = load_grid(DATA / "grid")
     config = store_config(DATA / "grid")
-    runs = sorted(trials["optimum_iteration"])[::37][:3]
+    runs = sorted(trials.optimum_iteration)[::37][:3]
     rows = [grid[(grid.algorithm + "/" + grid.model + "/" + grid.seed.astype(str) == run)
-                 & (grid.iteration == trials["optimum_iteration"][run])].iloc[0] for run in runs]
+                 & (grid.iteration == trials.optimum_iteration[run])].iloc[0] for run in runs]
     policies = np.repeat(np.array([row[list(FIELDS)].to_numpy(float) for row in rows]), 2, axis=0)
-    seeds = np.array([seed for run in runs for seed in trials["trial_seeds"][run][:2]])
+    seeds = np.array([seed for run in runs for seed in trials.trial_seeds[run][:2]])
     with ql.Simulator(config.simulator) as sim:
         again = sim.run(policies, seeds).speed_mm_s.reshape(-1, 2)
     for run, scores in zip(runs, again):
-        assert replayed(scores.tolist(), trials["reevaluated"][run][:2]), run
+        assert replayed(scores.tolist(), trials.reevaluated[run][:2]), run
     curves = STUDIES["chapter5"].bind(DATA).load("curves")
-    first = next(iter(curves["curves"]))  # the first cell's first point: the first seeds its stream drew
-    seeds = fresh_seeds(np.random.default_rng(curves["seed"]), curves["trials"])
+    first = next(iter(curves.curves))  # the first cell's first point: the first seeds its stream drew
+    seeds = fresh_seeds(np.random.default_rng(curves.seed), curves.trials)
     start = load_traces(DATA / "grid")[tuple(first.split("/")[:2]) + (int(first.split("/")[2]),)].policies[0]
     with ql.Simulator(config.simulator) as sim:
-        assert replayed(sim.run(np.repeat([start], curves["trials"], axis=0), seeds).speed_mm_s.tolist(),
-                        curves["curves"][first]["scores"][0])
+        assert replayed(sim.run(np.repeat([start], curves.trials, axis=0), seeds).speed_mm_s.tolist(),
+                        curves.curves[first].scores[0])
 
 
 def test_no_chapter_5_optimum_sits_at_a_bound_that_is_not_physical(trials):
-    for run, limits in trials["limits"].items():
+    for run, limits in trials.limits.items():
         for field, sides in limits.items():
             for direction, stop in sides.items():
                 bound = {"down": "lower", "up": "upper"}[direction]
@@ -123,7 +131,7 @@ def test_no_chapter_5_optimum_sits_at_a_bound_that_is_not_physical(trials):
 
 
 def test_every_chapter_5_optimum_is_a_crawl_with_two_feet_up_less_than_5_percent_of_the_time(trials):
-    worst = {run: sum(up) / len(up) for run, up in trials["two_feet_up"].items()}
+    worst = {run: sum(up) / len(up) for run, up in trials.two_feet_up.items()}
     assert max(worst.values()) < 0.05, max(worst.items(), key=lambda item: item[1])
 
 

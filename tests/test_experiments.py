@@ -1,3 +1,4 @@
+import dataclasses
 import json
 import shutil
 import subprocess
@@ -185,3 +186,32 @@ def test_a_setting_added_after_the_stores_leaves_their_keys_alone_at_the_value_t
     assert "search.redraws" not in base and "simulator.control_limit" not in base
     changed = key_settings(override(earlier, {"search.redraws": 20, "simulator.control_limit": None}))
     assert changed == base | {"search.redraws": 20, "simulator.control_limit": None}
+
+
+@dataclasses.dataclass(frozen=True)
+class _Row:
+    seed: int
+    scores: list[float]  # [mm/s]
+    limit: float | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class _Record:
+    rows: list[_Row]
+    by_run: dict[str, _Row]
+    cells: list[tuple[str, str, int]]
+
+
+def test_a_measurement_record_is_saved_and_read_back_as_its_type_and_a_misfit_names_its_field(tmp_path):
+    from quadlearn.experiments.store import load_measurement, measurement_path, save_measurement
+
+    record = _Record([_Row(0, [1.5, 2.0]), _Row(1, [3.0], 0.2)], {"HC1/0": _Row(2, [])}, [("HC1", "deterministic", 0)])
+    save_measurement(tmp_path, "made", record, {"key": 1}, 0.0)
+    assert load_measurement(tmp_path, "made", _Record) == record  # nested records and tuples rebuilt
+    with pytest.raises(TypeError, match="a record is a dataclass instance, got dict"):
+        save_measurement(tmp_path, "untyped", {"rows": []}, {"key": 1}, 0.0)
+    saved = json.loads(measurement_path(tmp_path, "made").read_text())
+    saved["rows"][0]["score"] = saved["rows"][0].pop("scores")  # a field renamed in the file
+    measurement_path(tmp_path, "made").write_text(json.dumps(saved))
+    with pytest.raises(ValueError, match=r"measurement 'made' .* is not a _Record: .*score"):
+        load_measurement(tmp_path, "made", _Record)

@@ -13,6 +13,7 @@ is dropped on reading: that iteration is simply run again.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
@@ -20,7 +21,9 @@ import re
 from collections.abc import Mapping
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import TypeVar
 
+import dacite
 import numpy as np
 import pandas as pd
 
@@ -28,6 +31,8 @@ from quadlearn.experiments.config import CELL_SETTINGS, Config, default_config, 
 from quadlearn.learning.search import SearchTrace
 from quadlearn.provenance import SIMD_BEFORE_RECORDED, code_version, command_line, simd_path
 from quadlearn.simulation.gait import FIELDS
+
+R = TypeVar("R")  # a measurement's record type (a dataclass)
 
 CONFIG_FILE = "config.json"
 RUNS_FILE = "runs.jsonl"
@@ -245,17 +250,37 @@ def measurement_path(folder: str | Path, name: str) -> Path:
     return Path(folder) / MEASUREMENTS / f"{name}.json"
 
 
+def load_measurement(folder: str | Path, name: str, kind: type[R]) -> R:
+    """Return a saved measurement as its record type `kind` (`record_from`)."""
+    return record_from(kind, json.loads(measurement_path(folder, name).read_text()), f"measurement {name!r} in {folder}")
+
+
+def record_from(kind: type[R], data: Mapping, what: str = "the data") -> R:
+    """Return the record `kind` (a dataclass) of JSON data that `dataclasses.asdict` made (nested records, lists and
+    tuples rebuilt); raise ValueError naming the field where the data does not fit the type."""
+    try:
+        return dacite.from_dict(kind, data, config=_RECORDS)
+    except dacite.DaciteError as error:
+        raise ValueError(f"{what} is not a {kind.__name__}: {error}") from error
+
+
+_RECORDS = dacite.Config(strict=True, cast=[tuple])  # every saved field is one of the record's; JSON lists -> tuples
+
+
 def measurement_keys(folder: str | Path) -> dict[str, dict]:
     """Return every saved measurement's record (key, commit, command, seconds) by name."""
     path = Path(folder) / MEASUREMENTS / _KEYS
     return json.loads(path.read_text()) if path.exists() else {}
 
 
-def save_measurement(folder: str | Path, name: str, data: dict, key: dict, seconds: float) -> Path:
-    """Write a measurement and then its key (what it was made from); return the data file's path."""
+def save_measurement(folder: str | Path, name: str, record, key: dict, seconds: float) -> Path:
+    """Write a measurement's record (a dataclass instance: `load_measurement` reads it back) and then its key (what
+    it was made from); return the data file's path."""
+    if not dataclasses.is_dataclass(record) or isinstance(record, type):
+        raise TypeError(f"measurement {name!r}: a record is a dataclass instance, got {type(record).__name__}")
     path = measurement_path(folder, name)
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomically(path, json.dumps(data, indent=1))
+    write_atomically(path, json.dumps(dataclasses.asdict(record), indent=1))
     keys = measurement_keys(folder)
     keys[name] = {"key": key, "commit": code_version(), "command": command_line(), "simd": simd_path(),
                   "seconds": round(seconds, 1), "written": datetime.now(UTC).isoformat(timespec="seconds")}

@@ -13,7 +13,10 @@ a rerun on another machine leaves the committed files as they were when no resul
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import hashlib
+import importlib
 import io
 import json
 import math
@@ -26,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from quadlearn.experiments.store import record_from
 from quadlearn.provenance import code_version
 
 MANIFEST = "manifest.json"
@@ -116,18 +120,22 @@ class Artifacts:
         self._record(markdown)
         return self._record(csv, **recompute)
 
-    def derived_table(self, name: str, function: Callable[[dict], pd.DataFrame], data: dict,
-                      data_name: str | None = None, floatfmt: str = ".3g", source: str | Path | None = None
-                      ) -> pd.DataFrame:
-        """Save the table `function(data)` as `<name>.csv` and `.md` and return it; the manifest names the function
-        and the data's file, so the table can be recomputed from the saved data alone. The data is a study's saved
-        measurement at `source`, or else is saved here as `data/<data_name or name>.json`."""
+    def derived_table(self, name: str, function: Callable, data, data_name: str | None = None, floatfmt: str = ".3g",
+                      source: str | Path | None = None) -> pd.DataFrame:
+        """Save the table `function(data)` as `<name>.csv` and `.md` and return it; the manifest names the function,
+        the data's file and, for a record (a dataclass), its type, so the table can be recomputed from the saved
+        data alone (`recompute`). The data is a study's saved measurement at `source`, or else is saved here as
+        `data/<data_name or name>.json`."""
+        record = dataclasses.is_dataclass(data)
+        plain = dataclasses.asdict(data) if record else data
         saved = source is None
         if saved:
-            source = self.data(data, data_name or name)
-        table = function(json.loads(data_text(data) if saved else json.dumps(data)))  # what a reader of the file gets
+            source = self.data(plain, data_name or name)
+        read = json.loads(data_text(plain) if saved else json.dumps(plain))  # what a reader of the file gets
+        kind = {"record": f"{type(data).__module__}:{type(data).__qualname__}"} if record else {}
+        table = function(record_from(type(data), read) if record else read)
         self.table(table, name, floatfmt, computed_by=f"{function.__module__}:{function.__qualname__}",
-                   source=self._relative(source))
+                   source=self._relative(source), **kind)
         return table
 
     def data(self, obj, name: str) -> Path:
@@ -161,6 +169,16 @@ class Artifacts:
             "seconds_since_start": round(time.perf_counter() - self._started, 1)}
         write_if_changed(manifest_path, json.dumps(dict(sorted(manifest.items())), indent=1) + "\n")
         return path
+
+
+def recompute(entry: dict, output_dir: str | Path) -> pd.DataFrame:
+    """Return the table a manifest entry of `derived_table` names, computed again from its saved data."""
+    def named(name: str):
+        module, attribute = name.split(":")
+        return functools.reduce(getattr, attribute.split("."), importlib.import_module(module))
+
+    data = json.loads((Path(output_dir) / entry["source"]).read_text())
+    return named(entry["computed_by"])(record_from(named(entry["record"]), data) if "record" in entry else data)
 
 
 def prune_manifest(output_dir: str | Path) -> list[str]:

@@ -13,12 +13,13 @@ import numpy as np
 import pandas as pd
 
 
-def curve_table(data: dict) -> pd.DataFrame:
-    """Return the curves as a tidy table: algorithm, model, seed, iteration, trials simulated, re-scored speed."""
+def curve_table(data) -> pd.DataFrame:
+    """Return re-scored curves (a `Curves` record, quadlearn.studies.rescoring) as a tidy table: algorithm, model,
+    seed, iteration, trials simulated, re-scored speed."""
     rows = []
-    for key, curve in data["curves"].items():
+    for key, curve in data.curves.items():
         learner, model, seed = key.split("/")
-        for iteration, spent, scores in zip(curve["iterations"], curve["trials_simulated"], curve["scores"]):
+        for iteration, spent, scores in zip(curve.iterations, curve.trials_simulated, curve.scores):
             rows.append({"algorithm": learner, "model": model, "seed": int(seed), "iteration": iteration,
                          "trials simulated": spent, "re-scored [mm/s]": float(np.mean(scores))})
     return pd.DataFrame(rows)

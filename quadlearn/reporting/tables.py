@@ -112,22 +112,24 @@ def ik_check(data: dict) -> pd.DataFrame:
     return table
 
 
-def initial_gait_score(data: dict) -> pd.DataFrame:
-    """Notebook 04: the initial gait's speed, in both units, and heading drift over its trials; the falls."""
-    columns = {"speed [mm/s]": "speed_mm_s", "speed [leg lengths/s]": "leg_lengths_per_s",
-               "heading drift [deg]": "heading_drift"}
-    rows = [{"quantity": name, "mean": np.mean(data[key]), "sd": np.std(data[key], ddof=1), "min": np.min(data[key]),
-             "max": np.max(data[key])} for name, key in columns.items()]
-    rows.append({"quantity": "falls", "mean": int(np.sum(data["fell"])), "sd": np.nan, "min": np.nan, "max": np.nan})
+def initial_gait_score(data) -> pd.DataFrame:
+    """Notebook 04: the initial gait's speed, in both units, and heading drift over its trials (an `InitialGait`
+    record, quadlearn.studies.controller); the falls."""
+    columns = {"speed [mm/s]": data.speed_mm_s, "speed [leg lengths/s]": data.leg_lengths_per_s,
+               "heading drift [deg]": data.heading_drift}
+    rows = [{"quantity": name, "mean": np.mean(values), "sd": np.std(values, ddof=1), "min": np.min(values),
+             "max": np.max(values)} for name, values in columns.items()]
+    rows.append({"quantity": "falls", "mean": int(np.sum(data.fell)), "sd": np.nan, "min": np.nan, "max": np.nan})
     return pd.DataFrame(rows)
 
 
-def noise_spread(data: dict) -> pd.DataFrame:
-    """Notebook 04: the spread of one nondeterministic trial against deterministic estimates with m scenarios."""
-    fresh = np.array(data["fresh"])
+def noise_spread(data) -> pd.DataFrame:
+    """Notebook 04: the spread of one nondeterministic trial against deterministic estimates with m scenarios (a
+    `NoiseSpread` record, quadlearn.studies.controller)."""
+    fresh = np.array(data.fresh)
     rows = [{"model": "nondeterministic", "scenarios m": 1, "estimates": len(fresh), "mean [mm/s]": fresh.mean(),
              "sd [mm/s]": fresh.std(ddof=1)}]
-    for m, estimates in data["deterministic"].items():
+    for m, estimates in data.deterministic.items():
         estimates = np.array(estimates)
         rows.append({"model": "deterministic", "scenarios m": int(m), "estimates": len(estimates),
                      "mean [mm/s]": estimates.mean(), "sd [mm/s]": estimates.std(ddof=1)})

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +34,10 @@ from quadlearn.studies import fall_regime, proxy, search_analysis, space, sweeps
 from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import (
     CRAWL_LIMIT,
+    Curves,
+    Neighbourhood,
+    Optima,
+    RunTrials,
     best_held_rescored,
     best_policy,
     finished_traces,
@@ -40,6 +45,7 @@ from quadlearn.studies.rescoring import (
     optima,
     rescore_curves,
     rescored_optima,
+    run_fields,
     run_key,
 )
 
@@ -68,12 +74,12 @@ def improvement(score, start):
     return np.asarray(score) / start - 1
 
 
-def table_5_1(grid: pd.DataFrame, trials: dict, any_gait: dict) -> pd.DataFrame:
+def table_5_1(grid: pd.DataFrame, trials: Chapter5Trials, any_gait: RunTrials) -> pd.DataFrame:
     """Return Table 5.1: per algorithm and model, the held score of each run's optimum (`optima`: its best held
     policy that is a crawl) over seeds and those optima re-scored on fresh trials (`fresh_trials`), with 95%
     bootstrap intervals over seeds, beside the thesis; and what each run's best held policy of any gait
     (`any_gait`) walks on the same trials: how much speed keeping the crawl costs, paired by run."""
-    initial = float(np.mean(trials["start"]))
+    initial = float(np.mean(trials.start))
     best = optima(grid, trials)
     rows = []
     for algorithm, title in ALGORITHMS.items():
@@ -82,9 +88,9 @@ def table_5_1(grid: pd.DataFrame, trials: dict, any_gait: dict) -> pd.DataFrame:
             if runs.empty:
                 continue
             keys = [run_key(row) for row in runs.itertuples()]
-            fresh = np.array([np.mean(trials["reevaluated"][key]) for key in keys])
-            up = np.array([np.mean(trials["two_feet_up"][key]) for key in keys])
-            any_fresh = np.array([np.mean(any_gait["reevaluated"][key]) for key in keys])
+            fresh = np.array([np.mean(trials.reevaluated[key]) for key in keys])
+            up = np.array([np.mean(trials.two_feet_up[key]) for key in keys])
+            any_fresh = np.array([np.mean(any_gait.reevaluated[key]) for key in keys])
             low, high = mean_interval(fresh) if len(fresh) > 1 else (np.nan, np.nan)
             thesis = THESIS_TABLE_5_1[(algorithm, model)]
             rows.append({
@@ -96,30 +102,28 @@ def table_5_1(grid: pd.DataFrame, trials: dict, any_gait: dict) -> pd.DataFrame:
                 "leg lengths/s, low": low / 1000 / LEG_LENGTH, "leg lengths/s, high": high / 1000 / LEG_LENGTH,
                 "improvement over start (re-scored)": improvement(fresh.mean(), initial),
                 "two or more feet up, worst run": up.max(), "runs whose best held policy is not a crawl":
-                    sum(key in trials["not a crawl"] for key in keys),
-                "optimum's iteration, median": np.median([trials["optimum_iteration"][key] for key in keys]),
+                    sum(key in trials.not_a_crawl for key in keys),
+                "optimum's iteration, median": np.median([trials.optimum_iteration[key] for key in keys]),
                 "best held of any gait, re-scored mean [mm/s]": any_fresh.mean(),
-                "its two or more feet up, mean": np.mean([np.mean(any_gait["two_feet_up"][key]) for key in keys]),
+                "its two or more feet up, mean": np.mean([np.mean(any_gait.two_feet_up[key]) for key in keys]),
                 "the crawl's cost, mean [mm/s]": (any_fresh - fresh).mean(), "thesis [mm/s]": thesis,
                 "thesis improvement": improvement(thesis, THESIS_INITIAL_MM_S)} | _tracking(trials, keys))
     return pd.DataFrame(rows)
 
 
-def _tracking(trials: dict, keys: list[str]) -> dict:
-    """Return the optima's saturated share of controls and the toes' tracking error, where the trials recorded them."""
-    if "saturated" not in trials:
-        return {}
-    per_run = {name: np.array([np.mean(trials[name][key]) for key in keys])
-               for name in ("saturated", "tracking_rms_mm", "tracking_max_mm")}
-    rise = {} if "least_foot_rise" not in trials else {  # the lowest any foot's toe got off the ground in a trial
-        "least foot rise, mean [mm]": 1000 * np.mean([np.mean(trials["least_foot_rise"][key]) for key in keys]),
-        "least foot rise, lowest run [mm]": 1000 * min(np.mean(trials["least_foot_rise"][key]) for key in keys)}
-    return {"saturated controls, mean share": per_run["saturated"].mean(),
-            "tracking error RMS, mean [mm]": per_run["tracking_rms_mm"].mean(),
-            "tracking error max, worst run [mm]": per_run["tracking_max_mm"].max()} | rise
+def _tracking(trials: RunTrials, keys: list[str]) -> dict:
+    """Return the optima's saturated share of controls, the toes' tracking error and the least foot rise."""
+    def per_run(values: dict[str, list[float]]) -> np.ndarray:
+        return np.array([np.mean(values[key]) for key in keys])
+
+    rise = per_run(trials.least_foot_rise)  # the lowest any foot's toe got off the ground in a trial
+    return {"saturated controls, mean share": per_run(trials.saturated).mean(),
+            "tracking error RMS, mean [mm]": per_run(trials.tracking_rms_mm).mean(),
+            "tracking error max, worst run [mm]": per_run(trials.tracking_max_mm).max(),
+            "least foot rise, mean [mm]": 1000 * rise.mean(), "least foot rise, lowest run [mm]": 1000 * rise.min()}
 
 
-def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams, epsilon: np.ndarray) -> pd.DataFrame:
+def table_5_2(grid: pd.DataFrame, trials: Optima, initial: GaitParams, epsilon: np.ndarray) -> pd.DataFrame:
     """Return Table 5.2: the initial and the optimal parameters of Hill Climbing 1 on both models, with the
     direction of each change (a change under a thousandth of the search's `epsilon` is none) in every seed beside
     the thesis's."""
@@ -142,16 +146,16 @@ def table_5_2(grid: pd.DataFrame, trials: dict, initial: GaitParams, epsilon: np
     return pd.DataFrame(rows)
 
 
-def table_5_3(trials: dict) -> pd.DataFrame:
+def table_5_3(trials: Chapter5Trials) -> pd.DataFrame:
     """Return Table 5.3 on the simulated hardware proxy: the start against Hill Climbing 1's optima (their speed
     cut), as the mean over runs of each run's trials and, labelled as such, the best run alone, in three units."""
-    runs = trials["proxy_runs"]
+    runs = trials.proxy_runs
     rows = []
     for policy, scores, thesis in (
-            ("initial", np.array(trials["proxy_start"]), THESIS_TABLE_5_3["initial"]),
+            ("initial", np.array(trials.proxy_start), THESIS_TABLE_5_3["initial"]),
             (f"optimized, mean over {len(runs)} Hill Climbing 1 runs", np.array([np.mean(v) for v in runs.values()]),
              THESIS_TABLE_5_3["optimized"]),
-            (f"optimized, the best run alone ({trials['optimum_run']})", np.array(runs[trials["optimum_run"]]),
+            (f"optimized, the best run alone ({trials.optimum_run})", np.array(runs[trials.optimum_run]),
              THESIS_TABLE_5_3["optimized"])):
         rows.append({"policy (simulated hardware proxy)": policy, "values": len(scores),
                      "mm/s": scores.mean(), "sd [mm/s]": scores.std(ddof=1), "inches/s": scores.mean() / MM_PER_INCH,
@@ -163,7 +167,7 @@ def table_5_3(trials: dict) -> pd.DataFrame:
     return table
 
 
-def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
+def optima_limits(grid: pd.DataFrame, trials: Chapter5Trials) -> pd.DataFrame:
     """Return, per algorithm, model and parameter, in how many runs the best policy cannot move a quarter
     epsilon down or up without leaving the space, and what stops it (reach, control range, the box)."""
     best = optima(grid, trials)
@@ -172,7 +176,7 @@ def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
         for field in FIELDS:
             row = {"algorithm": algorithm, "model": model, "parameter": field, "runs": len(runs)}
             for direction in ("down", "up"):
-                stops = Counter(trials["limits"][run_key(r)][field][direction] for r in runs.itertuples())
+                stops = Counter(trials.limits[run_key(r)][field][direction] for r in runs.itertuples())
                 stops.pop("", None)
                 row[f"stopped {direction}"] = sum(stops.values())
                 row[f"{direction}: by"] = ", ".join(f"{name} ({count})" for name, count in stops.most_common())
@@ -180,7 +184,7 @@ def optima_limits(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def optimum_neighbourhood(data: dict) -> pd.DataFrame:
+def optimum_neighbourhood(data: Neighbourhood) -> pd.DataFrame:
     """Return, per scanned optimum and parameter, where the optimum sits along it on each side: "falls" (the
     nearest neighbour that one of the side's steps reaches scores lower, paired on common trials), "rises" (a
     neighbour scores higher by more than twice its paired standard error), "rises, not a crawl" (so, but that
@@ -188,14 +192,14 @@ def optimum_neighbourhood(data: dict) -> pd.DataFrame:
     (neither), or the limit that refuses the first step ("reach", "control range", "the box"); and whether the
     parameter is interior (falls on both sides)."""
     rows = []
-    for key, entry in data["runs"].items():
-        own = np.array(entry["own"])
+    for key, entry in data.runs.items():
+        own = np.array(entry.own)
         algorithm, model, seed = key.split("/")
-        for field, steps in entry["steps"].items():
+        for field, steps in entry.steps.items():
             row = {"run": key, "algorithm": algorithm, "model": model, "seed": int(seed), "parameter": field}
-            up = entry.get("two_feet_up", {}).get(field, {})
+            up = entry.two_feet_up.get(field, {})
             for side, sign in (("down", -1), ("up", 1)):
-                names = [str(sign * abs(k)) for k in sorted({abs(k) for k in data["steps"]})]
+                names = [str(sign * abs(k)) for k in sorted({abs(k) for k in data.steps})]
                 row[side] = _side(own, [steps[name] for name in names], [up.get(name, 0.0) for name in names])
             row["interior"] = row["down"] == row["up"] == "falls"
             rows.append(row)
@@ -220,7 +224,7 @@ def _side(own: np.ndarray, steps: list, two_feet_up: list[float]) -> str:
     return verdict
 
 
-def neighbourhood_summary(data: dict) -> pd.DataFrame:
+def neighbourhood_summary(data: Neighbourhood) -> pd.DataFrame:
     """Return, per algorithm, model and parameter, how many scanned optima are interior, and on each side how many
     fall, rise, stay flat or are refused (by reach, the control range or the box)."""
     table = optimum_neighbourhood(data)
@@ -266,22 +270,22 @@ def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
     return Group("chapter5", learner_name, model, measure=measure, label=label)
 
 
-def claim_groups(grid: pd.DataFrame, trials: dict, epsilon: np.ndarray, others: dict[Group, np.ndarray] | None = None,
-                 memo_time: dict | None = None, fall_traces: dict | None = None,
-                 curves: dict | None = None) -> dict[Group, np.ndarray]:
+def claim_groups(grid: pd.DataFrame, trials: Chapter5Trials, epsilon: np.ndarray,
+                 others: dict[Group, np.ndarray] | None = None, memo_time: MemoWallTime | None = None,
+                 fall_traces: dict | None = None, curves: Curves | None = None) -> dict[Group, np.ndarray]:
     """Return the per-seed values each rule of CHAPTER5_RULES compares, by group: from the grid (its searches
     stepping by `epsilon`) and its fresh trials, the other studies' groups (`others`: the sweeps', the fall
     regime's), the memo-table timing, and the fall regime's traces (for the tilt of policy gradient's step) and the
     re-scored curves."""
     best = optima(grid, trials)
     eps = np.asarray(epsilon, dtype=float)
-    groups = {group("start"): np.array(trials["start"]), group("start", measure="on the proxy"):
-              np.array(trials["proxy_start"])}
+    groups = {group("start"): np.array(trials.start), group("start", measure="on the proxy"):
+              np.array(trials.proxy_start)}
     for (algorithm, model), runs in best.groupby(["algorithm", "model"], sort=False):
         runs = runs.sort_values("seed")
-        groups[group(algorithm, model)] = np.array([np.mean(trials["reevaluated"][run_key(r)]) for r in runs.itertuples()])
+        groups[group(algorithm, model)] = np.array([np.mean(trials.reevaluated[run_key(r)]) for r in runs.itertuples()])
         if algorithm == "HC1":
-            groups[group("HC1", model, "on the proxy")] = np.array([np.mean(trials["proxy_runs"][run_key(r)])
+            groups[group("HC1", model, "on the proxy")] = np.array([np.mean(trials.proxy_runs[run_key(r)])
                                                                      for r in runs.itertuples()])
             groups[group("HC1", model, "proxy leg lengths/s")] = groups[group("HC1", model, "on the proxy")] / (
                 1000 * LEG_LENGTH)
@@ -289,7 +293,7 @@ def claim_groups(grid: pd.DataFrame, trials: dict, epsilon: np.ndarray, others: 
     start = grid[grid.iteration == 0][list(FIELDS)].iloc[0].to_numpy(float)  # every run's iteration 0
     for (algorithm, model), runs in grid.groupby(["algorithm", "model"], sort=False):
         groups[group(algorithm, model, "trials")] = runs.groupby("seed").new_trials.sum().sort_index().to_numpy(float)
-    groups |= _curve_groups(curves or {})
+    groups |= _curve_groups(curves)
     for model in MODELS:
         runs = best[(best.algorithm == "HC1") & (best.model == model)].sort_values("seed")
         for j, field in enumerate(FIELDS):
@@ -313,7 +317,7 @@ def claim_groups(grid: pd.DataFrame, trials: dict, epsilon: np.ndarray, others: 
     for name, (algorithm, model, seeds) in sweeps.GRID_REFERENCES.items():
         runs = best[(best.algorithm == algorithm) & (best.model == model) & best.seed.isin(seeds)].sort_values("seed")
         if len(runs):
-            groups[sweeps.group(name)] = np.array([np.mean(trials["reevaluated"][run_key(r)]) for r in runs.itertuples()])
+            groups[sweeps.group(name)] = np.array([np.mean(trials.reevaluated[run_key(r)]) for r in runs.itertuples()])
     groups |= others or {}
     tilts = [search_analysis.gradient_tilt(trace, np.array(trace.settings["epsilon"]), seed)
              for (algorithm, _, seed), trace in sorted((fall_traces or {}).items()) if algorithm == "PG1"]
@@ -321,20 +325,20 @@ def claim_groups(grid: pd.DataFrame, trials: dict, epsilon: np.ndarray, others: 
         groups[fall_regime.group("PG1", "tilt")] = np.array([tilt for tilt, _, _ in tilts])
         groups[fall_regime.group("PG1", "tilt by chance")] = np.array([chance for _, chance, _ in tilts])
     if memo_time is not None:
-        frame = pd.DataFrame(memo_time["rows"])
+        frame = pd.DataFrame(memo_time.rows)
         for model, rows in frame.groupby("model"):
-            groups[group(memo_time["learner"], model, "seconds")] = rows.sort_values("seed").seconds.to_numpy()
+            groups[group(memo_time.learner, model, "seconds")] = rows.sort_values("seed").seconds.to_numpy()
     return groups
 
 
-def _curve_groups(curves: dict) -> dict[Group, np.ndarray]:
+def _curve_groups(curves: Curves | None) -> dict[Group, np.ndarray]:
     """Return per learner and model, by seed, the re-scored curve's mean over its sampled iterations and its gain
     from LATE_ITERATION to the last (the `curves` measurement)."""
     per = {}
-    for key, curve in curves.get("curves", {}).items():
+    for key, curve in (curves.curves if curves else {}).items():
         algorithm, model, seed = key.split("/")
-        scores = np.array(curve["scores"]).mean(axis=1)
-        iterations = curve["iterations"]
+        scores = np.array(curve.scores).mean(axis=1)
+        iterations = curve.iterations
         late = scores[-1] - scores[iterations.index(LATE_ITERATION)] if LATE_ITERATION in iterations else np.nan
         per.setdefault((algorithm, model), []).append((int(seed), scores.mean(), late))
     groups = {}
@@ -346,7 +350,26 @@ def _curve_groups(curves: dict) -> dict[Group, np.ndarray]:
     return groups
 
 
-def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, proxy_trials: int | None = None) -> dict:
+@dataclass(frozen=True)
+class Chapter5Trials(Optima):
+    """Chapter 5's fresh trials: the start's, every run's optimum's (`Optima`, by run key), what stops a small step
+    from each optimum, and the transfer of Hill Climbing 1's optima to the hardware proxy."""
+
+    start: list[float]  # speed [mm/s], one per trial
+    limits: dict[str, dict[str, dict[str, str]]]  # per run, parameter and direction: what stops it ("" nothing)
+    proxy_start: list[float]  # the start on the proxy [mm/s]
+    proxy_runs: dict[str, list[float]]  # each Hill Climbing 1 optimum on the proxy, its speed cut [mm/s]
+    proxy_falls: dict[str, int]  # falls on the proxy: "start" and per run
+    proxy_policies: dict[str, list[float]]  # the policies walked on the proxy (FIELDS' order)
+    optimum: list[float]  # chapter 5's optimum: the best Hill Climbing 1 run's (FIELDS' order)
+    optimum_run: str
+    fresh_trials: int
+    proxy_trials: int
+    seed: int
+
+
+def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int,
+                    proxy_trials: int | None = None) -> Chapter5Trials:
     """Return fresh trials of the start (4 x `trials`) and of every run's optimum (`trials` each): speed, the time
     with two or more feet up, falls; what a small step from each optimum runs into (the limits active there); and
     on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every Hill Climbing 1 run's
@@ -371,14 +394,15 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int, 
     proxy_falls = transfer.fell.reshape(-1, proxy_trials).sum(axis=1)
     optimum, optimum_row = best_policy(hc1)
     hc1_keys = [run_key(row) for row in hc1.itertuples()]
-    return {"start": start.tolist(), **chosen, "limits": limits, "proxy_start": on_proxy[0].tolist(),
-            "proxy_runs": dict(zip(hc1_keys, on_proxy[1:].tolist())),
-            "proxy_falls": {"start": int(proxy_falls[0]), **dict(zip(hc1_keys, proxy_falls[1:].tolist()))},
-            "proxy_policies": dict(zip(hc1_keys, cut.tolist())), "optimum": optimum.to_array().tolist(),
-            "optimum_run": run_key(optimum_row), "fresh_trials": trials, "proxy_trials": proxy_trials, "seed": seed}
+    return Chapter5Trials(
+        **run_fields(chosen), not_a_crawl=chosen.not_a_crawl, start=start.tolist(), limits=limits,
+        proxy_start=on_proxy[0].tolist(), proxy_runs=dict(zip(hc1_keys, on_proxy[1:].tolist())),
+        proxy_falls={"start": int(proxy_falls[0]), **dict(zip(hc1_keys, proxy_falls[1:].tolist()))},
+        proxy_policies=dict(zip(hc1_keys, cut.tolist())), optimum=optimum.to_array().tolist(),
+        optimum_run=run_key(optimum_row), fresh_trials=trials, proxy_trials=proxy_trials, seed=seed)
 
 
-def chapter5_tables(store: str | Path, trials: dict, scan: dict, any_gait: dict) -> dict[str, pd.DataFrame]:
+def chapter5_tables(store: str | Path, trials: Chapter5Trials, scan: Neighbourhood, any_gait: RunTrials) -> dict[str, pd.DataFrame]:
     """Return section 5.1's tables (notebook 05) by file name, from the grid store, its fresh trials, the scan
     of its optima's neighbourhoods and its best held policies of any gait."""
     grid = load_grid(store)
@@ -389,9 +413,9 @@ def chapter5_tables(store: str | Path, trials: dict, scan: dict, any_gait: dict)
             "optima_neighbourhood": neighbourhood_summary(scan)}
 
 
-def analysis_tables(store: str | Path, trials: dict, others: dict[Group, np.ndarray] | None = None,
-                    memo_time: dict | None = None, fall_store: str | Path | None = None,
-                    curves: dict | None = None) -> dict[str, pd.DataFrame]:
+def analysis_tables(store: str | Path, trials: Chapter5Trials, others: dict[Group, np.ndarray] | None = None,
+                    memo_time: MemoWallTime | None = None, fall_store: str | Path | None = None,
+                    curves: Curves | None = None) -> dict[str, pd.DataFrame]:
     """Return section 5.2's tables (notebook 06) by file name, from the grid store, its fresh trials, the other
     studies' claim groups (the sweeps', the fall regime's), the memo-table timing (whose own table is
     `memo_wall_time_table`), the fall regime's store and the re-scored curves; the claims are decided by
@@ -510,7 +534,28 @@ CHAPTER5_RULES = tuple(
 MEMO_LEARNER = "HC1"
 
 
-def memo_wall_time(config: Config, seeds, iterations: int = 50) -> dict:
+@dataclass(frozen=True)
+class MemoRun:
+    """One timed run of the memo-table timing."""
+
+    model: str
+    seed: int
+    seconds: float  # wall time
+    trials: int  # simulated
+    memo_hits: int  # trials the memo table answered
+
+
+@dataclass(frozen=True)
+class MemoWallTime:
+    """The memo table's wall time: `learner`'s first `iterations` iterations run alone on each model."""
+
+    learner: str
+    iterations: int
+    threads: int  # the simulator's threads
+    rows: list[MemoRun]
+
+
+def memo_wall_time(config: Config, seeds, iterations: int = 50) -> MemoWallTime:
     """Return, per seed and model, the wall time [s], trials simulated and memo hits of Hill Climbing 1's first
     `iterations` iterations run alone (the cell's own seeds, as in the grid)."""
     rows = []
@@ -522,43 +567,43 @@ def memo_wall_time(config: Config, seeds, iterations: int = 50) -> dict:
                 model = make_model(sim, run.model, model_seed)
                 began = time.perf_counter()
                 learner(MEMO_LEARNER).run(model, dataclasses.replace(run.search, iterations=iterations), search_seed)
-                rows.append({"model": kind, "seed": int(seed), "seconds": time.perf_counter() - began,
-                             "trials": model.trials_run, "memo_hits": model.cache_hits})
-    return {"learner": MEMO_LEARNER, "iterations": iterations, "threads": sim.nthread, "rows": rows}
+                rows.append(MemoRun(kind, int(seed), time.perf_counter() - began, model.trials_run,
+                                    model.cache_hits))
+    return MemoWallTime(MEMO_LEARNER, iterations, sim.nthread, rows)
 
 
-def memo_wall_time_table(data: dict) -> pd.DataFrame:
+def memo_wall_time_table(data: MemoWallTime) -> pd.DataFrame:
     """Return, per model, the mean wall time, trials simulated and memo hits of the timed runs."""
-    frame = pd.DataFrame(data["rows"])
+    frame = pd.DataFrame(data.rows)
     table = frame.groupby("model", sort=False).agg(runs=("seed", "size"), seconds=("seconds", "mean"),
                                                    sd=("seconds", "std"), trials=("trials", "mean"),
                                                    memo_hits=("memo_hits", "mean")).reset_index()
     table["seconds per trial simulated"] = table.seconds / table.trials
-    table.insert(0, "learner", data["learner"])
-    table.insert(1, "iterations", data["iterations"])
+    table.insert(0, "learner", data.learner)
+    table.insert(1, "iterations", data.iterations)
     return table.rename(columns={"seconds": "wall time, mean [s]", "sd": "wall time sd [s]",
                                  "trials": "trials simulated, mean", "memo_hits": "memo hits, mean"})
 
 
-def _trials(study: Bound, fresh_trials: int, proxy_trials: int, seed: int) -> dict:
+def _trials(study: Bound, fresh_trials: int, proxy_trials: int, seed: int) -> Chapter5Trials:
     grid = load_grid(study.store(), study.config.search.iterations)
     return fresh_trials_of(study.config, grid, fresh_trials, seed, proxy_trials)
 
 
-def _any_gait(study: Bound) -> dict:
+def _any_gait(study: Bound) -> RunTrials:
     """Every run's best held policy, crawl or not, on the fresh trials of its crawl optimum (`trials`): what the
     search found, beside what the chapter calls its optimum, paired trial by trial."""
     grid = load_grid(study.store(), study.config.search.iterations)
     with Simulator(study.config.simulator) as sim:
-        return best_held_rescored(sim, grid, study.load("trials")["trial_seeds"])
+        return best_held_rescored(sim, grid, study.load("trials").trial_seeds)
 
 
-def _curves(study: Bound, every: int, trials: int, seed: int) -> dict:
+def _curves(study: Bound, every: int, trials: int, seed: int) -> Curves:
     traces = load_traces(study.store(), study.config.search.iterations)
     return rescore_curves(study.config.simulator, traces, every, trials, seed)
 
 
-def _neighbourhood(study: Bound, learners: list[str], trials: int, seed: int) -> dict:
+def _neighbourhood(study: Bound, learners: list[str], trials: int, seed: int) -> Neighbourhood:
     """Every named learner's optima (as `trials` chose them) scanned SCAN_STEPS epsilons along each parameter."""
     grid = load_grid(study.store(), study.config.search.iterations)
     best = optima(grid, study.load("trials"))
@@ -570,7 +615,7 @@ def _neighbourhood(study: Bound, learners: list[str], trials: int, seed: int) ->
                              np.random.default_rng(seed))
 
 
-def _memo_wall_time(study: Bound, seeds: int, iterations: int) -> dict:
+def _memo_wall_time(study: Bound, seeds: int, iterations: int) -> MemoWallTime:
     return memo_wall_time(study.config, range(seeds), iterations)
 
 

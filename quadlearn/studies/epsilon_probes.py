@@ -10,6 +10,8 @@ policy orders them correctly most of the time (92% for threshold 2 and Gaussian 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
@@ -22,8 +24,20 @@ LADDERS = {"shoulder_height": _LENGTHS, "speed": (0.01, 0.025, 0.05, 0.1, 0.2), 
            "fore_step": _LENGTHS, "aft_step": _LENGTHS, "leg_width": _LENGTHS}
 
 
+@dataclass(frozen=True)
+class EpsilonProbes:
+    """The raw probe scores of `measure_epsilons` [mm/s]."""
+
+    start: list[float]  # the probed start (FIELDS' order)
+    probes: list[tuple[str, float, int]]  # (parameter, step [m or Hz], sign) of every probed neighbour
+    threshold: float  # single-trial sds a measurable step changes the score by
+    base: list[float]  # the start's fresh trials
+    probed: list[list[float]]  # per probe, its fresh trials
+
+
 def measure_epsilons(sim: Simulator, start: GaitParams, trials: int = 8, start_trials: int = 16,
-                     ladders: dict[str, tuple[float, ...]] = LADDERS, threshold: float = 2.0, seed: int = 0) -> dict:
+                     ladders: dict[str, tuple[float, ...]] = LADDERS, threshold: float = 2.0,
+                     seed: int = 0) -> EpsilonProbes:
     """Return the raw probe scores: fresh trials of the start, and of every step on every ladder, up and down.
 
     All probes run in one batched call; a step that would leave the bounds is probed in one direction only.
@@ -42,31 +56,31 @@ def measure_epsilons(sim: Simulator, start: GaitParams, trials: int = 8, start_t
         policies += [x] * trials
     seeds = fresh_seeds(np.random.default_rng(seed), len(policies))
     scores = sim.run(np.array(policies), seeds).speed_mm_s
-    return {"start": x0.tolist(), "probes": probes, "threshold": threshold, "base": scores[:start_trials].tolist(),
-            "probed": scores[start_trials:].reshape(len(probes), trials).tolist()}
+    return EpsilonProbes(x0.tolist(), probes, threshold, scores[:start_trials].tolist(),
+                         scores[start_trials:].reshape(len(probes), trials).tolist())
 
 
-def epsilon_probes(data: dict) -> pd.DataFrame:
+def epsilon_probes(data: EpsilonProbes) -> pd.DataFrame:
     """Return the mean score change of every probed step, in mm/s and in single-trial sds, and if measurable."""
-    base, probed = np.array(data["base"]), np.array(data["probed"]).mean(axis=1)
-    rows = pd.DataFrame(data["probes"], columns=["parameter", "step", "sign"]).assign(change=probed - base.mean())
+    base, probed = np.array(data.base), np.array(data.probed).mean(axis=1)
+    rows = pd.DataFrame(data.probes, columns=["parameter", "step", "sign"]).assign(change=probed - base.mean())
     table = rows.pivot_table(index=["parameter", "step"], columns="sign", values="change", sort=False)
     table = table.rename(columns={1: "change_up_mm_s", -1: "change_down_mm_s"}).reset_index()
     table.columns.name = None
     table["mean_size_mm_s"] = table[["change_up_mm_s", "change_down_mm_s"]].abs().mean(axis=1)
     table["in_noise_sd"] = table.mean_size_mm_s / base.std(ddof=1)
-    table["measurable"] = table.in_noise_sd >= data["threshold"]
+    table["measurable"] = table.in_noise_sd >= data.threshold
     return table
 
 
-def smallest_measurable(data: dict) -> pd.Series:
+def smallest_measurable(data: EpsilonProbes) -> pd.Series:
     """Return the smallest measurable step per parameter (NaN where no step on its ladder is)."""
     table = epsilon_probes(data)
     return table[table.measurable].groupby("parameter", sort=False).step.min().reindex(FIELDS).rename("epsilon")
 
 
-def table_4_1(data: dict) -> pd.DataFrame:
+def table_4_1(data: EpsilonProbes) -> pd.DataFrame:
     """Return our Table 4.1: per parameter its unit, initial value, epsilon and smallest measurable step (the
     bounds and their reasons are `quadlearn.studies.space.bounds_table`)."""
-    return pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data["start"],
+    return pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data.start,
                          "epsilon": GaitParams.EPSILON.to_array(), "smallest measurable step": smallest_measurable(data).to_numpy()})

@@ -15,6 +15,8 @@ its own, then re-scores their best policies and curves; its probe is the search 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
@@ -26,7 +28,7 @@ from quadlearn.reporting.decisions import Group
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Bound, Measurement, Study, register
-from quadlearn.studies.rescoring import finished_traces, rescore_curves, store_trials
+from quadlearn.studies.rescoring import Curves, StoreTrials, finished_traces, rescore_curves, store_trials
 from quadlearn.studies.space import reachable_start
 
 FALL_REGIME_SHARE = 0.05  # the share of perturbation trials that must fall for a condition to be a fall regime
@@ -67,8 +69,27 @@ def narrow_start(config: Config) -> list[float]:
     return list(reachable_start(override(config, ground).simulator, NARROW_START))
 
 
+@dataclass(frozen=True)
+class ProbeRow:
+    """One condition and policy of the fall probe."""
+
+    condition: str
+    policy: str
+    perturbations: int  # walked, one trial each
+    fell: int  # of them
+    speed_mm_s: float  # their mean speed
+
+
+@dataclass(frozen=True)
+class FallProbe:
+    """The search for a fall regime: per condition and policy, how many perturbations fell."""
+
+    rows: list[ProbeRow]
+    threshold: float  # the share that makes a fall regime (FALL_REGIME_SHARE)
+
+
 def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: int = 32, seed: int = 0,
-               conditions: dict[str, dict] | None = None) -> dict:
+               conditions: dict[str, dict] | None = None) -> FallProbe:
     """Return, per condition and named policy, how many of `perturbations` perturbed policies (drawn as a search
     draws them, inside the reachable space) fell in one trial each, and their mean speed."""
     rng = np.random.default_rng(seed)
@@ -81,17 +102,17 @@ def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: i
                                   config.search.lower, config.search.upper, config.search.redraws)
                 candidates = draw.perturb(np.asarray(policy, dtype=float)).policies
                 out = sim.run(candidates, fresh_seeds(rng, len(candidates)))
-                rows.append({"condition": name, "policy": label, "perturbations": len(candidates),
-                             "fell": int(out.fell.sum()), "speed_mm_s": float(out.speed_mm_s.mean())})
-    return {"rows": rows, "threshold": FALL_REGIME_SHARE}
+                rows.append(ProbeRow(name, label, len(candidates), int(out.fell.sum()),
+                                     float(out.speed_mm_s.mean())))
+    return FallProbe(rows, FALL_REGIME_SHARE)
 
 
-def fall_probe_table(data: dict) -> pd.DataFrame:
+def fall_probe_table(data: FallProbe) -> pd.DataFrame:
     """Return, per condition and policy, the share of perturbations that fell and whether that makes it a fall
     regime (at least FALL_REGIME_SHARE)."""
-    table = pd.DataFrame(data["rows"])
+    table = pd.DataFrame(data.rows)
     table["fell (share)"] = table.fell / table.perturbations
-    table["a fall regime"] = table["fell (share)"] >= data["threshold"]
+    table["a fall regime"] = table["fell (share)"] >= data.threshold
     return table.rename(columns={"speed_mm_s": "speed, mean [mm/s]"})
 
 
@@ -105,24 +126,24 @@ def group(learner: str, measure: str = "best") -> Group:
     return Group("fall_regime", learner, "deterministic", measure=measure, label=label)
 
 
-def claim_groups(trials: dict) -> dict[Group, np.ndarray]:
+def claim_groups(trials: StoreTrials) -> dict[Group, np.ndarray]:
     """Return each learner's per-seed re-scored best in the fall regime, by group."""
     return {group(learner): np.array([np.mean(per_seed[seed]) for seed in sorted(per_seed, key=int)])
-            for learner, per_seed in trials.get(STORE, {}).items()}
+            for learner, per_seed in trials.scores.get(STORE, {}).items()}
 
 
-def _trials(study: Bound, trials: int, seed: int) -> dict:
+def _trials(study: Bound, trials: int, seed: int) -> StoreTrials:
     return store_trials({STORE: study.store()}, trials, seed)
 
 
-def _curves(study: Bound, every: int, trials: int, seed: int) -> dict:
+def _curves(study: Bound, every: int, trials: int, seed: int) -> Curves:
     store = study.store()
     return rescore_curves(store_config(store).simulator, finished_traces(store), every, trials, seed)
 
 
-def _probe(study: Bound, perturbations: int, seed: int) -> dict:
+def _probe(study: Bound, perturbations: int, seed: int) -> FallProbe:
     """The search for a fall regime, around the start and chapter 5's optimum (its best Hill Climbing 1 crawl)."""
-    optimum = np.array(study.other("chapter5").load("trials")["optimum"])
+    optimum = np.array(study.other("chapter5").load("trials").optimum)
     policies = {"start": np.array(study.config.search.start), "chapter 5 optimum": optimum}
     return fall_probe(study.config, policies, perturbations, seed)
 

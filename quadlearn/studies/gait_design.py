@@ -7,6 +7,7 @@ trials; the matching table function turns them into the table a test can recompu
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from itertools import permutations
 
 import numpy as np
@@ -23,14 +24,82 @@ def alternating_orders() -> list[tuple[str, ...]]:
             if all(order[i].startswith("front") != order[i + 1].startswith("front") for i in range(3))]
 
 
+@dataclass(frozen=True)
+class DesignTrials:
+    """Trials of a gait design, one value per trial."""
+
+    speed_mm_s: list[float]
+    fell: list[bool]
+    heading_drift: list[float]  # [deg]
+    least_foot_rise: list[float]  # the least any foot rose in its own swing [m]
+    two_feet_up: list[float]  # share of the trial with two or more feet off the ground
+
+
 def _trials(config: SimulatorConfig, design: GaitDesign, policies: np.ndarray, seeds: np.ndarray) -> dict:
-    """Return per trial: speed, fall, heading drift, the least any foot rose above standing in the trial [m], and
-    the fraction of time two or more feet were off the ground."""
+    """Return a DesignTrials record's fields of `policies` walked on `seeds` under `design`."""
     with Simulator(dataclasses.replace(config, gait=design)) as sim:
         out = sim.run(policies, seeds)
     return {"speed_mm_s": out.speed_mm_s.tolist(), "fell": out.fell.tolist(), "heading_drift": out.heading_drift.tolist(),
             "least_foot_rise": out.least_foot_rise.tolist(),
             "two_feet_up": out.airborne_fraction.tolist()}
+
+
+@dataclass(frozen=True)
+class OrderTrials(DesignTrials):
+    """One swing order's trials, at the cycle rates `rates` [Hz] (one per trial)."""
+
+    order: list[str]
+    rates: list[float]
+
+
+@dataclass(frozen=True)
+class SwingOrders:
+    """Every alternating swing order walked (`order_study`), and the design's own."""
+
+    rows: list[OrderTrials]
+    chosen: list[str]
+
+
+@dataclass(frozen=True)
+class SwayTrials(DesignTrials):
+    """A named policy's trials at one fixed sway amplitude."""
+
+    policy: str
+    sway: float  # [m]
+    speed_hz: float  # its cycle rate
+
+
+@dataclass(frozen=True)
+class Sway:
+    """Named policies at fixed sway amplitudes (`sway_study`), and the amplitude the design gives each."""
+
+    rows: list[SwayTrials]
+    ours: dict[str, float]  # [m], by policy
+    cap: float | None  # the design's cap on the sway's acceleration [m/s^2]
+
+
+@dataclass(frozen=True)
+class ChoiceTrials:
+    """An optimum's trials under one variant of the fixed choices, on the shared trial seeds."""
+
+    variant: str
+    reachable: bool
+    sway_m: float
+    speed_mm_s: list[float]
+    two_feet_up: list[float]
+    fell: list[bool]
+    saturated: list[float]  # share of control samples clipped
+    tracking_rms_mm: list[float]
+    least_foot_rise: list[float]  # [m]
+
+
+@dataclass(frozen=True)
+class FixedChoices:
+    """A policy under each fixed choice of the design changed alone (`fixed_choices_study`)."""
+
+    policy: list[float]
+    rows: list[ChoiceTrials]  # "ours" first
+    walked: str  # which policy: chapter 5's optimum or the start
 
 
 SETTLED = 2.0  # [s] into a trial before `sway_lag` fits the torso's sway
@@ -81,7 +150,8 @@ def step_lags(config: SimulatorConfig, policies: np.ndarray, seeds: np.ndarray) 
     return np.array(lift_offs), np.array(touch_downs)
 
 
-def order_study(config: SimulatorConfig, start: np.ndarray, rates: list[float], seeds: int, seed: int = 0) -> dict:
+def order_study(config: SimulatorConfig, start: np.ndarray, rates: list[float], seeds: int,
+                seed: int = 0) -> SwingOrders:
     """Return raw trials of `start` walked in every alternating swing order at each cycle rate [Hz]."""
     rng = np.random.default_rng(seed)
     rows = []
@@ -90,18 +160,18 @@ def order_study(config: SimulatorConfig, start: np.ndarray, rates: list[float], 
         policies[:, FIELDS.index("speed")] = np.repeat(rates, seeds)
         trials = _trials(config, dataclasses.replace(config.gait, swing_order=order), policies,
                          fresh_seeds(rng, len(policies)))
-        rows.append({"order": list(order), "rates": np.repeat(rates, seeds).tolist(), **trials})
-    return {"rows": rows, "chosen": list(config.gait.swing_order)}
+        rows.append(OrderTrials(**trials, order=list(order), rates=np.repeat(rates, seeds).tolist()))
+    return SwingOrders(rows, list(config.gait.swing_order))
 
 
-def order_table(data: dict) -> pd.DataFrame:
+def order_table(data: SwingOrders) -> pd.DataFrame:
     """Return, per swing order and cycle rate, the mean speed, the falls and whether every foot left the ground."""
     rows = []
-    for row in data["rows"]:
-        frame = pd.DataFrame({k: row[k] for k in ("rates", "speed_mm_s", "fell", "least_foot_rise")})
+    for row in data.rows:
+        frame = pd.DataFrame({k: getattr(row, k) for k in ("rates", "speed_mm_s", "fell", "least_foot_rise")})
         for rate, group in frame.groupby("rates"):
-            rows.append({"swing order": " > ".join(leg.replace("_", " ") for leg in row["order"]),
-                         "ours": row["order"] == data["chosen"], "cycle rate [Hz]": rate, "trials": len(group),
+            rows.append({"swing order": " > ".join(leg.replace("_", " ") for leg in row.order),
+                         "ours": row.order == data.chosen, "cycle rate [Hz]": rate, "trials": len(group),
                          "speed [mm/s]": group.speed_mm_s.mean(), "falls": int(group.fell.sum()),
                          "least foot rise [m]": group.least_foot_rise.min(),
                          "every foot steps": bool((group.least_foot_rise > AIR_GAP).all())})
@@ -109,7 +179,7 @@ def order_table(data: dict) -> pd.DataFrame:
 
 
 def sway_study(config: SimulatorConfig, policies: dict[str, np.ndarray], sways: list[float], seeds: int,
-               seed: int = 0) -> dict:
+               seed: int = 0) -> Sway:
     """Return raw trials of each named policy at each fixed sway amplitude [m] (no acceleration cap), and the
     amplitude our design gives each policy."""
     rng = np.random.default_rng(seed)
@@ -119,22 +189,22 @@ def sway_study(config: SimulatorConfig, policies: dict[str, np.ndarray], sways: 
             fixed = dataclasses.replace(config.gait, sway=sway, sway_acceleration=None)
             trials = _trials(config, fixed, np.repeat(policy[None], seeds, axis=0),
                              fresh_seeds(rng, seeds))
-            rows.append({"policy": name, "sway": sway, "speed_hz": float(policy[FIELDS.index("speed")]), **trials})
+            rows.append(SwayTrials(**trials, policy=name, sway=sway, speed_hz=float(policy[FIELDS.index("speed")])))
     ours = {name: float(config.gait.sway_at(policy[None])[0]) for name, policy in policies.items()}
-    return {"rows": rows, "ours": ours, "cap": config.gait.sway_acceleration}
+    return Sway(rows, ours, config.gait.sway_acceleration)
 
 
-def sway_table(data: dict) -> pd.DataFrame:
+def sway_table(data: Sway) -> pd.DataFrame:
     """Return, per policy and sway amplitude, speed, falls, the time with two or more feet up, heading drift, foot
     rise, the commanded sideways acceleration of the sway (amplitude x (2 pi f)^2) and our design's amplitude."""
     return pd.DataFrame([{
-        "policy": row["policy"], "cycle rate [Hz]": row["speed_hz"], "sway [m]": row["sway"],
-        "our sway here [m]": data["ours"][row["policy"]],
-        "sway acceleration [m/s^2]": row["sway"] * (2 * np.pi * row["speed_hz"]) ** 2, "trials": len(row["fell"]),
-        "speed [mm/s]": np.mean(row["speed_mm_s"]), "sd [mm/s]": np.std(row["speed_mm_s"], ddof=1),
-        "two or more feet up": np.mean(row["two_feet_up"]), "falls": int(np.sum(row["fell"])),
-        "|heading drift| [deg]": np.mean(np.abs(row["heading_drift"])),
-        "least foot rise [m]": min(row["least_foot_rise"])} for row in data["rows"]])
+        "policy": row.policy, "cycle rate [Hz]": row.speed_hz, "sway [m]": row.sway,
+        "our sway here [m]": data.ours[row.policy],
+        "sway acceleration [m/s^2]": row.sway * (2 * np.pi * row.speed_hz) ** 2, "trials": len(row.fell),
+        "speed [mm/s]": np.mean(row.speed_mm_s), "sd [mm/s]": np.std(row.speed_mm_s, ddof=1),
+        "two or more feet up": np.mean(row.two_feet_up), "falls": int(np.sum(row.fell)),
+        "|heading drift| [deg]": np.mean(np.abs(row.heading_drift)),
+        "least foot rise [m]": min(row.least_foot_rise)} for row in data.rows])
 
 
 def design_variants(design: GaitDesign, policy: np.ndarray) -> dict[str, GaitDesign]:
@@ -154,33 +224,34 @@ def design_variants(design: GaitDesign, policy: np.ndarray) -> dict[str, GaitDes
             **{f"acceleration cap {cap:g} m/s^2": dataclasses.replace(design, sway_acceleration=cap) for cap in (3.0, 8.0)}}
 
 
-def fixed_choices_study(config: SimulatorConfig, policy: np.ndarray, trials: int, seed: int = 0) -> dict:
-    """Return `trials` trials of `policy` under each of `design_variants`, all on the same trial seeds (paired)."""
+def fixed_choices_study(config: SimulatorConfig, policy: np.ndarray, trials: int, seed: int = 0,
+                        walked: str = "") -> FixedChoices:
+    """Return `trials` trials of `policy` (named `walked`) under each of `design_variants`, all on the same trial
+    seeds (paired)."""
     seeds = fresh_seeds(np.random.default_rng(seed), trials)
     rows = []
     for name, design in design_variants(config.gait, policy).items():
         with Simulator(dataclasses.replace(config, gait=design)) as sim:
             reachable = bool(sim.demands(policy[None]).reachable[0])
             out = sim.run(np.repeat(policy[None], trials, axis=0), seeds)
-        rows.append({"variant": name, "reachable": reachable, "sway_m": float(design.sway_at(policy[None])[0]),
-                     "speed_mm_s": out.speed_mm_s.tolist(), "two_feet_up": out.airborne_fraction.tolist(),
-                     "fell": out.fell.tolist(), "saturated": out.saturated.tolist(),
-                     "tracking_rms_mm": out.tracking_rms_mm.tolist(), "least_foot_rise": out.least_foot_rise.tolist()})
-    return {"policy": policy.tolist(), "rows": rows}
+        rows.append(ChoiceTrials(name, reachable, float(design.sway_at(policy[None])[0]), out.speed_mm_s.tolist(),
+                                 out.airborne_fraction.tolist(), out.fell.tolist(), out.saturated.tolist(),
+                                 out.tracking_rms_mm.tolist(), out.least_foot_rise.tolist()))
+    return FixedChoices(policy.tolist(), rows, walked)
 
 
-def fixed_choices_table(data: dict) -> pd.DataFrame:
+def fixed_choices_table(data: FixedChoices) -> pd.DataFrame:
     """Return, per variant of the fixed choices, the optimum's speed, the paired change from ours (mean and 95%
     normal interval over the shared trial seeds), the time with two feet up, falls, saturation and tracking."""
-    ours = np.array(data["rows"][0]["speed_mm_s"])
+    ours = np.array(data.rows[0].speed_mm_s)
     rows = []
-    for row in data["rows"]:
-        change = np.array(row["speed_mm_s"]) - ours
+    for row in data.rows:
+        change = np.array(row.speed_mm_s) - ours
         half = 1.96 * change.std(ddof=1) / np.sqrt(len(change)) if len(change) > 1 else np.nan
-        rows.append({"variant": row["variant"], "reachable": row["reachable"], "sway [m]": row["sway_m"],
-                     "speed [mm/s]": np.mean(row["speed_mm_s"]), "change from ours [mm/s]": change.mean(),
+        rows.append({"variant": row.variant, "reachable": row.reachable, "sway [m]": row.sway_m,
+                     "speed [mm/s]": np.mean(row.speed_mm_s), "change from ours [mm/s]": change.mean(),
                      "95% low": change.mean() - half, "95% high": change.mean() + half,
-                     "two or more feet up": np.mean(row["two_feet_up"]), "falls": int(np.sum(row["fell"])),
-                     "saturated controls": np.mean(row["saturated"]),
-                     "tracking error RMS [mm]": np.mean(row["tracking_rms_mm"])})
+                     "two or more feet up": np.mean(row.two_feet_up), "falls": int(np.sum(row.fell)),
+                     "saturated controls": np.mean(row.saturated),
+                     "tracking error RMS [mm]": np.mean(row.tracking_rms_mm)})
     return pd.DataFrame(rows)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -31,7 +32,15 @@ from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 from quadlearn.studies.registry import Bound, Measurement, Study, register
-from quadlearn.studies.rescoring import finished_runs, finished_traces, optima, rescore_curves, rescored_optima
+from quadlearn.studies.rescoring import (
+    Curves,
+    Optima,
+    finished_runs,
+    finished_traces,
+    optima,
+    rescore_curves,
+    rescored_optima,
+)
 
 ON_BOTH_MODELS = ("CMA", "TPE", "GP")
 NONDETERMINISTIC_ONLY = ("CMA-NH",)
@@ -57,7 +66,26 @@ def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
                  override(config, {"grid.learners": list(NONDETERMINISTIC_ONLY), "grid.models": ["nondeterministic"]}))}
 
 
-def learner_rates(config: Config, learners, seeds, iterations: int = 10) -> dict:
+@dataclass(frozen=True)
+class RateRun:
+    """One learner's timed run."""
+
+    learner: str
+    seed: int
+    seconds: float  # wall time
+    trials: int  # simulated
+
+
+@dataclass(frozen=True)
+class Rates:
+    """Every learner's `iterations` iterations timed alone on the nondeterministic model."""
+
+    iterations: int
+    threads: int  # the simulator's threads
+    rows: list[RateRun]
+
+
+def learner_rates(config: Config, learners, seeds, iterations: int = 10) -> Rates:
     """Return, per seed and learner, the wall time [s] and trials simulated of `iterations` iterations run alone
     on the nondeterministic model (one search at a time on one Simulator, the learners alternating seed by seed
     so that the machine's drift falls on all)."""
@@ -70,21 +98,36 @@ def learner_rates(config: Config, learners, seeds, iterations: int = 10) -> dict
                 model = make_model(sim, run.model, model_seed)
                 began = time.perf_counter()
                 LEARNERS[name].run(model, dataclasses.replace(run.search, iterations=iterations), search_seed)
-                rows.append({"learner": name, "seed": int(seed), "seconds": time.perf_counter() - began,
-                             "trials": model.trials_run})
-    return {"iterations": iterations, "threads": sim.nthread, "rows": rows}
+                rows.append(RateRun(name, int(seed), time.perf_counter() - began, model.trials_run))
+    return Rates(iterations, sim.nthread, rows)
 
 
-def learner_rates_table(data: dict) -> pd.DataFrame:
+def learner_rates_table(data: Rates) -> pd.DataFrame:
     """Return, per learner, trials per second run alone (total trials over total seconds) and the ratio to
     Hill Climbing 1's in the same run."""
-    frame = pd.DataFrame(data["rows"]).groupby("learner", sort=False)[["seconds", "trials"]].sum().reset_index()
+    frame = pd.DataFrame(data.rows).groupby("learner", sort=False)[["seconds", "trials"]].sum().reset_index()
     frame["trials/s"] = frame.trials / frame.seconds
     frame["of HC1's trials/s"] = frame["trials/s"] / frame.set_index("learner").loc["HC1", "trials/s"]
     return frame
 
 
-def proposal_cost(config: Config, learners, iterations: int, seed: int = 0, demands=None) -> dict:
+@dataclass(frozen=True)
+class LearnerCost:
+    """A learner's own time per iteration and the proposals it made there."""
+
+    milliseconds: list[float]
+    proposals: list[int]
+
+
+@dataclass(frozen=True)
+class ProposalCost:
+    """Every learner's own cost per proposal (`proposal_cost`), by learner."""
+
+    iterations: int
+    learners: dict[str, LearnerCost]
+
+
+def proposal_cost(config: Config, learners, iterations: int, seed: int = 0, demands=None) -> ProposalCost:
     """Return, per learner, the wall time [ms] of each of `iterations` iterations spent in the learner's own
     Python (on an analytic bowl that costs next to nothing to score; its reachable space `demands`, default the
     whole box), and the proposals it made: what a learner adds to the physics per trial, as its history grows."""
@@ -94,19 +137,19 @@ def proposal_cost(config: Config, learners, iterations: int, seed: int = 0, dema
     for name in learners:
         model = FunctionModel(lambda x: -(((x - peak) / eps) ** 2).sum(axis=1), demands)
         trace = LEARNERS[name].run(model, dataclasses.replace(config.search, iterations=iterations), seed)
-        rows[name] = {"milliseconds": (1000 * np.diff(trace.seconds)).tolist(), "proposals": trace.new_trials[1:]}
-    return {"iterations": iterations, "learners": rows}
+        rows[name] = LearnerCost((1000 * np.diff(trace.seconds)).tolist(), list(trace.new_trials[1:]))
+    return ProposalCost(iterations, rows)
 
 
 COST_AT_TRIALS = (50, 200, 2000)  # the histories a robot's budget and chapter 5's grid give a learner
 
 
-def proposal_cost_table(data: dict) -> pd.DataFrame:
+def proposal_cost_table(data: ProposalCost) -> pd.DataFrame:
     """Return, per learner, its own time per proposal [ms] over the first and the last tenth of the iterations, and
     over the iterations that end between 80% and 100% of each of COST_AT_TRIALS trials (blank where none does)."""
     rows = []
-    for name, run in data["learners"].items():
-        ms, proposals = np.array(run["milliseconds"]), np.array(run["proposals"])
+    for name, run in data.learners.items():
+        ms, proposals = np.array(run.milliseconds), np.array(run.proposals)
         tenth = max(1, len(ms) // 10)
         row = {"learner": name, "iterations": len(ms),
                "ms per proposal, first tenth": ms[:tenth].sum() / proposals[:tenth].sum(),
@@ -120,40 +163,54 @@ def proposal_cost_table(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+@dataclass(frozen=True)
+class Comparison:
+    """Every learner's runs: their optima on fresh trials, the optima's policies, the trials each run simulated
+    and the re-scored curves, by run key "<learner>/<model>/<seed>"."""
+
+    optima: Optima
+    policies: dict[str, list[float]]  # FIELDS' order
+    trials_simulated: dict[str, int]
+    curves: Curves
+    epsilon: list[float]  # the searches' steps
+    fresh_trials: int
+    seed: int
+
+
 def comparison_data(config: Config, grid: pd.DataFrame, traces: dict, fresh_trials: int, curve_every: int,
-                    curve_trials: int, seed: int = 0) -> dict:
+                    curve_trials: int, seed: int = 0) -> Comparison:
     """Return the record the tables are made of, from the finished runs of every learner (`grid`, `traces`)."""
     with Simulator(config.simulator) as sim:
         chosen = rescored_optima(sim, grid, fresh_seeds(np.random.default_rng(seed), fresh_trials))
     best = optima(grid, chosen)
     keys = best.algorithm + "/" + best.model + "/" + best.seed.astype(str)
     spent = grid.groupby(["algorithm", "model", "seed"]).new_trials.sum()
-    return {"optima": chosen, "policies": dict(zip(keys, best[list(FIELDS)].to_numpy().tolist())),
-            "trials_simulated": {f"{a}/{m}/{s}": int(n) for (a, m, s), n in spent.items()},
-            "curves": rescore_curves(config.simulator, traces, curve_every, curve_trials, seed + 1),
-            "epsilon": list(config.search.epsilon), "fresh_trials": fresh_trials, "seed": seed}
+    return Comparison(chosen, dict(zip(keys, best[list(FIELDS)].to_numpy().tolist())),
+                      {f"{a}/{m}/{s}": int(n) for (a, m, s), n in spent.items()},
+                      rescore_curves(config.simulator, traces, curve_every, curve_trials, seed + 1),
+                      list(config.search.epsilon), fresh_trials, seed)
 
 
-def _runs(data: dict) -> pd.DataFrame:
+def _runs(data: Comparison) -> pd.DataFrame:
     """Return one row per run: learner, model, seed, its optimum re-scored [mm/s], trials simulated, policy."""
     rows = []
-    for key, scores in data["optima"]["reevaluated"].items():
+    for key, scores in data.optima.reevaluated.items():
         learner, model, seed = key.split("/")
         rows.append({"learner": learner, "model": model, "seed": int(seed), "re-scored": float(np.mean(scores)),
-                     "two feet up": float(np.mean(data["optima"]["two_feet_up"][key])),
-                     "trials": data["trials_simulated"][key], **dict(zip(FIELDS, data["policies"][key]))})
+                     "two feet up": float(np.mean(data.optima.two_feet_up[key])),
+                     "trials": data.trials_simulated[key], **dict(zip(FIELDS, data.policies[key]))})
     order = {name: k for k, name in enumerate(LEARNERS)}
     frame = pd.DataFrame(rows)
     return frame.sort_values(["model", "learner", "seed"], key=lambda c: c.map(order) if c.name == "learner" else c)
 
 
-def groups(data: dict) -> dict[Group, np.ndarray]:
+def groups(data: Comparison) -> dict[Group, np.ndarray]:
     """Return the per-seed re-scored optima by group, as MODERN_RULES name them."""
     return {group(learner, model): runs.sort_values("seed")["re-scored"].to_numpy()
             for (learner, model), runs in _runs(data).groupby(["learner", "model"])}
 
 
-def final_scores(data: dict) -> pd.DataFrame:
+def final_scores(data: Comparison) -> pd.DataFrame:
     """Return, per learner and model, each run's optimum re-scored (mean over seeds, 95% bootstrap interval, in
     mm/s and leg lengths per second), the trials the runs simulated, and the worst run's time with two feet up."""
     rows = []
@@ -167,12 +224,12 @@ def final_scores(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def trials_to_reach(data: dict) -> pd.DataFrame:
+def trials_to_reach(data: Comparison) -> pd.DataFrame:
     """Return, per learner, model and share of Hill Climbing 1's final re-scored score (decisions.SHARES): the
     median over seeds of the trials a run had simulated when its current policy first re-scored there, its 95%
     bootstrap interval, the runs that never did, and the verdict of "at most BUDGET_SHARE of Hill Climbing 1's
     trials" (the median of its runs' trials simulated)."""
-    runs, table = _runs(data), curves.curve_table(data["curves"])
+    runs, table = _runs(data), curves.curve_table(data.curves)
     rows = []
     for model in MODELS:
         reference = runs[(runs.learner == REFERENCE) & (runs.model == model)]
@@ -195,11 +252,11 @@ def trials_to_reach(data: dict) -> pd.DataFrame:
                                           key=lambda c: c.map(order) if c.name == "learner" else c).reset_index(drop=True)
 
 
-def optimum_regions(data: dict) -> pd.DataFrame:
+def optimum_regions(data: Comparison) -> pd.DataFrame:
     """Return, per learner and model, the mean optimum per parameter and the distance in epsilons (our Table
     4.1) from each run's optimum to the mean of Hill Climbing 1's on the same model (a Hill Climbing 1 run's own
     left out), mean over seeds with its 95% interval: the same region or not."""
-    runs, eps = _runs(data), np.asarray(data["epsilon"], dtype=float)
+    runs, eps = _runs(data), np.asarray(data.epsilon, dtype=float)
     rows = []
     for (model, learner), group in runs.groupby(["model", "learner"], sort=False):
         reference = runs[(runs.learner == REFERENCE) & (runs.model == model)][list(FIELDS)].to_numpy() / eps
@@ -216,12 +273,12 @@ def optimum_regions(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def modern_claims(data: dict) -> pd.DataFrame:
+def modern_claims(data: Comparison) -> pd.DataFrame:
     """Return the claims of MODERN_RULES (fixed before the run) decided on the re-scored optima."""
     return claims(groups(data), MODERN_RULES)
 
 
-def recommendations(data: dict) -> pd.DataFrame:
+def recommendations(data: Comparison) -> pd.DataFrame:
     """Return, per model, the learner whose median run reached Hill Climbing 1's final score (100%, then 95%)
     in the fewest trials, and the learner with the highest final re-scored mean, with their figures."""
     reach, scores = trials_to_reach(data), final_scores(data)
@@ -266,18 +323,18 @@ SHARES = (0.95, 1.0)
 BUDGET_SHARE = 0.10
 
 
-def _comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials: int, seed: int) -> dict:
+def _comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials: int, seed: int) -> Comparison:
     stores = [study.other("chapter5").store(), study.store()]
     grid = pd.concat([finished_runs(store) for store in stores], ignore_index=True)
     traces = {cell: trace for store in stores for cell, trace in finished_traces(store).items()}
     return comparison_data(study.config, grid, traces, fresh_trials, curve_every, curve_trials, seed)
 
 
-def _rates(study: Bound, seeds: int, iterations: int) -> dict:
+def _rates(study: Bound, seeds: int, iterations: int) -> Rates:
     return learner_rates(override(study.config, SETTINGS), list(LEARNERS), range(seeds), iterations)
 
 
-def _proposal_cost(study: Bound, iterations: int, seed: int) -> dict:
+def _proposal_cost(study: Bound, iterations: int, seed: int) -> ProposalCost:
     return proposal_cost(override(study.config, SETTINGS), list(LEARNERS), iterations, seed)
 
 

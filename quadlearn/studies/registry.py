@@ -10,7 +10,7 @@ the work:
     study = STUDIES["chapter5"].bind()                  # figures/data, the full profile, no overrides
     study.run()                                         # run (resume) its grids, then its missing measurements
     study.status()                                      # cells finished / partial / missing, measurements
-    study.load("trials")                                # a saved measurement (raises Unfinished if stale)
+    study.load("trials")                                # a saved measurement's record (Unfinished if stale)
     STUDIES["chapter5"].bind("runs/quick", "quick")     # the same study elsewhere, under the quick profile
 
 `python -m quadlearn run STUDY` and `status` are the same on the command line.
@@ -18,10 +18,12 @@ the work:
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import inspect
 import json
 import time
+import typing
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,8 +46,9 @@ class Unfinished(RuntimeError):
 
 @dataclass(frozen=True)
 class Measurement:
-    """Fresh simulation a study's tables are made of: `compute(study, **parameters)` returns JSON-able data, where
-    `study` is the bound study it belongs to."""
+    """Fresh simulation a study's tables are made of: `compute(study, **parameters)` returns its record, an instance
+    of the dataclass its return annotation names (fields with their units), where `study` is the bound study it
+    belongs to; `Bound.load` reads the record back."""
 
     name: str
     compute: Callable[..., dict]
@@ -57,7 +60,11 @@ class Measurement:
 
     def __post_init__(self):
         """Check the parameters against `compute`'s signature: each of its keyword parameters given once, under every
-        profile; the quick profile changes only parameters the full one has, to values of their kind."""
+        profile; the quick profile changes only parameters the full one has, to values of their kind; `compute`
+        returns a record (a dataclass)."""
+        if not dataclasses.is_dataclass(self.record):
+            raise ValueError(f"measurement {self.name!r}: {self.compute.__name__} must be annotated to return a "
+                             f"dataclass (its record), got {self.record!r}")
         wanted = list(inspect.signature(self.compute).parameters)[1:]  # after the bound study
         if sorted(self.parameters) != sorted(wanted):
             raise ValueError(f"measurement {self.name!r}: parameters {sorted(self.parameters)} are not those of "
@@ -70,6 +77,11 @@ class Measurement:
             if full is not None and value is not None and not isinstance(value, type(full)):
                 raise ValueError(f"measurement {self.name!r}: the quick profile's {name} = {value!r} is not of the "
                                  f"full profile's kind ({type(full).__name__})")
+
+    @property
+    def record(self) -> type:
+        """Return the record type `compute` returns (its return annotation)."""
+        return typing.get_type_hints(self.compute).get("return")
 
     def settings(self, profile: str) -> dict[str, object]:
         """Return the parameters under a profile."""
@@ -166,18 +178,22 @@ class Bound:
         for measurement in tqdm(chosen, desc=f"{self.study.name}: measurements", disable=not progress or not chosen):
             began = time.perf_counter()
             made = measurement.compute(self, **measurement.settings(self.profile))
+            if not isinstance(made, measurement.record):
+                raise TypeError(f"measurement {measurement.name!r} returned a {type(made).__name__}, not its record "
+                                f"{measurement.record.__name__}")
             stores.save_measurement(self.folder, measurement.name, made, self._key(measurement),
                                     time.perf_counter() - began)
         return [m.name for m in chosen]
 
-    def load(self, name: str) -> dict:
-        """Return a saved measurement; raise Unfinished (naming the command that makes it) if it is missing or
-        was made from other runs or parameters."""
-        state = self._state(self.study.measurement(name))
+    def load(self, name: str):
+        """Return a saved measurement's record (its dataclass); raise Unfinished (naming the command that makes it)
+        if it is missing or was made from other runs or parameters."""
+        measurement = self.study.measurement(name)
+        state = self._state(measurement)
         if state != "up to date":
             raise Unfinished(f"study {self.study.name!r}: measurement {name!r} is {state}; make it with: "
                              f"{self.command()}")
-        return json.loads(stores.measurement_path(self.folder, name).read_text())
+        return stores.load_measurement(self.folder, name, measurement.record)
 
     def source(self, name: str) -> Path:
         """Return where a measurement is saved."""

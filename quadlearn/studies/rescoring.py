@@ -18,6 +18,7 @@ measurements excluded).
 from __future__ import annotations
 
 import zlib
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -51,10 +52,46 @@ def _ranked(run: pd.DataFrame) -> list[int]:
     return distinct.sort_values(["score", "iteration"], ascending=[False, True]).iteration.tolist()
 
 
-# What a re-scoring keeps of each trial: its name in a measurement -> the Outcome field.
+@dataclass(frozen=True)
+class RunTrials:
+    """Fresh trials of one policy per run, by run key "<learner>/<model>/<seed>", one value per trial."""
+
+    optimum_iteration: dict[str, int]  # the iteration whose held policy was walked
+    reevaluated: dict[str, list[float]]  # speed [mm/s]
+    two_feet_up: dict[str, list[float]]  # share of the trial with two or more feet up
+    fell: dict[str, list[bool]]
+    saturated: dict[str, list[float]]  # share of control samples clipped to the actuators' range
+    tracking_rms_mm: dict[str, list[float]]  # the toes' RMS distance from their targets [mm]
+    tracking_max_mm: dict[str, list[float]]  # and its largest [mm]
+    least_foot_rise: dict[str, list[float]]  # the lowest rise of any foot in its own swing [m]
+    trial_seeds: dict[str, list[int]]  # the trials' seeds, so a reader can simulate any of them again
+
+
+@dataclass(frozen=True)
+class PassedOver:
+    """A held policy that `rescored_optima` passed over: not a crawl on the fresh trials."""
+
+    iteration: int
+    two_feet_up: float  # mean share of its trials with two or more feet up
+
+
+@dataclass(frozen=True)
+class Optima(RunTrials):
+    """Every run's optimum (its best held policy that is a crawl) on fresh trials, and the held policies passed over
+    on the way (by run key)."""
+
+    not_a_crawl: dict[str, list[PassedOver]]
+
+
+# What a re-scoring keeps of each trial: its RunTrials field -> the Outcome field.
 RECORDED = {"reevaluated": "speed_mm_s", "two_feet_up": "airborne_fraction", "fell": "fell", "saturated": "saturated",
             "tracking_rms_mm": "tracking_rms_mm", "tracking_max_mm": "tracking_max_mm",
             "least_foot_rise": "least_foot_rise"}
+
+
+def run_fields(trials: RunTrials) -> dict:
+    """Return a RunTrials record's own fields (of a record that extends it, as `Optima` does), for a larger record."""
+    return {f.name: getattr(trials, f.name) for f in fields(RunTrials)}
 
 
 def _record(per_run: dict, key: str, out, part: slice, seeds: np.ndarray) -> None:
@@ -72,14 +109,11 @@ def optimum_crawl_limit(config: SimulatorConfig) -> float:
     return np.inf if config.crawl_limit is not None or not config.gait.single_step else CRAWL_LIMIT
 
 
-def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl_limit: float | None = None) -> dict:
+def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl_limit: float | None = None) -> Optima:
     """Return every run's optimum and its fresh trials, one on each of `seeds` (the same for every run): its best
     held policy that is a crawl, found by re-scoring held policies in descending held score until one has two or
     more feet up less than `crawl_limit` of the time (None: `optimum_crawl_limit` of the simulator's config; a run
-    with none keeps its last; a limit above 1 takes the best held policy of any gait). Keys: "optimum_iteration", "not a crawl" (those passed
-    over), "reevaluated" [mm/s], "two_feet_up", "fell", "saturated" (share of control samples clipped),
-    "tracking_rms_mm", "tracking_max_mm", "least_foot_rise" [m] and "trial_seeds" (those trials' seeds, so a reader
-    can simulate any of them again), each by run "<learner>/<model>/<seed>".
+    with none keeps its last; a limit above 1 takes the best held policy of any gait).
 
     A run still looking re-scores its next ranks in one batch, twice as many each round (1, 2, 4, ...): the choice
     is the one rank by rank would make (a policy's trials do not depend on its batch), in a few rollout calls."""
@@ -104,27 +138,26 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl
                 chosen[key] = iteration
                 _record(per_run, key, out, part, seeds)
             else:
-                passed_over.setdefault(key, []).append({"iteration": iteration, "two_feet_up": up.mean()})
+                passed_over.setdefault(key, []).append(PassedOver(int(iteration), float(up.mean())))
         for key in pending:
             walked[key] += block
         block *= 2
-    return {"optimum_iteration": chosen, "not a crawl": passed_over, **per_run}
+    return Optima(optimum_iteration=chosen, not_a_crawl=passed_over, **per_run)
 
 
-def best_held_rescored(sim: Simulator, grid: pd.DataFrame, seeds: dict[str, list[int]]) -> dict:
+def best_held_rescored(sim: Simulator, grid: pd.DataFrame, seeds: dict[str, list[int]]) -> RunTrials:
     """Return every run's best held policy, crawl or not (the first that `rescored_optima` considers), re-scored on
-    that run's `seeds` (by run key, as a `rescored_optima` result records them, so the two pair trial by trial):
-    "optimum_iteration" and the RECORDED fields, by run."""
+    that run's `seeds` (by run key, as a `rescored_optima` result records them, so the two pair trial by trial)."""
     runs = _by_run(grid)
     best = {key: _ranked(run)[0] for key, run in runs.items()}
     keys, trials = list(runs), len(seeds[next(iter(runs))])
     policies = np.array([runs[key].loc[best[key], list(FIELDS)].to_numpy(float) for key in keys])
     flat = np.concatenate([np.asarray(seeds[key]) for key in keys])
     out = sim.run(np.repeat(policies, trials, axis=0), flat)
-    result = {"optimum_iteration": best}
+    per_run = {}
     for k, key in enumerate(keys):
-        _record(result, key, out, slice(k * trials, (k + 1) * trials), flat)
-    return result
+        _record(per_run, key, out, slice(k * trials, (k + 1) * trials), flat)
+    return RunTrials(optimum_iteration={key: int(iteration) for key, iteration in best.items()}, **per_run)
 
 
 def finished_runs(store: str | Path) -> pd.DataFrame:
@@ -134,11 +167,18 @@ def finished_runs(store: str | Path) -> pd.DataFrame:
     return grid[last == store_config(store).search.iterations]
 
 
-def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[str, dict[str, dict[str, list]]]:
+@dataclass(frozen=True)
+class StoreTrials:
+    """Fresh trials of the optima of other stores' runs."""
+
+    scores: dict[str, dict[str, dict[str, list[float]]]]  # speed [mm/s] by store name, learner and seed
+
+
+def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> StoreTrials:
     """Return, for each store (name -> path), learner and seed, `trials` fresh trials [mm/s] of every finished run's
     optimum by chapter 5's rule (`rescored_optima`: its best held policy that is a crawl), on the store's own
-    simulator settings: {store name: {learner: {seed: scores}}}. Each store draws its trial seeds from a stream
-    of its own (`seed` and its name), so adding a store changes no other's trials, and walks every optimum on them."""
+    simulator settings. Each store draws its trial seeds from a stream of its own (`seed` and its name), so adding
+    a store changes no other's trials, and walks every optimum on them."""
     result = {}
     for name, store in stores.items():
         rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
@@ -147,10 +187,10 @@ def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> dict[
             continue
         with Simulator(store_config(store).simulator) as sim:
             chosen = rescored_optima(sim, grid, fresh_seeds(rng, trials))
-        for key, values in chosen["reevaluated"].items():
+        for key, values in chosen.reevaluated.items():
             learner, _, run_seed = key.split("/")
             result.setdefault(name, {}).setdefault(learner, {})[run_seed] = values
-    return result
+    return StoreTrials(result)
 
 
 def finished_traces(store: str | Path) -> dict:
@@ -164,8 +204,27 @@ def sampled_iterations(iterations: int, every: int) -> list[int]:
     return sorted({*range(0, iterations + 1, every), iterations})
 
 
+@dataclass(frozen=True)
+class Curve:
+    """One run's learning curve: its held policy at sampled iterations, re-scored on fresh trials."""
+
+    iterations: list[int]
+    trials_simulated: list[int]  # by the search, up to each sampled iteration
+    scores: list[list[float]]  # speed [mm/s], per sampled iteration one value per fresh trial
+
+
+@dataclass(frozen=True)
+class Curves:
+    """Every run's re-scored learning curve, by run key "<learner>/<model>/<seed>"."""
+
+    curves: dict[str, Curve]
+    trials: int  # fresh trials per sampled iteration
+    every: int  # iterations between samples (the last always sampled)
+    seed: int
+
+
 def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], every: int, trials: int,
-                   seed: int = 0) -> dict:
+                   seed: int = 0) -> Curves:
     """Return, per cell, the sampled iterations, the search's trials simulated by then, and `trials` fresh
     scores [mm/s] of the policy it held there (all cells' trials in one batched run, every policy on the same
     `trials` seeds)."""
@@ -181,10 +240,9 @@ def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], eve
     scores = scores.reshape(-1, trials)
     curves, row = {}, 0
     for (learner, model, cell_seed), its, spent in plan:
-        curves[f"{learner}/{model}/{cell_seed}"] = {"iterations": its, "trials_simulated": spent,
-                                                   "scores": scores[row:row + len(its)].tolist()}
+        curves[f"{learner}/{model}/{cell_seed}"] = Curve(its, spent, scores[row:row + len(its)].tolist())
         row += len(its)
-    return {"curves": curves, "trials": trials, "every": every, "seed": seed}
+    return Curves(curves, trials, every, seed)
 
 
 def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
@@ -198,10 +256,9 @@ def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
     return GaitParams(*row[list(FIELDS)].astype(float).tolist()), row
 
 
-def optima(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
-    """Return one row per run: its optimum, the held policy `fresh_trials` chose (the highest held score that is
-    a crawl, rescoring.CRAWL_LIMIT)."""
-    chosen = trials["optimum_iteration"]
+def optima(grid: pd.DataFrame, trials: RunTrials) -> pd.DataFrame:
+    """Return one row per run: its optimum, the held policy `trials` walked (`rescored_optima`'s choice)."""
+    chosen = trials.optimum_iteration
     keys = grid.algorithm + "/" + grid.model + "/" + grid.seed.astype(str)
     rows = grid[grid.iteration.to_numpy() == keys.map(chosen).to_numpy()]
     return rows.sort_values(["algorithm", "model", "seed"]).reset_index(drop=True)
@@ -210,8 +267,27 @@ def optima(grid: pd.DataFrame, trials: dict) -> pd.DataFrame:
 SCAN_STEPS = (-2, -1, 1, 2)  # a neighbourhood scan's steps from an optimum, in epsilons of one parameter
 
 
+@dataclass(frozen=True)
+class Scan:
+    """One optimum's neighbourhood: its own fresh scores and its neighbours' on the same trials (paired)."""
+
+    own: list[float]  # speed [mm/s]
+    steps: dict[str, dict[str, list[float] | str]]  # per parameter and step (epsilons): scores, or what refuses it
+    two_feet_up: dict[str, dict[str, float]]  # per parameter and walked step: mean share with two or more feet up
+
+
+@dataclass(frozen=True)
+class Neighbourhood:
+    """Scans of named optima (`neighbourhood`), by run key."""
+
+    runs: dict[str, Scan]
+    trials: int
+    trial_seeds: list[int]
+    steps: list[int]  # SCAN_STEPS
+
+
 def neighbourhood(sim: Simulator, policies: dict[str, np.ndarray], epsilon: np.ndarray, lower: np.ndarray,
-                  upper: np.ndarray, trials: int, rng: np.random.Generator) -> dict:
+                  upper: np.ndarray, trials: int, rng: np.random.Generator) -> Neighbourhood:
     """Return, per named policy, its own `trials` fresh scores and, per parameter and step of SCAN_STEPS epsilons,
     the neighbour's scores on the same trial seeds (paired), or what refuses the neighbour: "the box", "reach" or
     (where the simulator makes the control range a limit) "control range"; and each walked neighbour's mean share
@@ -244,4 +320,5 @@ def neighbourhood(sim: Simulator, policies: dict[str, np.ndarray], epsilon: np.n
             for step, index in steps.items():
                 if isinstance(index, int):
                     steps[step] = scores[index]
-    return {"runs": result, "trials": trials, "trial_seeds": common.tolist(), "steps": list(SCAN_STEPS)}
+    return Neighbourhood({key: Scan(**entry) for key, entry in result.items()}, trials, common.tolist(),
+                         list(SCAN_STEPS))

@@ -26,6 +26,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -77,13 +78,61 @@ def budget_configs(config: Config, start) -> tuple[Config, ...]:
                  for count, names in by_count.items())
 
 
-def simulation_optimum(config: Config, chapter5_trials: dict) -> np.ndarray:
+def simulation_optimum(config: Config, chapter5_trials) -> np.ndarray:
     """Return the fine-tuning start: chapter 5's best Hill Climbing 1 policy with its cycle rate cut for the proxy."""
     initial = GaitParams(*config.search.start)
-    return proxy.proxy_speed(GaitParams(*chapter5_trials["optimum"]), initial).to_array()
+    return proxy.proxy_speed(GaitParams(*chapter5_trials.optimum), initial).to_array()
 
 
-def budget_picks(store, budgets=BUDGETS) -> dict[str, dict]:
+@dataclass(frozen=True)
+class Pick:
+    """A run's pick at a budget: the best policy it held within that many of its own trials."""
+
+    iteration: int
+    policy: list[float]  # FIELDS' order
+    held: float  # its held score [mm/s]
+    trials: int  # simulated by the iterations within the budget
+    falls_while_learning: int | None  # among those trials (the model's count; None where it kept none)
+
+
+@dataclass(frozen=True)
+class RescoredPick(Pick):
+    """A pick and its fresh trials on the proxy."""
+
+    scores: list[float]  # [mm/s]
+    fell: int  # of its fresh trials
+
+
+@dataclass(frozen=True)
+class ProxyTrials:
+    """A policy's fresh trials on the proxy."""
+
+    scores: list[float]  # [mm/s]
+    fell: int
+
+
+@dataclass(frozen=True)
+class Budgets:
+    """Every pick re-scored on the proxy (by start, then "<learner>/<seed>/<budget>"), and the simulation's optimum
+    and the hand-tuned start on the same trials (by grid seed)."""
+
+    trials: int
+    seed: int
+    simulation_optimum: dict[str, ProxyTrials]
+    start: dict[str, ProxyTrials]
+    picks: dict[str, dict[str, RescoredPick]]
+
+
+@dataclass(frozen=True)
+class FineTuning:
+    """Where the fine-tuning on the proxy started: the simulation's optimum at the proxy's speed."""
+
+    start: list[float]  # FIELDS' order
+    from_run: str  # chapter 5's run it comes from
+    cells: list[tuple[str, str, int]]  # the fine-tuning runs (learner, model, seed)
+
+
+def budget_picks(store, budgets=BUDGETS) -> dict[str, Pick]:
     """Return every run's pick at each budget, by "<learner>/<seed>/<budget>": the iteration, policy and held
     score of the best policy it held within that many of its own trials, the trials those iterations simulated,
     and the falls among every trial it simulated up to there (the model's count)."""
@@ -100,46 +149,46 @@ def budget_picks(store, budgets=BUDGETS) -> dict[str, dict]:
             within = int(np.searchsorted(spent, budget, side="right"))  # iterations 0..within-1 fit the budget
             best = int(np.argmax(scores[:within]))
             model = records[within - 1]["model"]
-            picks[f"{learner_name}/{seed}/{budget}"] = {
-                "iteration": best, "policy": records[best]["entry"]["policies"], "held": float(scores[best]),
-                "trials": int(spent[within - 1]), "falls while learning": int(model["falls"]) if model else None}
+            picks[f"{learner_name}/{seed}/{budget}"] = Pick(
+                best, records[best]["entry"]["policies"], float(scores[best]), int(spent[within - 1]),
+                int(model["falls"]) if model else None)
     return picks
 
 
-def rescore(config: Config, picks: dict[str, dict[str, dict]], reference: np.ndarray, trials: int,
-            seed: int) -> dict:
+def rescore(config: Config, picks: dict[str, dict[str, Pick]], reference: np.ndarray, trials: int,
+            seed: int) -> Budgets:
     """Return `trials` fresh proxy trials of every pick (by start, then key), of the simulation's optimum
     (`reference`) and of the hand-tuned start, the same trial seeds for every policy of one grid seed."""
     rng = np.random.default_rng(seed)
     seeds = sorted({int(key.split("/")[1]) for by_key in picks.values() for key in by_key})
-    out = {"trials": trials, "seed": seed, REFERENCE: {}, "start": {}, "picks": {name: {} for name in picks}}
+    optimum, start, rescored = {}, {}, {name: {} for name in picks}
     with Simulator(proxy.hardware_proxy(config).simulator) as sim:
         for grid_seed in seeds:
             common = fresh_seeds(rng, trials)
             keys = [(name, key) for name, by_key in picks.items() for key in by_key if int(key.split("/")[1]) == grid_seed]
-            policies = [reference, np.array(config.search.start)] + [picks[name][key]["policy"] for name, key in keys]
+            policies = [reference, np.array(config.search.start)] + [picks[name][key].policy for name, key in keys]
             outcome = sim.run(np.repeat(np.array(policies, dtype=float), trials, axis=0),
                               np.tile(common, len(policies)))
             speed, fell = outcome.speed_mm_s.reshape(-1, trials), outcome.fell.reshape(-1, trials)
-            out[REFERENCE][str(grid_seed)] = {"scores": speed[0].tolist(), "fell": int(fell[0].sum())}
-            out["start"][str(grid_seed)] = {"scores": speed[1].tolist(), "fell": int(fell[1].sum())}
+            optimum[str(grid_seed)] = ProxyTrials(speed[0].tolist(), int(fell[0].sum()))
+            start[str(grid_seed)] = ProxyTrials(speed[1].tolist(), int(fell[1].sum()))
             for k, (name, key) in enumerate(keys, start=2):
-                out["picks"][name][key] = picks[name][key] | {"scores": speed[k].tolist(), "fell": int(fell[k].sum())}
-    return out
+                rescored[name][key] = RescoredPick(**vars(picks[name][key]), scores=speed[k].tolist(),
+                                                   fell=int(fell[k].sum()))
+    return Budgets(trials, seed, optimum, start, rescored)
 
 
-def _runs(data: dict) -> pd.DataFrame:
+def _runs(data: Budgets) -> pd.DataFrame:
     """Return one row per (start, learner, seed, budget): the pick re-scored [mm/s], its paired difference from
     the simulation's optimum on the same trials, the trials spent and the falls while learning."""
     rows = []
-    for start, by_key in data["picks"].items():
+    for start, by_key in data.picks.items():
         for key, pick in by_key.items():
             learner_name, seed, budget = key.split("/")
-            scores = np.mean(pick["scores"])
             rows.append({"start": start, "learner": learner_name, "seed": int(seed), "budget": int(budget),
-                         "re-scored": scores, "reference": np.mean(data[REFERENCE][seed]["scores"]),
-                         "trials": pick["trials"], "falls while learning": pick["falls while learning"],
-                         "fresh trials fallen": pick["fell"]})
+                         "re-scored": np.mean(pick.scores), "reference": np.mean(data.simulation_optimum[seed].scores),
+                         "trials": pick.trials, "falls while learning": pick.falls_while_learning,
+                         "fresh trials fallen": pick.fell})
     frame = pd.DataFrame(rows)
     frame["difference"] = frame["re-scored"] - frame.reference
     order = {name: k for k, name in enumerate(ROBOT_LEARNERS)}
@@ -147,7 +196,7 @@ def _runs(data: dict) -> pd.DataFrame:
                              key=lambda c: c.map(order) if c.name == "learner" else c).reset_index(drop=True)
 
 
-def budget_table(data: dict) -> pd.DataFrame:
+def budget_table(data: Budgets) -> pd.DataFrame:
     """Return, per budget, start and learner: the picks re-scored on the proxy (mean over seeds, 95% bootstrap
     interval, leg lengths/s), their paired difference from the simulation's optimum there (mean and 95% interval),
     the trials spent, and the falls while learning (mean per run and the worst run)."""
@@ -165,17 +214,18 @@ def budget_table(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def reference_table(data: dict) -> pd.DataFrame:
+def reference_table(data: Budgets) -> pd.DataFrame:
     """Return the policies without learning on the proxy: the simulation's optimum at the proxy's speed (Table 5.3's
     transfer) and the hand-tuned start, each over every seed's fresh trials."""
     rows = []
-    for name, label in ((REFERENCE, f"the {REFERENCE} at the proxy's speed"), ("start", "the hand-tuned start")):
-        per_seed = np.array([np.mean(entry["scores"]) for entry in data[name].values()])
+    for trials, label in ((data.simulation_optimum, f"the {REFERENCE} at the proxy's speed"),
+                          (data.start, "the hand-tuned start")):
+        per_seed = np.array([np.mean(entry.scores) for entry in trials.values()])
         low, high = mean_interval(per_seed)
         rows.append({"policy (no learning on the proxy)": label, "seeds": len(per_seed),
                      "on the proxy [mm/s]": per_seed.mean(), "95% interval, low": low, "95% interval, high": high,
                      "leg lengths/s": per_seed.mean() / 1000 / LEG_LENGTH,
-                     "fresh trials fallen": sum(entry["fell"] for entry in data[name].values())})
+                     "fresh trials fallen": sum(entry.fell for entry in trials.values())})
     return pd.DataFrame(rows)
 
 
@@ -192,12 +242,13 @@ def group(learner_name: str, start: str, budget: int) -> Group:
 REFERENCE_GROUP = Group("robot_budget", "none", MODEL, "no learning", "on the proxy", label=REFERENCE)
 
 
-def groups(data: dict) -> dict[Group, np.ndarray]:
+def groups(data: Budgets) -> dict[Group, np.ndarray]:
     """Return the per-seed re-scored picks by group, and the simulation's optimum on the same trials."""
     runs = _runs(data)
     found = {group(learner_name, start, int(budget)): part.sort_values("seed")["re-scored"].to_numpy()
              for (learner_name, start, budget), part in runs.groupby(["learner", "start", "budget"])}
-    found[REFERENCE_GROUP] = np.array([np.mean(data[REFERENCE][str(s)]["scores"]) for s in sorted(runs.seed.unique())])
+    found[REFERENCE_GROUP] = np.array([np.mean(data.simulation_optimum[str(s)].scores)
+                                       for s in sorted(runs.seed.unique())])
     return found
 
 
@@ -212,12 +263,12 @@ BUDGET_RULES = tuple(
     for start in STARTS for budget in BUDGETS for name in ROBOT_LEARNERS)
 
 
-def budget_claims(data: dict) -> pd.DataFrame:
+def budget_claims(data: Budgets) -> pd.DataFrame:
     """Return the claims of BUDGET_RULES decided on the re-scored picks."""
     return claims(groups(data), BUDGET_RULES)
 
 
-def recommendations(data: dict) -> pd.DataFrame:
+def recommendations(data: Budgets) -> pd.DataFrame:
     """Return, per budget, the learner and start with the highest mean re-scored pick on the proxy, its paired
     difference from the simulation's optimum, the verdict of its rule ("with N trials, use this, from there"), and
     the learners and starts it does not beat: those whose paired difference from it (same seeds, same fresh
@@ -246,7 +297,7 @@ def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
     return {STORES["start"]: budget_configs(config, config.search.start)}
 
 
-def _fine_tuning(study: Bound) -> dict:
+def _fine_tuning(study: Bound) -> FineTuning:
     """Run (or resume) every learner from the simulation's optimum on the proxy; return where it started."""
     trials = study.other("chapter5").load("trials")
     start = simulation_optimum(study.config, trials)
@@ -254,12 +305,11 @@ def _fine_tuning(study: Bound) -> dict:
     parts = in_profile(budget_configs(study.config, start), study.config, study.profile)
     for part in parts:
         run_grid(part, store, progress=False)
-    return {"start": start.tolist(), "from run": trials["optimum_run"],
-            "cells": [list(cell) for part in parts for cell in cells(part)]}
+    return FineTuning(start.tolist(), trials.optimum_run, [tuple(cell) for part in parts for cell in cells(part)])
 
 
-def _budgets(study: Bound, budgets: list[int], trials: int, seed: int) -> dict:
-    start = study.load("fine_tuning")["start"]
+def _budgets(study: Bound, budgets: list[int], trials: int, seed: int) -> Budgets:
+    start = study.load("fine_tuning").start
     folder = study.folder
     picks = {name: budget_picks(folder / STORES[name], budgets) for name in STARTS}
     return rescore(study.config, picks, np.array(start), trials, seed)

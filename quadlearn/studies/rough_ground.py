@@ -24,6 +24,7 @@ terrain"; here we measure it there.
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -88,8 +89,36 @@ def walk_on(config: Config, ground: Terrain, policies: np.ndarray, trials: int, 
                                 ("distance", "distance"))}
 
 
+@dataclass(frozen=True)
+class Walks:
+    """Fresh trials of one policy on one ground, one value per trial."""
+
+    speed: list[float]  # [mm/s]
+    fell: list[bool]
+    drift: list[float]  # heading drift [deg]
+    distance: list[float]  # [m]
+
+
+@dataclass(frozen=True)
+class BumpWalks(Walks):
+    """A named policy's trials on bumps of one height (0: flat)."""
+
+    policy: str
+    height: float  # [m]
+
+
+@dataclass(frozen=True)
+class BumpSweep:
+    """Named policies on flat ground and on held-out bump fields of each height (`bump_sweep`)."""
+
+    rows: list[BumpWalks]
+    fields: int
+    trials: int
+    seed: int
+
+
 def bump_sweep(config: Config, policies: dict[str, np.ndarray], heights=BUMP_HEIGHTS, fields: int = 8,
-               trials: int = 16, seed: int = 0) -> dict:
+               trials: int = 16, seed: int = 0) -> BumpSweep:
     """Return `trials` fresh trials of each named policy on flat ground and on `fields` held-out bump fields of
     each height (a trial's fresh seed picks its field)."""
     rng = np.random.default_rng(seed)
@@ -99,83 +128,125 @@ def bump_sweep(config: Config, policies: dict[str, np.ndarray], heights=BUMP_HEI
     for height, ground in grounds.items():
         walked = walk_on(config, ground, array, trials, rng)
         for k, name in enumerate(policies):
-            rows.append({"policy": name, "height": height, **{key: value[k] for key, value in walked.items()}})
-    return {"rows": rows, "fields": fields, "trials": trials, "seed": seed}
+            rows.append(BumpWalks(**{key: value[k] for key, value in walked.items()}, policy=name, height=height))
+    return BumpSweep(rows, fields, trials, seed)
 
 
-def bump_sweep_table(data: dict) -> pd.DataFrame:
+def bump_sweep_table(data: BumpSweep) -> pd.DataFrame:
     """Return, per policy and bump height, the mean speed, its share of the same policy's flat speed, the falls
     and the mean absolute heading drift."""
     rows = []
-    flat = {row["policy"]: np.mean(row["speed"]) for row in data["rows"] if row["height"] == 0.0}
-    for row in data["rows"]:
-        speed = np.array(row["speed"])
-        rows.append({"policy": row["policy"], "bump height [m]": row["height"],
-                     "bump height [leg lengths]": row["height"] / LEG_LENGTH, "trials": len(speed),
+    flat = {row.policy: np.mean(row.speed) for row in data.rows if row.height == 0.0}
+    for row in data.rows:
+        speed = np.array(row.speed)
+        rows.append({"policy": row.policy, "bump height [m]": row.height,
+                     "bump height [leg lengths]": row.height / LEG_LENGTH, "trials": len(speed),
                      "speed, mean [mm/s]": speed.mean(), "sd": speed.std(ddof=1),
-                     "share of its flat speed": speed.mean() / flat[row["policy"]],
-                     "fell (share)": np.mean(row["fell"]), "|heading drift|, mean [deg]": np.abs(row["drift"]).mean()})
+                     "share of its flat speed": speed.mean() / flat[row.policy],
+                     "fell (share)": np.mean(row.fell), "|heading drift|, mean [deg]": np.abs(row.drift).mean()})
     return pd.DataFrame(rows)
 
 
-def transfer(config: Config, learned: dict, fields: int = 16, trials: int = 8, seed: int = 0) -> dict:
+@dataclass(frozen=True)
+class GroundWalks(Walks):
+    """A learned optimum's trials on one ground ("flat" or "bumps")."""
+
+    group: str
+    seed: int  # the run's grid seed
+    ground: str
+
+
+@dataclass(frozen=True)
+class Transfer:
+    """Learned optima (`LearnedOptima.policies`) on flat ground and on held-out bumps (`transfer`)."""
+
+    rows: list[GroundWalks]
+    policies: dict[str, dict[str, list[float]]]
+    fields: int
+    trials: int
+    seed: int
+
+
+def transfer(config: Config, learned: LearnedOptima, fields: int = 16, trials: int = 8, seed: int = 0) -> Transfer:
     """Return fresh trials of learned optima (`learned_optima`) on flat ground and on `fields` held-out bump fields of
     the training height, each group walking the gait it was learned with."""
     rng = np.random.default_rng(seed)
     rows = []
-    for group, runs in learned["policies"].items():
-        gait = GaitDesign(**learned["designs"][group])
+    for group, runs in learned.policies.items():
+        gait = learned.designs[group]
         policies = np.array(list(runs.values()), dtype=float)
         for ground_name, ground in (("flat", Terrain()), ("bumps", held_out(TRAINING_BUMPS.height, fields))):
             walked = walk_on(config, ground, policies, trials, rng, gait)
             for k, run in enumerate(runs):
-                rows.append({"group": group, "seed": int(run), "ground": ground_name,
-                             **{key: value[k] for key, value in walked.items()}})
-    return {"rows": rows, "policies": learned["policies"], "fields": fields, "trials": trials, "seed": seed}
+                rows.append(GroundWalks(**{key: value[k] for key, value in walked.items()}, group=group,
+                                        seed=int(run), ground=ground_name))
+    return Transfer(rows, learned.policies, fields, trials, seed)
 
 
 COARSE_RESOLUTION = 0.2  # [m]: a coarser grid of the same bumps, which MuJoCo collides faster (benchmarks/rough_ground_throughput.py)
 
 
-def coarse_field(config: Config, learned: dict, fields: int = 16, trials: int = 8, seed: int = 0) -> dict:
+@dataclass(frozen=True)
+class FieldPair:
+    """A learned optimum's paired trials on the fine and the coarse field [mm/s]."""
+
+    group: str
+    seed: int
+    fine: list[float]
+    coarse: list[float]
+
+
+@dataclass(frozen=True)
+class CoarseField:
+    """Learned optima on bump fields drawn on the 5 cm grid and on a coarser one, paired (`coarse_field`)."""
+
+    rows: list[FieldPair]
+    resolution: float  # the coarse grid's [m]
+    fields: int
+    trials: int
+    seed: int
+
+
+def coarse_field(config: Config, learned: LearnedOptima, fields: int = 16, trials: int = 8,
+                 seed: int = 0) -> CoarseField:
     """Return paired trials of the learned optima (`learned_optima`) on `fields` held-out bump fields of the training
     height drawn on the 5 cm grid and on a COARSE_RESOLUTION grid: the same trial seeds (so the same fields and
     noise) on both, each group walking the gait it was learned with."""
     rng = np.random.default_rng(seed)
     fine = held_out(TRAINING_BUMPS.height, fields)
     rows = []
-    for group, runs in learned["policies"].items():
+    for group, runs in learned.policies.items():
         policies = np.repeat(np.array(list(runs.values()), dtype=float), trials, axis=0)
         seeds = fresh_seeds(rng, len(policies))
         speeds = {}
         for name, ground in (("fine", fine), ("coarse", dataclasses.replace(fine, resolution=COARSE_RESOLUTION))):
             simulator = dataclasses.replace(config.simulator, terrain=ground,
-                                            gait=GaitDesign(**learned["designs"][group]))
+                                            gait=learned.designs[group])
             with Simulator(simulator) as sim:
                 speeds[name] = sim.run(policies, seeds).speed_mm_s.reshape(len(runs), trials)
-        rows += [{"group": group, "seed": int(run), "fine": speeds["fine"][k].tolist(),
-                  "coarse": speeds["coarse"][k].tolist()} for k, run in enumerate(runs)]
-    return {"rows": rows, "resolution": COARSE_RESOLUTION, "fields": fields, "trials": trials, "seed": seed}
+        rows += [FieldPair(group, int(run), speeds["fine"][k].tolist(), speeds["coarse"][k].tolist())
+                 for k, run in enumerate(runs)]
+    return CoarseField(rows, COARSE_RESOLUTION, fields, trials, seed)
 
 
-def coarse_field_table(data: dict) -> pd.DataFrame:
+def coarse_field_table(data: CoarseField) -> pd.DataFrame:
     """Return per learned group (and over all) the optima's mean speed on the fine and the coarse field, the mean
     paired change with its 95% bootstrap interval over the optima, and the spread of a trial's change."""
-    frame = pd.DataFrame(data["rows"])
+    frame = pd.DataFrame(data.rows)
     rows = []
     for group, runs in [*frame.groupby("group", sort=False), ("all optima", frame)]:
         fine, coarse = (np.array(runs[name].tolist()) for name in ("fine", "coarse"))  # (optima, trials)
         change = coarse.mean(axis=1) - fine.mean(axis=1)
         low, high = mean_interval(change)
         rows.append({"group": group, "optima": len(runs), "fine field [mm/s]": fine.mean(),
-                     f"{data['resolution']:g} m field [mm/s]": coarse.mean(), "change, mean [mm/s]": change.mean(),
+                     f"{data.resolution:g} m field [mm/s]": coarse.mean(), "change, mean [mm/s]": change.mean(),
                      "change, low": low, "change, high": high, "a trial's change, sd [mm/s]": (coarse - fine).std()})
     return pd.DataFrame(rows)
 
 
-def coarse_field_claims(data: dict) -> pd.DataFrame:
+def coarse_field_claims(data: CoarseField) -> pd.DataFrame:
     """Return the claim of COARSE_FIELD_RULES (fixed before its trials) decided on `coarse_field`."""
-    frame = pd.DataFrame(data["rows"])
+    frame = pd.DataFrame(data.rows)
     (rule,) = COARSE_FIELD_RULES
     return claims({rule.a: frame.coarse.map(np.mean).to_numpy(), rule.b: frame.fine.map(np.mean).to_numpy()},
                   COARSE_FIELD_RULES)
@@ -227,8 +298,36 @@ def crossings(recording, ground: Terrain) -> dict[str, list]:
             "hind_on_top": on_top[:, ~_FRONT_LEGS].any(axis=1).tolist()}
 
 
+@dataclass(frozen=True)
+class ObstacleTrials:
+    """A named policy's trials against one obstacle (`crossings`)."""
+
+    policy: str
+    kind: str  # "step" or "bar"
+    height: float  # [m]
+    fell: list[bool]
+    crossing_time: list[float]  # when the torso got past the far face [s] (NaN: never)
+    front_on_top: list[bool]
+    hind_on_top: list[bool]
+    beyond_reach: float | None = None  # how far its plan asks beyond the legs' reach there [m] (None: not measured)
+
+
+@dataclass(frozen=True)
+class ObstacleSweep:
+    """Named policies against obstacles of each kind and height (`obstacle_sweep`)."""
+
+    rows: list[ObstacleTrials]
+    policies: dict[str, list[float]]  # FIELDS' order
+    flat_speed: dict[str, float]  # [mm/s]
+    highest_lift: dict[str, float]  # each policy's highest reachable lift [m]
+    trials: int
+    seed: int
+    longest_trial: float  # [s]
+    time_allowance: float  # times what its flat speed needs
+
+
 def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBSTACLE_HEIGHTS, trials: int = 8,
-                   seed: int = 0, longest: float = LONGEST_TRIAL, kinds=("step", "bar")) -> dict:
+                   seed: int = 0, longest: float = LONGEST_TRIAL, kinds=("step", "bar")) -> ObstacleSweep:
     """Return `trials` fresh trials of each named policy on flat ground (its speed there) and, `longest` seconds
     long, against an obstacle of each of `kinds` and height OBSTACLE_DISTANCE ahead (`crossings`, whether it fell
     and how far its plan asks beyond the legs' reach there), and each policy's highest reachable lift (the geometric
@@ -247,23 +346,25 @@ def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBST
             crossed = crossings(out.recording, ground)
             for k, name in enumerate(policies):
                 mine = slice(k * trials, (k + 1) * trials)
-                rows.append({"policy": name, "kind": kind, "height": float(height), "fell": out.fell[mine].tolist(),
-                             "beyond_reach": float(beyond[k]), **{key: values[mine] for key, values in crossed.items()}})
+                rows.append(ObstacleTrials(name, kind, float(height), out.fell[mine].tolist(),
+                                           **{key: values[mine] for key, values in crossed.items()},
+                                           beyond_reach=float(beyond[k])))
     ceilings = {name: float(highest_lift(config, policy)[FIELDS.index("lift_height")])
                 for name, policy in policies.items()}
-    return {"rows": rows, "policies": {name: list(map(float, p)) for name, p in policies.items()},
-            "flat_speed": dict(zip(policies, map(float, flat))), "highest_lift": ceilings, "trials": trials,
-            "seed": seed, "longest_trial": longest, "time_allowance": TIME_ALLOWANCE}
+    return ObstacleSweep(rows, {name: list(map(float, p)) for name, p in policies.items()},
+                         dict(zip(policies, map(float, flat))), ceilings, trials, seed, longest, TIME_ALLOWANCE)
 
 
-def crossing_outcomes(data: dict) -> pd.DataFrame:
+def crossing_outcomes(data: ObstacleSweep) -> pd.DataFrame:
     """Return `obstacle_sweep`'s rows with what became of their trials: the share that crossed on time (the torso
     PAST the far face within TIME_ALLOWANCE times what the policy's flat speed needs), crossed late (slow, not
     stopped), stopped with no front foot on the top, stopped with the front feet up and no hind foot, stopped with a
     front and a hind foot up (the body did not follow them), or fell."""
-    frame = pd.DataFrame(data["rows"])
-    allowance = {name: data["time_allowance"] * (OBSTACLE_DISTANCE + PAST) / (speed / 1000.0)
-                 for name, speed in data["flat_speed"].items()}  # [s] (the bar's 5 cm depth left out)
+    frame = pd.DataFrame(data.rows)
+    if frame.beyond_reach.isna().all():
+        frame = frame.drop(columns="beyond_reach")  # a sweep made before it was measured
+    allowance = {name: data.time_allowance * (OBSTACLE_DISTANCE + PAST) / (speed / 1000.0)
+                 for name, speed in data.flat_speed.items()}  # [s] (the bar's 5 cm depth left out)
     frame["allowed"] = frame.policy.map(allowance)
     times = frame.crossing_time.map(lambda t: np.array(t, dtype=float))
     on_time = [t <= allowed for t, allowed in zip(times, frame.allowed)]  # NaN (never) compares False
@@ -286,7 +387,7 @@ def highest_crossed(runs: pd.DataFrame) -> float:
     return float(passed.height.max()) if len(passed) else 0.0
 
 
-def obstacle_table(data: dict) -> pd.DataFrame:
+def obstacle_table(data: ObstacleSweep) -> pd.DataFrame:
     """Return, per policy and obstacle, the highest height at least half its trials crossed on time (in metres and
     leg lengths, beside the thesis's goal of 2/3 of a leg length, our target of 1/3 and the policy's highest
     reachable lift), and at the next height what became of its trials (`crossing_outcomes`) and how far its plan
@@ -297,12 +398,12 @@ def obstacle_table(data: dict) -> pd.DataFrame:
         best = highest_crossed(runs)
         above = runs[runs.height > best].head(1)
         following = above.iloc[0] if len(above) else {}
-        row = {"policy": policy, "obstacle": kind, "flat speed [mm/s]": data["flat_speed"][policy],
+        row = {"policy": policy, "obstacle": kind, "flat speed [mm/s]": data.flat_speed[policy],
                "time allowed [s]": runs.allowed.iloc[0], "highest crossed [m]": best,
                "highest crossed [leg lengths]": best / LEG_LENGTH, "thesis goal [leg lengths]": 2 / 3,
                "our target [leg lengths]": 1 / 3,
-               "lift height [m]": data["policies"][policy][FIELDS.index("lift_height")],
-               "highest reachable lift [m]": data["highest_lift"][policy],
+               "lift height [m]": data.policies[policy][FIELDS.index("lift_height")],
+               "highest reachable lift [m]": data.highest_lift[policy],
                "next height [m]": following.get("height", np.nan),
                "next: crossed late (share)": following.get("late", np.nan),
                "next: stopped, no front foot up (share)": following.get("no front foot up", np.nan),
@@ -315,8 +416,16 @@ def obstacle_table(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+@dataclass(frozen=True)
+class LearnedOptima:
+    """Each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed, and each group's gait."""
+
+    policies: dict[str, dict[str, list[float]]]  # FIELDS' order
+    designs: dict[str, GaitDesign]
+
+
 def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh_trials: int, seed: int = 0,
-                   naming=None) -> dict:
+                   naming=None) -> LearnedOptima:
     """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed ("policies"), and the
     gait design each group walks ("designs"): chapter 5's rule (its best held crawl, re-scored on its own training
     ground; a gait that swings two legs at once, its best held policy, as it has two feet up by design).
@@ -346,8 +455,8 @@ def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh
             chosen = rescored_optima(sim, grid, fresh_seeds(rng, fresh_trials))
         for row in optima(grid, chosen).itertuples():
             learned.setdefault(naming(name, row.algorithm), {})[str(row.seed)] = [getattr(row, f) for f in FIELDS]
-            designs[naming(name, row.algorithm)] = dataclasses.asdict(gait)
-    return {"policies": learned, "designs": designs}
+            designs[naming(name, row.algorithm)] = gait
+    return LearnedOptima(learned, designs)
 
 
 def group_name(grid: str, learner: str) -> str:
@@ -367,29 +476,29 @@ def group(grid: str, learner: str, walked: str, measure: str = "speed") -> Group
     return Group("terrain", learner, "nondeterministic", variant=f"{grid}/{walked}", measure=measure, label=label)
 
 
-def best_run(data: dict, group: str, ground: str) -> np.ndarray:
+def best_run(data: Transfer, group: str, ground: str) -> np.ndarray:
     """Return the optimum of `group` whose mean speed on `ground` ("flat" or "bumps") was highest in `transfer`."""
-    rows = [row for row in data["rows"] if row["group"] == group and row["ground"] == ground]
+    rows = [row for row in data.rows if row.group == group and row.ground == ground]
     if not rows:
-        raise ValueError(f"no runs of {group!r} on {ground!r}; the groups are {sorted(data['policies'])}")
-    best = max(rows, key=lambda row: np.mean(row["speed"]))
-    return np.array(data["policies"][group][str(best["seed"])])
+        raise ValueError(f"no runs of {group!r} on {ground!r}; the groups are {sorted(data.policies)}")
+    best = max(rows, key=lambda row: np.mean(row.speed))
+    return np.array(data.policies[group][str(best.seed)])
 
 
-def learned_parameters_table(data: dict) -> pd.DataFrame:
+def learned_parameters_table(data: LearnedOptima) -> pd.DataFrame:
     """Return, per group, the mean and sd over runs of each optimum parameter: what learning on bumps changes."""
     rows = []
-    for group, runs in data["policies"].items():
+    for group, runs in data.policies.items():
         policies = np.array(list(runs.values()))
         rows.append({"group": group, "runs": len(policies), **dict(zip(FIELDS, policies.mean(axis=0))),
                      **{f"{name} sd": value for name, value in zip(FIELDS, policies.std(axis=0, ddof=1))}})
     return pd.DataFrame(rows)
 
 
-def transfer_table(data: dict) -> pd.DataFrame:
+def transfer_table(data: Transfer) -> pd.DataFrame:
     """Return, per group, each run's optimum on flat ground and on held-out bumps: speeds (mean over runs of the
     mean over trials, with 95% bootstrap intervals), the share kept on bumps, and the falls."""
-    frame = pd.DataFrame(data["rows"])
+    frame = pd.DataFrame(data.rows)
     frame["mean speed"] = frame.speed.map(np.mean)
     frame["fell share"] = frame.fell.map(np.mean)
     rows = []
@@ -405,10 +514,10 @@ def transfer_table(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def transfer_groups(data: dict) -> dict[Group, np.ndarray]:
+def transfer_groups(data: Transfer) -> dict[Group, np.ndarray]:
     """Return per-seed values of `transfer`'s runs by TERRAIN_RULES's groups: the mean speed and the share of
     trials that fell, per learned group and ground walked."""
-    frame = pd.DataFrame(data["rows"]).sort_values("seed")
+    frame = pd.DataFrame(data.rows).sort_values("seed")
     names = {group_name(grid, learner): (grid, learner) for grid in (FLAT_CRAWL, *ROUGH_GRIDS) for learner in LEARNERS}
     groups = {}
     for (name, ground), runs in frame.groupby(["group", "ground"], sort=False):
@@ -417,7 +526,7 @@ def transfer_groups(data: dict) -> dict[Group, np.ndarray]:
     return groups
 
 
-def terrain_claims(data: dict) -> pd.DataFrame:
+def terrain_claims(data: Transfer) -> pd.DataFrame:
     """Return the claims of TERRAIN_RULES (fixed before the runs) decided on `transfer`'s runs."""
     return claims(transfer_groups(data), TERRAIN_RULES)
 
@@ -521,39 +630,39 @@ def rough_stores(stores: dict[str, Path]) -> dict[str, Path]:
     return {name: stores[STORE_NAMES[name]] for name in ROUGH_GRIDS if STORE_NAMES[name] in stores}
 
 
-def _optima(study: Bound, fresh_trials: int, seed: int) -> dict:
+def _optima(study: Bound, fresh_trials: int, seed: int) -> LearnedOptima:
     flat = [study.other("chapter5").store(), study.other("learners").store()]
     return learned_optima(flat, rough_stores(study.stores()), fresh_trials, seed)
 
 
-def _transfer(study: Bound, fields: int, trials: int, seed: int) -> dict:
+def _transfer(study: Bound, fields: int, trials: int, seed: int) -> Transfer:
     return transfer(study.config, study.load("optima"), fields, trials, seed)
 
 
-def named_gaits(config: Config, walked: dict) -> dict[str, np.ndarray]:
+def named_gaits(config: Config, walked: Transfer) -> dict[str, np.ndarray]:
     """Return the gaits the bump and obstacle sweeps walk: the start, and the best flat and bumps optima of HC1."""
     gaits = {"start": np.array(config.search.start), "flat optimum (HC1)": best_run(walked, group_name(FLAT_CRAWL, "HC1"),
                                                                                     "flat")}
-    if group_name("crawl on bumps", "HC1") in walked["policies"]:
+    if group_name("crawl on bumps", "HC1") in walked.policies:
         gaits["bumps optimum (HC1)"] = best_run(walked, group_name("crawl on bumps", "HC1"), "bumps")
     return gaits
 
 
-def _coarse_field(study: Bound, fields: int, trials: int, seed: int) -> dict:
+def _coarse_field(study: Bound, fields: int, trials: int, seed: int) -> CoarseField:
     return coarse_field(study.config, study.load("optima"), fields, trials, seed)
 
 
-def _bump_sweep(study: Bound, fields: int, trials: int, seed: int) -> dict:
+def _bump_sweep(study: Bound, fields: int, trials: int, seed: int) -> BumpSweep:
     gaits = named_gaits(study.config, study.load("transfer"))
     return bump_sweep(study.config, gaits, fields=fields, trials=trials, seed=seed)
 
 
-def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> dict:
+def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> ObstacleSweep:
     config = study.config
     gaits = named_gaits(config, study.load("transfer"))
     climbers = gaits | {f"{name}, highest reachable lift": highest_lift(config, gaits[name])
                         for name in ("start", "flat optimum (HC1)")}
-    on_step = study.load("optima")["policies"].get(group_name("crawl on a step", "HC1"))
+    on_step = study.load("optima").policies.get(group_name("crawl on a step", "HC1"))
     if on_step:
         climbers["step optimum (HC1)"] = farthest_on(config, on_step, TRAINING_STEP, trials, seed)
     return obstacle_sweep(config, climbers, trials=trials, seed=seed, longest=longest)

@@ -6,6 +6,7 @@ limit ends it, and the scan keeps how far the feed-forward asks beyond the contr
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -79,7 +80,28 @@ def limits_table(data: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def reachable_extent(sim: Simulator, start: np.ndarray, steps: int = 1000, points: int = 41, seed: int = 0) -> dict:
+@dataclass(frozen=True)
+class Extreme:
+    """The reachable walk's lowest or highest policy along one parameter."""
+
+    parameter: str
+    side: str  # "lowest" or "highest"
+    policy: list[float]  # FIELDS' order
+    past_it: str  # what a small step further out asks (`limits_at`; "" nothing)
+
+
+@dataclass(frozen=True)
+class ReachableExtent:
+    """A hit-and-run walk through the reachable part of the box (`reachable_extent`)."""
+
+    start: list[float]
+    steps: int
+    walk: list[list[float]]  # the walk's policies, one per step (FIELDS' order)
+    extremes: list[Extreme]
+
+
+def reachable_extent(sim: Simulator, start: np.ndarray, steps: int = 1000, points: int = 41,
+                     seed: int = 0) -> ReachableExtent:
     """Return a hit-and-run walk through the reachable part of the box from `start`, and, per parameter, the
     walk's lowest and highest policies with what a small step further out asks (reach, control range, box).
 
@@ -108,9 +130,8 @@ def reachable_extent(sim: Simulator, start: np.ndarray, steps: int = 1000, point
     for j, field in enumerate(FIELDS):
         for side, index in (("lowest", walk[:, j].argmin()), ("highest", walk[:, j].argmax())):
             direction = "down" if side == "lowest" else "up"
-            extremes.append({"parameter": field, "side": side, "policy": walk[index].tolist(),
-                             "past it": limits_at(sim, walk[index])[field][direction]})
-    return {"start": list(map(float, start)), "steps": steps, "walk": walk.tolist(), "extremes": extremes}
+            extremes.append(Extreme(field, side, walk[index].tolist(), limits_at(sim, walk[index])[field][direction]))
+    return ReachableExtent(list(map(float, start)), steps, walk.tolist(), extremes)
 
 
 def limits_at(sim: Simulator, policy: np.ndarray) -> dict[str, dict[str, str]]:
@@ -133,23 +154,39 @@ def limits_at(sim: Simulator, policy: np.ndarray) -> dict[str, dict[str, str]]:
     return limits
 
 
-def bounds_table(data: dict) -> pd.DataFrame:
+def bounds_table(data: ReachableExtent) -> pd.DataFrame:
     """Return, per parameter, the box's bounds and their reasons beside the reachable space's sampled extent and
     what a step past each end of it asks (our Table 4.1's bounds)."""
     rows = []
-    extremes = {(e["parameter"], e["side"]): e for e in data["extremes"]}
+    extremes = {(e.parameter, e.side): e for e in data.extremes}
     for j, field in enumerate(FIELDS):
         row = {"parameter": field, "unit": UNITS[field]}
         for side, bound, box in (("lowest", "lower", GaitParams.LOWER), ("highest", "upper", GaitParams.UPPER)):
             extreme = extremes[field, side]
             row |= {f"{bound} (box)": getattr(box, field), f"why {bound}": BOUND_REASONS.get((field, bound), ENCLOSES),
-                    f"reachable {side}": extreme["policy"][j],
-                    f"past the {side} asks": extreme["past it"] or "nothing (the walk stopped short)"}
+                    f"reachable {side}": extreme.policy[j],
+                    f"past the {side} asks": extreme.past_it or "nothing (the walk stopped short)"}
         rows.append(row)
     return pd.DataFrame(rows)
 
 
-def tracking_study(sim: Simulator, policies: np.ndarray, trials: int, seed: int = 0) -> dict:
+@dataclass(frozen=True)
+class Tracking:
+    """Policies walked across the reachable space: per policy, means over its fresh trials."""
+
+    policies: list[list[float]]  # FIELDS' order
+    trials: int  # per policy
+    speed_mm_s: list[float]
+    saturated: list[float]  # share of control samples clipped
+    tracking_rms_mm: list[float]  # the toes' RMS distance from their targets
+    tracking_max_mm: list[float]
+    control_excess: list[float]  # how far the feed-forward asks beyond the control range
+    crawled: list[float]  # share of trials that kept the crawl (`Outcome.crawled`)
+    missed_steps: list[float]  # share of swings that dragged
+    airborne_fraction: list[float]  # share of time with two or more feet up
+
+
+def tracking_study(sim: Simulator, policies: np.ndarray, trials: int, seed: int = 0) -> Tracking:
     """Return `trials` fresh trials of each policy (P, 6), means over them: speed, the saturated share of its controls,
     the toes' tracking error, what its feed-forward asks beyond the control range, and the share of trials that kept
     the crawl (`Outcome.crawled`), with the missed steps and two or more feet up that decide it."""
@@ -157,16 +194,16 @@ def tracking_study(sim: Simulator, policies: np.ndarray, trials: int, seed: int 
     per = {name: np.asarray(getattr(out, name), dtype=float).reshape(len(policies), trials).mean(axis=1).tolist()
            for name in ("speed_mm_s", "saturated", "tracking_rms_mm", "tracking_max_mm", "control_excess", "crawled",
                         "missed_steps", "airborne_fraction")}
-    return {"policies": policies.tolist(), "trials": trials, **per}
+    return Tracking(policies.tolist(), trials, **per)
 
 
-def tracking_table(data: dict, bins: int = 5) -> pd.DataFrame:
+def tracking_table(data: Tracking, bins: int = 5) -> pd.DataFrame:
     """Return, per cycle-rate band of the policies walked, their count, mean speed, the median and 95th percentile of
     the saturated share of controls and of the toes' RMS tracking error, and where the crawl holds: the share of
     policies whose every trial kept it (`Outcome.crawled`) and of those with a dragged foot's missed step."""
-    frame = pd.DataFrame({k: data[k] for k in ("speed_mm_s", "saturated", "tracking_rms_mm", "control_excess",
-                                               "crawled", "missed_steps")})
-    frame["rate"] = np.array(data["policies"])[:, FIELDS.index("speed")]
+    frame = pd.DataFrame({k: getattr(data, k) for k in ("speed_mm_s", "saturated", "tracking_rms_mm",
+                                                        "control_excess", "crawled", "missed_steps")})
+    frame["rate"] = np.array(data.policies)[:, FIELDS.index("speed")]
     frame["band"] = pd.cut(frame.rate, bins)
     rows = []
     for band, part in frame.groupby("band", observed=True):

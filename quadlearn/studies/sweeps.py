@@ -18,7 +18,7 @@ import pandas as pd
 from quadlearn.experiments.config import Config, override
 from quadlearn.reporting.decisions import Group, mean_interval
 from quadlearn.studies.registry import Bound, Measurement, Study, register
-from quadlearn.studies.rescoring import store_trials
+from quadlearn.studies.rescoring import StoreTrials, store_trials
 
 SWEEP_SEEDS = 5  # seeds per setting of a sweep (5 on one model, as the issue sizes it)
 _BASE = {"grid.learners": ["PG1"], "grid.seeds": list(range(SWEEP_SEEDS))}
@@ -47,15 +47,15 @@ def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
     return {name: (override(config, changes),) for name, changes in SWEEPS.items()}
 
 
-def _trials(study: Bound, trials: int, seed: int) -> dict:
+def _trials(study: Bound, trials: int, seed: int) -> StoreTrials:
     """Fresh trials of every finished sweep run's optimum (`store_trials`), by sweep, learner and seed."""
     return store_trials(study.stores(), trials, seed)
 
 
-def claim_groups(trials: dict) -> dict[Group, np.ndarray]:
+def claim_groups(trials: StoreTrials) -> dict[Group, np.ndarray]:
     """Return each sweep setting's per-seed re-scored best (its runs' mean over fresh trials), by group."""
     return {group(name): np.array([np.mean(per_seed[seed]) for seed in sorted(per_seed, key=int)])
-            for name, learners in trials.items() for per_seed in learners.values()}
+            for name, learners in trials.scores.items() for per_seed in learners.values()}
 
 
 def sweep_table(groups: dict[Group, np.ndarray]) -> pd.DataFrame:

@@ -28,13 +28,15 @@ apart (DESIGNS):
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
 from quadlearn.experiments.config import Config, override
 from quadlearn.reporting.decisions import Group, Rule, claims
 from quadlearn.simulation.footholds import SWAY_LAG
-from quadlearn.simulation.gait import GaitDesign
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain
 from quadlearn.simulation.trial import Recording, Simulator
@@ -48,6 +50,8 @@ from quadlearn.studies.rough_ground import (
     OBSTACLE_HEIGHTS,
     ON_THE_STEP,
     TROT_SETTINGS,
+    LearnedOptima,
+    ObstacleSweep,
     best_run,
     crossing_outcomes,
     crossings,
@@ -99,20 +103,28 @@ def _named(grid: str, learner: str) -> str:
     return f"{grid}, {learner}"
 
 
-def _optima(study: Bound, fresh_trials: int, seed: int) -> dict:
+def _optima(study: Bound, fresh_trials: int, seed: int) -> LearnedOptima:
     stores = {name: study.stores()[STORE_NAMES[name]] for name in GRIDS}
     return learned_optima([], stores | {BLIND_FALLS: study.other("fall_regime").store()}, fresh_trials, seed, naming=_named)
 
 
-def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> dict:
+@dataclass(frozen=True)
+class Obstacles:
+    """One obstacle sweep per design (`DESIGNS`), and the learned grids whose optima they walk."""
+
+    sweeps: dict[str, ObstacleSweep]
+    learned: list[str]
+
+
+def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> Obstacles:
     """Walk the start and the flat optimum in every design, and every learned optimum (this study's and the terrain
     study's blind crawl on a step) in its own, at steps of every OBSTACLE_HEIGHTS; one sweep per design."""
     config = study.config
     named = {"start": np.array(config.search.start),
              "flat optimum (HC1)": best_run(study.other("terrain").load("transfer"), group_name(FLAT_CRAWL, "HC1"), "flat")}
-    optima = study.load("optima")["policies"]
+    optima = study.load("optima").policies
     learned = {grid: optima[_named(grid, "HC1")] for grid in STEP_GRIDS}
-    learned[BLIND_ON_A_STEP] = study.other("terrain").load("optima")["policies"][group_name(BLIND_ON_A_STEP, "HC1")]
+    learned[BLIND_ON_A_STEP] = study.other("terrain").load("optima").policies[group_name(BLIND_ON_A_STEP, "HC1")]
     own = {grid: STEP_GRIDS.get(grid, "blind") for grid in learned}
     sweeps = {}
     for design in DESIGNS:
@@ -121,10 +133,34 @@ def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> dict:
                      for seed_, policy in runs.items()}
         sweeps[design] = obstacle_sweep(override(config, _design(design)), policies, OBSTACLE_HEIGHTS,
                                         trials, seed, longest, kinds=("step",))
-    return {"sweeps": sweeps, "learned": sorted(learned)}
+    return Obstacles(sweeps, sorted(learned))
 
 
-def _fall_regime(study: Bound, trials: int, seed: int) -> dict:
+@dataclass(frozen=True)
+class FallRun:
+    """A fall-regime run of Hill Climbing 1: its search's perturbations that fell, and its optimum's fresh trials in
+    the gait it was learned with, on the bumps and on flat ground."""
+
+    grid: str
+    seed: int
+    perturbations: int
+    fell_share: float  # of its perturbations
+    speed_on_bumps: list[float]  # [mm/s]
+    fell_on_bumps: list[bool]
+    speed_on_flat: list[float]
+    fell_on_flat: list[bool]
+
+
+@dataclass(frozen=True)
+class FallRegimeRuns:
+    """Every fall-regime run (`_fall_regime`)."""
+
+    rows: list[FallRun]
+    trials: int
+    seed: int
+
+
+def _fall_regime(study: Bound, trials: int, seed: int) -> FallRegimeRuns:
     """Return per fall-regime run of Hill Climbing 1 (the terrain-aware crawl's, the trot's and the blind crawl's)
     the share of its search's perturbations that fell, and its optimum's `trials` fresh trials, in the gait it was
     learned with, on those bumps and on flat ground."""
@@ -135,29 +171,54 @@ def _fall_regime(study: Bound, trials: int, seed: int) -> dict:
     config = override(study.config, FALL_GROUND)
     rows = []
     for grid, path in stores.items():
-        runs, gait = optima["policies"][_named(grid, "HC1")], GaitDesign(**optima["designs"][_named(grid, "HC1")])
+        runs, gait = optima.policies[_named(grid, "HC1")], optima.designs[_named(grid, "HC1")]
         policies = np.array([runs[k] for k in sorted(runs, key=int)])
         walked = {ground: walk_on(config, terrain, policies, trials, rng, gait)
                   for ground, terrain in (("bumps", config.simulator.terrain), ("flat", Terrain()))}
         falls = {cell[2]: perturbation_falls(trace) for cell, trace in finished_traces(path).items() if cell[0] == "HC1"}
         for k, run in enumerate(sorted(runs, key=int)):
-            rows.append({"grid": grid, "seed": int(run), "perturbations": len(falls[int(run)]),
-                         "fell (share)": float(falls[int(run)].mean()),
-                         **{f"{key} on {ground}": values[key][k] for ground, values in walked.items()
-                            for key in ("speed", "fell")}})
-    return {"rows": rows, "trials": trials, "seed": seed}
+            rows.append(FallRun(grid, int(run), len(falls[int(run)]), float(falls[int(run)].mean()),
+                                **{f"{key}_on_{ground}": values[key][k] for ground, values in walked.items()
+                                   for key in ("speed", "fell")}))
+    return FallRegimeRuns(rows, trials, seed)
 
 
 POSE_DECIMALS = 5  # the climb's saved poses: 0.01 mm and 1e-5 rad, far finer than a playback shows
 
 
-def _climb(study: Bound, seconds: float, frame_rate: float, trials: int, seed: int) -> dict:
+@dataclass(frozen=True)
+class ClimbGait:
+    """One recorded trial of a typical optimum on the step, as poses (`climb_recording` makes a Recording of it)."""
+
+    grid: str
+    seed: int
+    policy: list[float]  # FIELDS' order
+    typical_highest: float  # its grid's median highest step crossed [m]
+    speed: float  # [mm/s]
+    crossed: bool
+    torso_position: list[list[float]]  # per frame [m]
+    torso_quaternion: list[list[float]]
+    joint_angles: list[list[list[float]]]  # per frame, leg and joint [rad]
+    time: list[float]  # [s]
+
+
+@dataclass(frozen=True)
+class Climb:
+    """The terrain-aware and the blind crawl's typical optima on a step `height` high (`_climb`)."""
+
+    height: float  # [m]
+    gaits: list[ClimbGait]
+    trials: int
+    seed: int
+
+
+def _climb(study: Bound, seconds: float, frame_rate: float, trials: int, seed: int) -> Climb:
     """Return a recorded trial each of the terrain-aware crawl's and the blind crawl's (lag made up) typical optimum
     learned on the step (the lowest seed whose optimum crossed its grid's median highest step) on a step as high as
     the terrain-aware ones' median: of `trials` recorded trials, the one of median distance, as poses at
     `frame_rate` (`climb_recording` makes the playback's Recording again)."""
     highest = learned_highest(study.load("obstacles"))
-    optima = study.load("optima")["policies"]
+    optima = study.load("optima").policies
     aware = "terrain-aware crawl on a step"
     typical = {grid: float(np.sort(heights)[len(heights) // 2]) for grid, heights in highest.items()}
     height = max(typical[aware], OBSTACLE_HEIGHTS[0])
@@ -174,62 +235,64 @@ def _climb(study: Bound, seconds: float, frame_rate: float, trials: int, seed: i
         recording = out.recording
         every = max(1, round(1.0 / (frame_rate * (recording.time[1] - recording.time[0]))))
         crossed = crossings(recording, config.simulator.terrain)["crossing_time"][k]
-        shown.append({"grid": grid, "seed": int(chosen), "policy": runs[chosen], "typical_highest": typical[grid],
-                      "speed": float(out.speed_mm_s[k]), "crossed": bool(np.isfinite(crossed)),
-                      **{name: np.round(getattr(recording, name)[k, ::every], POSE_DECIMALS).tolist()
-                         for name in ("torso_position", "torso_quaternion", "joint_angles")},
-                      "time": np.round(recording.time[::every], POSE_DECIMALS).tolist()})
-    return {"height": height, "gaits": shown, "trials": trials, "seed": seed}
+        shown.append(ClimbGait(grid, int(chosen), runs[chosen], typical[grid], float(out.speed_mm_s[k]),
+                               bool(np.isfinite(crossed)),
+                               **{name: np.round(getattr(recording, name)[k, ::every], POSE_DECIMALS).tolist()
+                                  for name in ("torso_position", "torso_quaternion", "joint_angles")},
+                               time=np.round(recording.time[::every], POSE_DECIMALS).tolist()))
+    return Climb(height, shown, trials, seed)
 
 
-def climb_recording(gait: dict) -> Recording:
+def climb_recording(gait: ClimbGait) -> Recording:
     """Return one gait of `climb` as a Recording of one trial that holds its poses (the forces and toes left 0)."""
-    poses = {name: np.array(gait[name])[None] for name in ("torso_position", "torso_quaternion", "joint_angles")}
+    poses = {name: np.array(getattr(gait, name))[None] for name in ("torso_position", "torso_quaternion", "joint_angles")}
     frames = poses["torso_position"].shape[1]
-    return Recording(time=np.array(gait["time"]), **poses, actuator_force=np.zeros((1, frames, 12)),
+    return Recording(time=np.array(gait.time), **poses, actuator_force=np.zeros((1, frames, 12)),
                      joint_torque=np.zeros((1, frames, 4, 4)), toe_position=np.zeros((1, frames, 4, 3)))
 
 
-def merged_sweep(data: dict) -> dict:
+def merged_sweep(data: Obstacles) -> ObstacleSweep:
     """Return the designs' sweeps of `obstacles` as one `obstacle_sweep` result (its policies' names are unique)."""
-    first = next(iter(data["sweeps"].values()))
-    merged = {key: first[key] for key in ("trials", "seed", "longest_trial", "time_allowance")}
-    merged["rows"] = [row for sweep in data["sweeps"].values() for row in sweep["rows"]]
-    for key in ("policies", "flat_speed", "highest_lift"):
-        merged[key] = {name: value for sweep in data["sweeps"].values() for name, value in sweep[key].items()}
-    return merged
+    sweeps = list(data.sweeps.values())
+
+    def merged(name: str) -> dict:
+        return {key: value for sweep in sweeps for key, value in getattr(sweep, name).items()}
+
+    return dataclasses.replace(sweeps[0], rows=[row for sweep in sweeps for row in sweep.rows],
+                               policies=merged("policies"), flat_speed=merged("flat_speed"),
+                               highest_lift=merged("highest_lift"))
 
 
-def fall_regime_table(data: dict) -> pd.DataFrame:
+def fall_regime_table(data: FallRegimeRuns) -> pd.DataFrame:
     """Return per design in the fall regime: the share of its searches' perturbations that fell, its optima's mean
     speed on the bumps and on flat ground (the mean over runs of the mean over trials), the share of the flat speed
     kept on the bumps, and the optima's falls there."""
-    frame = pd.DataFrame(data["rows"])
+    frame = pd.DataFrame(data.rows)
     rows = []
     for grid, runs in frame.groupby("grid", sort=False):
-        bumps, flat = (runs[f"speed on {ground}"].map(np.mean) for ground in ("bumps", "flat"))
+        bumps, flat = runs.speed_on_bumps.map(np.mean), runs.speed_on_flat.map(np.mean)
         rows.append({"Hill Climbing 1, deterministic": grid, "runs": len(runs),
                      "perturbations": int(runs.perturbations.sum()), "perturbations fell (share)":
-                     float((runs["fell (share)"] * runs.perturbations).sum() / runs.perturbations.sum()),
+                     float((runs.fell_share * runs.perturbations).sum() / runs.perturbations.sum()),
                      "optima on the bumps [mm/s]": bumps.mean(), "optima on flat ground [mm/s]": flat.mean(),
                      "kept on the bumps (share of flat)": bumps.mean() / flat.mean(),
-                     "optima fell on the bumps (share)": runs["fell on bumps"].map(np.mean).mean()})
+                     "optima fell on the bumps (share)": runs.fell_on_bumps.map(np.mean).mean()})
     return pd.DataFrame(rows)
 
 
-def learned_highest(data: dict) -> dict[str, np.ndarray]:
+def learned_highest(data: Obstacles) -> dict[str, np.ndarray]:
     """Return per learned grid the highest step each seed's optimum crossed on time in at least half its trials
     [m], by seed."""
     outcomes = crossing_outcomes(merged_sweep(data))
     result = {}
-    for grid in data["learned"]:
+    for grid in data.learned:
         mine = outcomes[outcomes.policy.str.startswith(f"{grid}, seed ")]
         heights = {int(policy.rsplit(" ", 1)[1]): highest_crossed(runs) for policy, runs in mine.groupby("policy")}
         result[grid] = np.array([heights[k] for k in sorted(heights)])
     return result
 
 
-def learned_table(data: dict) -> pd.DataFrame:
+def learned_table(data: Obstacles) -> pd.DataFrame:
     """Return per learned grid the highest step its optima crossed on time: the median over seeds, its range, how
     many seeds crossed issue 21's TARGET_STEP (a quarter of a leg length), and, averaged over the seeds, what became
     of each optimum's trials at the first height it failed (`terrain.obstacle_table`'s "next" columns)."""
@@ -292,26 +355,26 @@ FALL_REGIME_RULES = (
 )
 
 
-def step_claims(obstacles: dict) -> pd.DataFrame:
+def step_claims(obstacles: Obstacles) -> pd.DataFrame:
     """Return the claims of TERRAIN_AWARE_RULES (fixed before the runs) decided on `obstacles`."""
     return claims({_group(grid): heights for grid, heights in learned_highest(obstacles).items()}, TERRAIN_AWARE_RULES)
 
 
-def fall_regime_claims(falls: dict) -> pd.DataFrame:
+def fall_regime_claims(falls: FallRegimeRuns) -> pd.DataFrame:
     """Return the claims of FALL_REGIME_RULES (fixed before the runs) decided on `fall_regime`."""
     groups = {}
-    frame = pd.DataFrame(falls["rows"]).sort_values(["grid", "seed"])
+    frame = pd.DataFrame(falls.rows).sort_values(["grid", "seed"])
     for grid, runs in frame.groupby("grid"):
-        groups[_group(grid, "falls")] = runs["fell (share)"].to_numpy()
-        groups[_group(grid, "speed")] = runs["speed on bumps"].map(np.mean).to_numpy()
+        groups[_group(grid, "falls")] = runs.fell_share.to_numpy()
+        groups[_group(grid, "speed")] = runs.speed_on_bumps.map(np.mean).to_numpy()
         if grid == BLIND_FALLS:
-            groups[_HALF_BLIND] = 0.5 * runs["fell (share)"].to_numpy()
+            groups[_HALF_BLIND] = 0.5 * runs.fell_share.to_numpy()
         if grid == FALL_GRID:
-            groups[_KEPT] = KEPT_SPEED * runs["speed on flat"].map(np.mean).to_numpy()
+            groups[_KEPT] = KEPT_SPEED * runs.speed_on_flat.map(np.mean).to_numpy()
     return claims(groups, FALL_REGIME_RULES)
 
 
-def designs_table(data: dict) -> pd.DataFrame:
+def designs_table(data: Obstacles) -> pd.DataFrame:
     """Return `terrain.obstacle_table` of `obstacles`'s start and flat optimum, each walked in every design."""
     table = obstacle_table(merged_sweep(data))
     return table[~table.policy.str.contains(", seed ")].reset_index(drop=True)

@@ -2,25 +2,40 @@
 
 import numpy as np
 
+from quadlearn.experiments.store import record_from
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.studies import learner_comparison
-from quadlearn.studies.learner_comparison import learner_rates_table, proposal_cost_table
+from quadlearn.studies.learner_comparison import (
+    Comparison,
+    LearnerCost,
+    ProposalCost,
+    RateRun,
+    Rates,
+    learner_rates_table,
+    proposal_cost_table,
+)
 
 EPS = GaitParams.EPSILON.to_array()
 START = GaitParams.initial().to_array()
 
 
-def record(reach_at: dict[str, float | None], final: dict[str, float], seeds: int = 10) -> dict:
+def record(reach_at: dict[str, float | None], final: dict[str, float], seeds: int = 10) -> Comparison:
     """Return a comparison record: each learner's runs hold the start until `reach_at` trials, then a policy
     scoring its `final`; HC1 ends at 500 mm/s after 2000 trials (None: a learner never improves)."""
-    optima = {"reevaluated": {}, "two_feet_up": {}}
-    record = {"optima": optima, "policies": {}, "trials_simulated": {}, "curves": {"curves": {}},
-              "epsilon": EPS.tolist()}
+    optima = {name: {} for name in ("optimum_iteration", "reevaluated", "two_feet_up", "fell", "saturated",
+                                    "tracking_rms_mm", "tracking_max_mm", "least_foot_rise", "trial_seeds",
+                                    "not_a_crawl")}
+    record = {"optima": optima, "policies": {}, "trials_simulated": {},
+              "curves": {"curves": {}, "trials": 1, "every": 20, "seed": 0}, "epsilon": EPS.tolist(),
+              "fresh_trials": 1, "seed": 0}
     for learner, score in final.items():
         for seed in range(seeds):
             key = f"{learner}/nondeterministic/{seed}"
-            optima["reevaluated"][key] = [score + seed - seeds / 2]
-            optima["two_feet_up"][key] = [0.0]
+            for name, value in (("optimum_iteration", 20), ("reevaluated", [score + seed - seeds / 2]),
+                                ("two_feet_up", [0.0]), ("fell", [False]), ("saturated", [0.0]),
+                                ("tracking_rms_mm", [0.0]), ("tracking_max_mm", [0.0]), ("least_foot_rise", [0.1]),
+                                ("trial_seeds", [seed])):
+                optima[name][key] = value
             offset = {"HC1": 0, "CMA": 6}.get(learner, 12) * (1 if seed % 2 else -1)
             record["policies"][key] = (START + EPS * np.array([offset, 0, 0, 0, 0, 0])).tolist()
             record["trials_simulated"][key] = 2000
@@ -28,7 +43,7 @@ def record(reach_at: dict[str, float | None], final: dict[str, float], seeds: in
             scores = [[200.0], [200.0 if at is None else score + 10]]
             record["curves"]["curves"][key] = {"iterations": [0, 20], "trials_simulated": [0, at or 2000],
                                                "scores": scores}
-    return record
+    return record_from(Comparison, record)
 
 
 def test_trials_to_reach_counts_runs_that_never_get_there_and_judges_the_budget():
@@ -62,12 +77,10 @@ def test_recommendations_name_the_fastest_and_the_highest_learner():
 
 
 def test_trials_per_second_are_totals_over_seconds_and_compare_to_hill_climbing_1():
-    data = {"rows": [{"learner": "HC1", "seed": s, "seconds": 2.0, "trials": 100} for s in range(2)]
-            + [{"learner": "TPE", "seed": s, "seconds": 4.0, "trials": 100} for s in range(2)]}
+    data = Rates(10, 1, [RateRun("HC1", s, 2.0, 100) for s in range(2)] + [RateRun("TPE", s, 4.0, 100) for s in range(2)])
     table = learner_rates_table(data).set_index("learner")
     assert table.loc["HC1", "trials/s"] == 50 and table.loc["TPE", "of HC1's trials/s"] == 0.5
-    cost = proposal_cost_table({"learners": {"TPE": {"milliseconds": [10.0] * 10 + [50.0] * 10,
-                                                     "proposals": [10] * 20}}}).iloc[0]
+    cost = proposal_cost_table(ProposalCost(20, {"TPE": LearnerCost([10.0] * 10 + [50.0] * 10, [10] * 20)})).iloc[0]
     assert cost["ms per proposal, first tenth"] == 1.0 and cost["ms per proposal, last tenth"] == 5.0
     assert cost["ms per proposal at 50 trials"] == 1.0  # proposals 41-50: the fifth iteration
     assert cost["ms per proposal at 200 trials"] == 5.0 and np.isnan(cost["ms per proposal at 2000 trials"])

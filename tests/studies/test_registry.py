@@ -1,5 +1,6 @@
 """The registry of studies and the command line on tiny data folders: bad input, status, unfinished studies."""
 
+import dataclasses
 import re
 import sys
 from pathlib import Path
@@ -73,7 +74,7 @@ def test_a_study_without_a_grid_is_listed_by_status_and_its_measurement_goes_sta
     study = STUDIES["controller"]
     study.bind(tmp_path, "quick", {"simulator.duration": 0.5}).measure(names=["initial_gait"], progress=False)
     data = study.bind(tmp_path, "quick", {"simulator.duration": 0.5}).load("initial_gait")
-    assert len(data["speed_mm_s"]) == 4 and not any(data["fell"])
+    assert len(data.speed_mm_s) == 4 and not any(data.fell)
     assert study.bind(tmp_path, "quick", {"simulator.duration": 0.6}).status()["measurements"]["initial_gait"] == "stale"
     main(["status", "--data", str(tmp_path)])
     row = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("| controller"))
@@ -123,11 +124,21 @@ def test_run_measure_makes_only_the_named_measurements_and_refuses_an_unknown_on
                     "memo_wall_time": "missing"}
 
 
+@dataclasses.dataclass(frozen=True)
+class _Scores:
+    scores: list[float]
+
+
 def test_a_measurement_whose_parameters_are_not_its_computes_is_refused_when_declared():
-    def compute(study, trials: int, seed: int) -> dict:
+    def compute(study, trials: int, seed: int) -> _Scores:
+        return _Scores([])
+
+    def untyped(study, trials: int, seed: int) -> dict:
         return {}
 
-    registry.Measurement("fine", compute, {"trials": 8, "seed": 0}, {"trials": 2})
+    assert registry.Measurement("fine", compute, {"trials": 8, "seed": 0}, {"trials": 2}).record is _Scores
+    with pytest.raises(ValueError, match="untyped must be annotated to return a dataclass"):
+        registry.Measurement("untyped", untyped, {"trials": 8, "seed": 0})
     with pytest.raises(ValueError, match=r"parameters \['seed', 'trails'\] are not those of compute"):
         registry.Measurement("typo", compute, {"trails": 8, "seed": 0})
     with pytest.raises(ValueError, match="the quick profile changes 'iterations'"):

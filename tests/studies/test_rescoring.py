@@ -11,6 +11,8 @@ from quadlearn.simulation.gait import FIELDS
 from quadlearn.simulation.trial import fresh_seeds
 from quadlearn.studies.chapter5 import optimum_neighbourhood
 from quadlearn.studies.rescoring import (
+    Neighbourhood,
+    Scan,
     best_held_rescored,
     neighbourhood,
     rescore_curves,
@@ -27,14 +29,14 @@ def test_a_curve_rescores_the_policy_held_at_each_sampled_iteration_against_the_
     trace = ql.policy_gradient(FunctionModel(lambda x: -np.abs(x - 0.1).sum(axis=1)), ql.GaitParams.initial(),
                                iterations=3, repeats=1, seed=0)
     data = rescore_curves(short_sim.config, {("PG1", "deterministic", 0): trace}, every=2, trials=3, seed=5)
-    curve = data["curves"]["PG1/deterministic/0"]
-    assert curve["iterations"] == [0, 2, 3]
-    assert curve["trials_simulated"] == np.cumsum(trace.new_trials)[[0, 2, 3]].tolist() == [0, 20, 30]
+    curve = data.curves["PG1/deterministic/0"]
+    assert curve.iterations == [0, 2, 3]
+    assert curve.trials_simulated == np.cumsum(trace.new_trials)[[0, 2, 3]].tolist() == [0, 20, 30]
     seeds = np.tile(fresh_seeds(np.random.default_rng(5), 3), 3)  # every sampled policy on the same 3 seeds
     policies = np.repeat([trace.policies[i] for i in (0, 2, 3)], 3, axis=0)
-    np.testing.assert_array_equal(np.array(curve["scores"]).ravel(), short_sim.run(policies, seeds).speed_mm_s)
+    np.testing.assert_array_equal(np.array(curve.scores).ravel(), short_sim.run(policies, seeds).speed_mm_s)
     table = curve_table(data)
-    assert table["re-scored [mm/s]"].tolist() == [float(np.mean(s)) for s in curve["scores"]]
+    assert table["re-scored [mm/s]"].tolist() == [float(np.mean(s)) for s in curve.scores]
 
 
 def test_on_a_common_trial_axis_a_run_holds_its_last_policy_until_its_next_point():
@@ -50,29 +52,31 @@ def test_a_neighbourhood_scan_walks_each_step_on_the_optimums_own_trial_seeds_an
     at_floor = start.copy()
     at_floor[2] = low[2]  # lift height at its bound: a step down leaves the box
     data = neighbourhood(short_sim, {"a": start, "b": at_floor}, eps, low, high, 2, np.random.default_rng(1))
-    assert data["runs"]["b"]["steps"]["lift_height"]["-1"] == "the box"
+    assert data.runs["b"].steps["lift_height"]["-1"] == "the box"
     moved = start.copy()
     moved[1] += eps[1]
-    again = short_sim.run(np.array([start, start, moved, moved]), np.tile(data["trial_seeds"], 2)).speed_mm_s
-    assert data["runs"]["a"]["own"] == again[:2].tolist()
-    assert data["runs"]["a"]["steps"]["speed"]["1"] == again[2:].tolist()
-    up = short_sim.run(np.array([moved, moved]), np.array(data["trial_seeds"])).airborne_fraction
-    assert data["runs"]["a"]["two_feet_up"]["speed"]["1"] == up.mean()
-    assert "-1" not in data["runs"]["b"]["two_feet_up"]["lift_height"]  # a refused step walked nothing
+    again = short_sim.run(np.array([start, start, moved, moved]), np.tile(data.trial_seeds, 2)).speed_mm_s
+    assert data.runs["a"].own == again[:2].tolist()
+    assert data.runs["a"].steps["speed"]["1"] == again[2:].tolist()
+    up = short_sim.run(np.array([moved, moved]), np.array(data.trial_seeds)).airborne_fraction
+    assert data.runs["a"].two_feet_up["speed"]["1"] == up.mean()
+    assert "-1" not in data.runs["b"].two_feet_up["lift_height"]  # a refused step walked nothing
 
 
 def test_an_optimum_is_interior_where_the_score_falls_on_both_sides_and_a_refused_step_names_its_limit():
     own = [500.0, 502.0, 498.0]
-    data = {"steps": [-2, -1, 1, 2], "runs": {"HC1/deterministic/0": {"own": own, "steps": {
-        "speed": {"-2": [480, 481, 479], "-1": [490, 492, 488], "1": [495, 497, 493], "2": [470, 471, 469]},
-        "fore_step": {"-2": [480, 481, 479], "-1": [490, 491, 489], "1": "reach", "2": "reach"},
-        "leg_width": {"-2": [520, 522, 518], "-1": [510, 512, 508], "1": [499, 503, 497], "2": [497, 500, 496]}}}}}
-    table = optimum_neighbourhood(data).set_index("parameter")
+    steps = {"speed": {"-2": [480, 481, 479], "-1": [490, 492, 488], "1": [495, 497, 493], "2": [470, 471, 469]},
+             "fore_step": {"-2": [480, 481, 479], "-1": [490, 491, 489], "1": "reach", "2": "reach"},
+             "leg_width": {"-2": [520, 522, 518], "-1": [510, 512, 508], "1": [499, 503, 497], "2": [497, 500, 496]}}
+
+    def scanned(two_feet_up: dict) -> Neighbourhood:
+        return Neighbourhood({"HC1/deterministic/0": Scan(own, steps, two_feet_up)}, 3, [0, 1, 2], [-2, -1, 1, 2])
+
+    table = optimum_neighbourhood(scanned({})).set_index("parameter")
     assert table.loc["speed", "interior"] and table.loc["speed", "down"] == table.loc["speed", "up"] == "falls"
     assert table.loc["fore_step", "up"] == "reach" and not table.loc["fore_step", "interior"]
     assert table.loc["leg_width", "down"] == "rises" and not table.loc["leg_width", "interior"]
-    data["runs"]["HC1/deterministic/0"]["two_feet_up"] = {"leg_width": {"-1": 0.2}}  # the rising step is no crawl
-    table = optimum_neighbourhood(data).set_index("parameter")
+    table = optimum_neighbourhood(scanned({"leg_width": {"-1": 0.2}})).set_index("parameter")  # the rise: no crawl
     assert table.loc["leg_width", "down"] == "rises, not a crawl" and table.loc["speed", "up"] == "falls"
 
 
@@ -98,18 +102,18 @@ def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_l
             for seed, run in lifts.items() for i, lift in enumerate(run)]
     sim = _LiftSim()
     chosen = rescored_optima(sim, pd.DataFrame(rows), fresh_seeds(np.random.default_rng(0), 3))
-    assert chosen["optimum_iteration"] == {"HC1/deterministic/0": 7, "HC1/deterministic/1": 0,
+    assert chosen.optimum_iteration == {"HC1/deterministic/0": 7, "HC1/deterministic/1": 0,
                                            "HC1/deterministic/2": 2}  # seed 2 has no crawl: its last policy
-    assert [p["iteration"] for p in chosen["not a crawl"]["HC1/deterministic/0"]] == list(range(7))
-    assert "HC1/deterministic/1" not in chosen["not a crawl"]
-    seeds = chosen["trial_seeds"]["HC1/deterministic/0"]
-    assert chosen["reevaluated"]["HC1/deterministic/0"] == (150 + np.array(seeds) % 7).tolist()
-    assert seeds == chosen["trial_seeds"]["HC1/deterministic/1"]  # every optimum on the same fresh trials
+    assert [p.iteration for p in chosen.not_a_crawl["HC1/deterministic/0"]] == list(range(7))
+    assert "HC1/deterministic/1" not in chosen.not_a_crawl
+    seeds = chosen.trial_seeds["HC1/deterministic/0"]
+    assert chosen.reevaluated["HC1/deterministic/0"] == (150 + np.array(seeds) % 7).tolist()
+    assert seeds == chosen.trial_seeds["HC1/deterministic/1"]  # every optimum on the same fresh trials
     assert sim.calls == 4  # ranks 1, 2-3, 4-7 and 8-15 in batches, not 8 calls rank by rank
-    own = {key: [k + 10 * i for i in range(3)] for k, key in enumerate(chosen["trial_seeds"])}
+    own = {key: [k + 10 * i for i in range(3)] for k, key in enumerate(chosen.trial_seeds)}
     best = best_held_rescored(sim, pd.DataFrame(rows), own)  # each run's best held policy on its own seeds
-    assert set(best["optimum_iteration"].values()) == {0} and best["trial_seeds"] == own
-    assert best["reevaluated"]["HC1/deterministic/1"] == (100 + np.array(own["HC1/deterministic/1"]) % 7).tolist()
+    assert set(best.optimum_iteration.values()) == {0} and best.trial_seeds == own
+    assert best.reevaluated["HC1/deterministic/1"] == (100 + np.array(own["HC1/deterministic/1"]) % 7).tolist()
 
 
 def test_a_stores_runs_are_rescored_at_their_optimum_by_chapter_5s_rule(tmp_path, monkeypatch):
@@ -127,12 +131,12 @@ def test_a_stores_runs_are_rescored_at_their_optimum_by_chapter_5s_rule(tmp_path
     # a rule under which no policy is a crawl takes each run's last ranked policy, not its best held one
     nothing_crawls = partial(rescored_optima, crawl_limit=-1.0)
     monkeypatch.setattr(rescoring, "rescored_optima", nothing_crawls)
-    scores = rescoring.store_trials({"s": tmp_path / "store"}, trials=2, seed=3)["s"]["HC1"]["0"]
+    scores = rescoring.store_trials({"s": tmp_path / "store"}, trials=2, seed=3).scores["s"]["HC1"]["0"]
     seeds = fresh_seeds(np.random.default_rng([3, zlib.crc32(b"s")]), 2)
     with ql.Simulator(config.simulator) as sim:
         chosen = nothing_crawls(sim, grid, seeds)
-        best = rescoring.best_held_rescored(sim, grid, chosen["trial_seeds"])
-    assert scores == chosen["reevaluated"]["HC1/deterministic/0"] != best["reevaluated"]["HC1/deterministic/0"]
+        best = rescoring.best_held_rescored(sim, grid, chosen.trial_seeds)
+    assert scores == chosen.reevaluated["HC1/deterministic/0"] != best.reevaluated["HC1/deterministic/0"]
 
 
 def test_where_the_trials_keep_the_crawl_a_runs_optimum_is_its_best_held_policy():
@@ -149,4 +153,4 @@ def test_where_the_trials_keep_the_crawl_a_runs_optimum_is_its_best_held_policy(
     kept = _LiftSim()
     kept.config = SimulatorConfig(crawl_limit=0.05)  # its trials kept the crawl themselves
     chosen = rescored_optima(kept, pd.DataFrame(rows), fresh_seeds(np.random.default_rng(0), 3))
-    assert chosen["optimum_iteration"] == {"HC1/deterministic/0": 0} and not chosen["not a crawl"]
+    assert chosen.optimum_iteration == {"HC1/deterministic/0": 0} and not chosen.not_a_crawl

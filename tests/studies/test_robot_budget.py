@@ -9,7 +9,7 @@ import pytest
 from quadlearn.experiments.config import default_config, override
 from quadlearn.experiments.grid import run_grid
 from quadlearn.studies import proxy, robot_budget
-from quadlearn.studies.robot_budget import BUDGETS, REFERENCE
+from quadlearn.studies.robot_budget import BUDGETS, REFERENCE, Budgets, ProxyTrials, RescoredPick
 
 
 def test_every_learner_runs_the_fewest_iterations_that_spend_the_largest_budget_on_the_proxy_with_a_margin():
@@ -49,13 +49,13 @@ def test_a_pick_is_the_best_held_policy_within_the_budget_and_a_budget_not_spent
     picks = robot_budget.budget_picks(store, [5, 20, 99, 1000])
     hc1, pg2 = traces[("HC1", "nondeterministic", 0)], traces[("PG2", "nondeterministic", 0)]
     assert np.cumsum(hc1.new_trials).tolist() == [0, 10, 20, 30] and np.cumsum(pg2.new_trials)[-1] == 99
-    assert picks["HC1/0/5"]["iteration"] == 0 and picks["HC1/0/5"]["trials"] == 0
+    assert picks["HC1/0/5"].iteration == 0 and picks["HC1/0/5"].trials == 0
     best = int(np.argmax(hc1.scores[:3]))
-    assert picks["HC1/0/20"]["iteration"] == best and picks["HC1/0/20"]["held"] == hc1.scores[best]
-    assert picks["HC1/0/20"]["policy"] == list(hc1.policies[best]) and picks["HC1/0/20"]["trials"] == 20
-    assert picks["PG2/0/99"]["trials"] == 99 and picks["PG2/0/20"]["iteration"] == 0
+    assert picks["HC1/0/20"].iteration == best and picks["HC1/0/20"].held == hc1.scores[best]
+    assert picks["HC1/0/20"].policy == list(hc1.policies[best]) and picks["HC1/0/20"].trials == 20
+    assert picks["PG2/0/99"].trials == 99 and picks["PG2/0/20"].iteration == 0
     assert "HC1/0/99" not in picks and "HC1/0/1000" not in picks
-    assert all(pick["falls while learning"] >= 0 for pick in picks.values())
+    assert all(pick.falls_while_learning >= 0 for pick in picks.values())
 
 
 def test_every_policy_of_a_seed_is_rescored_on_the_same_fresh_trials(runs):
@@ -64,25 +64,24 @@ def test_every_policy_of_a_seed_is_rescored_on_the_same_fresh_trials(runs):
     reference = np.array(config.search.start) + np.array([0, 0.05, 0, 0, 0, 0])
     data = robot_budget.rescore(config, picks, reference, trials=2, seed=0)
     # the pick within 5 trials is the start itself: the same trials give the same scores, bit for bit
-    assert data["picks"]["start"]["HC1/0/5"]["scores"] == data["start"]["0"]["scores"]
-    assert data[REFERENCE]["0"]["scores"] != data["start"]["0"]["scores"]
+    assert data.picks["start"]["HC1/0/5"].scores == data.start["0"].scores
+    assert data.simulation_optimum["0"].scores != data.start["0"].scores
     again = robot_budget.rescore(config, picks, reference, trials=2, seed=0)
     assert again == data
 
 
-def synthetic(effects: dict[str, float], seeds: int = 10, reference: float = 500.0) -> dict:
+def synthetic(effects: dict[str, float], seeds: int = 10, reference: float = 500.0) -> Budgets:
     """A budgets record: every learner's picks from the simulation score the reference plus its effect (and a
     seed's common noise), 100 trials, one fall each."""
     rng = np.random.default_rng(1)
-    data = {"trials": 2, "seed": 0, REFERENCE: {}, "start": {}, "picks": {"start": {}, "simulation": {}}}
+    data = Budgets(2, 0, {}, {}, {"start": {}, "simulation": {}})
     for seed in range(seeds):
         common = rng.normal(0, 5, size=2)
-        data[REFERENCE][str(seed)] = {"scores": (reference + common).tolist(), "fell": 0}
-        data["start"][str(seed)] = {"scores": (200 + common).tolist(), "fell": 0}
+        data.simulation_optimum[str(seed)] = ProxyTrials((reference + common).tolist(), 0)
+        data.start[str(seed)] = ProxyTrials((200 + common).tolist(), 0)
         for name, effect in effects.items():
-            data["picks"]["simulation"][f"{name}/{seed}/100"] = {
-                "iteration": 3, "policy": [0.0] * 6, "held": 0.0, "trials": 100, "falls while learning": 1,
-                "scores": (reference + effect + common + rng.normal(0, 1, size=2)).tolist(), "fell": 0}
+            data.picks["simulation"][f"{name}/{seed}/100"] = RescoredPick(
+                3, [0.0] * 6, 0.0, 100, 1, (reference + effect + common + rng.normal(0, 1, size=2)).tolist(), 0)
     return data
 
 
@@ -104,7 +103,7 @@ def test_fine_tuning_is_judged_paired_against_the_simulations_optimum_with_a_two
     assert close["as good (paired)"] == ("CMA from the simulation" if close["use"] == "HC1" else "HC1 from the simulation")
     assert robot_budget.reference_table(data).iloc[1]["on the proxy [mm/s]"] < 210
     quick = synthetic({"HC1": 40.0})
-    quick["picks"]["simulation"] = {key.replace("/100", "/20"): pick for key, pick in quick["picks"]["simulation"].items()}
+    quick.picks["simulation"] = {key.replace("/100", "/20"): pick for key, pick in quick.picks["simulation"].items()}
     assert robot_budget.recommendations(quick).iloc[0]["verdict against the simulation's optimum"] == (
         "no rule at this budget")  # the quick profile's budgets have no rules
 
@@ -146,13 +145,13 @@ def test_the_study_fine_tunes_from_chapter_5s_optimum_once_chapter_5_is_measured
     STUDIES["chapter5"].bind(tmp_path, "quick", small).measure(names=["trials"], progress=False)
     assert study.bind(tmp_path, "quick", small).measure(progress=False) == ["fine_tuning", "budgets"]
     tuned = study.bind(tmp_path, "quick", small).load("fine_tuning")
-    optimum = STUDIES["chapter5"].bind(tmp_path, "quick", small).load("trials")["optimum"]
+    optimum = STUDIES["chapter5"].bind(tmp_path, "quick", small).load("trials").optimum
     start = default_config().search.start
-    assert tuned["start"][1] == pytest.approx(start[1] + proxy.SPEED_KEPT * (optimum[1] - start[1]))  # rate cut
-    assert tuned["start"][0] == optimum[0] and tuned["start"][2:] == optimum[2:]  # the rest kept
+    assert tuned.start[1] == pytest.approx(start[1] + proxy.SPEED_KEPT * (optimum[1] - start[1]))  # rate cut
+    assert tuned.start[0] == optimum[0] and tuned.start[2:] == optimum[2:]  # the rest kept
     data = study.bind(tmp_path, "quick", small).load("budgets")
-    assert set(data["picks"]["simulation"]) == {"HC1/0/10", "HC1/0/20"}
-    ten, twenty = data["picks"]["simulation"]["HC1/0/10"], data["picks"]["simulation"]["HC1/0/20"]
-    assert (ten["trials"], twenty["trials"]) == (10, 20) and twenty["held"] >= ten["held"]  # the best held so far
+    assert set(data.picks["simulation"]) == {"HC1/0/10", "HC1/0/20"}
+    ten, twenty = data.picks["simulation"]["HC1/0/10"], data.picks["simulation"]["HC1/0/20"]
+    assert (ten.trials, twenty.trials) == (10, 20) and twenty.held >= ten.held  # the best held so far
     assert study.bind(tmp_path, "quick", small).status()["measurements"] == {"fine_tuning": "up to date",
                                                                       "budgets": "up to date"}

@@ -1,19 +1,21 @@
 """Rough ground's experiments and reports (notebook 08) on synthetic records with known answers, and the
 learned optima read from the committed stores."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import quadlearn as ql
+from quadlearn.experiments.store import record_from
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.studies import rough_ground
 
 FLAT_SPEED = 250.0  # [mm/s]: the synthetic gait's time allowed is 2 x 1.7 m / 0.25 m/s = 13.6 s
 
 
-def obstacle_record(crossed_up_to: float, beyond: dict | None = None) -> dict:
+def obstacle_record(crossed_up_to: float, beyond: dict | None = None) -> rough_ground.ObstacleSweep:
     """Every trial crosses each obstacle up to `crossed_up_to` [m] high in 8 s and stops in front of a higher one
     (no foot on its top), or does what `beyond` says there."""
     rows = []
@@ -24,9 +26,10 @@ def obstacle_record(crossed_up_to: float, beyond: dict | None = None) -> dict:
                    "crossing_time": [8.0 if crossed else np.nan] * 4, "front_on_top": [bool(crossed)] * 4,
                    "hind_on_top": [bool(crossed)] * 4}
             rows.append(row | ({} if crossed or beyond is None else beyond))
-    return {"rows": rows, "policies": {"gait": [0.6, 1.0, 0.2, 0.1, 0.1, 0.3]}, "flat_speed": {"gait": FLAT_SPEED},
-            "highest_lift": {"gait": 0.23}, "trials": 4, "seed": 0, "longest_trial": 30.0,
-            "time_allowance": rough_ground.TIME_ALLOWANCE}
+    return record_from(rough_ground.ObstacleSweep, {
+        "rows": rows, "policies": {"gait": [0.6, 1.0, 0.2, 0.1, 0.1, 0.3]}, "flat_speed": {"gait": FLAT_SPEED},
+        "highest_lift": {"gait": 0.23}, "trials": 4, "seed": 0, "longest_trial": 30.0,
+        "time_allowance": rough_ground.TIME_ALLOWANCE})
 
 
 def test_the_highest_obstacle_crossed_and_what_stops_the_gait_at_the_next():
@@ -75,14 +78,14 @@ def test_crossings_read_the_torso_and_the_toes_of_a_recording():
     assert crossed["front_on_top"] == [True, False] and crossed["hind_on_top"] == [True, False]
 
 
-def transfer_record(speeds: dict[tuple[str, str], float], seeds: int = 10) -> dict:
+def transfer_record(speeds: dict[tuple[str, str], float], seeds: int = 10) -> rough_ground.Transfer:
     rng = np.random.default_rng(0)
     rows = [{"group": group, "seed": seed, "ground": ground, "speed": list(mean + rng.normal(0, 5, 4)),
              "fell": [False] * 4, "drift": [0.0] * 4, "distance": [1.0] * 4}
             for (group, ground), mean in speeds.items() for seed in range(seeds)]
     policies = {group: {str(seed): [0.6, 1.0 + seed / 100, 0.2, 0.1, 0.1, 0.3] for seed in range(seeds)}
                 for group, _ in speeds}
-    return {"rows": rows, "policies": policies, "fields": 4, "trials": 4, "seed": 0}
+    return record_from(rough_ground.Transfer, {"rows": rows, "policies": policies, "fields": 4, "trials": 4, "seed": 0})
 
 
 SPEEDS = {("crawl on flat, HC1", "flat"): 500, ("crawl on flat, HC1", "bumps"): 350,
@@ -116,16 +119,16 @@ def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
 def test_each_bump_learners_flat_crawl_is_read_from_the_stores_that_have_it_a_missing_one_skipped(tmp_path):
     data = Path(__file__).resolve().parents[2] / "figures" / "data"
     learned = rough_ground.learned_optima([data / "grid", tmp_path / "no store", data / "learners"], {}, fresh_trials=1)
-    assert set(learned["policies"]) == {f"crawl on flat, {name}" for name in rough_ground.BUMP_LEARNERS}
-    assert all(len(runs) == 10 for runs in learned["policies"].values())
-    assert all(ql.GaitDesign(**design).single_step for design in learned["designs"].values())
+    assert set(learned.policies) == {f"crawl on flat, {name}" for name in rough_ground.BUMP_LEARNERS}
+    assert all(len(runs) == 10 for runs in learned.policies.values())
+    assert all(design.single_step for design in learned.designs.values())
 
 
 def test_the_best_run_is_the_fastest_on_the_named_ground():
     data = transfer_record(SPEEDS)
-    for row in data["rows"]:
-        if row["group"] == "crawl on bumps, HC1" and row["ground"] == "bumps" and row["seed"] == 7:
-            row["speed"] = [900.0] * 4
+    fastest = [dataclasses.replace(row, speed=[900.0] * 4)
+               if (row.group, row.ground, row.seed) == ("crawl on bumps, HC1", "bumps", 7) else row for row in data.rows]
+    data = dataclasses.replace(data, rows=fastest)
     assert rough_ground.best_run(data, "crawl on bumps, HC1", "bumps")[1] == pytest.approx(1.07)
     with pytest.raises(ValueError, match="no runs of 'trot on flat, HC1' on 'bumps'"):
         rough_ground.best_run(data, "trot on flat, HC1", "bumps")
@@ -156,13 +159,14 @@ def test_the_farthest_walker_is_chosen_on_the_ground_given():
         policies["start"])
 
 
-def coarse_record(change: float) -> dict:
+def coarse_record(change: float) -> rough_ground.CoarseField:
     """`coarse_field` data: 10 optima of two groups at 600 to 690 mm/s on the fine field, `change` faster on the
     coarse one, give or take 1 mm/s per trial."""
     rows = [{"group": group, "seed": k, "fine": [600.0 + 10 * k, 600.0 + 10 * k],
              "coarse": [600.0 + 10 * k + change + 1, 600.0 + 10 * k + change - 1]}
             for group in ("crawl on flat, HC1", "crawl on bumps, HC1") for k in range(10)]
-    return {"rows": rows, "resolution": rough_ground.COARSE_RESOLUTION, "fields": 2, "trials": 2, "seed": 0}
+    return rough_ground.CoarseField([rough_ground.FieldPair(**row) for row in rows], rough_ground.COARSE_RESOLUTION,
+                                    2, 2, 0)
 
 
 def test_a_coarse_field_is_taken_only_where_paired_trials_show_no_change():

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from quadlearn.experiments.config import default_config
+from quadlearn.experiments.store import record_from
 from quadlearn.simulation.footholds import SWAY_LAG
 from quadlearn.simulation.trial import Simulator
 from quadlearn.studies import STUDIES, rough_ground, terrain_aware
@@ -16,36 +17,34 @@ def sweep(highest: dict[str, float]) -> dict:
     """An obstacle sweep of one design in which every trial of policy `name` crosses each step up to
     highest[name] [m] in 8 s and stops at its face above that."""
     rows = [{"policy": name, "kind": "step", "height": float(height), "fell": [False] * 2,
-             "crossing_time": [8.0 if height <= top else np.nan] * 2, "front_on_top": [height <= top] * 2,
-             "hind_on_top": [height <= top] * 2, "beyond_reach": 0.0}
+             "crossing_time": [8.0 if height <= top else np.nan] * 2, "front_on_top": [bool(height <= top)] * 2,
+             "hind_on_top": [bool(height <= top)] * 2, "beyond_reach": 0.0}
             for name, top in highest.items() for height in rough_ground.OBSTACLE_HEIGHTS]
     return {"rows": rows, "policies": {name: [0.6, 1.0, 0.2, 0.1, 0.1, 0.3] for name in highest},
             "flat_speed": dict.fromkeys(highest, 250.0), "highest_lift": dict.fromkeys(highest, 0.2), "trials": 2,
             "seed": 0, "longest_trial": 30.0, "time_allowance": rough_ground.TIME_ALLOWANCE}
 
 
-def obstacles(aware_top: float, blind_top: float, seeds: int = 10) -> dict:
+def obstacles(aware_top: float, blind_top: float, seeds: int = 10) -> terrain_aware.Obstacles:
     """`obstacles` data: the terrain-aware grid's optima cross up to aware_top, the other grids' up to blind_top."""
     tops = {GRIDS[1]: aware_top, GRIDS[0]: blind_top, terrain_aware.BLIND_ON_A_STEP: blind_top}
     design = {GRIDS[0]: "blind, lag made up", GRIDS[1]: "terrain-aware", terrain_aware.BLIND_ON_A_STEP: "blind"}
     sweeps = {name: sweep({f"grid, {name}": 0.04} | {f"{grid}, seed {k}": top for grid, top in tops.items()
                                                     if design[grid] == name for k in range(seeds)})
               for name in terrain_aware.DESIGNS}
-    return {"sweeps": sweeps, "learned": sorted(tops)}
+    return record_from(terrain_aware.Obstacles, {"sweeps": sweeps, "learned": sorted(tops)})
 
 
 def falls(aware: float, blind: float, bumps: float = 500.0, flat: float = 550.0, trot: float = 0.2,
-          seeds: int = 10) -> dict:
+          seeds: int = 10) -> terrain_aware.FallRegimeRuns:
     """`fall_regime` data: each search's perturbations fell at these shares; the terrain-aware optima walk at
     `bumps` and `flat` mm/s (give or take 1), the blind crawl's at 400 on the bumps, the trot's at 900."""
-    rows = [{"grid": grid, "seed": k, "perturbations": 2000, "fell (share)": share + 0.001 * (k % 3),
-             "speed on bumps": [speed + k % 2] * 2, "fell on bumps": [False] * 2,
-             "speed on flat": [flat if grid == terrain_aware.FALL_GRID else 2 * speed] * 2,
-             "fell on flat": [False] * 2}
+    rows = [terrain_aware.FallRun(grid, k, 2000, share + 0.001 * (k % 3), [speed + k % 2] * 2, [False] * 2,
+                                  [flat if grid == terrain_aware.FALL_GRID else 2 * speed] * 2, [False] * 2)
             for grid, share, speed in ((terrain_aware.FALL_GRID, aware, bumps), (terrain_aware.BLIND_FALLS, blind, 400.0),
                                        (terrain_aware.TROT_FALLS, trot, 900.0))
             for k in range(seeds)]
-    return {"rows": rows, "trials": 2, "seed": 0}
+    return terrain_aware.FallRegimeRuns(rows, 2, 0)
 
 
 def test_the_designs_tell_the_map_and_the_made_up_lag_apart_and_the_grids_walk_their_own():
@@ -78,7 +77,7 @@ def test_each_seeds_highest_step_decides_the_claims():
 def test_the_merged_sweep_keeps_every_designs_policies():
     data = obstacles(0.2, 0.12, seeds=2)
     merged = terrain_aware.merged_sweep(data)
-    assert len(merged["flat_speed"]) == sum(len(s["flat_speed"]) for s in data["sweeps"].values())
+    assert len(merged.flat_speed) == sum(len(s.flat_speed) for s in data.sweeps.values())
     table = rough_ground.obstacle_table(merged).set_index("policy")
     assert table.loc[f"{GRIDS[1]}, seed 1", "highest crossed [m]"] == pytest.approx(0.2)
     assert table.loc["grid, blind", "next: beyond reach [mm]"] == 0.0
@@ -90,7 +89,9 @@ def test_a_climbs_poses_make_a_recording_the_playback_reads():
     frames = 5
     gait = {"time": np.arange(frames) * 0.04, "torso_position": np.zeros((frames, 3)),
             "torso_quaternion": np.tile([1.0, 0, 0, 0], (frames, 1)), "joint_angles": np.zeros((frames, 4, 4))}
-    recording = terrain_aware.climb_recording({name: np.asarray(v).tolist() for name, v in gait.items()})
+    shown = terrain_aware.ClimbGait("grid", 0, [0.6, 1.0, 0.2, 0.1, 0.1, 0.3], 0.12, 250.0, True,
+                                    **{name: np.asarray(v).tolist() for name, v in gait.items()})
+    recording = terrain_aware.climb_recording(shown)
     assert recording.torso_position.shape == (1, frames, 3) and recording.joint_angles.shape == (1, frames, 4, 4)
     np.testing.assert_array_equal(recording.time, gait["time"])
 
