@@ -326,8 +326,8 @@ def claim_groups(grid: pd.DataFrame, trials: Chapter5Trials, epsilon: np.ndarray
         groups[fall_regime.group("PG1", "tilt by chance")] = np.array([chance for _, chance, _ in tilts])
     if memo_time is not None:
         frame = pd.DataFrame(memo_time.rows)
-        for model, rows in frame.groupby("model"):
-            groups[group(memo_time.learner, model, "seconds")] = rows.sort_values("seed").seconds.to_numpy()
+        for (name, model), rows in frame.groupby(["learner", "model"]):
+            groups[group(name, model, "seconds")] = rows.sort_values("seed").seconds.to_numpy()
     return groups
 
 
@@ -444,7 +444,8 @@ def analysis_tables(store: str | Path, trials: Chapter5Trials, others: dict[Grou
 # value per re-scoring seed. "on the proxy": the same policies re-scored on the hardware proxy (PROXY). "distance":
 # the distance in epsilons (our Table 4.1) from a run's best policy to the mean of Hill Climbing 1's best policies
 # on the same model (a Hill Climbing 1 run's own policy left out of that mean). "seconds": the wall time of
-# Hill Climbing 1's first 50 iterations run alone (one search on the simulator, not batched with other cells).
+# Hill Climbing 1's first 50 iterations run alone (one search on the simulator, not batched with other cells;
+# the measurement times Policy Gradient 1 beside it, not judged here).
 # "tilt": per run, the mean angle [deg] between the gradient estimated from all perturbations and from those that
 # did not fall, over the iterations where some fell; "tilt by chance": the same with as many perturbations left
 # out at random from those that did not fall.
@@ -529,15 +530,18 @@ CHAPTER5_RULES = tuple(
             thesis="argued, not measured", paired=True)])
 
 
-# What the memo table saves in wall time, not only in trials: Hill Climbing 1 run alone on each model, one search
-# at a time on one Simulator, the two models alternating seed by seed so that the machine's drift falls on both.
-MEMO_LEARNER = "HC1"
+# What the memo table saves in wall time, not only in trials: each of MEMO_LEARNERS run alone on each model, one
+# search at a time on one Simulator, the models and learners alternating seed by seed so that the machine's drift
+# falls on all. Policy Gradient 1 is the learner whose trials the table answers most (its perturbations repeat
+# policies); Hill Climbing 1 is the one CHAPTER5_RULES judges (fixed before the rerun).
+MEMO_LEARNERS = ("HC1", "PG1")
 
 
 @dataclass(frozen=True)
 class MemoRun:
     """One timed run of the memo-table timing."""
 
+    learner: str
     model: str
     seed: int
     seconds: float  # wall time
@@ -547,39 +551,39 @@ class MemoRun:
 
 @dataclass(frozen=True)
 class MemoWallTime:
-    """The memo table's wall time: `learner`'s first `iterations` iterations run alone on each model."""
+    """The memo table's wall time: each learner's first `iterations` iterations run alone on each model."""
 
-    learner: str
+    learners: list[str]
     iterations: int
     threads: int  # the simulator's threads
     rows: list[MemoRun]
 
 
-def memo_wall_time(config: Config, seeds, iterations: int = 50) -> MemoWallTime:
-    """Return, per seed and model, the wall time [s], trials simulated and memo hits of Hill Climbing 1's first
+def memo_wall_time(config: Config, seeds, iterations: int = 50, learners=MEMO_LEARNERS) -> MemoWallTime:
+    """Return, per learner, seed and model, the wall time [s], trials simulated and memo hits of the learner's first
     `iterations` iterations run alone (the cell's own seeds, as in the grid)."""
     rows = []
     with Simulator(config.simulator) as sim:
         for seed in seeds:
-            for kind in MODELS:
-                run = with_cell(config, MEMO_LEARNER, kind)
-                model_seed, search_seed = cell_seeds(seed)
-                model = make_model(sim, run.model, model_seed)
-                began = time.perf_counter()
-                learner(MEMO_LEARNER).run(model, dataclasses.replace(run.search, iterations=iterations), search_seed)
-                rows.append(MemoRun(kind, int(seed), time.perf_counter() - began, model.trials_run,
-                                    model.cache_hits))
-    return MemoWallTime(MEMO_LEARNER, iterations, sim.nthread, rows)
+            for name in learners:
+                for kind in MODELS:
+                    run = with_cell(config, name, kind)
+                    model_seed, search_seed = cell_seeds(seed)
+                    model = make_model(sim, run.model, model_seed)
+                    began = time.perf_counter()
+                    learner(name).run(model, dataclasses.replace(run.search, iterations=iterations), search_seed)
+                    rows.append(MemoRun(name, kind, int(seed), time.perf_counter() - began, model.trials_run,
+                                        model.cache_hits))
+    return MemoWallTime(list(learners), iterations, sim.nthread, rows)
 
 
 def memo_wall_time_table(data: MemoWallTime) -> pd.DataFrame:
-    """Return, per model, the mean wall time, trials simulated and memo hits of the timed runs."""
+    """Return, per learner and model, the mean wall time, trials simulated and memo hits of the timed runs."""
     frame = pd.DataFrame(data.rows)
-    table = frame.groupby("model", sort=False).agg(runs=("seed", "size"), seconds=("seconds", "mean"),
-                                                   sd=("seconds", "std"), trials=("trials", "mean"),
-                                                   memo_hits=("memo_hits", "mean")).reset_index()
+    table = frame.groupby(["learner", "model"], sort=False).agg(
+        runs=("seed", "size"), seconds=("seconds", "mean"), sd=("seconds", "std"), trials=("trials", "mean"),
+        memo_hits=("memo_hits", "mean")).reset_index()
     table["seconds per trial simulated"] = table.seconds / table.trials
-    table.insert(0, "learner", data.learner)
     table.insert(1, "iterations", data.iterations)
     return table.rename(columns={"seconds": "wall time, mean [s]", "sd": "wall time sd [s]",
                                  "trials": "trials simulated, mean", "memo_hits": "memo hits, mean"})
@@ -615,8 +619,8 @@ def _neighbourhood(study: Bound, learners: list[str], trials: int, seed: int) ->
                              np.random.default_rng(seed))
 
 
-def _memo_wall_time(study: Bound, seeds: int, iterations: int) -> MemoWallTime:
-    return memo_wall_time(study.config, range(seeds), iterations)
+def _memo_wall_time(study: Bound, learners: list[str], seeds: int, iterations: int) -> MemoWallTime:
+    return memo_wall_time(study.config, range(seeds), iterations, learners)
 
 
 CHAPTER5 = register(Study(
@@ -627,6 +631,7 @@ CHAPTER5 = register(Study(
      Measurement("curves", _curves, {"every": 10, "trials": 4, "seed": 0}, {"every": 1, "trials": 2}),
      Measurement("neighbourhood", _neighbourhood, {"learners": ["HC1"], "trials": 8, "seed": 0}, {"trials": 2},
                  uses=("trials",)),
-     Measurement("memo_wall_time", _memo_wall_time, {"seeds": 10, "iterations": 50}, {"seeds": 2, "iterations": 2},
+     Measurement("memo_wall_time", _memo_wall_time, {"learners": list(MEMO_LEARNERS), "seeds": 10, "iterations": 50},
+                 {"seeds": 2, "iterations": 2},
                  timing=True)),
     rules=CHAPTER5_RULES, notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain")))
