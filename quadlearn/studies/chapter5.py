@@ -29,7 +29,7 @@ from quadlearn.learning.models import make_model
 from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
-from quadlearn.simulation.trial import Simulator, fresh_seeds
+from quadlearn.simulation.trial import STEP_SHARE, Simulator, fresh_seeds
 from quadlearn.studies import fall_regime, proxy, search_analysis, space, sweeps
 from quadlearn.studies.registry import Bound, Measurement, Study, register
 from quadlearn.studies.rescoring import (
@@ -107,20 +107,27 @@ def table_5_1(grid: pd.DataFrame, trials: Chapter5Trials, any_gait: RunTrials) -
                 "best held of any gait, re-scored mean [mm/s]": any_fresh.mean(),
                 "its two or more feet up, mean": np.mean([np.mean(any_gait.two_feet_up[key]) for key in keys]),
                 "the crawl's cost, mean [mm/s]": (any_fresh - fresh).mean(), "thesis [mm/s]": thesis,
-                "thesis improvement": improvement(thesis, THESIS_INITIAL_MM_S)} | _tracking(trials, keys))
+                "thesis improvement": improvement(thesis, THESIS_INITIAL_MM_S)}
+                | _tracking(trials, keys, runs.lift_height.to_numpy()))
     return pd.DataFrame(rows)
 
 
-def _tracking(trials: RunTrials, keys: list[str]) -> dict:
-    """Return the optima's saturated share of controls, the toes' tracking error and the least foot rise."""
+def _tracking(trials: RunTrials, keys: list[str], lifts: np.ndarray) -> dict:
+    """Return the optima's saturated share of controls, the toes' tracking error and the least foot rise, in metres
+    and as a share of each optimum's planned lift (`lifts`, by run), with the share of fresh trials in which a foot
+    rose less than STEP_SHARE of it in its own swing (a missed step: where the crawl is kept, the trial ends there)."""
     def per_run(values: dict[str, list[float]]) -> np.ndarray:
         return np.array([np.mean(values[key]) for key in keys])
 
     rise = per_run(trials.least_foot_rise)  # the lowest any foot's toe got off the ground in a trial
+    shares = [np.array(trials.least_foot_rise[key]) / lift for key, lift in zip(keys, lifts)]  # per run, per trial
     return {"saturated controls, mean share": per_run(trials.saturated).mean(),
             "tracking error RMS, mean [mm]": per_run(trials.tracking_rms_mm).mean(),
             "tracking error max, worst run [mm]": per_run(trials.tracking_max_mm).max(),
-            "least foot rise, mean [mm]": 1000 * rise.mean(), "least foot rise, lowest run [mm]": 1000 * rise.min()}
+            "least foot rise, mean [mm]": 1000 * rise.mean(), "least foot rise, lowest run [mm]": 1000 * rise.min(),
+            "least foot rise / planned lift, median run": np.median([share.mean() for share in shares]),
+            "least foot rise / planned lift, lowest run": min(share.mean() for share in shares),
+            "trials with a missed step (share)": np.mean([np.mean(share < STEP_SHARE) for share in shares])}
 
 
 def table_5_2(grid: pd.DataFrame, trials: Optima, initial: GaitParams, epsilon: np.ndarray) -> pd.DataFrame:

@@ -65,11 +65,11 @@ from quadlearn.studies.rough_ground import (
 )
 from quadlearn.studies.search_analysis import perturbation_falls
 
-DESIGNS = {  # name -> the gait design's settings
-    "blind": {"terrain_aware": False, "sway_lag": 0.0},
-    "blind, lag made up": {"terrain_aware": False, "sway_lag": SWAY_LAG},
-    "terrain-aware": {"terrain_aware": True, "sway_lag": SWAY_LAG},
-    "terrain-aware, no lag made up": {"terrain_aware": True, "sway_lag": 0.0},
+DESIGNS = {  # name -> whether it plans over the height map and makes up the torso's measured lag
+    "blind": {"terrain_aware": False, "lag_made_up": False},
+    "blind, lag made up": {"terrain_aware": False, "lag_made_up": True},
+    "terrain-aware": {"terrain_aware": True, "lag_made_up": True},
+    "terrain-aware, no lag made up": {"terrain_aware": True, "lag_made_up": False},
 }
 STEP_GRIDS = {  # grid name -> its design
     "blind crawl on a step, lag made up": "blind, lag made up",
@@ -86,15 +86,25 @@ KEPT_SPEED = 0.8  # issue 21's target: the share of its flat speed the terrain-a
 FALL_GROUND = {name: value for name, value in FALL_REGIME.items() if name.startswith("simulator.terrain")}
 
 
-def _design(design: str) -> dict:
-    """Return the overrides that walk a config in the named design of DESIGNS."""
-    return {f"simulator.gait.{name}": value for name, value in DESIGNS[design].items()}
+def made_up_lag(config: Config) -> float:
+    """Return the sway lag [s] that makes up the torso's measured lag (`footholds.SWAY_LAG`) in `config`: what the
+    legs' command lead (`GaitDesign.command_lead`, which leads the sway's clock too) leaves of it."""
+    return max(round(SWAY_LAG - config.simulator.gait.command_lead, 6), 0.0)
+
+
+def _design(design: str, config: Config) -> dict:
+    """Return the overrides that walk `config` in the named design of DESIGNS (no lag made up: beyond the command
+    lead, none)."""
+    chosen = DESIGNS[design]
+    return {"simulator.gait.terrain_aware": chosen["terrain_aware"],
+            "simulator.gait.sway_lag": made_up_lag(config) if chosen["lag_made_up"] else 0.0}
 
 
 def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
-    grids = {name: override(config, GRID_BASE | ON_THE_STEP | _design(design)) for name, design in STEP_GRIDS.items()}
+    grids = {name: override(config, GRID_BASE | ON_THE_STEP | _design(design, config))
+             for name, design in STEP_GRIDS.items()}
     in_the_fall_regime = FALL_REGIME | {"grid.learners": ["HC1"], "search.start": list(NARROW_START)}
-    grids[FALL_GRID] = override(config, in_the_fall_regime | _design(GRIDS[FALL_GRID]))
+    grids[FALL_GRID] = override(config, in_the_fall_regime | _design(GRIDS[FALL_GRID], config))
     grids[TROT_FALLS] = override(config, in_the_fall_regime | TROT_SETTINGS)
     return {STORE_NAMES[name]: (from_a_reachable_start(grid),) for name, grid in grids.items()}
 
@@ -131,7 +141,7 @@ def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> Obstacle
         policies = {f"{name}, {design}": policy for name, policy in named.items()}
         policies |= {f"{grid}, seed {seed_}": policy for grid, runs in learned.items() if own[grid] == design
                      for seed_, policy in runs.items()}
-        sweeps[design] = obstacle_sweep(override(config, _design(design)), policies, OBSTACLE_HEIGHTS,
+        sweeps[design] = obstacle_sweep(override(config, _design(design, config)), policies, OBSTACLE_HEIGHTS,
                                         trials, seed, longest, kinds=("step",))
     return Obstacles(sweeps, sorted(learned))
 
@@ -227,7 +237,7 @@ def _climb(study: Bound, seconds: float, frame_rate: float, trials: int, seed: i
     for grid in (aware, "blind crawl on a step, lag made up"):
         runs = optima[_named(grid, "HC1")]
         chosen = sorted(runs, key=int)[int(np.flatnonzero(highest[grid] == typical[grid])[0])]
-        config = override(study.config, _design(STEP_GRIDS[grid]) | {
+        config = override(study.config, _design(STEP_GRIDS[grid], study.config) | {
             "simulator.terrain.kind": "step", "simulator.terrain.height": height, "simulator.duration": seconds})
         with Simulator(config.simulator) as sim:
             out = sim.run(np.repeat([runs[chosen]], trials, axis=0), seeds, record=True)

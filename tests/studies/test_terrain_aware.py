@@ -4,7 +4,7 @@ known answers."""
 import numpy as np
 import pytest
 
-from quadlearn.experiments.config import default_config
+from quadlearn.experiments.config import WALKED, default_config, override
 from quadlearn.experiments.store import record_from
 from quadlearn.simulation.footholds import SWAY_LAG
 from quadlearn.simulation.trial import Simulator
@@ -49,13 +49,17 @@ def falls(aware: float, blind: float, bumps: float = 500.0, flat: float = 550.0,
 
 def test_the_designs_tell_the_map_and_the_made_up_lag_apart_and_the_grids_walk_their_own():
     designs = terrain_aware.DESIGNS
-    assert {(d["terrain_aware"], d["sway_lag"]) for d in designs.values()} == {
-        (False, 0.0), (False, SWAY_LAG), (True, SWAY_LAG), (True, 0.0)}
+    assert {(d["terrain_aware"], d["lag_made_up"]) for d in designs.values()} == {
+        (False, False), (False, True), (True, True), (True, False)}
+    assert terrain_aware.made_up_lag(default_config()) == SWAY_LAG
+    walked = override(default_config(), WALKED)  # its legs' command lead makes up part of the lag: not twice
+    assert terrain_aware.made_up_lag(walked) + walked.simulator.gait.command_lead == pytest.approx(SWAY_LAG)
     configs = STUDIES["terrain_aware"].configs(default_config())
     for name, design in terrain_aware.STEP_GRIDS.items():
         config = configs[terrain_aware.STORE_NAMES[name]][0]
         gait = config.simulator.gait
-        assert (gait.terrain_aware, gait.sway_lag) == (designs[design]["terrain_aware"], designs[design]["sway_lag"])
+        assert (gait.terrain_aware, gait.sway_lag) == (designs[design]["terrain_aware"],
+                                                       SWAY_LAG if designs[design]["lag_made_up"] else 0.0)
         assert config.simulator.terrain == rough_ground.TRAINING_STEP and config.grid.learners == ("HC1",)
         with Simulator(config.simulator) as sim:  # its start was moved until its plan is reachable on the step
             assert sim.demands(np.array(config.search.start)[None]).reachable[0]
