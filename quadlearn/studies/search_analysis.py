@@ -110,23 +110,27 @@ def space_boundary(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
 def hill_climbing_versions(grid: pd.DataFrame) -> pd.DataFrame:
     """Return, per model, how Hill Climbing 1 (it moves to the best perturbation even when that scores below the
     current policy) and Hill Climbing 2 (only when it scores above) differ run by run on the same seeds: the seeds
-    whose traces are identical, the iteration where they first part (median over the seeds that part), and the
-    iterations where Hill Climbing 1's held score fell."""
+    whose traces are identical, the iteration where they first part (median over the seeds that part), the seeds
+    whose best held policies (the first held at the highest score: a run's optimum where its trials keep the crawl)
+    are the same, and the iterations where Hill Climbing 1's held score fell."""
     rows = []
     for model, runs in grid[grid.algorithm.isin(["HC1", "HC2"])].groupby("model"):
-        parted, identical, fell, iterations = [], 0, 0, 0
+        parted, identical, same_best, fell, iterations = [], 0, 0, 0, 0
         for seed, run in runs.groupby("seed"):
             first = run[run.algorithm == "HC1"].sort_values("iteration")
             second = run[run.algorithm == "HC2"].sort_values("iteration")
             held = ["score", *FIELDS]  # the policy held and its score
             differs = np.flatnonzero((first[held].to_numpy() != second[held].to_numpy()).any(axis=1))
             identical += not len(differs)
+            same_best += bool((first.loc[first.score.idxmax(), list(FIELDS)].to_numpy()
+                               == second.loc[second.score.idxmax(), list(FIELDS)].to_numpy()).all())
             if len(differs):
                 parted.append(int(first.iteration.iloc[differs[0]]))
             fell += int((np.diff(first.score.to_numpy()) < 0).sum())
             iterations += len(first) - 1
         rows.append({"model": model, "seeds": runs.seed.nunique(), "identical traces": identical,
                      "first differ, median iteration": float(np.median(parted)) if parted else np.nan,
+                     "same best held policy (seeds)": same_best,
                      "HC1's held score fell (iterations)": fell, "HC1 iterations": iterations})
     return pd.DataFrame(rows)
 

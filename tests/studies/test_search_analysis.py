@@ -19,5 +19,6 @@ def test_hill_climbing_versions_counts_identical_seeds_where_they_part_and_hc1s_
                       _run("HC1", 2, [1, 0.5, 0.2, 1]), _run("HC2", 2, [1, 1, 1, 1])])  # part at 1, falls twice
     row = hill_climbing_versions(grid).iloc[0]
     assert row["identical traces"] == 1 and row.seeds == 3
+    assert row["same best held policy (seeds)"] == 2  # seed 2 parts after holding its best, the start
     assert row["first differ, median iteration"] == 1.5
     assert row["HC1's held score fell (iterations)"] == 3 and row["HC1 iterations"] == 9
