@@ -16,18 +16,20 @@ _COLOURS = {"front_left": "tab:blue", "front_right": "tab:orange", "back_right":
             "back_left": "tab:red"}
 
 
-def step_order(ax, cycles: float = 2.0, design: gait.GaitDesign = gait.DESIGN) -> None:
-    """Draw when each leg swings (bars) over `cycles` gait cycles, numbered in swing order (our Fig. 4-2, left)."""
+def step_order(ax, design: gait.GaitDesign, policy, cycles: float = 2.0) -> None:
+    """Draw when each leg of `policy` swings (bars: its `swing_share` of the cycle, the rest of its step standing)
+    over `cycles` gait cycles, numbered in swing order (our Fig. 4-2, left)."""
     c = np.arange(0, cycles, 1 / gait.CYCLE_SAMPLES)
-    swinging = gait.in_swing(c, design)
+    params = gait.as_array(policy)
+    swinging = gait.in_swing(c[None], design, params)[0]
+    share = float(design.swing_share(params)[0])
     legs = sorted(LEGS, key=design.step_of)
     for row, leg in enumerate(legs):
         j = LEGS.index(leg)
         starts = c[np.flatnonzero(np.diff(swinging[:, j].astype(int), prepend=0) == 1)]
-        ax.broken_barh([(s, design.swing_fraction) for s in starts], (row - 0.4, 0.8), color=_COLOURS[leg])
+        ax.broken_barh([(s, share) for s in starts], (row - 0.4, 0.8), color=_COLOURS[leg])
         for s in starts:
-            ax.text(s + design.swing_fraction / 2, row, str(design.step_of(leg) + 1), ha="center", va="center",
-                    color="white")
+            ax.text(s + share / 2, row, str(design.step_of(leg) + 1), ha="center", va="center", color="white")
     ax.set_yticks(range(4), [leg.replace("_", " ") for leg in legs])
     ax.invert_yaxis()
     ax.set_xlabel("gait cycles")
