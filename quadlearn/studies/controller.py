@@ -11,6 +11,7 @@ Climbing 1 crawl, the chapter's `trials` measurement).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,9 +44,11 @@ def _epsilon_probes(study: Bound, trials: int, start_trials: int, ladder_steps: 
                     seed: int) -> epsilon_probes.EpsilonProbes:
     ladders = epsilon_probes.LADDERS if ladder_steps is None else {
         name: steps[slice(*ladder_steps)] for name, steps in epsilon_probes.LADDERS.items()}
-    with Simulator(study.config.simulator) as sim:
-        return epsilon_probes.measure_epsilons(sim, gait.GaitParams(*study.config.search.start), trials=trials,
-                                               start_trials=start_trials, ladders=ladders, seed=seed)
+    whole = dataclasses.replace(study.config.simulator, crawl_limit=None)  # the gait's own response, not the crawl's
+    with Simulator(whole) as sim:
+        return epsilon_probes.measure_epsilons(sim, gait.GaitParams(*study.config.search.start),
+                                               study.config.search.epsilon, trials=trials, start_trials=start_trials,
+                                               ladders=ladders, seed=seed)
 
 
 def _reachable_extent(study: Bound, steps: int, seed: int) -> space.ReachableExtent:

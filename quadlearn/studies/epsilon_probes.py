@@ -29,13 +29,14 @@ class EpsilonProbes:
     """The raw probe scores of `measure_epsilons` [mm/s]."""
 
     start: list[float]  # the probed start (FIELDS' order)
+    epsilon: list[float]  # the searches' steps (the config's search.epsilon), beside the measured ones
     probes: list[tuple[str, float, int]]  # (parameter, step [m or Hz], sign) of every probed neighbour
     threshold: float  # single-trial sds a measurable step changes the score by
     base: list[float]  # the start's fresh trials
     probed: list[list[float]]  # per probe, its fresh trials
 
 
-def measure_epsilons(sim: Simulator, start: GaitParams, trials: int = 8, start_trials: int = 16,
+def measure_epsilons(sim: Simulator, start: GaitParams, epsilon, trials: int = 8, start_trials: int = 16,
                      ladders: dict[str, tuple[float, ...]] = LADDERS, threshold: float = 2.0,
                      seed: int = 0) -> EpsilonProbes:
     """Return the raw probe scores: fresh trials of the start, and of every step on every ladder, up and down.
@@ -56,7 +57,7 @@ def measure_epsilons(sim: Simulator, start: GaitParams, trials: int = 8, start_t
         policies += [x] * trials
     seeds = fresh_seeds(np.random.default_rng(seed), len(policies))
     scores = sim.run(np.array(policies), seeds).speed_mm_s
-    return EpsilonProbes(x0.tolist(), probes, threshold, scores[:start_trials].tolist(),
+    return EpsilonProbes(x0.tolist(), [float(e) for e in epsilon], probes, threshold, scores[:start_trials].tolist(),
                          scores[start_trials:].reshape(len(probes), trials).tolist())
 
 
@@ -80,7 +81,7 @@ def smallest_measurable(data: EpsilonProbes) -> pd.Series:
 
 
 def table_4_1(data: EpsilonProbes) -> pd.DataFrame:
-    """Return our Table 4.1: per parameter its unit, initial value, epsilon and smallest measurable step (the
-    bounds and their reasons are `quadlearn.studies.space.bounds_table`)."""
+    """Return our Table 4.1: per parameter its unit, initial value, the searches' epsilon and the smallest measurable
+    step (the bounds and their reasons are `quadlearn.studies.space.bounds_table`)."""
     return pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data.start,
-                         "epsilon": GaitParams.EPSILON.to_array(), "smallest measurable step": smallest_measurable(data).to_numpy()})
+                         "epsilon": data.epsilon, "smallest measurable step": smallest_measurable(data).to_numpy()})
