@@ -15,7 +15,7 @@ from quadlearn.reporting.decisions import (
     median_within,
     verdict,
 )
-from quadlearn.studies import chapter5, learner_comparison, rough_ground, sweeps
+from quadlearn.studies import chapter5, fall_regime, learner_comparison, rough_ground, sweeps
 from quadlearn.studies.chapter5 import CHAPTER5_RULES
 from quadlearn.studies.learner_comparison import MODERN_RULES
 from quadlearn.studies.rough_ground import TERRAIN_RULES
@@ -130,6 +130,11 @@ def test_the_chapter_5_claims_on_synthetic_groups_with_known_effects():
         "claim").loc[
         "A higher learning rate does not help policy gradient (eta 8 against 2)"]
     assert few.verdict == "not measured" and "needs 5" in few.why
+    tilts = {fall_regime.group("PG1", "tilt"): np.r_[np.full(9, np.nan), 3.0],
+             fall_regime.group("PG1", "tilt by chance"): np.full(10, 2.0)}
+    tilt = claims(groups | tilts, CHAPTER5_RULES).set_index("claim").loc[
+        "Fallen perturbations tilt policy gradient's estimate more than as many others left out"]
+    assert tilt.verdict == "not measured" and "9 of 10" in tilt.why and "by chance" not in tilt.why
 
 
 def test_the_modern_learners_claims_on_synthetic_groups_with_known_effects():

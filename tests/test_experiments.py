@@ -11,7 +11,7 @@ from quadlearn.experiments import grid, store
 from quadlearn.experiments.__main__ import main
 from quadlearn.experiments.config import default_config, from_dict, override, setting_help, settings, to_dict
 from quadlearn.experiments.grid import DamagedCells, run_grid
-from quadlearn.experiments.store import load_grid
+from quadlearn.experiments.store import Journal, load_grid, load_traces, stored_cells
 
 CONFIG = override(default_config(), {"grid.learners": ["HC2", "PG1"], "grid.seeds": [0], "search.iterations": 3,
                                      "simulator.duration": 1.0})
@@ -215,3 +215,19 @@ def test_a_measurement_record_is_saved_and_read_back_as_its_type_and_a_misfit_na
     measurement_path(tmp_path, "made").write_text(json.dumps(saved))
     with pytest.raises(ValueError, match=r"measurement 'made' .* is not a _Record: .*score"):
         load_measurement(tmp_path, "made", _Record)
+
+
+def test_a_store_without_a_crawl_limit_reads_as_cutting_nothing_short_where_its_records_predate_the_share(
+        tmp_path, finished):
+    path = copy_of(finished, tmp_path)
+    for cell in stored_cells(path):
+        journal = Journal(path, cell, "")
+        records = journal.read()
+        journal.path.unlink()
+        older = Journal(path, cell, "")
+        for record in records:
+            assert record["entry"].pop("perturbation_cut_short") is not None
+            older.append(record)
+    for cell, trace in load_traces(path).items():
+        assert trace.perturbation_cut_short == finished[1][cell].perturbation_cut_short
+        assert trace.perturbation_cut_short[1] == [0.0] * len(trace.perturbation_scores[1])

@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -80,6 +82,30 @@ def test_models_report_which_policies_fell_and_the_memo_table_remembers_it(sim):
     ndet = ql.NondeterministicModel(sim, seed=0)
     ndet.evaluate([UNSTABLE] * 6)
     assert set(ndet.last_falls.tolist()) <= {0.0, 1.0} and ndet.falls == int(ndet.last_falls.sum())
+
+
+def test_models_report_the_trials_the_crawl_limit_cut_short_and_the_memo_table_remembers_it(short_sim):
+    from tests.test_trial import WALKED_GAIT
+    overlapping = ql.GaitDesign(**WALKED_GAIT | {"swing_pause": 0.0})  # two feet up too long: cut short
+    limited = ql.Simulator(dataclasses.replace(short_sim.config, gait=overlapping, crawl_limit=0.05))
+    start = GaitParams.initial()
+    model = ql.DeterministicModel(limited, seed=0, scenarios=2)
+    for _ in range(2):
+        model.evaluate([start])
+        assert model.last_cut_short.tolist() == [1.0] and model.last_falls.tolist() == [0.0]
+    assert model.cache_hits == 1
+    state = model.checkpoint()
+    saved_before = {**state, "table": [row[:3] for row in state["table"]]}  # (policy, score, fell): no cut share
+    restored = ql.DeterministicModel(limited, seed=0, scenarios=2)
+    restored.restore([saved_before])
+    assert restored.evaluate([start]).tolist() == model.evaluate([start]).tolist()
+    assert np.isnan(restored.last_cut_short).all() and restored.trials_run == model.trials_run == 2
+    ndet = ql.NondeterministicModel(limited, seed=0)
+    ndet.evaluate([start] * 2)
+    assert ndet.last_cut_short.tolist() == [1.0, 1.0]
+    whole = ql.DeterministicModel(short_sim, seed=0, scenarios=2)
+    whole.evaluate([start])
+    assert whole.last_cut_short.tolist() == [0.0]
 
 
 def test_checkpoints_hold_only_what_changed_and_replay_to_the_same_table(short_sim):

@@ -232,7 +232,11 @@ def load_traces(store: str | Path, iterations: int | None = None) -> dict[Cell, 
     for cell in stored_cells(store):
         records = Journal(store, cell, rebuild_command(Path(store), config, cell)).read()
         if records:
-            traces[cell] = trace_of(records[: None if iterations is None else iterations + 1])
+            trace = trace_of(records[: None if iterations is None else iterations + 1])
+            if config.simulator.crawl_limit is None:  # no crawl limit cut a trial short, recorded or not
+                trace.perturbation_cut_short = [[0.0] * len(scores) if cut is None else cut for cut, scores in
+                                                zip(trace.perturbation_cut_short, trace.perturbation_scores)]
+            traces[cell] = trace
     return traces
 
 

@@ -40,11 +40,14 @@ class ModelConfig:
 
 @runtime_checkable
 class Model(Protocol):
-    """Everything a search uses of a model: scores, the reachable space, the counters, the last falls, checkpoints."""
+    """Everything a search uses of a model: scores, the reachable space, the counters, the last falls and trials cut
+    short, checkpoints."""
 
     trials_run: int  # ten-second simulations run (or function evaluations)
     cache_hits: int  # scores answered from a memo table instead
     last_falls: np.ndarray  # per policy of the last evaluate call: the fraction of its trials that fell
+    last_cut_short: np.ndarray  # ... and the fraction the crawl limit ended (Outcome.cut_short; NaN: not known, a
+    # memo-table row saved before it was recorded)
 
     def evaluate(self, policies) -> np.ndarray:
         """Return one score per policy (P, 6)."""
@@ -73,11 +76,12 @@ class DeterministicModel:
         scenarios = positive_int("scenarios", scenarios)
         self.sim, self.seed = sim, seed
         self.scenario_seeds = fresh_seeds(np.random.default_rng(seed), scenarios)
-        self.table: dict[tuple[float, ...], tuple[float, float]] = {}  # policy -> (score, fraction that fell)
+        # policy -> (score, fraction of its trials that fell, fraction cut short)
+        self.table: dict[tuple[float, ...], tuple[float, float, float]] = {}
         self.trials_run = 0
         self.cache_hits = 0
         self.falls = 0  # simulated trials that fell
-        self.last_falls = np.zeros(0)
+        self.last_falls = self.last_cut_short = np.zeros(0)
         self._checkpointed = 0  # memo-table rows already in a checkpoint
 
     def evaluate(self, policies) -> np.ndarray:
@@ -91,11 +95,12 @@ class DeterministicModel:
             outcome = self.sim.run(np.repeat(np.array(new), m, axis=0), np.tile(self.scenario_seeds, len(new)))
             scores = outcome.speed_mm_s.reshape(len(new), m).mean(axis=1)
             fell = outcome.fell.reshape(len(new), m).mean(axis=1)
-            self.table.update(zip(new, zip(scores.tolist(), fell.tolist())))
+            cut_short = outcome.cut_short.reshape(len(new), m).mean(axis=1)
+            self.table.update(zip(new, zip(scores.tolist(), fell.tolist(), cut_short.tolist())))
             self.trials_run += len(new) * m
             self.falls += int(outcome.fell.sum())
-        entries = np.array([self.table[key] for key in keys]).reshape(-1, 2)
-        self.last_falls = entries[:, 1]
+        entries = np.array([self.table[key] for key in keys]).reshape(-1, 3)
+        self.last_falls, self.last_cut_short = entries[:, 1], entries[:, 2]
         return entries[:, 0]
 
     def demands(self, policies: np.ndarray) -> Demands:
@@ -110,8 +115,9 @@ class DeterministicModel:
 
     def restore(self, checkpoints: Iterable[dict]) -> None:
         """Rebuild the memo table and counters from every checkpoint since the model was made."""
-        for state in checkpoints:
-            self.table.update((tuple(key), (score, fell)) for key, score, fell in state["table"])
+        for state in checkpoints:  # a row saved before the cut-short share was recorded has none (NaN)
+            self.table.update((tuple(key), (score, fell, *(cut_short or [np.nan])))
+                              for key, score, fell, *cut_short in state["table"])
             self.trials_run, self.cache_hits, self.falls = state["trials_run"], state["cache_hits"], state["falls"]
         self._checkpointed = len(self.table)
 
@@ -125,7 +131,7 @@ class NondeterministicModel:
         self.trials_run = 0
         self.cache_hits = 0  # always 0: nothing is remembered
         self.falls = 0
-        self.last_falls = np.zeros(0)
+        self.last_falls = self.last_cut_short = np.zeros(0)
 
     def evaluate(self, policies) -> np.ndarray:
         """Return one noisy score [mm/s] per policy, each from its own fresh noise."""
@@ -133,7 +139,7 @@ class NondeterministicModel:
         outcome = self.sim.run(params, fresh_seeds(self.rng, len(params)))
         self.trials_run += len(params)
         self.falls += int(outcome.fell.sum())
-        self.last_falls = outcome.fell.astype(float)
+        self.last_falls, self.last_cut_short = outcome.fell.astype(float), outcome.cut_short.astype(float)
         return outcome.speed_mm_s
 
     def demands(self, policies: np.ndarray) -> Demands:
@@ -164,13 +170,13 @@ class FunctionModel:
         self._demands = demands
         self.trials_run = 0
         self.cache_hits = 0
-        self.last_falls = np.zeros(0)
+        self.last_falls = self.last_cut_short = np.zeros(0)
 
     def evaluate(self, policies) -> np.ndarray:
         """Return the function's scores of the policies."""
         params = np.asarray(policies, dtype=float).reshape(-1, len(FIELDS))
         self.trials_run += len(params)
-        self.last_falls = np.zeros(len(params))
+        self.last_falls = self.last_cut_short = np.zeros(len(params))
         return np.asarray(self.function(params), dtype=float)
 
     def demands(self, policies: np.ndarray) -> Demands:

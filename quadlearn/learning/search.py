@@ -107,11 +107,13 @@ class Step:
 
 @dataclass(frozen=True)
 class Evaluation:
-    """Scores of some policies and what they cost: per policy its score (the mean over its repeats) and the share
-    of its trials that fell; the simulations the model ran and the scores its memo table answered."""
+    """Scores of some policies and what they cost: per policy its score (the mean over its repeats) and the shares
+    of its trials that fell and that the crawl limit cut short; the simulations the model ran and the scores its
+    memo table answered."""
 
     scores: np.ndarray
     falls: np.ndarray
+    cut_short: np.ndarray
     new_trials: int
     memo_hits: int
 
@@ -157,11 +159,13 @@ class SearchTrace:
     step_kept: list = field(default_factory=list)  # share of policy gradient's step kept inside the space (else 1)
     # Per iteration, per perturbation (CMA-ES: per candidate): its signs in {-1, 0, 1} per dimension as evaluated,
     # its score (the mean of the repeats for policy gradient), the fraction of its trials that fell (0 where the
-    # model does not say), the share of its move kept inside the space, and how far the move it was drawn as
+    # model does not say) and that the crawl limit cut short (None: a record made before it was kept; NaN: a memo
+    # answer saved before then), the share of its move kept inside the space, and how far the move it was drawn as
     # asked beyond the legs' reach [m] and beyond the controls' range [share of the range].
     perturbation_signs: list = field(default_factory=list)
     perturbation_scores: list = field(default_factory=list)
     perturbation_falls: list = field(default_factory=list)
+    perturbation_cut_short: list = field(default_factory=list)
     perturbation_kept: list = field(default_factory=list)
     perturbation_reach_asked: list = field(default_factory=list)
     perturbation_control_asked: list = field(default_factory=list)
@@ -193,8 +197,8 @@ class SearchTrace:
         return {name: getattr(self, name)[i] for name in PER_ITERATION}
 
     def append(self, entry: dict) -> None:
-        """Add one iteration's values (as `entry` returns them; a record written before the redraw fields existed
-        has none, and gets their empty values)."""
+        """Add one iteration's values (as `entry` returns them; a record written before a field of `_ADDED_LATER`
+        existed has none, and gets the value that says so)."""
         for name in PER_ITERATION:
             getattr(self, name).append(entry.get(name, _ADDED_LATER.get(name)))
 
@@ -209,10 +213,11 @@ class SearchTrace:
 
 
 PER_ITERATION = ("policies", "scores", "best_scores", "new_trials", "memo_hits", "measure_trials", "seconds",
-                 "step_kept", "perturbation_signs", "perturbation_scores", "perturbation_falls", "perturbation_kept",
-                 "perturbation_reach_asked", "perturbation_control_asked", "perturbation_redraws",
+                 "step_kept", "perturbation_signs", "perturbation_scores", "perturbation_falls", "perturbation_cut_short",
+                 "perturbation_kept", "perturbation_reach_asked", "perturbation_control_asked", "perturbation_redraws",
                  "perturbations_left_out")
-_ADDED_LATER = {"perturbation_redraws": [], "perturbations_left_out": 0}  # per-iteration fields newer than stores
+# Per-iteration fields newer than stores, and what an older record holds for them (None: not recorded).
+_ADDED_LATER = {"perturbation_cut_short": None, "perturbation_redraws": [], "perturbations_left_out": 0}
 
 
 class SearchLoop:
@@ -315,14 +320,12 @@ class SearchLoop:
     def evaluate(self, policies: np.ndarray, repeats: int = 1) -> Evaluation:
         """Return each policy's score, the mean of `repeats` evaluations, its falls, and what the model spent."""
         if not len(policies):
-            return Evaluation(np.zeros(0), np.zeros(0), 0, 0)
+            return Evaluation(np.zeros(0), np.zeros(0), np.zeros(0), 0, 0)
         trials, hits = self.model.trials_run, self.model.cache_hits
-        scores = np.asarray(self.model.evaluate(np.repeat(policies, repeats, axis=0)), dtype=float)
-        falls = np.asarray(self.model.last_falls, dtype=float)
-        if repeats > 1:
-            scores = scores.reshape(len(policies), repeats).mean(axis=1)
-            falls = falls.reshape(len(policies), repeats).mean(axis=1)
-        return Evaluation(scores, falls, self.model.trials_run - trials, self.model.cache_hits - hits)
+        per_trial = [np.asarray(values, dtype=float) for values in (
+            self.model.evaluate(np.repeat(policies, repeats, axis=0)), self.model.last_falls, self.model.last_cut_short)]
+        scores, falls, cut_short = (values.reshape(len(policies), repeats).mean(axis=1) for values in per_trial)
+        return Evaluation(scores, falls, cut_short, self.model.trials_run - trials, self.model.cache_hits - hits)
 
     def score_start(self, repeats: int = 1) -> Step:
         """Return the first step: the start, scored (its trials are measurements, outside the search budget)."""
@@ -334,7 +337,8 @@ class SearchLoop:
         trace.perturbation_signs.append(candidates.signs.tolist())
         trace.perturbation_redraws.append(candidates.redraws.tolist())
         trace.perturbations_left_out.append(candidates.left_out)
-        for name, values in (("scores", evaluation.scores), ("falls", evaluation.falls), ("kept", candidates.kept),
+        for name, values in (("scores", evaluation.scores), ("falls", evaluation.falls),
+                             ("cut_short", evaluation.cut_short), ("kept", candidates.kept),
                              ("reach_asked", candidates.asked.reach_excess),
                              ("control_asked", candidates.asked.control_excess)):
             getattr(trace, f"perturbation_{name}").append([float(v) for v in values])
@@ -348,7 +352,7 @@ class SearchLoop:
             none = np.zeros(0)
             self.note_perturbations(trace, Candidates(np.zeros((0, len(self.start))), none, Demands.none(0),
                                                       np.zeros((0, len(self.start)), dtype=int)),
-                                    Evaluation(none, none, 0, 0))
+                                    Evaluation(none, none, none, 0, 0))
             self.record(trace, begin(), on_iteration)
         while trace.iterations < self.iterations:
             self.record(trace, step(np.array(trace.policies[-1]), trace.scores[-1]), on_iteration)

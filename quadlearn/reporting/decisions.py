@@ -195,7 +195,8 @@ def rules_digest(rules) -> str:
 
 def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
     """Return every claim of `rules` decided by its rule (fixed before the run), with the effect, its 95% interval,
-    Hedges' g and the thesis's magnitude; a rule whose groups were not measured says so."""
+    Hedges' g and the thesis's magnitude; a rule whose groups were not measured, or hold undefined values (NaN: a run
+    with nothing to measure), says so."""
     rows = []
     for rule in rules:
         row = {"claim": rule.claim, "A": rule.a.label, "B": rule.b.label, "measure": rule.measure, "kind": rule.kind}
@@ -205,6 +206,12 @@ def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
                                "paired": rule.paired, "thesis": rule.thesis})
             continue
         a, b = groups[rule.a], groups[rule.b]
+        undefined = [f"{name}: {int((~np.isfinite(values)).sum())} of {len(values)}"
+                     for name, values in ((rule.a, a), (rule.b, b)) if not np.isfinite(values).all()]
+        if undefined:  # a run where the measure has nothing to measure (as a tilt from falls where none fell)
+            rows.append(row | {"verdict": "not measured", "why": f"undefined values ({'; '.join(undefined)})",
+                               "paired": rule.paired, "thesis": rule.thesis})
+            continue
         if min(len(a), len(b)) < rule.seeds or (rule.paired and len(a) != len(b)):
             rows.append(row | {"verdict": "not measured", "why": f"{len(a)} and {len(b)} values; the rule needs "
                                f"{rule.seeds} each{', paired' if rule.paired else ''}", "paired": rule.paired,

@@ -172,6 +172,12 @@ class Outcome:
         CRAWL_SHARE of the time."""
         return (self.missed_steps == 0) & (self.airborne_fraction < CRAWL_SHARE)
 
+    @property
+    def cut_short(self) -> np.ndarray:
+        """Return per trial whether the crawl limit ended it (it left the crawl before any fall), which scores it as
+        a fall is scored: by the distance it made."""
+        return np.isfinite(self.crawl_end_time)
+
     @classmethod
     def concatenate(cls, parts: list[Outcome]) -> Outcome:
         """Return the Outcome of all trials of `parts`, in order (recordings too, if every part has one)."""

@@ -12,23 +12,44 @@ from quadlearn.learning.search import SearchTrace, gradient_step
 from quadlearn.simulation.gait import FIELDS
 
 
+def _per_iteration(trace: SearchTrace, field: str) -> list[np.ndarray]:
+    """Return per iteration after the start, per perturbation, a trace's share of its trials that fell ("falls") or
+    that the crawl limit cut short ("cut_short"; NaN where not recorded)."""
+    values = getattr(trace, f"perturbation_{field}")[1:]
+    return [np.full(len(scores), np.nan) if v is None else np.array(v, dtype=float)
+            for v, scores in zip(values, trace.perturbation_scores[1:])]
+
+
+def _flat(rows: list[np.ndarray]) -> np.ndarray:
+    return np.concatenate(rows) if rows else np.zeros(0)
+
+
 def perturbation_falls(trace: SearchTrace) -> np.ndarray:
     """Return whether each perturbation trial a search scored fell (1) or not (0), over all its iterations."""
-    falls = trace.perturbation_falls[1:]
-    return np.concatenate([np.array(f, dtype=float) for f in falls]) if falls else np.zeros(0)
+    return _flat(_per_iteration(trace, "falls"))
+
+
+def perturbation_stops(trace: SearchTrace) -> list[np.ndarray]:
+    """Return per iteration after the start, per perturbation, the share of its trials that stopped before their
+    end: fell, or were cut short by the crawl limit, which scores a trial as a fall is scored, by the distance it
+    made (thesis section 4.3); NaN where the cut-short share was not recorded (a store run under the crawl limit
+    before it was kept)."""
+    return [falls + cut for falls, cut in zip(_per_iteration(trace, "falls"), _per_iteration(trace, "cut_short"))]
 
 
 def falls_during_search(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
-    """Return, per algorithm and model, the perturbations scored, the share that fell, iterations with a fall."""
+    """Return, per algorithm and model, the perturbations scored, the shares that fell and that the crawl limit
+    cut short (NaN: not recorded), and the iterations with a fall."""
     rows = []
     for (algorithm, model, seed), trace in traces.items():
-        flat = perturbation_falls(trace)
-        rows.append({"algorithm": algorithm, "model": model, "seed": seed, "perturbations": len(flat),
-                     "fell (share)": flat.mean() if len(flat) else np.nan,
-                     "iterations with a fall": sum(np.any(np.array(f) > 0) for f in trace.perturbation_falls[1:])})
-    table = pd.DataFrame(rows).groupby(["algorithm", "model"])[["perturbations", "fell (share)",
-                                                                 "iterations with a fall"]]
-    return table.agg({"perturbations": "sum", "fell (share)": "mean", "iterations with a fall": "sum"}).reset_index()
+        fell, cut = perturbation_falls(trace), _flat(_per_iteration(trace, "cut_short"))
+        rows.append({"algorithm": algorithm, "model": model, "seed": seed, "perturbations": len(fell),
+                     "fell (share)": fell.mean() if len(fell) else np.nan,
+                     "cut short (share)": cut.mean() if len(cut) else np.nan,
+                     "iterations with a fall": sum(np.any(f > 0) for f in _per_iteration(trace, "falls"))})
+    shares = {"fell (share)": "mean", "cut short (share)": lambda values: values.mean(skipna=False)}
+    table = pd.DataFrame(rows).groupby(["algorithm", "model"])[["perturbations", *shares, "iterations with a fall"]]
+    return table.agg({"perturbations": "sum", **shares, "iterations with a fall": "sum"}).reset_index()
 
 
 def _direction(scores: np.ndarray, signs: np.ndarray, epsilon: np.ndarray) -> np.ndarray:
@@ -42,14 +63,18 @@ def _angle(u: np.ndarray, v: np.ndarray) -> float:
 
 
 def gradient_tilt(trace: SearchTrace, epsilon: np.ndarray, seed: int = 0) -> tuple[float, float, int]:
-    """Return, over a policy-gradient run's iterations where some perturbations fell (not all), the mean angle
-    [deg] between the step from all perturbations and the step without the fallen ones; the same with as many
-    perturbations left out at random from those that did not fall (the tilt by chance); and the iterations."""
+    """Return, over a policy-gradient run's iterations where some perturbations fell (not all; a fall here is any
+    stop before the trial's end, `perturbation_stops`), the mean angle [deg] between the step from all
+    perturbations and the step without the fallen ones; the same with as many perturbations left out at random
+    from those that did not fall (the tilt by chance); and the iterations. NaN, NaN, 0 where the stops were not
+    recorded."""
     rng = np.random.default_rng(seed)
     tilts, chance = [], []
-    for signs, scores, fell in zip(trace.perturbation_signs[1:], trace.perturbation_scores[1:],
-                                   trace.perturbation_falls[1:]):
-        fell, signs, scores = np.array(fell) > 0, np.array(signs), np.array(scores)
+    stops = perturbation_stops(trace)
+    if any(np.isnan(stopped).any() for stopped in stops):
+        return np.nan, np.nan, 0
+    for signs, scores, fell in zip(trace.perturbation_signs[1:], trace.perturbation_scores[1:], stops):
+        fell, signs, scores = fell > 0, np.array(signs), np.array(scores)
         standing = np.flatnonzero(~fell)
         if not fell.any() or fell.sum() >= len(standing):
             continue
@@ -61,8 +86,9 @@ def gradient_tilt(trace: SearchTrace, epsilon: np.ndarray, seed: int = 0) -> tup
 
 
 def gradient_tilt_from_falls(traces: dict[Cell, SearchTrace], epsilon: np.ndarray) -> pd.DataFrame:
-    """Return, per policy-gradient algorithm and model, the runs and iterations with a fallen perturbation and
-    the mean tilt of the step by its fallen perturbations against the tilt by as many others (`gradient_tilt`)."""
+    """Return, per policy-gradient algorithm and model, the runs and iterations with a fallen perturbation (or one
+    the crawl limit cut short) and the mean tilt of the step by those against the tilt by as many others
+    (`gradient_tilt`)."""
     rows = []
     for (algorithm, model, seed), trace in traces.items():
         if algorithm.startswith("PG"):

@@ -63,7 +63,7 @@ from quadlearn.studies.rough_ground import (
     obstacle_table,
     walk_on,
 )
-from quadlearn.studies.search_analysis import perturbation_falls
+from quadlearn.studies.search_analysis import perturbation_stops
 
 DESIGNS = {  # name -> whether it plans over the height map and makes up the torso's measured lag
     "blind": {"terrain_aware": False, "lag_made_up": False},
@@ -148,13 +148,14 @@ def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> Obstacle
 
 @dataclass(frozen=True)
 class FallRun:
-    """A fall-regime run of Hill Climbing 1: its search's perturbations that fell, and its optimum's fresh trials in
-    the gait it was learned with, on the bumps and on flat ground."""
+    """A fall-regime run of Hill Climbing 1: its search's perturbations that fell (or that the crawl limit cut
+    short, `search_analysis.perturbation_stops`), and its optimum's fresh trials in the gait it was learned with, on
+    the bumps and on flat ground."""
 
     grid: str
     seed: int
     perturbations: int
-    fell_share: float  # of its perturbations
+    fell_share: float  # of its perturbations' trials, fallen or cut short (NaN: cut-short shares not recorded)
     speed_on_bumps: list[float]  # [mm/s]
     fell_on_bumps: list[bool]
     speed_on_flat: list[float]
@@ -185,7 +186,8 @@ def _fall_regime(study: Bound, trials: int, seed: int) -> FallRegimeRuns:
         policies = np.array([runs[k] for k in sorted(runs, key=int)])
         walked = {ground: walk_on(config, terrain, policies, trials, rng, gait)
                   for ground, terrain in (("bumps", config.simulator.terrain), ("flat", Terrain()))}
-        falls = {cell[2]: perturbation_falls(trace) for cell, trace in finished_traces(path).items() if cell[0] == "HC1"}
+        falls = {cell[2]: np.concatenate(perturbation_stops(trace))
+                 for cell, trace in finished_traces(path).items() if cell[0] == "HC1"}
         for k, run in enumerate(sorted(runs, key=int)):
             rows.append(FallRun(grid, int(run), len(falls[int(run)]), float(falls[int(run)].mean()),
                                 **{f"{key}_on_{ground}": values[key][k] for ground, values in walked.items()

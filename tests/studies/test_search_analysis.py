@@ -2,7 +2,13 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.simulation.gait import FIELDS
-from quadlearn.studies.search_analysis import hill_climbing_versions
+from quadlearn.learning.search import SearchTrace
+from quadlearn.studies.search_analysis import (
+    falls_during_search,
+    gradient_tilt,
+    hill_climbing_versions,
+    perturbation_stops,
+)
 
 
 def _run(algorithm: str, seed: int, scores: list[float]) -> pd.DataFrame:
@@ -22,3 +28,28 @@ def test_hill_climbing_versions_counts_identical_seeds_where_they_part_and_hc1s_
     assert row["same best held policy (seeds)"] == 2  # seed 2 parts after holding its best, the start
     assert row["first differ, median iteration"] == 1.5
     assert row["HC1's held score fell (iterations)"] == 3 and row["HC1 iterations"] == 9
+
+
+def _trace(falls: list, cut_short: list) -> SearchTrace:
+    """A policy-gradient trace of two iterations of four perturbations along the first two fields."""
+    signs = [[1, 0, 0, 0, 0, 0], [-1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, -1, 0, 0, 0, 0]]
+    return SearchTrace("PG1", {}, scores=[0.0, 1.0, 2.0], perturbation_signs=[[], signs, signs],
+                       perturbation_scores=[[], [4.0, 1.0, 3.0, 0.0], [4.0, 1.0, 3.0, 0.0]],
+                       perturbation_falls=[[], *falls], perturbation_cut_short=[[], *cut_short])
+
+
+def test_a_perturbation_the_crawl_limit_cut_short_counts_as_a_fall_and_an_unrecorded_one_is_unknown():
+    trace = _trace([[0.0] * 4, [0.5, 0, 0, 0]], [[0, 0, 0, 1.0], [0.5, 0, 0, 0]])
+    stops = perturbation_stops(trace)
+    assert [s.tolist() for s in stops] == [[0, 0, 0, 1.0], [1.0, 0, 0, 0]]
+    epsilon = np.ones(6)
+    tilt, chance, iterations = gradient_tilt(trace, epsilon)
+    assert iterations == 2 and tilt > 0  # leaving out the stopped one turns the step
+    falls_only = gradient_tilt(_trace([[0.0] * 4, [0.5, 0, 0, 0]], [[0.0] * 4, [0.0] * 4]), epsilon)
+    assert falls_only[2] == 1
+    table = falls_during_search({("PG1", "deterministic", 0): trace}).iloc[0]
+    assert table["fell (share)"] == 0.5 / 8 and table["cut short (share)"] == 1.5 / 8
+    unrecorded = _trace([[0.0] * 4, [0.5, 0, 0, 0]], [None, None])
+    assert np.isnan(np.concatenate(perturbation_stops(unrecorded))).all()
+    assert np.isnan(gradient_tilt(unrecorded, epsilon)[0]) and gradient_tilt(unrecorded, epsilon)[2] == 0
+    assert np.isnan(falls_during_search({("PG1", "deterministic", 0): unrecorded}).iloc[0]["cut short (share)"])
