@@ -78,6 +78,7 @@ class ProbeRow:
     perturbations: int  # walked, one trial each
     fell: int  # of them
     speed_mm_s: float  # their mean speed
+    cut_short: int = 0  # of them, ended by the crawl limit before any fall (0 where it was not set)
 
 
 @dataclass(frozen=True)
@@ -91,7 +92,8 @@ class FallProbe:
 def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: int = 32, seed: int = 0,
                conditions: dict[str, dict] | None = None) -> FallProbe:
     """Return, per condition and named policy, how many of `perturbations` perturbed policies (drawn as a search
-    draws them, inside the reachable space) fell in one trial each, and their mean speed."""
+    draws them, inside the reachable space) fell in one trial each, how many the crawl limit cut short, and their
+    mean speed."""
     rng = np.random.default_rng(seed)
     rows = []
     for name, changes in (CONDITIONS if conditions is None else conditions).items():
@@ -102,17 +104,19 @@ def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: i
                                   config.search.lower, config.search.upper, config.search.redraws)
                 candidates = draw.perturb(np.asarray(policy, dtype=float)).policies
                 out = sim.run(candidates, fresh_seeds(rng, len(candidates)))
-                rows.append(ProbeRow(name, label, len(candidates), int(out.fell.sum()),
-                                     float(out.speed_mm_s.mean())))
+                rows.append(ProbeRow(name, label, len(candidates), int(out.fell.sum()), float(out.speed_mm_s.mean()),
+                                     int(out.cut_short.sum())))
     return FallProbe(rows, FALL_REGIME_SHARE)
 
 
 def fall_probe_table(data: FallProbe) -> pd.DataFrame:
-    """Return, per condition and policy, the share of perturbations that fell and whether that makes it a fall
-    regime (at least FALL_REGIME_SHARE)."""
+    """Return, per condition and policy, the shares of perturbations that fell and that stopped (fell, or were cut
+    short by the crawl limit, which scores a trial as a fall), and whether that makes it a fall regime (stopped at
+    least FALL_REGIME_SHARE)."""
     table = pd.DataFrame(data.rows)
     table["fell (share)"] = table.fell / table.perturbations
-    table["a fall regime"] = table["fell (share)"] >= data.threshold
+    table["stopped (share)"] = (table.fell + table.cut_short) / table.perturbations
+    table["a fall regime"] = table["stopped (share)"] >= data.threshold
     return table.rename(columns={"speed_mm_s": "speed, mean [mm/s]"})
 
 

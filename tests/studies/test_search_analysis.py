@@ -53,3 +53,13 @@ def test_a_perturbation_the_crawl_limit_cut_short_counts_as_a_fall_and_an_unreco
     assert np.isnan(np.concatenate(perturbation_stops(unrecorded))).all()
     assert np.isnan(gradient_tilt(unrecorded, epsilon)[0]) and gradient_tilt(unrecorded, epsilon)[2] == 0
     assert np.isnan(falls_during_search({("PG1", "deterministic", 0): unrecorded}).iloc[0]["cut short (share)"])
+
+
+def test_the_fall_probe_calls_a_condition_a_fall_regime_by_the_perturbations_that_stopped():
+    from quadlearn.studies.fall_regime import FallProbe, ProbeRow, fall_probe_table
+
+    rows = [ProbeRow("flat", "start", 40, 0, 300.0), ProbeRow("flat, crawl limit", "start", 40, 0, 200.0, 2),
+            ProbeRow("bumps", "start", 40, 1, 100.0, 1)]
+    table = fall_probe_table(FallProbe(rows, 0.05)).set_index("condition")
+    assert table["a fall regime"].tolist() == [False, True, True]
+    assert table.loc["flat, crawl limit", "fell (share)"] == 0 and table.loc["bumps", "stopped (share)"] == 0.05
