@@ -106,7 +106,7 @@ class Study:
 
     def configs(self, config: Config, profile: str = "full") -> dict[str, tuple[Config, ...]]:
         """Return each store's configs: the study's overrides of the base `config`, then the profile's, then the
-        settings in which `config` differs from the profile's base (a user's overrides win)."""
+        settings in which `config` differs from the profile's base (`in_profile`)."""
         return {name: in_profile(parts, config, profile) for name, parts in self.grids(config).items()}
 
     def measurement(self, name: str) -> Measurement:
@@ -284,10 +284,18 @@ def _json(value):
 
 def in_profile(parts, config: Config, profile: str) -> tuple[Config, ...]:
     """Return a study's configs (its overrides of the base `config`) with the profile's overrides, then the settings
-    in which `config` differs from the profile's base (a user's overrides win)."""
-    base = settings(base_config(profile))
-    mine = {name: value for name, value in settings(config).items() if value != base[name]}
-    return tuple(override(override(part, PROFILES[profile]), mine) for part in parts)
+    in which `config` differs from the profile's base: a user's overrides win over the profile's, and over the
+    study's own settings only where they choose the cells (`grid.*`, to restrict a study); elsewhere a setting the
+    study sets is the study's (a trot refuses the crawl limit), so that a study run under overrides is the study
+    run where those overrides are the defaults."""
+    base, given = settings(base_config(profile)), settings(config)
+    mine = {name: value for name, value in given.items() if value != base[name]}
+    chosen = []
+    for part in parts:
+        own = settings(part)
+        kept = {name: value for name, value in mine.items() if name.startswith("grid.") or own[name] == value}
+        chosen.append(override(override(part, PROFILES[profile]), kept))
+    return tuple(chosen)
 
 
 _REGISTRY: dict[str, Study] = {}

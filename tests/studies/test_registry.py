@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from quadlearn.__main__ import main
-from quadlearn.experiments.config import default_config
+from quadlearn.experiments.config import default_config, override
 from quadlearn.experiments.store import open_store
 from quadlearn.notebook_runner import check_studies
 from quadlearn.studies import STUDIES, Unfinished, registry
@@ -68,6 +68,18 @@ def test_a_users_overrides_win_over_the_profiles_and_a_grown_store_makes_its_mea
     study.bind(tmp_path, "quick", longer).run(progress=False, measure=False)
     assert study.bind(tmp_path, "quick", longer).status()["measurements"]["curves"] == "stale"
     assert study.bind(tmp_path, "quick", longer).status()["stores"][""]["finished"] == [("HC1", "deterministic", 0)]
+
+
+def test_a_study_keeps_its_own_settings_under_a_users_overrides_and_the_user_still_chooses_its_cells():
+    from quadlearn.studies.rough_ground import TROT_SETTINGS
+
+    walked = {"simulator.crawl_limit": 0.05, "simulator.noise": 0.04, "grid.seeds": [3]}
+    config = registry.base_config("full", walked)
+    trot, crawl = registry.in_profile([override(config, TROT_SETTINGS), config], config, "full")
+    assert trot.simulator.crawl_limit is None and crawl.simulator.crawl_limit == 0.05  # a trot refuses the limit
+    assert trot.simulator.noise == crawl.simulator.noise == 0.04 and trot.grid.seeds == crawl.grid.seeds == (3,)
+    fall = registry.in_profile([override(config, {"grid.seeds": [0, 1]})], config, "full")[0]
+    assert fall.grid.seeds == (3,)  # a user's restriction of the cells wins over the study's
 
 
 def test_a_study_without_a_grid_is_listed_by_status_and_its_measurement_goes_stale_with_the_settings(tmp_path, capsys):
