@@ -532,8 +532,8 @@ def terrain_claims(data: Transfer) -> pd.DataFrame:
 
 
 def search_falls(stores: dict[str, Path]) -> dict:
-    """Return, per finished run of the rough-ground grids, its perturbations scored, the share that fell and the
-    iterations with a fall (`search_analysis.falls_during_search` of that run)."""
+    """Return, per finished run of the rough-ground grids, its perturbations scored, the shares that fell and that
+    the crawl limit cut short, and the iterations with a fall (`search_analysis.falls_during_search` of that run)."""
     rows = []
     for name, path in stores.items():
         for cell, trace in finished_traces(path).items():
@@ -543,16 +543,19 @@ def search_falls(stores: dict[str, Path]) -> dict:
 
 
 def search_falls_table(data: dict) -> pd.DataFrame:
-    """Return, per rough-ground grid and learner, the perturbations its runs scored and the share that fell."""
+    """Return, per rough-ground grid and learner, the perturbations its runs scored and the shares that fell and that
+    the crawl limit cut short (NaN where a run did not record it)."""
     frame = pd.DataFrame(data["rows"])
     if frame.empty:
-        return pd.DataFrame(columns=["grid", "algorithm", "runs", "perturbations", "fell (share)"])
-    frame["fell"] = frame["fell (share)"] * frame.perturbations
+        return pd.DataFrame(columns=["grid", "algorithm", "runs", "perturbations", "fell (share)", "cut short (share)"])
+    for share in ("fell", "cut short"):
+        frame[share] = frame[f"{share} (share)"] * frame.perturbations
     table = frame.groupby(["grid", "algorithm"], sort=False).agg(
         runs=("seed", "size"), perturbations=("perturbations", "sum"), fell=("fell", "sum"),
+        cut=("cut short", lambda values: values.sum(skipna=False)),
         iterations_with_a_fall=("iterations with a fall", "sum")).reset_index()
-    table["fell (share)"] = table.fell / table.perturbations
-    return table.drop(columns="fell").rename(columns={"iterations_with_a_fall": "iterations with a fall"})
+    table["fell (share)"], table["cut short (share)"] = table.fell / table.perturbations, table.cut / table.perturbations
+    return table.drop(columns=["fell", "cut"]).rename(columns={"iterations_with_a_fall": "iterations with a fall"})
 
 
 def roughness_table(grounds: dict[str, dict]) -> pd.DataFrame:

@@ -276,7 +276,8 @@ def merged_sweep(data: Obstacles) -> ObstacleSweep:
 
 
 def fall_regime_table(data: FallRegimeRuns) -> pd.DataFrame:
-    """Return per design in the fall regime: the share of its searches' perturbations that fell, its optima's mean
+    """Return per design in the fall regime: the share of its searches' perturbations that fell (or that the crawl
+    limit cut short, which scores a trial as a fall), its optima's mean
     speed on the bumps and on flat ground (the mean over runs of the mean over trials), the share of the flat speed
     kept on the bumps, and the optima's falls there."""
     frame = pd.DataFrame(data.rows)
@@ -284,7 +285,7 @@ def fall_regime_table(data: FallRegimeRuns) -> pd.DataFrame:
     for grid, runs in frame.groupby("grid", sort=False):
         bumps, flat = runs.speed_on_bumps.map(np.mean), runs.speed_on_flat.map(np.mean)
         rows.append({"Hill Climbing 1, deterministic": grid, "runs": len(runs),
-                     "perturbations": int(runs.perturbations.sum()), "perturbations fell (share)":
+                     "perturbations": int(runs.perturbations.sum()), "perturbations fell or cut short (share)":
                      float((runs.fell_share * runs.perturbations).sum() / runs.perturbations.sum()),
                      "optima on the bumps [mm/s]": bumps.mean(), "optima on flat ground [mm/s]": flat.mean(),
                      "kept on the bumps (share of flat)": bumps.mean() / flat.mean(),

@@ -177,3 +177,16 @@ def test_a_coarse_field_is_taken_only_where_paired_trials_show_no_change():
     assert table.loc["all optima", "optima"] == 20
     assert table.loc["all optima", "change, mean [mm/s]"] == pytest.approx(5.0)
     assert table.loc["crawl on flat, HC1", "a trial's change, sd [mm/s]"] == pytest.approx(1.0)
+
+
+def test_the_rough_ground_searches_falls_table_sums_falls_and_cuts_over_the_runs_and_says_where_cuts_are_unknown():
+    rows = [{"grid": "crawl on bumps", "algorithm": "HC1", "seed": 0, "perturbations": 100, "fell (share)": 0.1,
+             "cut short (share)": 0.3, "iterations with a fall": 4},
+            {"grid": "crawl on bumps", "algorithm": "HC1", "seed": 1, "perturbations": 300, "fell (share)": 0.0,
+             "cut short (share)": 0.1, "iterations with a fall": 0},
+            {"grid": "trot on bumps", "algorithm": "HC1", "seed": 0, "perturbations": 100, "fell (share)": 0.2,
+             "cut short (share)": float("nan"), "iterations with a fall": 7}]
+    table = rough_ground.search_falls_table({"rows": rows}).set_index("grid")
+    assert table.loc["crawl on bumps", "fell (share)"] == pytest.approx(10 / 400)
+    assert table.loc["crawl on bumps", "cut short (share)"] == pytest.approx(60 / 400)
+    assert np.isnan(table.loc["trot on bumps", "cut short (share)"]) and table.loc["trot on bumps", "runs"] == 1

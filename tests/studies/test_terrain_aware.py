@@ -113,5 +113,5 @@ def test_the_fall_regimes_targets_are_decided_by_their_rules():
     assert missed.loc[half, "verdict"] == "not reproduced"  # 8% is above 5%
     assert missed.loc[kept, "verdict"] == "not reproduced"  # 400 of 550: 73%
     table = terrain_aware.fall_regime_table(falls(0.02, 0.1)).set_index("Hill Climbing 1, deterministic")
-    assert table.loc[terrain_aware.FALL_GRID, "perturbations fell (share)"] == pytest.approx(0.02 + 0.001 * 0.9)
+    assert table.loc[terrain_aware.FALL_GRID, "perturbations fell or cut short (share)"] == pytest.approx(0.02 + 0.001 * 0.9)
     assert table.loc[terrain_aware.FALL_GRID, "kept on the bumps (share of flat)"] == pytest.approx(500.5 / 550)
