@@ -6,10 +6,11 @@ a hind foot lifts onto a step. Here it meets the blind crawl at the obstacle swe
 a time allowance scaled to each gait's own flat speed), in four designs, so that the map and the lag are told
 apart (DESIGNS):
 
-- `STEP_GRIDS`: Hill Climbing 1 learning to climb the terrain study's TRAINING_STEP (12 cm) in the terrain-aware
-  crawl and in the blind crawl with the lag made up (the blind crawl without it is the terrain study's "crawl on a
-  step"), each a grid of the terrain study's settings (10 seeds of ITERATIONS iterations, the nondeterministic
-  model) from the start moved until its plan is reachable there.
+- `step_grids`: Hill Climbing 1 learning to climb the terrain study's TRAINING_STEP (12 cm) in the terrain-aware
+  crawl and in the blind crawl of the design the terrain study's "crawl on a step" is not (that grid is the blind
+  crawl of the default design, `default_design`: without the lag made up in the controller before the walked one,
+  with it in the walked one), each a grid of the terrain study's settings (10 seeds of ITERATIONS iterations, the
+  nondeterministic model) from the start moved until its plan is reachable there.
 - `FALL_GRID`: Hill Climbing 1 learning the terrain-aware crawl in the fall regime (notebook 06: a narrow track on
   30 cm bumps, where a tenth of the blind crawl's perturbations fall), from the narrow start moved until its plan is
   reachable there; the blind crawl's runs there are the fall-regime study's. `TROT_FALLS`: the diagonal trot
@@ -71,16 +72,13 @@ DESIGNS = {  # name -> whether it plans over the height map and makes up the tor
     "terrain-aware": {"terrain_aware": True, "lag_made_up": True},
     "terrain-aware, no lag made up": {"terrain_aware": True, "lag_made_up": False},
 }
-STEP_GRIDS = {  # grid name -> its design
-    "blind crawl on a step, lag made up": "blind, lag made up",
-    "terrain-aware crawl on a step": "terrain-aware",
-}
-BLIND_ON_A_STEP = "crawl on a step"  # the terrain study's grid: the blind crawl, no lag made up
+AWARE_ON_A_STEP = "terrain-aware crawl on a step"
+BLIND_STEP_GRIDS = {"blind, lag made up": "blind crawl on a step, lag made up",  # blind design -> this study's grid
+                    "blind": "blind crawl on a step, no lag made up"}
+BLIND_ON_A_STEP = "crawl on a step"  # the terrain study's grid: the blind crawl of the default design
 FALL_GRID = "terrain-aware crawl in the fall regime"
 TROT_FALLS = "trot in the fall regime"  # the blind diagonal trot, from the narrow start moved to where it reaches
 BLIND_FALLS = "blind crawl in the fall regime"  # the fall-regime study's runs
-GRIDS = {**STEP_GRIDS, FALL_GRID: "terrain-aware", TROT_FALLS: "blind"}  # every grid of this study -> its design
-STORE_NAMES = {name: name.replace(", ", "_").replace(" ", "_").replace("-", "_") for name in GRIDS}
 TARGET_STEP = 0.18  # [m]: a quarter of a leg length, issue 21's target
 KEPT_SPEED = 0.8  # issue 21's target: the share of its flat speed the terrain-aware crawl keeps in the fall regime
 FALL_GROUND = {name: value for name, value in FALL_REGIME.items() if name.startswith("simulator.terrain")}
@@ -90,6 +88,35 @@ def made_up_lag(config: Config) -> float:
     """Return the sway lag [s] that makes up the torso's measured lag (`footholds.SWAY_LAG`) in `config`: what the
     legs' command lead (`GaitDesign.command_lead`, which leads the sway's clock too) leaves of it."""
     return max(round(SWAY_LAG - config.simulator.gait.command_lead, 6), 0.0)
+
+
+def default_design(config: Config) -> str:
+    """Return the blind design that `config` walks: "blind, lag made up" where its sway lag makes up what the legs'
+    command lead leaves of the torso's lag (`made_up_lag`; the walked controller's defaults), else "blind"."""
+    lag = made_up_lag(config)
+    return "blind, lag made up" if lag > 0 and config.simulator.gait.sway_lag == lag else "blind"
+
+
+def step_grids(config: Config) -> dict[str, str]:
+    """Return the step grids this study runs in `config` (grid -> design): the terrain-aware crawl's, and the blind
+    crawl's in the blind design that the terrain study's grid (`default_design`) is not."""
+    other = next(design for design in BLIND_STEP_GRIDS if design != default_design(config))
+    return {AWARE_ON_A_STEP: "terrain-aware", BLIND_STEP_GRIDS[other]: other}
+
+
+def learned_designs(learned: list[str]) -> dict[str, str]:
+    """Return the design of each grid learned on the step (`Obstacles.learned`): this study's by its name, the
+    terrain study's grid the blind design that none of this study's has."""
+    own = {AWARE_ON_A_STEP: "terrain-aware"} | {grid: design for design, grid in BLIND_STEP_GRIDS.items()}
+    designs = {grid: own[grid] for grid in learned if grid != BLIND_ON_A_STEP}
+    if BLIND_ON_A_STEP in learned:
+        designs[BLIND_ON_A_STEP] = next(design for design in BLIND_STEP_GRIDS if design not in designs.values())
+    return designs
+
+
+def store_name(grid: str) -> str:
+    """Return the folder of one of this study's grids under its data folder."""
+    return grid.replace(", ", "_").replace(" ", "_").replace("-", "_")
 
 
 def _design(design: str, config: Config) -> dict:
@@ -102,11 +129,11 @@ def _design(design: str, config: Config) -> dict:
 
 def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
     grids = {name: override(config, GRID_BASE | ON_THE_STEP | _design(design, config))
-             for name, design in STEP_GRIDS.items()}
+             for name, design in step_grids(config).items()}
     in_the_fall_regime = FALL_REGIME | {"grid.learners": ["HC1"], "search.start": list(NARROW_START)}
-    grids[FALL_GRID] = override(config, in_the_fall_regime | _design(GRIDS[FALL_GRID], config))
+    grids[FALL_GRID] = override(config, in_the_fall_regime | _design("terrain-aware", config))
     grids[TROT_FALLS] = override(config, in_the_fall_regime | TROT_SETTINGS)
-    return {STORE_NAMES[name]: (from_a_reachable_start(grid),) for name, grid in grids.items()}
+    return {store_name(name): (from_a_reachable_start(grid),) for name, grid in grids.items()}
 
 
 def _named(grid: str, learner: str) -> str:
@@ -114,7 +141,7 @@ def _named(grid: str, learner: str) -> str:
 
 
 def _optima(study: Bound, fresh_trials: int, seed: int) -> LearnedOptima:
-    stores = {name: study.stores()[STORE_NAMES[name]] for name in GRIDS}
+    stores = {name: study.stores()[store_name(name)] for name in [*step_grids(study.config), FALL_GRID, TROT_FALLS]}
     return learned_optima([], stores | {BLIND_FALLS: study.other("fall_regime").store()}, fresh_trials, seed, naming=_named)
 
 
@@ -133,9 +160,9 @@ def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> Obstacle
     named = {"start": np.array(config.search.start),
              "flat optimum (HC1)": best_run(study.other("terrain").load("transfer"), group_name(FLAT_CRAWL, "HC1"), "flat")}
     optima = study.load("optima").policies
-    learned = {grid: optima[_named(grid, "HC1")] for grid in STEP_GRIDS}
+    learned = {grid: optima[_named(grid, "HC1")] for grid in step_grids(config)}
     learned[BLIND_ON_A_STEP] = study.other("terrain").load("optima").policies[group_name(BLIND_ON_A_STEP, "HC1")]
-    own = {grid: STEP_GRIDS.get(grid, "blind") for grid in learned}
+    own = learned_designs(list(learned))
     sweeps = {}
     for design in DESIGNS:
         policies = {f"{name}, {design}": policy for name, policy in named.items()}
@@ -178,7 +205,7 @@ def _fall_regime(study: Bound, trials: int, seed: int) -> FallRegimeRuns:
     rng = np.random.default_rng(seed)
     optima = study.load("optima")
     own = study.stores()
-    stores = {grid: own[STORE_NAMES[grid]] for grid in (FALL_GRID, TROT_FALLS)} | {BLIND_FALLS: study.other("fall_regime").store()}
+    stores = {grid: own[store_name(grid)] for grid in (FALL_GRID, TROT_FALLS)} | {BLIND_FALLS: study.other("fall_regime").store()}
     config = override(study.config, FALL_GROUND)
     rows = []
     for grid, path in stores.items():
@@ -229,17 +256,18 @@ def _climb(study: Bound, seconds: float, frame_rate: float, trials: int, seed: i
     learned on the step (the lowest seed whose optimum crossed its grid's median highest step) on a step as high as
     the terrain-aware ones' median: of `trials` recorded trials, the one of median distance, as poses at
     `frame_rate` (`climb_recording` makes the playback's Recording again)."""
-    highest = learned_highest(study.load("obstacles"))
-    optima = study.load("optima").policies
-    aware = "terrain-aware crawl on a step"
+    obstacles = study.load("obstacles")
+    highest, designs, policies = learned_highest(obstacles), learned_designs(obstacles.learned), merged_sweep(obstacles).policies
     typical = {grid: float(np.sort(heights)[len(heights) // 2]) for grid, heights in highest.items()}
-    height = max(typical[aware], OBSTACLE_HEIGHTS[0])
+    height = max(typical[AWARE_ON_A_STEP], OBSTACLE_HEIGHTS[0])
     seeds = np.random.default_rng(seed).integers(2**32, size=trials, dtype=np.uint64)
     shown = []
-    for grid in (aware, "blind crawl on a step, lag made up"):
-        runs = optima[_named(grid, "HC1")]
-        chosen = sorted(runs, key=int)[int(np.flatnonzero(highest[grid] == typical[grid])[0])]
-        config = override(study.config, _design(STEP_GRIDS[grid], study.config) | {
+    for design in ("terrain-aware", "blind, lag made up"):
+        grid = next(grid for grid, its in designs.items() if its == design)
+        runs = {int(name.rsplit(" ", 1)[1]): policy for name, policy in policies.items()
+                if name.startswith(f"{grid}, seed ")}
+        chosen = sorted(runs)[int(np.flatnonzero(highest[grid] == typical[grid])[0])]
+        config = override(study.config, _design(design, study.config) | {
             "simulator.terrain.kind": "step", "simulator.terrain.height": height, "simulator.duration": seconds})
         with Simulator(config.simulator) as sim:
             out = sim.run(np.repeat([runs[chosen]], trials, axis=0), seeds, record=True)
@@ -322,9 +350,15 @@ def learned_table(data: Obstacles) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _group(grid: str, measure: str = "highest step", label: str = "") -> Group:
-    return Group("terrain_aware", "HC1", "nondeterministic" if grid in STEP_GRIDS or grid == BLIND_ON_A_STEP
-                 else "deterministic", variant=grid, measure=measure, label=label or grid)
+def _on_the_step(design: str) -> Group:
+    """Return the claim group of the grid learned on the step in a design (`learned_designs`)."""
+    name = f"learned on the step, {design}"
+    return Group("terrain_aware", "HC1", "nondeterministic", variant=name, measure="highest step", label=name)
+
+
+def _group(grid: str, measure: str, label: str = "") -> Group:
+    """Return the claim group of a fall-regime grid's runs by what each contributes."""
+    return Group("terrain_aware", "HC1", "deterministic", variant=grid, measure=measure, label=label or grid)
 
 
 # Issue 21's rules, fixed here before the step grids they judge (this module: Hill Climbing 1 learning TRAINING_STEP,
@@ -334,12 +368,11 @@ def _group(grid: str, measure: str = "highest step", label: str = "") -> Group:
 STEP_MARGIN = float(np.round(OBSTACLE_HEIGHTS[1] - OBSTACLE_HEIGHTS[0], 6))
 TERRAIN_AWARE_RULES = (
     Rule("Learned on the 12 cm step, the terrain-aware crawl crosses higher steps than the blind crawl (the sway's "
-         "lag made up in both)", "greater", _group("terrain-aware crawl on a step"),
-         _group("blind crawl on a step, lag made up"), "highest step", margin=STEP_MARGIN,
-         thesis="chapter 6: a gait for rough terrain and obstacles"),
+         "lag made up in both)", "greater", _on_the_step("terrain-aware"), _on_the_step("blind, lag made up"),
+         "highest step", margin=STEP_MARGIN, thesis="chapter 6: a gait for rough terrain and obstacles"),
     Rule("Learned on the 12 cm step, the blind crawl crosses higher steps with the sway's lag made up than without",
-         "greater", _group("blind crawl on a step, lag made up"), _group(BLIND_ON_A_STEP), "highest step",
-         margin=STEP_MARGIN, thesis="past the thesis"),
+         "greater", _on_the_step("blind, lag made up"), _on_the_step("blind"), "highest step", margin=STEP_MARGIN,
+         thesis="past the thesis"),
 )
 
 
@@ -370,7 +403,9 @@ FALL_REGIME_RULES = (
 
 def step_claims(obstacles: Obstacles) -> pd.DataFrame:
     """Return the claims of TERRAIN_AWARE_RULES (fixed before the runs) decided on `obstacles`."""
-    return claims({_group(grid): heights for grid, heights in learned_highest(obstacles).items()}, TERRAIN_AWARE_RULES)
+    designs = learned_designs(obstacles.learned)
+    return claims({_on_the_step(designs[grid]): heights for grid, heights in learned_highest(obstacles).items()},
+                  TERRAIN_AWARE_RULES)
 
 
 def fall_regime_claims(falls: FallRegimeRuns) -> pd.DataFrame:

@@ -1,8 +1,8 @@
 import numpy as np
 import pandas as pd
 
-from quadlearn.simulation.gait import FIELDS
 from quadlearn.learning.search import SearchTrace
+from quadlearn.simulation.gait import FIELDS
 from quadlearn.studies.search_analysis import (
     falls_during_search,
     gradient_tilt,
@@ -43,7 +43,7 @@ def test_a_perturbation_the_crawl_limit_cut_short_counts_as_a_fall_and_an_unreco
     stops = perturbation_stops(trace)
     assert [s.tolist() for s in stops] == [[0, 0, 0, 1.0], [1.0, 0, 0, 0]]
     epsilon = np.ones(6)
-    tilt, chance, iterations = gradient_tilt(trace, epsilon)
+    tilt, _, iterations = gradient_tilt(trace, epsilon)
     assert iterations == 2 and tilt > 0  # leaving out the stopped one turns the step
     falls_only = gradient_tilt(_trace([[0.0] * 4, [0.5, 0, 0, 0]], [[0.0] * 4, [0.0] * 4]), epsilon)
     assert falls_only[2] == 1

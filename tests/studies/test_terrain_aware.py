@@ -10,7 +10,7 @@ from quadlearn.simulation.footholds import SWAY_LAG
 from quadlearn.simulation.trial import Simulator
 from quadlearn.studies import STUDIES, rough_ground, terrain_aware
 
-GRIDS = list(terrain_aware.STEP_GRIDS)
+GRIDS = [terrain_aware.BLIND_STEP_GRIDS["blind, lag made up"], terrain_aware.AWARE_ON_A_STEP]  # the grids before WALKED
 
 
 def sweep(highest: dict[str, float]) -> dict:
@@ -25,10 +25,13 @@ def sweep(highest: dict[str, float]) -> dict:
             "seed": 0, "longest_trial": 30.0, "time_allowance": rough_ground.TIME_ALLOWANCE}
 
 
-def obstacles(aware_top: float, blind_top: float, seeds: int = 10) -> terrain_aware.Obstacles:
-    """`obstacles` data: the terrain-aware grid's optima cross up to aware_top, the other grids' up to blind_top."""
-    tops = {GRIDS[1]: aware_top, GRIDS[0]: blind_top, terrain_aware.BLIND_ON_A_STEP: blind_top}
-    design = {GRIDS[0]: "blind, lag made up", GRIDS[1]: "terrain-aware", terrain_aware.BLIND_ON_A_STEP: "blind"}
+def obstacles(aware_top: float, blind_top: float, seeds: int = 10, learned: list[str] | None = None
+              ) -> terrain_aware.Obstacles:
+    """`obstacles` data: the terrain-aware grid's optima cross up to aware_top, the other grids' up to blind_top
+    (the grids learned on the step: those before WALKED by default)."""
+    learned = learned or [*GRIDS, terrain_aware.BLIND_ON_A_STEP]
+    tops = {grid: aware_top if grid == terrain_aware.AWARE_ON_A_STEP else blind_top for grid in learned}
+    design = terrain_aware.learned_designs(learned)
     sweeps = {name: sweep({f"grid, {name}": 0.04} | {f"{grid}, seed {k}": top for grid, top in tops.items()
                                                     if design[grid] == name for k in range(seeds)})
               for name in terrain_aware.DESIGNS}
@@ -55,14 +58,32 @@ def test_the_designs_tell_the_map_and_the_made_up_lag_apart_and_the_grids_walk_t
     walked = override(default_config(), WALKED)  # its legs' command lead makes up part of the lag: not twice
     assert terrain_aware.made_up_lag(walked) + walked.simulator.gait.command_lead == pytest.approx(SWAY_LAG)
     configs = STUDIES["terrain_aware"].configs(default_config())
-    for name, design in terrain_aware.STEP_GRIDS.items():
-        config = configs[terrain_aware.STORE_NAMES[name]][0]
+    assert terrain_aware.step_grids(default_config()) == dict(zip(GRIDS, ["blind, lag made up", "terrain-aware"]))
+    for name, design in terrain_aware.step_grids(default_config()).items():
+        config = configs[terrain_aware.store_name(name)][0]
         gait = config.simulator.gait
         assert (gait.terrain_aware, gait.sway_lag) == (designs[design]["terrain_aware"],
                                                        SWAY_LAG if designs[design]["lag_made_up"] else 0.0)
         assert config.simulator.terrain == rough_ground.TRAINING_STEP and config.grid.learners == ("HC1",)
         with Simulator(config.simulator) as sim:  # its start was moved until its plan is reachable on the step
             assert sim.demands(np.array(config.search.start)[None]).reachable[0]
+
+
+def test_where_the_default_crawl_makes_up_the_lag_the_study_learns_the_blind_crawl_without_it_for_the_comparison():
+    walked = override(default_config(), WALKED)
+    assert terrain_aware.default_design(default_config()) == "blind"
+    assert terrain_aware.default_design(walked) == "blind, lag made up"
+    grids = terrain_aware.step_grids(walked)
+    assert grids == {terrain_aware.AWARE_ON_A_STEP: "terrain-aware",
+                     terrain_aware.BLIND_STEP_GRIDS["blind"]: "blind"}
+    blind = STUDIES["terrain_aware"].configs(walked)[terrain_aware.store_name(terrain_aware.BLIND_STEP_GRIDS["blind"])]
+    assert blind[0].simulator.gait.sway_lag == 0.0 and walked.simulator.gait.sway_lag > 0
+    learned = [*grids, terrain_aware.BLIND_ON_A_STEP]
+    assert terrain_aware.learned_designs(learned)[terrain_aware.BLIND_ON_A_STEP] == "blind, lag made up"
+    claims = terrain_aware.step_claims(obstacles(0.2, 0.12, learned=learned)).set_index("claim")
+    lag_rule = terrain_aware.TERRAIN_AWARE_RULES[1].claim
+    assert claims.loc[lag_rule, "A"] == "learned on the step, blind, lag made up"
+    assert claims.loc[lag_rule, "verdict"] == "not reproduced"  # both blind designs cross 12 cm here
 
 
 def test_each_seeds_highest_step_decides_the_claims():
