@@ -231,3 +231,11 @@ def test_a_store_without_a_crawl_limit_reads_as_cutting_nothing_short_where_its_
     for cell, trace in load_traces(path).items():
         assert trace.perturbation_cut_short == finished[1][cell].perturbation_cut_short
         assert trace.perturbation_cut_short[1] == [0.0] * len(trace.perturbation_scores[1])
+
+
+def test_another_studys_runs_are_read_at_the_seeds_asked_for(finished):
+    from quadlearn.studies.rescoring import finished_runs, finished_traces
+
+    path, traces = finished
+    assert set(finished_traces(path, seeds=(0, 5))) == set(traces) and finished_traces(path, seeds=(1,)) == {}
+    assert finished_runs(path, seeds=(1,)).empty and len(finished_runs(path, seeds=(0,))) == len(finished_runs(path))

@@ -324,9 +324,10 @@ BUDGET_SHARE = 0.10
 
 
 def _comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials: int, seed: int) -> Comparison:
-    stores = [study.other("chapter5").store(), study.store()]
-    grid = pd.concat([finished_runs(store) for store in stores], ignore_index=True)
-    traces = {cell: trace for store in stores for cell, trace in finished_traces(store).items()}
+    stores = [study.other("chapter5").store(), study.store()]  # chapter 5's runs at the seeds this study runs
+    seeds = study.config.grid.seeds
+    grid = pd.concat([finished_runs(store, seeds) for store in stores], ignore_index=True)
+    traces = {cell: trace for store in stores for cell, trace in finished_traces(store, seeds).items()}
     return comparison_data(study.config, grid, traces, fresh_trials, curve_every, curve_trials, seed)
 
 

@@ -160,11 +160,12 @@ def best_held_rescored(sim: Simulator, grid: pd.DataFrame, seeds: dict[str, list
     return RunTrials(optimum_iteration={key: int(iteration) for key, iteration in best.items()}, **per_run)
 
 
-def finished_runs(store: str | Path) -> pd.DataFrame:
-    """Return the `load_grid` table of the store's runs that reached its config's iteration count."""
+def finished_runs(store: str | Path, seeds=None) -> pd.DataFrame:
+    """Return the `load_grid` table of the store's runs that reached its config's iteration count (of `seeds` only,
+    if given: another study's runs compared at the seeds they share)."""
     grid = load_grid(store)
     last = grid.groupby(["algorithm", "model", "seed"]).iteration.transform("max")
-    return grid[last == store_config(store).search.iterations]
+    return grid[(last == store_config(store).search.iterations) & (seeds is None or grid.seed.isin(seeds))]
 
 
 @dataclass(frozen=True)
@@ -193,10 +194,12 @@ def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> Store
     return StoreTrials(result)
 
 
-def finished_traces(store: str | Path) -> dict:
-    """Return the traces of the store's runs that reached its config's iteration count."""
+def finished_traces(store: str | Path, seeds=None) -> dict:
+    """Return the traces of the store's runs that reached its config's iteration count (of `seeds` only, if
+    given)."""
     iterations = store_config(store).search.iterations
-    return {cell: trace for cell, trace in load_traces(store).items() if trace.iterations == iterations}
+    return {cell: trace for cell, trace in load_traces(store).items()
+            if trace.iterations == iterations and (seeds is None or cell[2] in seeds)}
 
 
 def sampled_iterations(iterations: int, every: int) -> list[int]:

@@ -425,14 +425,15 @@ class LearnedOptima:
 
 
 def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh_trials: int, seed: int = 0,
-                   naming=None) -> LearnedOptima:
+                   naming=None, seeds=None) -> LearnedOptima:
     """Return each finished run's optimum by group ("<gait> on <ground>, <learner>") and seed ("policies"), and the
     gait design each group walks ("designs"): chapter 5's rule (its best held crawl, re-scored on its own training
     ground; a gait that swings two legs at once, its best held policy, as it has two feet up by design).
     "crawl on flat, <learner>" is that learner's nondeterministic runs from the first of
     `flat_stores` (the chapter-5 grid, then the learners' store; a missing one is skipped) that has them, for each
     of BUMP_LEARNERS, read to the rough-ground grids' iteration count (ITERATIONS
-    where none exists yet). `naming(grid, learner)` names the groups (default `group_name`)."""
+    where none exists yet), of `seeds` only if given (the rough-ground grids' own). `naming(grid, learner)` names the
+    groups (default `group_name`)."""
     naming = naming or group_name
     rng = np.random.default_rng(seed)
     budget = min((store_config(path).search.iterations for path in stores.values()), default=ITERATIONS)
@@ -441,7 +442,8 @@ def learned_optima(flat_stores: list[str | Path], stores: dict[str, Path], fresh
         if not (Path(path) / CONFIG_FILE).exists():
             continue
         flat = load_grid(path, budget)
-        flat = flat[(flat.model == "nondeterministic") & flat.algorithm.isin(set(BUMP_LEARNERS) - taken)]
+        flat = flat[(flat.model == "nondeterministic") & flat.algorithm.isin(set(BUMP_LEARNERS) - taken)
+                    & (seeds is None or flat.seed.isin(seeds))]
         flat = flat[flat.groupby(["algorithm", "seed"]).iteration.transform("max") == budget]  # got that far
         taken |= set(flat.algorithm)
         sources.append((FLAT_CRAWL, store_config(path), flat))
@@ -635,7 +637,7 @@ def rough_stores(stores: dict[str, Path]) -> dict[str, Path]:
 
 def _optima(study: Bound, fresh_trials: int, seed: int) -> LearnedOptima:
     flat = [study.other("chapter5").store(), study.other("learners").store()]
-    return learned_optima(flat, rough_stores(study.stores()), fresh_trials, seed)
+    return learned_optima(flat, rough_stores(study.stores()), fresh_trials, seed, seeds=study.config.grid.seeds)
 
 
 def _transfer(study: Bound, fields: int, trials: int, seed: int) -> Transfer:
