@@ -39,7 +39,8 @@ def perturbation_stops(trace: SearchTrace) -> list[np.ndarray]:
 
 def falls_during_search(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
     """Return, per algorithm and model, the perturbations scored, the shares that fell and that the crawl limit
-    cut short (NaN: not recorded), and the iterations with a fall."""
+    cut short (the mean over the runs that recorded it, and how many did: a run begun before the share was kept has
+    none), and the iterations with a fall."""
     rows = []
     for (algorithm, model, seed), trace in traces.items():
         fell, cut = perturbation_falls(trace), _flat(_per_iteration(trace, "cut_short"))
@@ -47,9 +48,11 @@ def falls_during_search(traces: dict[Cell, SearchTrace]) -> pd.DataFrame:
                      "fell (share)": fell.mean() if len(fell) else np.nan,
                      "cut short (share)": cut.mean() if len(cut) else np.nan,
                      "iterations with a fall": sum(np.any(f > 0) for f in _per_iteration(trace, "falls"))})
-    shares = {"fell (share)": "mean", "cut short (share)": lambda values: values.mean(skipna=False)}
-    table = pd.DataFrame(rows).groupby(["algorithm", "model"])[["perturbations", *shares, "iterations with a fall"]]
-    return table.agg({"perturbations": "sum", **shares, "iterations with a fall": "sum"}).reset_index()
+    table = pd.DataFrame(rows).groupby(["algorithm", "model"]).agg(**{
+        "perturbations": ("perturbations", "sum"), "fell (share)": ("fell (share)", "mean"),
+        "cut short (share)": ("cut short (share)", "mean"), "runs recording cuts": ("cut short (share)", "count"),
+        "iterations with a fall": ("iterations with a fall", "sum")})
+    return table.reset_index()
 
 
 def _direction(scores: np.ndarray, signs: np.ndarray, epsilon: np.ndarray) -> np.ndarray:

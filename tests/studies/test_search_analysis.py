@@ -49,10 +49,12 @@ def test_a_perturbation_the_crawl_limit_cut_short_counts_as_a_fall_and_an_unreco
     assert falls_only[2] == 1
     table = falls_during_search({("PG1", "deterministic", 0): trace}).iloc[0]
     assert table["fell (share)"] == 0.5 / 8 and table["cut short (share)"] == 1.5 / 8
+    assert table["runs recording cuts"] == 1
     unrecorded = _trace([[0.0] * 4, [0.5, 0, 0, 0]], [None, None])
     assert np.isnan(np.concatenate(perturbation_stops(unrecorded))).all()
     assert np.isnan(gradient_tilt(unrecorded, epsilon)[0]) and gradient_tilt(unrecorded, epsilon)[2] == 0
-    assert np.isnan(falls_during_search({("PG1", "deterministic", 0): unrecorded}).iloc[0]["cut short (share)"])
+    both = falls_during_search({("PG1", "deterministic", 0): unrecorded, ("PG1", "deterministic", 1): trace}).iloc[0]
+    assert both["cut short (share)"] == 1.5 / 8 and both["runs recording cuts"] == 1 and both.perturbations == 16
 
 
 def test_the_fall_probe_calls_a_condition_a_fall_regime_by_the_perturbations_that_stopped():
