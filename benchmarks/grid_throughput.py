@@ -1,6 +1,6 @@
 """The thesis grid (4 algorithms x 2 models x 1 seed) at a reduced iteration count, projected to 200 iterations.
 
-    python benchmarks/grid_throughput.py [--iterations 20]
+    python benchmarks/grid_throughput.py [--iterations 20] [any setting flag of python -m quadlearn run]
 
 Runs the grid twice into temporary stores: all cells at once on one simulator with every core's thread, their
 trials gathered into common batches (run_grid's local mode), and cells in parallel on a process pool of one
@@ -29,7 +29,8 @@ from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
 from quadlearn.experiments import grid
-from quadlearn.experiments.config import default_config, override
+from quadlearn.experiments.__main__ import add_setting_flags
+from quadlearn.experiments.config import Config, base_config, override
 
 FULL_ITERATIONS = 200
 BARE_BATCH = 64
@@ -45,9 +46,9 @@ class RecordingSimulator(ql.Simulator):
         return super().run(policies, seeds, record)
 
 
-def timed_grid(iterations: int, executor=None, threads=None) -> tuple[float, int]:
-    """Return (wall seconds, trials simulated) of one grid run into a fresh temporary store."""
-    config = override(default_config(), {"grid.seeds": [0], "search.iterations": iterations})
+def timed_grid(config: Config, iterations: int, executor=None, threads=None) -> tuple[float, int]:
+    """Return (wall seconds, trials simulated) of one grid run of `config` into a fresh temporary store."""
+    config = override(config, {"grid.seeds": [0], "search.iterations": iterations})
     with tempfile.TemporaryDirectory() as store:
         start = time.perf_counter()
         ql.run_grid(config, store, executor, threads=threads, progress=False)
@@ -78,20 +79,22 @@ def replay_seconds(sim: ql.Simulator, asked: list) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--iterations", type=int, default=20)
+    add_setting_flags(parser)
     args = parser.parse_args()
+    config = base_config("full", {name: value for name, value in vars(args).items() if "." in name and value is not None})
     cores = os.cpu_count() or 1
     policies = distinct_policies(64)
-    with ql.Simulator() as sim:
+    with ql.Simulator(config.simulator) as sim:
         bare = bare_rollout(sim, policies)
         rates = [len(policies) / round_times([bare], 3).min()]
         grid.Simulator = RecordingSimulator
-        runs = {"all cells batched, one simulator": timed_grid(args.iterations)}
+        runs = {"all cells batched, one simulator": timed_grid(config, args.iterations)}
         grid.Simulator = ql.Simulator
         replay = replay_seconds(sim, RecordingSimulator.asked)
         rates.append(len(policies) / round_times([bare], 3).min())
         spawn = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(cores, mp_context=spawn) as pool:
-            runs[f"{cores} processes, 1 thread each"] = timed_grid(args.iterations, pool, threads=1)
+            runs[f"{cores} processes, 1 thread each"] = timed_grid(config, args.iterations, pool, threads=1)
         rates.append(len(policies) / round_times([bare], 3).min())
     low, high = min(rates), max(rates)
     seconds, trials = runs["all cells batched, one simulator"]
