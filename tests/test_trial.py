@@ -241,6 +241,15 @@ def test_with_a_crawl_limit_a_trial_ends_where_it_has_had_two_feet_up_that_long_
         ql.SimulatorConfig(crawl_limit=0.05, gait=gait.TROT)
 
 
+def test_a_crawl_limited_config_walks_a_trot_whole_and_keeps_its_limit_for_a_crawl():
+    config = ql.SimulatorConfig(crawl_limit=0.05)
+    with pytest.raises(ValueError, match="swings legs together"):
+        dataclasses.replace(config, gait=gait.TROT)
+    assert config.walking(gait.TROT).crawl_limit is None
+    assert config.walking(gait.TROT).gait == gait.TROT
+    assert config.walking(ql.GaitDesign(sway_lead=0.1)).crawl_limit == 0.05
+
+
 def test_with_a_crawl_limit_a_trial_ends_at_the_end_of_the_first_swing_of_a_dragged_foot(short_sim):
     from quadlearn.simulation.gait import gait_cycles, in_swing
 

@@ -112,6 +112,11 @@ class SimulatorConfig:
             raise ValueError(f"crawl_limit {self.crawl_limit} keeps a single-step crawl, but the swing order "
                              f"{list(self.gait.swing_order)} swings legs together: set crawl_limit None for it")
 
+    def walking(self, gait: GaitDesign) -> SimulatorConfig:
+        """Return this config walking `gait`: the crawl limit kept for a single-step crawl, none for a gait that swings
+        legs together (a trot is no crawl: its trials run whole, as its grids' do)."""
+        return dataclasses.replace(self, gait=gait, crawl_limit=self.crawl_limit if gait.single_step else None)
+
 
 @dataclass(frozen=True)
 class Plan:

@@ -81,7 +81,7 @@ def walk_on(config: Config, ground: Terrain, policies: np.ndarray, trials: int, 
             gait=None) -> dict[str, list]:
     """Return `trials` fresh trials of each policy (P, 6) on `ground`: speed [mm/s], fell, heading drift [deg],
     distance [m], per policy."""
-    simulator = dataclasses.replace(config.simulator, terrain=ground, gait=gait or config.simulator.gait)
+    simulator = dataclasses.replace(config.simulator.walking(gait or config.simulator.gait), terrain=ground)
     with Simulator(simulator) as sim:
         out = sim.run(np.repeat(policies, trials, axis=0), fresh_seeds(rng, len(policies) * trials))
     return {name: getattr(out, field).reshape(len(policies), trials).tolist()
@@ -220,8 +220,7 @@ def coarse_field(config: Config, learned: LearnedOptima, fields: int = 16, trial
         seeds = fresh_seeds(rng, len(policies))
         speeds = {}
         for name, ground in (("fine", fine), ("coarse", dataclasses.replace(fine, resolution=COARSE_RESOLUTION))):
-            simulator = dataclasses.replace(config.simulator, terrain=ground,
-                                            gait=learned.designs[group])
+            simulator = dataclasses.replace(config.simulator.walking(learned.designs[group]), terrain=ground)
             with Simulator(simulator) as sim:
                 speeds[name] = sim.run(policies, seeds).speed_mm_s.reshape(len(runs), trials)
         rows += [FieldPair(group, int(run), speeds["fine"][k].tolist(), speeds["coarse"][k].tolist())
