@@ -395,3 +395,18 @@ def test_the_remembered_demands_and_neutral_points_hold_when_searches_in_other_t
             got = list(pool.map(lambda batch: shared.demands(batch).reach_excess, batches * 3))
     for k, reach in enumerate(got):
         assert np.array_equal(reach, expected[k % len(batches)])
+
+
+def test_a_plan_is_the_same_whether_its_paths_were_remembered_from_other_batches_or_solved_with_it(monkeypatch):
+    monkeypatch.setattr(trial, "RECENT_PATHS", 6)  # cleared on the way, so the plan solves some and reads others
+    policies = GaitParams.initial().to_array() + np.random.default_rng(2).normal(0, 0.03, (9, 6))
+    config = ql.SimulatorConfig(duration=1.0, gait=ql.GaitDesign(**WALKED_GAIT))  # the load fed forward, too
+    with ql.Simulator(config) as solved, ql.Simulator(config) as remembered:
+        remembered.demands(policies[:4])
+        remembered.demands(policies[2:7])
+        assert 0 < len(remembered._paths) <= 6
+        a, b = solved.plan(policies), remembered.plan(policies)
+    for field in ("controls", "starts", "ik_clipped"):
+        assert np.array_equal(getattr(a, field), getattr(b, field))
+    assert np.array_equal(a.demands.reach_excess, b.demands.reach_excess)
+    assert np.array_equal(a.demands.control_excess, b.demands.control_excess)

@@ -12,7 +12,7 @@ import os
 import warnings
 from dataclasses import dataclass, field
 from itertools import pairwise
-from typing import Self
+from typing import NamedTuple, Self
 
 import mujoco
 import numpy as np
@@ -59,6 +59,9 @@ TRACKING_EVERY = 4  # the toes' tracking error is measured every 4 physics steps
 # lift-off and touch-down still fall on samples; the blind gait's one cycle takes CYCLE_SAMPLES).
 AWARE_SAMPLES = CYCLE_SAMPLES // 4
 DEMANDS_CACHE = 200_000  # policies whose demands a Simulator remembers (then it starts afresh)
+# policies whose whole blind path a Simulator remembers: a search's demand checks, then the plan of its next batch
+# (the grid's batch holds 8 cells' candidates), reuse one IK solve (then it starts afresh)
+RECENT_PATHS = 1024
 MAX_BATCH = 64  # trials per rollout call: bounds the memory of the trajectories (~100 MB, kept and reused)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
 SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
@@ -127,6 +130,16 @@ class Plan:
     starts: np.ndarray  # (P, nstate) full-physics start states
     ik_clipped: np.ndarray  # (P,) foot targets over one cycle the legs could not reach exactly
     demands: Demands  # how far each policy asks beyond the legs' reach and the controls' range
+
+
+class _BlindPath(NamedTuple):
+    """One policy's blind path (`Simulator._path`, one row): what its plan and its demands need."""
+
+    first_joints: np.ndarray  # (4, 3) the joints at the cycle's first sample
+    lengths: np.ndarray  # (N, 12) the actuator lengths at the cycle's samples
+    ik_clipped: int
+    reach_excess: float
+    control_excess: float
 
 
 @dataclass(frozen=True)
@@ -230,6 +243,7 @@ class Simulator:
         self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
         self._pool = rollout.Rollout(nthread=self.nthread)
         self._demanded: dict[bytes, tuple[float, float]] = {}  # a blind gait's demands by policy (`demands`)
+        self._paths: dict[bytes, tuple] = {}  # a blind gait's recent paths by policy (`_blind_paths`)
         # The rollout writes into these every call (fresh arrays would be page-faulted in each time).
         nstate = mujoco.mj_stateSize(self.model, robot.STATE_SPEC)
         self._state = np.empty((MAX_BATCH, self.nstep, nstate))
@@ -280,8 +294,8 @@ class Simulator:
             keys = [row.tobytes() for row in params]
 
             def compute(missing: list) -> list:
-                made = self._path(np.array([np.frombuffer(key) for key in missing]), None)[2]
-                return list(zip(made.reach_excess.tolist(), made.control_excess.tolist()))
+                return [(path.reach_excess, path.control_excess)
+                        for path in self._blind_paths(np.array([np.frombuffer(key) for key in missing]))]
 
             rows = np.array(remembered(self._demanded, keys, compute, DEMANDS_CACHE), dtype=float).reshape(len(keys), 2)
             return Demands(rows[:, 0], rows[:, 1], self.config.control_limit)
@@ -341,6 +355,18 @@ class Simulator:
         return solution, lengths, Demands(error.max(axis=(1, 2)), np.maximum(beyond.max(axis=1), 0.0),
                                           self.config.control_limit)
 
+    def _blind_paths(self, params: np.ndarray) -> list[_BlindPath]:
+        """Return a blind gait's path of each policy (P, 6), remembering the recent ones (RECENT_PATHS): each row of
+        `_path` is the same whatever batch it is solved in."""
+
+        def compute(missing: list) -> list:
+            solution, lengths, demands = self._path(np.array([np.frombuffer(key) for key in missing]), None)
+            clipped = np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2))
+            return [_BlindPath(*row) for row in zip(solution.joints[:, 0], lengths, clipped.tolist(),
+                                                   demands.reach_excess.tolist(), demands.control_excess.tolist())]
+
+        return remembered(self._paths, [row.tobytes() for row in params], compute, RECENT_PATHS)
+
     def plan(self, params: np.ndarray, grounds: np.ndarray | None = None) -> Plan:
         """Return the Plan of policies (P, 6): noise-free controls, start states, and how far out of reach they ask
         (a terrain-aware gait: each on its ground, variant indices (P,), the first where None).
@@ -350,7 +376,15 @@ class Simulator:
         linearly in phase (lift-off and touch-down fall on samples). The controls then feed forward the activation
         filter (kinematics.feedforward_controls).
         """
-        solution, lengths, demands = self._path(params, grounds)
+        if self.config.gait.terrain_aware:
+            solution, lengths, demands = self._path(params, grounds)
+            first_joints, clipped = solution.joints[:, 0], np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2))
+        else:
+            paths = self._blind_paths(np.asarray(params, dtype=float))
+            first_joints, lengths = np.stack([p.first_joints for p in paths]), np.stack([p.lengths for p in paths])
+            clipped = np.array([p.ik_clipped for p in paths])
+            demands = Demands(np.array([p.reach_excess for p in paths]), np.array([p.control_excess for p in paths]),
+                              self.config.control_limit)
         samples = lengths.shape[1]
         position = gait_cycles(params, self._command_times) * self._samples_per_cycle  # (P, nstep), in samples
         below = np.floor(position)
@@ -366,8 +400,8 @@ class Simulator:
         following *= weight
         path += following  # = below's lengths * (1 - weight) + above's * weight, without temporaries
         controls = feedforward_controls(path, self.timestep, self._tau)
-        starts = robot.initial_states(self.model, solution.joints[:, 0], params[:, 0])
-        return Plan(params, controls, starts, np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2)), demands)
+        starts = robot.initial_states(self.model, first_joints, params[:, 0])
+        return Plan(params, controls, starts, clipped, demands)
 
     def noise_draws(self, seeds: np.ndarray) -> np.ndarray:
         """Return the joint noise of each trial seed per noise period (P, periods, 12): Gaussian, sigma = noise x
