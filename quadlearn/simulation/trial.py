@@ -362,7 +362,7 @@ class Simulator:
         def compute(missing: list) -> list:
             solution, lengths, demands = self._path(np.array([np.frombuffer(key) for key in missing]), None)
             clipped = np.count_nonzero(solution.error > IK_TOLERANCE, axis=(1, 2))
-            return [_BlindPath(*row) for row in zip(solution.joints[:, 0], lengths, clipped.tolist(),
+            return [_BlindPath(*row) for row in zip(solution.joints[:, 0].copy(), lengths, clipped.tolist(),
                                                    demands.reach_excess.tolist(), demands.control_excess.tolist())]
 
         return remembered(self._paths, [row.tobytes() for row in params], compute, RECENT_PATHS)
