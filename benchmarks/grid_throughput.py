@@ -76,25 +76,31 @@ def replay_seconds(sim: ql.Simulator, asked: list) -> float:
     return seconds
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def grid_arguments(description: str) -> tuple[Config, int]:
+    """Return the config the command line's setting flags give (python -m quadlearn run's) and --iterations."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--iterations", type=int, default=20)
     add_setting_flags(parser)
     args = parser.parse_args()
-    config = base_config("full", {name: value for name, value in vars(args).items() if "." in name and value is not None})
+    flags = {name: value for name, value in vars(args).items() if "." in name and value is not None}
+    return base_config("full", flags), args.iterations
+
+
+def main() -> None:
+    config, iterations = grid_arguments(__doc__.splitlines()[0])
     cores = os.cpu_count() or 1
     policies = distinct_policies(64)
     with ql.Simulator(config.simulator) as sim:
         bare = bare_rollout(sim, policies)
         rates = [len(policies) / round_times([bare], 3).min()]
         grid.Simulator = RecordingSimulator
-        runs = {"all cells batched, one simulator": timed_grid(config, args.iterations)}
+        runs = {"all cells batched, one simulator": timed_grid(config, iterations)}
         grid.Simulator = ql.Simulator
         replay = replay_seconds(sim, RecordingSimulator.asked)
         rates.append(len(policies) / round_times([bare], 3).min())
         spawn = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(cores, mp_context=spawn) as pool:
-            runs[f"{cores} processes, 1 thread each"] = timed_grid(config, args.iterations, pool, threads=1)
+            runs[f"{cores} processes, 1 thread each"] = timed_grid(config, iterations, pool, threads=1)
         rates.append(len(policies) / round_times([bare], 3).min())
     low, high = min(rates), max(rates)
     seconds, trials = runs["all cells batched, one simulator"]
@@ -104,8 +110,8 @@ def main() -> None:
           f"the batched grid reaches {replay / seconds:.3f} of it")
     for name, (seconds, trials) in runs.items():
         rate = trials / seconds
-        projected = seconds * FULL_ITERATIONS / args.iterations / 60
-        print(f"{name:34s} {args.iterations} iterations: {seconds:6.1f} s, {trials} trials, {rate:5.1f} trials/s "
+        projected = seconds * FULL_ITERATIONS / iterations / 60
+        print(f"{name:34s} {iterations} iterations: {seconds:6.1f} s, {trials} trials, {rate:5.1f} trials/s "
               f"({rate / high:.2f} to {rate / low:.2f} of the initial-gait rollout); 200 iterations projected: "
               f"{projected:.1f} min")
 

@@ -100,6 +100,19 @@ def test_the_start_is_reachable_and_a_wide_stride_is_not(short_sim):
     assert demands.reach_excess[1] > 10 * REACH_TOLERANCE
 
 
+def test_the_quick_reach_check_decides_as_the_whole_cycle_does_and_solves_fewer_cycles(short_sim, monkeypatch):
+    rng = np.random.default_rng(5)
+    policies = np.clip(START + rng.integers(-8, 9, size=(200, 6)) * EPS * 1.5, GaitParams.LOWER.to_array(),
+                       GaitParams.UPPER.to_array())
+    whole = ql.Simulator(short_sim.config).demands(policies).reachable  # a fresh simulator: nothing remembered
+    assert 20 < whole.sum() < 180  # both kinds are there
+    solved = []
+    path = short_sim._path
+    monkeypatch.setattr(short_sim, "_path", lambda params, grounds: solved.append(len(params)) or path(params, grounds))
+    assert short_sim.reachable(policies).tolist() == whole.tolist()
+    assert sum(solved) < len(policies) - 0.9 * (~whole).sum()  # most of those out of reach were never solved whole
+
+
 def test_a_simulated_search_stays_reachable_and_records_what_its_perturbations_asked(short_sim):
     model = ql.DeterministicModel(short_sim, seed=0)
     trace = hill_climbing(model, START, iterations=4, seed=0)

@@ -51,6 +51,10 @@ class BatchedSimulator:
         """Return the simulator's reach and control demands (pure arithmetic: no batching needed)."""
         return self.sim.demands(params)
 
+    def reachable(self, params: np.ndarray) -> np.ndarray:
+        """Return which policies the simulator finds reachable (`Simulator.reachable`)."""
+        return self.sim.reachable(params)
+
     def leave(self) -> None:
         """Say that the calling search has finished; the others no longer wait for it."""
         with self._condition:

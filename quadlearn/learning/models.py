@@ -55,6 +55,9 @@ class Model(Protocol):
     def demands(self, policies: np.ndarray) -> Demands:
         """Return how far each policy (P, 6) asks beyond the reachable space (no simulation)."""
 
+    def reachable(self, policies: np.ndarray) -> np.ndarray:
+        """Return which policies (P, 6) lie in the reachable space (`demands(policies).reachable`, perhaps sooner)."""
+
     def checkpoint(self) -> dict:
         """Return what changed since the previous checkpoint, as JSON-able data."""
 
@@ -107,6 +110,10 @@ class DeterministicModel:
         """Return the simulator's reach and control demands of the policies."""
         return self.sim.demands(policies)
 
+    def reachable(self, policies: np.ndarray) -> np.ndarray:
+        """Return which policies the simulator finds reachable."""
+        return self.sim.reachable(policies)
+
     def checkpoint(self) -> dict:
         """Return the memo-table rows added since the previous checkpoint, and the counters."""
         rows = [[list(key), *entry] for key, entry in list(self.table.items())[self._checkpointed:]]
@@ -146,6 +153,10 @@ class NondeterministicModel:
         """Return the simulator's reach and control demands of the policies."""
         return self.sim.demands(policies)
 
+    def reachable(self, policies: np.ndarray) -> np.ndarray:
+        """Return which policies the simulator finds reachable."""
+        return self.sim.reachable(policies)
+
     def checkpoint(self) -> dict:
         """Return the noise stream's position and the counters."""
         return {"rng": self.rng.bit_generator.state, "trials_run": self.trials_run, "falls": self.falls}
@@ -183,6 +194,10 @@ class FunctionModel:
         """Return the problem's demands of the policies (none without a `demands` function)."""
         policies = np.asarray(policies, dtype=float).reshape(-1, len(FIELDS))
         return Demands.none(len(policies)) if self._demands is None else self._demands(policies)
+
+    def reachable(self, policies: np.ndarray) -> np.ndarray:
+        """Return which policies lie in the problem's reachable space."""
+        return self.demands(policies).reachable
 
     def checkpoint(self) -> dict:
         """Return the evaluation count."""

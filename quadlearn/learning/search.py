@@ -289,7 +289,7 @@ class SearchLoop:
     def inside(self, policies: np.ndarray) -> np.ndarray:
         """Return which policies (P, N) lie in the box and the reachable space."""
         boxed = ((policies >= self.lower) & (policies <= self.upper)).all(axis=1)
-        boxed[boxed] = self.model.demands(policies[boxed]).reachable
+        boxed[boxed] = self.model.reachable(policies[boxed])
         return boxed
 
     def draw_inside(self, origin: np.ndarray, draw: Callable[[np.ndarray], np.ndarray], count: int) -> Candidates:

@@ -44,7 +44,7 @@ from quadlearn.simulation.kinematics import (
     inverse_kinematics,
 )
 from quadlearn.simulation.load import GRAVITY, foot_loading, load_offsets
-from quadlearn.simulation.reach import Demands
+from quadlearn.simulation.reach import REACH_TOLERANCE, Demands
 from quadlearn.simulation.remembered import remembered
 from quadlearn.simulation.robot import RobotConfig
 from quadlearn.simulation.terrain import Terrain
@@ -62,6 +62,13 @@ DEMANDS_CACHE = 200_000  # policies whose demands a Simulator remembers (then it
 # policies whose whole blind path a Simulator remembers: a search's demand checks, then the plan of its next batch
 # (the grid's batch holds 8 cells' candidates), reuse one IK solve (then it starts afresh)
 RECENT_PATHS = 1024
+# A blind gait's reach is first checked on every COARSE_STRIDE-th sample of its cycle (16 phases, the cycle's eighths
+# among them, where the stance's extremes lie): a target out of reach there rules a policy out without solving its
+# whole cycle, as most of a search's redrawn moves near the space's edge need (benchmarks/grid_profile.py times the
+# checks). A coarse error must pass the tolerance by ROUNDING, far above any rounding between two solves of one
+# target, to rule a policy out, so the check decides as `demands` does.
+COARSE_STRIDE = 15
+ROUNDING = 1e-9  # [m]
 MAX_BATCH = 64  # trials per rollout call: bounds the memory of the trajectories (~100 MB, kept and reused)
 _JUMP = 0.5  # [m] a torso moving this far in one 5 ms step means the integrator diverged
 SEED_BOUND = 2**63  # trial seeds are drawn from [0, 2**63)
@@ -304,6 +311,19 @@ class Simulator:
         each = [self._path(params, np.full(len(params), k))[2] for k in range(len(self._grounds))]
         return Demands(np.max([d.reach_excess for d in each], axis=0),
                        np.max([d.control_excess for d in each], axis=0), self.config.control_limit)
+
+    def reachable(self, params: np.ndarray) -> np.ndarray:
+        """Return which policies (P, 6) are reachable, as `demands(params).reachable` says: a blind gait's first
+        checked on a few phases of its cycle (COARSE_STRIDE), where a target out of reach rules a policy out; only
+        the rest are solved whole."""
+        params = np.atleast_2d(np.asarray(params, dtype=float))
+        if self.config.gait.terrain_aware or not len(params):
+            return self.demands(params).reachable
+        phases = np.arange(0, CYCLE_SAMPLES, COARSE_STRIDE) / CYCLE_SAMPLES
+        coarse = inverse_kinematics(self.targets(params, phases, None)).error.max(axis=(1, 2))
+        reachable = coarse <= REACH_TOLERANCE + ROUNDING
+        reachable[reachable] = self.demands(params[reachable]).reachable
+        return reachable
 
     def targets(self, params: np.ndarray, cycles: np.ndarray, grounds: np.ndarray | None,
                 corrections: Corrections | None = None) -> np.ndarray:
