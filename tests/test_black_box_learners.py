@@ -5,6 +5,7 @@ import dataclasses
 import json
 
 import numpy as np
+import optuna
 import pytest
 
 import quadlearn as ql
@@ -185,3 +186,19 @@ def test_a_windowed_parzen_estimator_still_climbs_and_resumes_bit_for_bit(short_
         return parzen(ql.NondeterministicModel(short_sim, seed=4), 36, 6, seed=5, window=8, **options)
 
     assert dataclasses.replace(resumed_after(run, 3), seconds=[]) == dataclasses.replace(run(), seconds=[])
+
+
+def test_a_windowed_parzen_estimator_resumed_past_its_window_asks_only_for_the_generations_left(monkeypatch):
+    asks = []
+    ask = optuna.study.Study.ask
+    monkeypatch.setattr(optuna.study.Study, "ask", lambda self, *args, **kwargs: asks.append(1) or ask(self, *args, **kwargs))
+
+    def run(**options):  # a window of 5 and the 25 best: every generation after the third fits a fresh study
+        return parzen(bowl(), 80, 10, seed=2, window=5, **options)
+
+    whole = run()
+    asked_by_the_whole_run = len(asks)
+    asks.clear()
+    resumed = resumed_after(run, 5)  # the interrupted run asks for generations 1-5, the resumed one for 6-8 alone
+    assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])
+    assert len(asks) == asked_by_the_whole_run

@@ -103,6 +103,7 @@ class Step:
     memo_hits: int  # scores the memo table answered
     measure_trials: int = 0  # simulations run only to record a score (outside the search budget)
     step_kept: float = 1.0  # share of policy gradient's step kept inside the space
+    points: list | None = None  # the points evaluated, kept in the record where a learner resumes from them (TPE)
 
 
 @dataclass(frozen=True)
@@ -370,12 +371,13 @@ class SearchLoop:
         trace.step_kept.append(float(step.step_kept))
         trace.seconds.append(self._offset + time.perf_counter() - self._clock)
         if on_iteration is not None:
-            on_iteration(trace, self.checkpoint(trace))
+            on_iteration(trace, self.checkpoint(trace, step.points))
 
-    def checkpoint(self, trace: SearchTrace) -> dict:
-        """Return the record of the last iteration: its trace entries, the random state, the model's checkpoint."""
+    def checkpoint(self, trace: SearchTrace, points: list | None = None) -> dict:
+        """Return the record of the last iteration: its trace entries, the random state, the model's checkpoint,
+        and the points it evaluated where the learner keeps them (`Step.points`)."""
         record = {"iteration": trace.iterations, "entry": trace.entry(-1), "rng": self.rng.bit_generator.state,
-                  "model": self.model.checkpoint()}
+                  "model": self.model.checkpoint()} | ({} if points is None else {"points": points})
         if trace.iterations == 0:
             record |= {"algorithm": trace.algorithm, "settings": trace.settings}
         return record

@@ -12,11 +12,14 @@ not what was simulated) and its reachable point is added with its score, so the 
 policies that were simulated. (Telling a proposal outside the space the score of its reachable point, as a first
 version did, made the whole box look as good as the best policy so far.) The start is told first, with its
 measured score. optuna draws from a sampler seeded with the search's seed, so a run repeats from its seed;
-resuming replays the recorded generations through ask/tell.
+resuming replays the recorded generations through ask/tell (a windowed run past its window: below).
 
 With a `window`, TPE's cost stops growing with its history: each generation's Parzen densities are fitted on the
 `window` most recent points and the WINDOW_BEST best ones only (a fresh optuna study given those points, its sampler
-seeded from the search's seed and the generation), where without one optuna refits on every point so far.
+seeded from the search's seed and the generation), where without one optuna refits on every point so far. A
+windowed generation depends on the points so far alone, so a windowed run's records keep its points (`Step.points`)
+and a resume past the window rebuilds them without asking again (a replay asks as often as the run did: tens of
+minutes for a grid's TPE cells, each ask refitting on the whole history and redrawn ones asked again).
 
 The trace holds, per generation, the best policy so far and its score (TPE's incumbent), and the proposals'
 scores, falls, shares kept and demands.
@@ -111,11 +114,19 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
         evaluation = search.evaluate(candidates.policies)
         search.note_perturbations(trace, candidates, evaluation)
         tell(asked, candidates.policies, evaluation.scores)
-        return Step(incumbent["policy"], incumbent["score"], evaluation.new_trials, evaluation.memo_hits)
+        return Step(incumbent["policy"], incumbent["score"], evaluation.new_trials, evaluation.memo_hits,
+                    points=None if window is None else candidates.policies.tolist())
 
-    if resume:  # replay: the same asks and scores rebuild the study exactly
+    if resume:
         add(search.start, resume[0]["entry"]["scores"])
-        for record in resume[1:]:
-            candidates, asked = generation()
-            tell(asked, candidates.policies, record["entry"]["perturbation_scores"])
+        recorded = [(record.get("points"), record["entry"]["perturbation_scores"]) for record in resume[1:]]
+        if window is not None and all(points is not None for points, _ in recorded) and (
+                1 + sum(len(scores) for _, scores in recorded) > window + WINDOW_BEST):
+            for points, scores in recorded:  # the next generation is windowed: its study is made of these points
+                for point, score in zip(points, scores):
+                    add(np.array(point, dtype=float), score)
+        else:  # replay: the same asks and scores rebuild the study exactly
+            for _, scores in recorded:
+                candidates, asked = generation()
+                tell(asked, candidates.policies, scores)
     return search.run(trace, begin, step, resume, on_iteration)
