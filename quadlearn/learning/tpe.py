@@ -18,8 +18,8 @@ With a `window`, TPE's cost stops growing with its history: each generation's Pa
 `window` most recent points and the WINDOW_BEST best ones only (a fresh optuna study given those points, its sampler
 seeded from the search's seed and the generation), where without one optuna refits on every point so far. A
 windowed generation depends on the points so far alone, so a windowed run's records keep its points (`Step.points`)
-and a resume past the window rebuilds them without asking again (a replay asks as often as the run did: tens of
-minutes for a grid's TPE cells, each ask refitting on the whole history and redrawn ones asked again).
+and a resume past the window rebuilds them without asking again, where a replay asks as often as the run did
+(`benchmarks/tpe_resume.py` times the two).
 
 The trace holds, per generation, the best policy so far and its score (TPE's incumbent), and the proposals'
 scores, falls, shares kept and demands.
@@ -65,6 +65,10 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
     incumbent = {"policy": search.start, "score": -np.inf}
     seen: list[tuple[np.ndarray, float]] = []  # every simulated point, for a window's fresh studies
 
+    def fits_a_window(points: int) -> bool:
+        """Return whether the generation after `points` simulated points fits a fresh study on the window."""
+        return window is not None and points > window + WINDOW_BEST
+
     def windowed():
         """Return a fresh study given the window's points (the most recent and the best), seeded per generation."""
         scores = np.array([score for _, score in seen])
@@ -78,7 +82,7 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
     def generation() -> tuple[Candidates, list]:
         """Ask one generation: its candidates kept inside the space, and optuna's trials for them."""
         nonlocal study
-        if window is not None and len(seen) > window + WINDOW_BEST:
+        if fits_a_window(len(seen)):
             study = windowed()
         asked: list = [None] * batch
 
@@ -120,8 +124,8 @@ def tpe(model: Model, start, trials: int, batch: int = 10, seed: int = 0, *, sta
     if resume:
         add(search.start, resume[0]["entry"]["scores"])
         recorded = [(record.get("points"), record["entry"]["perturbation_scores"]) for record in resume[1:]]
-        if window is not None and all(points is not None for points, _ in recorded) and (
-                1 + sum(len(scores) for _, scores in recorded) > window + WINDOW_BEST):
+        if all(points is not None for points, _ in recorded) and fits_a_window(
+                1 + sum(len(scores) for _, scores in recorded)):
             for points, scores in recorded:  # the next generation is windowed: its study is made of these points
                 for point, score in zip(points, scores):
                     add(np.array(point, dtype=float), score)
