@@ -1,7 +1,7 @@
 """How late the feet lift off and land against their planned swings: the fixed choices behind
 `GaitDesign.command_lead` (gait.COMMAND_LEAD) and `GaitDesign.swing_pause` (gait.SWING_PAUSE). Blind on flat ground,
 every foot lifting at the same lean (gait.EQUAL_LEAN), the stance load fed forward and the torso's sway lag
-(footholds.SWAY_LAG) made up, for the start and chapter 5's optimum at cycle rates from 0.6 to 1.4 Hz: first with no
+(gait.SWAY_LAG) made up, for the start and chapter 5's optimum at cycle rates from 0.6 to 1.4 Hz: first with no
 lead and no pause, then with COMMAND_LEAD (the sway's own lead less it), then with SWING_PAUSE as well. Per policy
 and rate the median and 90th percentile of each foot's lift-off and touch-down lag over its whole swings
 (`quadlearn.studies.gait_design.step_lags`, 4 trials each) and the share of swings in which the foot did not rise
@@ -15,8 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 import quadlearn as ql
-from quadlearn.simulation.footholds import SWAY_LAG
-from quadlearn.simulation.gait import COMMAND_LEAD, EQUAL_LEAN, SWING_PAUSE
+from quadlearn.simulation.gait import COMMAND_LEAD, EQUAL_LEAN, SWAY_LAG, SWING_PAUSE
 from quadlearn.studies.gait_design import step_lags
 
 POLICIES = {"start": (0.63, 1.0, 0.15, 0.11, 0.09, 0.30),  # the thesis's hand-tuned start

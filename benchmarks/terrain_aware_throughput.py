@@ -1,5 +1,5 @@
 """What the terrain-aware crawl costs: trials per second of the blind crawl, the terrain-aware crawl open loop and
-the terrain-aware crawl replanned every half second (both with the sway's lag made up, `footholds.SWAY_LAG`), on
+the terrain-aware crawl replanned every half second (both with the sway's lag made up, `gait.SWAY_LAG`), on
 flat ground and on a step, in one run, in alternation, with a bare mujoco.rollout of the blind crawl's trials on
 flat ground as the yardstick.
 
@@ -19,7 +19,7 @@ import numpy as np
 from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
-from quadlearn.simulation.footholds import SWAY_LAG
+from quadlearn.simulation.gait import SWAY_LAG
 from quadlearn.studies.rough_ground import PAST
 
 DESIGNS = {"blind": {}, "terrain-aware, open loop": {"terrain_aware": True, "sway_lag": SWAY_LAG, "replan_every": None},

@@ -1,5 +1,5 @@
-"""Where the toes' tracking error comes from: the start (and the walked chapter-5 optimum, where runs/walked has it)
-in today's controller and in the walked one (`quadlearn.experiments.config.WALKED`, its trials run whole), the
+"""Where the toes' tracking error comes from: the start (and chapter 5's optimum, where figures/data has it measured)
+in the controller before issue 34 (`quadlearn.experiments.config.BEFORE`) and in the walked one (the default, its trials run whole), the
 error split into stance and swing and into the torso frame's axes (x forward, y left, z up).
 
     python benchmarks/tracking_parts.py [--seeds 4]
@@ -17,22 +17,22 @@ import argparse
 
 import numpy as np
 
-from quadlearn.experiments.config import WALKED, default_config, override
+from quadlearn.experiments.config import BEFORE, default_config, override
 from quadlearn.simulation.gait import gait_cycles, in_swing
 from quadlearn.simulation.trial import Simulator, _in_torso_frame
 from quadlearn.studies import STUDIES
 
 SETTLED = 2.0  # [s]: the walk's first cycles, from standing, are left out
-CONTROLLERS = {"today": {}, "walked": WALKED | {"simulator.crawl_limit": None}}
+CONTROLLERS = {"before": BEFORE, "walked": {"simulator.crawl_limit": None}}
 
 
 def policies() -> dict[str, np.ndarray]:
-    """Return the start and, where runs/walked has its trials measurement, the walked chapter 5's optimum."""
+    """Return the start and, where chapter 5's trials measurement is up to date, its optimum."""
     named = {"start": np.array(default_config().search.start, dtype=float)}
-    walked = STUDIES["chapter5"].bind("runs/walked", "full", WALKED)
+    walked = STUDIES["chapter5"].bind()
     if "up to date" == walked.status()["measurements"]["trials"]:
         trials = walked.load("trials")
-        named[f"walked optimum ({trials.optimum_run})"] = np.array(trials.optimum)
+        named[f"chapter 5's optimum ({trials.optimum_run})"] = np.array(trials.optimum)
     return named
 
 

@@ -217,9 +217,9 @@ def test_a_measurement_record_is_saved_and_read_back_as_its_type_and_a_misfit_na
         load_measurement(tmp_path, "made", _Record)
 
 
-def test_a_store_without_a_crawl_limit_reads_as_cutting_nothing_short_where_its_records_predate_the_share(
-        tmp_path, finished):
-    path = copy_of(finished, tmp_path)
+def test_a_store_without_a_crawl_limit_reads_as_cutting_nothing_short_where_its_records_predate_the_share(tmp_path):
+    path = tmp_path
+    finished = (path, run_grid(override(CONFIG, {"simulator.crawl_limit": None}), path, progress=False))
     for cell in stored_cells(path):
         journal = Journal(path, cell, "")
         records = journal.read()

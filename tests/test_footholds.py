@@ -1,9 +1,12 @@
 """The terrain-aware crawl (quadlearn.simulation.footholds): footholds on the map, swings over it, replanning."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import quadlearn as ql
+from quadlearn.experiments.config import BEFORE, default_config, override
 from quadlearn.simulation import footholds, gait
 from quadlearn.simulation.kinematics import TOE_RADIUS
 from quadlearn.simulation.reach import REACH_TOLERANCE
@@ -17,7 +20,7 @@ CYCLES = np.arange(0, 12 * 60)[None] / 60  # twelve cycles, 60 samples each: the
 def test_on_flat_ground_the_plan_keeps_the_blind_crawls_heights_and_stance():
     aware = footholds.terrain_foot_targets(START, CYCLES, AWARE, [ql.Terrain()])
     blind = gait.foot_targets(START, CYCLES)
-    standing = ~gait.in_swing(CYCLES[0])
+    standing = ~gait.in_swing(CYCLES[0], AWARE, START)
     assert np.allclose(aware[..., 2], blind[..., 2], atol=1e-12)
     assert np.allclose(aware[..., 1], blind[..., 1], atol=1e-12)
     assert np.allclose(aware[0, ..., 0][standing], blind[0, ..., 0][standing], atol=1e-12)
@@ -77,9 +80,14 @@ def test_the_torso_pitches_up_and_sits_back_with_its_front_feet_on_a_step_and_is
     assert np.allclose(plan.torso_z[flat], START[0, 0], atol=1e-12)
 
 
-def test_the_start_stays_within_reach_over_a_12_cm_step():
-    with ql.Simulator(ql.SimulatorConfig(gait=AWARE, terrain=STEP)) as sim:
+def test_the_start_stays_within_reach_over_a_12_cm_step_in_the_controller_before_and_leaves_it_in_the_walked_one():
+    """The walked controller's start asks beyond the legs' reach on the step (so terrain_aware moves its start until
+    it reaches); the controller before issue 34 (config.BEFORE) reached it."""
+    before = dataclasses.replace(override(default_config(), BEFORE).simulator.gait, terrain_aware=True)
+    with ql.Simulator(ql.SimulatorConfig(gait=before, terrain=STEP)) as sim:
         assert sim.demands(START).reach_excess[0] <= REACH_TOLERANCE
+    with ql.Simulator(ql.SimulatorConfig(gait=AWARE, terrain=STEP)) as sim:
+        assert sim.demands(START).reach_excess[0] > REACH_TOLERANCE
 
 
 def test_footholds_move_off_a_steps_face_and_brink_and_stay_elsewhere():
@@ -96,7 +104,7 @@ def test_a_measured_correction_moves_the_footholds_that_land_after_it():
     before = footholds.plan_steps(START, AWARE, [ql.Terrain()], numbers)
     later = footholds.Corrections(np.array([3.0]), np.array([[0.1]]), np.array([[0.02]]))
     after = footholds.plan_steps(START, AWARE, [ql.Terrain()], numbers, later)
-    landing = (numbers[None, :] + AWARE.lift_off()[:, None] + AWARE.swing_fraction) / START[0, 1]  # (4, M) [s]
+    landing = (numbers[None, :] + AWARE.lift_off()[:, None] + AWARE.swing_share(START)[0]) / START[0, 1]  # (4, M) [s]
     moved = np.isclose(after.x - before.x, 0.1)[0]
     assert np.array_equal(moved, landing >= 3.0)
     assert np.allclose((after.arc - before.arc)[0][landing >= 3.0], 0.02)

@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -5,6 +6,8 @@ import pytest
 
 from quadlearn.simulation import gait
 from quadlearn.simulation.gait import GaitParams
+
+FILLED = gait.GaitDesign(swing_pause=0.0)  # each swing fills its step's share of the cycle, for any policy
 
 
 def test_fields_are_in_thesis_order_and_round_trip():
@@ -44,7 +47,7 @@ def test_initial_is_inside_bounds_and_epsilons_are_positive():
 
 def test_exactly_one_leg_swings_at_a_time_in_the_named_order():
     cycles = np.arange(0, 2, 1 / 240)
-    swinging = gait.in_swing(cycles)
+    swinging = gait.in_swing(cycles, FILLED)
     assert (swinging.sum(axis=-1) == 1).all()
     order = [gait.DESIGN.swing_order.index(leg) for leg in gait.LEGS]
     first_swing = [cycles[swinging[:, leg]].min() for leg in range(4)]
@@ -54,9 +57,9 @@ def test_exactly_one_leg_swings_at_a_time_in_the_named_order():
 def test_stance_feet_stay_on_the_ground_and_the_swing_apex_is_the_lift_height():
     p = GaitParams.initial()
     cycles = np.arange(240) / 240
-    targets = gait.foot_targets(p.to_array()[None], cycles)[0]
+    targets = gait.foot_targets(p.to_array()[None], cycles, FILLED)[0]
     ground = gait.TOE_RADIUS - p.shoulder_height
-    swinging = gait.in_swing(cycles)
+    swinging = gait.in_swing(cycles, FILLED)
     np.testing.assert_allclose(targets[..., 2][~swinging], ground)
     np.testing.assert_allclose(targets[..., 2].max(axis=0) - ground, p.lift_height, rtol=1e-3)
 
@@ -90,7 +93,7 @@ def test_a_gait_design_must_name_every_leg_once_and_sway_a_distance():
 
 def test_the_trot_swings_two_diagonal_feet_together_and_the_crawl_never_more_than_one():
     cycles = np.arange(0, 2, 1 / 240)
-    trot, crawl = gait.in_swing(cycles, gait.TROT), gait.in_swing(cycles)
+    trot, crawl = gait.in_swing(cycles, dataclasses.replace(gait.TROT, swing_pause=0.0)), gait.in_swing(cycles, FILLED)
     legs = {leg: gait.LEGS.index(leg) for leg in gait.LEGS}
     assert (trot.sum(axis=1) == 2).all() and crawl.sum(axis=1).max() == 1
     assert (trot[:, legs["front_left"]] == trot[:, legs["back_right"]]).all()
@@ -103,14 +106,15 @@ def test_the_trot_swings_two_diagonal_feet_together_and_the_crawl_never_more_tha
 
 def test_the_design_decides_who_swings_when_and_how_far_the_body_sways():
     cycles = np.arange(240) / 240
-    diagonal = gait.GaitDesign(swing_order=("front_left", "back_right", "front_right", "back_left"), sway=0.0)
+    diagonal = gait.GaitDesign(swing_order=("front_left", "back_right", "front_right", "back_left"), sway=0.0,
+                               swing_pause=0.0)
     first = gait.in_swing(cycles[:60], diagonal)
     assert first[:, gait.LEGS.index("front_left")].all() and first.sum(axis=1).max() == 1
     still = gait.foot_targets(GaitParams.initial().to_array()[None], cycles, diagonal)[0, :, :, 1]
     swaying = gait.foot_targets(GaitParams.initial().to_array()[None], cycles)[0, :, :, 1]
     start = GaitParams.initial()
     assert np.ptp(still, axis=0).max() == 0
-    assert np.ptp(swaying, axis=0).min() == pytest.approx(2 * gait.DESIGN.sway_at(start.to_array())[0])
+    assert np.ptp(swaying, axis=0).min() == pytest.approx(2 * gait.DESIGN.sway_at(start.to_array())[0], rel=1e-3)
 
 
 def test_the_sway_shrinks_above_the_cycle_rate_where_its_acceleration_reaches_the_cap():
@@ -177,7 +181,7 @@ def test_a_derived_design_asks_nothing_of_no_policies():
 def test_a_sway_lag_advances_the_commanded_sway_by_lag_times_rate_and_leaves_the_balance_check_alone():
     p = np.repeat(GaitParams.initial().to_array()[None], 2, axis=0)
     p[1, gait.FIELDS.index("speed")] = 1.6
-    plain, lagged = gait.GaitDesign(), gait.GaitDesign(sway_lag=0.1)
+    plain, lagged = gait.GaitDesign(sway_lag=0.0), gait.GaitDesign(sway_lag=0.1)
     assert lagged.commanded_lead(p) == pytest.approx(plain.lead + 0.1 * p[:, 1])
     cycles = np.linspace(0.0, 1.0, 9)[None]
     unswayed = gait.foot_targets(p, cycles, gait.GaitDesign(sway=0.0))[..., 1]
@@ -187,8 +191,6 @@ def test_a_sway_lag_advances_the_commanded_sway_by_lag_times_rate_and_leaves_the
     amplitude = plain.sway_at(p)  # the torso, its lag made up, sways where the plain design aims
     np.testing.assert_array_equal(gait.stability_margins(p, lagged, amplitude),
                                   gait.stability_margins(p, plain, amplitude))
-    np.testing.assert_array_equal(gait.foot_targets(p, cycles, gait.GaitDesign(sway_lag=0.0)),
-                                  gait.foot_targets(p, cycles, plain))
     with pytest.raises(ValueError, match=r"sway_lag.*-0.1"):
         gait.GaitDesign(sway_lag=-0.1)
 

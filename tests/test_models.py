@@ -69,6 +69,7 @@ def test_scenarios_must_be_a_positive_integer(short_sim, scenarios):
 
 def test_models_report_which_policies_fell_and_the_memo_table_remembers_it(sim):
     from tests.test_trial import UNSTABLE
+    sim = ql.Simulator(dataclasses.replace(sim.config, crawl_limit=None))  # whole trials: the limit ends them first
     model = ql.DeterministicModel(sim, seed=0, scenarios=6)
     model.evaluate([UNSTABLE, GaitParams.initial()])
     fraction = model.last_falls[0]
@@ -85,8 +86,7 @@ def test_models_report_which_policies_fell_and_the_memo_table_remembers_it(sim):
 
 
 def test_models_report_the_trials_the_crawl_limit_cut_short_and_the_memo_table_remembers_it(short_sim):
-    from tests.test_trial import WALKED_GAIT
-    overlapping = ql.GaitDesign(**WALKED_GAIT | {"swing_pause": 0.0})  # two feet up too long: cut short
+    overlapping = ql.GaitDesign(swing_pause=0.0)  # two feet up too long: cut short
     limited = ql.Simulator(dataclasses.replace(short_sim.config, gait=overlapping, crawl_limit=0.05))
     start = GaitParams.initial()
     model = ql.DeterministicModel(limited, seed=0, scenarios=2)

@@ -6,10 +6,10 @@ import pytest
 
 import quadlearn as ql
 from quadlearn.learning.models import FunctionModel
-from quadlearn.learning.search import SearchTrace, gradient_step, hill_climbing, policy_gradient
+from quadlearn.learning.search import SearchConfig, SearchTrace, gradient_step, hill_climbing, policy_gradient
 from quadlearn.simulation.gait import GaitParams
 
-EPS = GaitParams.EPSILON.to_array()
+EPS = np.array(SearchConfig().epsilon)  # the searches' default epsilons (our Table 4.1)
 START = GaitParams.initial().to_array()
 OPTIMUM = START + 4 * EPS * np.array([-1, 1, -1, -1, 1, 1])  # inside the bounds
 

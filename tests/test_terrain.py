@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
+from quadlearn.experiments.config import BEFORE, default_config, override
 from quadlearn.simulation import terrain, trial
 from quadlearn.simulation.kinematics import TOE_RADIUS
 
@@ -103,7 +104,7 @@ def test_a_gait_that_lifts_far_less_than_an_obstacle_is_high_does_not_pass_it_an
     fast = ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)  # walks about 2.5 m in 8 s on flat ground
     walked = {}
     for name, ground in (("low", low), ("high", high)):
-        with ql.Simulator(duration=8.0, noise=0.0, terrain=ground) as sim:
+        with ql.Simulator(duration=8.0, noise=0.0, terrain=ground, crawl_limit=None) as sim:  # run whole
             walked[name] = sim.run([fast], [0]).distance[0]
     far_side = 1.0 + (0.05 if kind == "bar" else 0.0) + 0.7  # the torso's centre this far: the hind toes are past
     assert walked["low"] > far_side and walked["high"] < 1.0
@@ -111,8 +112,10 @@ def test_a_gait_that_lifts_far_less_than_an_obstacle_is_high_does_not_pass_it_an
 
 def test_two_feet_up_is_measured_from_the_ground_under_each_toe():
     ground = ql.Terrain("step", height=0.05, distance=1.0)
-    # leaning an eighth of a cycle ahead, so that the hind feet lift and climb (the derived lead drags them)
-    with ql.Simulator(duration=8.0, noise=0.0, terrain=ground, gait=ql.GaitDesign(sway_lead=0.125)) as sim:
+    # the controller before issue 34 (config.BEFORE) leaning an eighth of a cycle ahead, so that the hind feet lift
+    # and climb (its derived lead drags them), its trial whole
+    before = override(default_config(), BEFORE | {"simulator.gait.sway_lead": 0.125}).simulator.gait
+    with ql.Simulator(duration=8.0, noise=0.0, terrain=ground, gait=before, crawl_limit=None) as sim:
         out = sim.run([ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)], [0], record=True)
     toes = out.recording.toe_position[0]
     above_floor = ((toes[..., 2] > TOE_RADIUS + trial.AIR_GAP).sum(axis=-1) >= 2).mean()
@@ -123,10 +126,10 @@ def test_two_feet_up_is_measured_from_the_ground_under_each_toe():
 def test_each_trial_walks_on_the_variant_its_seed_picks():
     ground = ql.Terrain("bumps", height=0.2, scale=0.3, seed=4, start_patch=1.0, variants=3)
     policy = ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)
-    with ql.Simulator(duration=6.0, noise=0.0, terrain=ground) as sim:
+    with ql.Simulator(duration=6.0, noise=0.0, terrain=ground, crawl_limit=None) as sim:
         out = sim.run([policy] * 4, [0, 1, 2, 3], record=True)  # seeds 0 and 3 pick variant 0
     assert out.distance[0] == out.distance[3] and len(set(out.distance[:3].tolist())) == 3
-    with ql.Simulator(duration=6.0, noise=0.0, terrain=ground.variant(1)) as alone:
+    with ql.Simulator(duration=6.0, noise=0.0, terrain=ground.variant(1), crawl_limit=None) as alone:
         assert alone.run([policy], [0]).distance[0] == out.distance[1]  # seed 1 walked on variant 1
 
 

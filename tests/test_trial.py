@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn.experiments.config import WALKED
+from quadlearn.experiments.config import BEFORE
 from quadlearn.simulation import gait, kinematics, robot, trial
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
@@ -59,6 +59,7 @@ def test_initial_gait_walks_ten_seconds_without_falling_and_steps_with_its_front
 
 
 def test_an_unstable_gait_is_detected_as_a_fall(sim):
+    sim = ql.Simulator(dataclasses.replace(sim.config, crawl_limit=None))  # run whole: the crawl limit ends it first
     seeds = list(range(6))
     unstable = sim.run([UNSTABLE] * 6, seeds=seeds)
     stable = sim.run([GaitParams.initial()] * 6, seeds=seeds)
@@ -89,11 +90,12 @@ def test_recording_has_every_series_with_matching_shapes(short_sim):
     assert np.abs(rec.joint_torque).max() > 1.0
 
 
-def test_interpolated_plan_follows_the_exact_gait_closely(short_sim):
+def test_interpolated_plan_follows_the_exact_gait_closely(short_before_sim):
+    short_sim = short_before_sim  # the plan's IK alone: no command lead, no load fed forward
     params = np.array([GaitParams.initial().to_array(), UNSTABLE.to_array()])
     controls = short_sim.plan(params).controls
     exact = kinematics.actuator_lengths(kinematics.inverse_kinematics(
-        gait.foot_targets(params, gait.gait_cycles(params, short_sim.times))).joints)
+        gait.foot_targets(params, gait.gait_cycles(params, short_sim.times), short_sim.config.gait)).joints)
     exact = kinematics.feedforward_controls(exact, short_sim.timestep, 0.1)
     assert np.abs(controls - exact).max() < 0.05 * np.abs(exact).max()
 
@@ -153,13 +155,14 @@ def test_noise_added_in_place_equals_the_step_by_step_noise(short_sim):
     np.testing.assert_array_equal(controls, coarse.noise_for(np.array([1, 2])))
 
 
-def test_outcomes_say_how_far_a_policy_asks_beyond_reach_and_beyond_the_control_range(short_sim):
+def test_outcomes_say_how_far_a_policy_asks_beyond_reach_and_beyond_the_control_range(short_before_sim):
+    short_sim = short_before_sim  # no load fed forward: the start asks nothing beyond the control range
     x = GaitParams.initial().to_array()
     far, fast = x.copy(), x.copy()
     far[[3, 4]] = 0.3  # both steps long: the legs cannot follow (issue 10)
     fast[1] = 3.0  # the filter feed-forward then asks for more than the actuators' range
     out = short_sim.run([x, far, fast], seeds=[0, 0, 0])
-    targets = gait.foot_targets(far[None], np.arange(trial.CYCLE_SAMPLES) / trial.CYCLE_SAMPLES)
+    targets = gait.foot_targets(far[None], np.arange(trial.CYCLE_SAMPLES) / trial.CYCLE_SAMPLES, short_sim.config.gait)
     assert out.reach_excess[0] < 1e-9 and out.control_excess[0] == 0.0
     assert out.reach_excess[1] == pytest.approx(kinematics.inverse_kinematics(targets).max_error) and out.reach_excess[1] > 0.01
     assert out.control_excess[2] > 0.1 and out.reach_excess[2] < REACH_TOLERANCE  # within reach, out of range
@@ -187,7 +190,8 @@ def test_the_reachable_interval_ends_where_reach_or_the_control_range_ends_it():
     assert limits_table({**data, "rows": [row]}).loc[0, "ended below by"] == "box"
 
 
-def test_clipped_controls_are_counted_as_saturated_and_the_toes_tracking_error_is_measured(short_sim):
+def test_clipped_controls_are_counted_as_saturated_and_the_toes_tracking_error_is_measured(short_before_sim):
+    short_sim = short_before_sim  # no load fed forward: the slow start's controls stay within their range
     import dataclasses
 
     slow, fast = ql.GaitParams.initial().to_array(), ql.GaitParams.initial().to_array()
@@ -210,10 +214,6 @@ def test_the_least_foot_rise_is_the_lowest_legs_highest_lift_above_the_ground(sh
     assert out.least_foot_rise[1] < out.least_foot_rise[0] <= GaitParams.initial().lift_height + 0.01
 
 
-WALKED_GAIT = {name.removeprefix("simulator.gait."): value for name, value in WALKED.items()
-               if name.startswith("simulator.gait.")}
-
-
 def _forward(recording, steps: np.ndarray) -> np.ndarray:
     """Return how far each recorded trial's torso got along x by step `steps` (P,) [m]."""
     return recording.torso_position[np.arange(len(steps)), steps, 0] - recording.torso_position[:, 0, 0]
@@ -221,8 +221,8 @@ def _forward(recording, steps: np.ndarray) -> np.ndarray:
 
 def test_with_a_crawl_limit_a_trial_ends_where_it_has_had_two_feet_up_that_long_and_keeps_its_distance(short_sim):
     # The walked controller without its swing pause: every foot steps, but each lands as the next lifts.
-    overlapping = ql.GaitDesign(**WALKED_GAIT | {"swing_pause": 0.0})
-    free = ql.Simulator(dataclasses.replace(short_sim.config, gait=overlapping))
+    overlapping = ql.GaitDesign(swing_pause=0.0)
+    free = ql.Simulator(dataclasses.replace(short_sim.config, gait=overlapping, crawl_limit=None))
     limited = ql.Simulator(dataclasses.replace(free.config, crawl_limit=0.05))
     seeds = [0, 1, 2]
     start = GaitParams.initial()
@@ -251,16 +251,18 @@ def test_a_crawl_limited_config_walks_a_trot_whole_and_keeps_its_limit_for_a_cra
 
 
 def test_with_a_crawl_limit_a_trial_ends_at_the_end_of_the_first_swing_of_a_dragged_foot(short_sim):
+    from quadlearn.experiments.config import default_config, override
     from quadlearn.simulation.gait import gait_cycles, in_swing
 
-    free = ql.Simulator(dataclasses.replace(short_sim.config, noise=0.0))  # today's controller drags its hind feet
+    before = override(default_config(), BEFORE).simulator  # the controller before issue 34 drags its hind feet
+    free = ql.Simulator(dataclasses.replace(before, duration=short_sim.config.duration, noise=0.0))
     limited = ql.Simulator(dataclasses.replace(free.config, crawl_limit=0.05))
     params = GaitParams.initial().to_array()[None]
     full, cut = free.run(params, [0], record=True), limited.run(params, [0])
     rec = full.recording
     rise = rec.toe_position[0, :, :, 2] - kinematics.TOE_RADIUS
     cycles = gait_cycles(params, free.times[free.first_scored_step:])[0]  # the recording's steps
-    swinging = in_swing(cycles, params=params)  # (T, 4)
+    swinging = in_swing(cycles, free.config.gait, params)  # (T, 4)
     ends = []  # per whole swing of each leg after the first cycle: (step after it, highest rise in it)
     for leg in range(4):
         edges = np.flatnonzero(np.diff(swinging[:, leg].astype(int))) + 1
@@ -280,7 +282,7 @@ def test_a_foot_that_drags_misses_its_steps_and_one_that_lifts_half_its_lift_ste
 
     with ql.Simulator(duration=4.0, noise=0.0) as sim:
         params = np.array([ql.GaitParams.initial().to_array()])
-        swinging = in_swing(gait_cycles(params, sim.times[sim.first_scored_step:]))  # (1, T, 4)
+        swinging = in_swing(gait_cycles(params, sim.times[sim.first_scored_step:]), sim.config.gait, params)
         lift = params[0, 2]
         steps = np.array([swinging.shape[1] - 1])
         every_foot = np.where(swinging, lift, 0.0)
@@ -318,7 +320,7 @@ def test_a_swing_pause_shortens_each_swing_by_the_pause_at_the_policys_cycle_rat
 def test_a_command_lead_runs_the_legs_commands_that_far_ahead_of_the_plans_clock():
     params = GaitParams.initial().to_array()[None]
     lead = 0.07
-    with ql.Simulator(duration=2.0, noise=0.0) as on_time, \
+    with ql.Simulator(duration=2.0, noise=0.0, gait=ql.GaitDesign(command_lead=0.0)) as on_time, \
             ql.Simulator(duration=2.0, noise=0.0, gait=ql.GaitDesign(command_lead=lead)) as early:
         shift = round(lead / on_time.timestep)
         walk = slice(on_time.settle_steps + shift, on_time.nstep - shift)
@@ -327,35 +329,35 @@ def test_a_command_lead_runs_the_legs_commands_that_far_ahead_of_the_plans_clock
         assert same.all(axis=-1).mean() > 0.99  # but where a step falls on a sample and the feed-forward's rate jumps
 
 
-def test_the_walked_controller_lifts_every_foot_of_the_start_most_of_its_lift_where_todays_drags_the_hind_ones():
+def test_the_walked_controller_lifts_every_foot_of_the_start_most_of_its_lift_where_the_one_before_dragged_the_hind_ones():
     from quadlearn.experiments.config import default_config, override
 
     start = np.array(default_config().search.start)
     rise, missed = {}, {}
-    for name, changes in {"today": {}, "walked": WALKED}.items():  # the whole trials, not kept to the crawl
+    for name, changes in {"before": BEFORE, "walked": {}}.items():  # the whole trials, not kept to the crawl
         config = override(default_config(), changes | {"simulator.duration": 4.0, "simulator.crawl_limit": None})
         with ql.Simulator(config.simulator) as sim:
             out = sim.run([start] * 2, seeds=[0, 1])
         rise[name], missed[name] = out.least_foot_rise / start[2], out.missed_steps
-    assert (rise["today"] < 0.2).all() and (missed["today"] > 0.4).all()
+    assert (rise["before"] < 0.2).all() and (missed["before"] > 0.4).all()
     assert (rise["walked"] > 0.7).all() and (missed["walked"] < 0.05).all()
 
 
 
 
-def test_the_achieved_toe_paths_follow_the_plan_closer_in_the_walked_controller_than_in_todays():
+def test_the_achieved_toe_paths_follow_the_plan_closer_in_the_walked_controller_than_in_the_one_before():
     from quadlearn.experiments.config import default_config, override
 
     start = np.array(default_config().search.start)
     miss = {}
-    for name, changes in {"today": {}, "walked": WALKED}.items():
+    for name, changes in {"before": BEFORE, "walked": {}}.items():
         config = override(default_config(), changes | {"simulator.duration": 4.0})
         with ql.Simulator(config.simulator) as sim:
             went = sim.achieved_toe_paths([start], [0], phases=24)
         assert went.shape == (1, 24, 4, 3) and np.isfinite(went).all()
         planned = gait.foot_targets(start[None], ((np.arange(24) + 0.5) / 24)[None], config.simulator.gait)
         miss[name] = np.linalg.norm(went - planned, axis=-1).mean()
-    assert miss["walked"] < 0.8 * miss["today"] and miss["walked"] < 0.06  # [m]
+    assert miss["walked"] < 0.8 * miss["before"] and miss["walked"] < 0.06  # [m]
 
 
 def test_a_blind_gaits_remembered_demands_are_those_computed_afresh_whatever_their_batch(short_sim):
@@ -400,7 +402,7 @@ def test_the_remembered_demands_and_neutral_points_hold_when_searches_in_other_t
 def test_a_plan_is_the_same_whether_its_paths_were_remembered_from_other_batches_or_solved_with_it(monkeypatch):
     monkeypatch.setattr(trial, "RECENT_PATHS", 6)  # cleared on the way, so the plan solves some and reads others
     policies = GaitParams.initial().to_array() + np.random.default_rng(2).normal(0, 0.03, (9, 6))
-    config = ql.SimulatorConfig(duration=1.0, gait=ql.GaitDesign(**WALKED_GAIT))  # the load fed forward, too
+    config = ql.SimulatorConfig(duration=1.0, gait=ql.GaitDesign())  # the load fed forward, too
     with ql.Simulator(config) as solved, ql.Simulator(config) as remembered:
         remembered.demands(policies[:4])
         remembered.demands(policies[2:7])

@@ -22,9 +22,8 @@ from dataclasses import dataclass, field
 from quadlearn.learning.learners import THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS, ModelConfig
 from quadlearn.learning.search import SearchConfig
-from quadlearn.simulation.footholds import SWAY_LAG
-from quadlearn.simulation.gait import COMMAND_LEAD, EQUAL_LEAN, SWING_PAUSE, WALKED_EPSILON
-from quadlearn.simulation.trial import CRAWL_SHARE, SimulatorConfig
+from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.trial import SimulatorConfig
 from quadlearn.validation import NOT_ADDED, non_negative_int, setting
 
 
@@ -68,15 +67,13 @@ def default_config() -> Config:
     return Config()
 
 
-# The controller that walks its plan (issue 34), as overrides until every study is rerun in it: every foot lifts at
-# the same lean, the legs' commands lead by the servos' measured lag (the sway's own lead makes up the rest of the
-# torso's), each swing ends before the next lift-off by the feet's measured touch-down lag, the stance load is fed
-# forward, and a trial keeps counting only while it is a crawl (quadlearn.simulation.gait.COMMAND_LEAD and
-# SWING_PAUSE, benchmarks/step_timing.py; benchmarks/walking_the_plan.py measures it against today's); the searches
-# step by the epsilons the thesis's rule gives there (gait.WALKED_EPSILON).
-WALKED = {"simulator.gait.sway_lead": EQUAL_LEAN, "simulator.gait.command_lead": COMMAND_LEAD,
-          "simulator.gait.sway_lag": round(SWAY_LAG - COMMAND_LEAD, 9), "simulator.gait.swing_pause": SWING_PAUSE,
-          "simulator.gait.load_feedforward": True, "simulator.crawl_limit": CRAWL_SHARE, "search.epsilon": WALKED_EPSILON}
+# The controller before issue 34, as overrides of the defaults (the controller that walks its plan): the sway's lead
+# derived from the swings' middles with no lag made up, the legs' commands on the plan's clock, swings that fill
+# their quarter of the cycle, no load fed forward, every trial run whole, and the epsilons the thesis's rule gave
+# there. benchmarks/walking_the_plan.py measures the two against each other.
+BEFORE = {"simulator.gait.sway_lead": None, "simulator.gait.command_lead": 0.0, "simulator.gait.sway_lag": 0.0,
+          "simulator.gait.swing_pause": 0.0, "simulator.gait.load_feedforward": False, "simulator.crawl_limit": None,
+          "search.epsilon": tuple(GaitParams.EPSILON.to_array().tolist())}
 
 # Profiles of the notebooks and the command line, as overrides: "quick" shrinks every loop (the tests use it).
 PROFILES = {"full": {}, "quick": {"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]}}
@@ -226,10 +223,11 @@ def check_profile(profile: str) -> str:
     return profile
 
 
-def base_config(profile: str = "full", overrides: Mapping | None = None) -> Config:
-    """Return the default config with a profile's overrides, then `overrides` (dotted names): every study, notebook
-    and command line starts here."""
-    return override(override(default_config(), PROFILES[check_profile(profile)]), dict(overrides or {}))
+def base_config(profile: str = "full", overrides: Mapping | None = None, own: Mapping | None = None) -> Config:
+    """Return the default config with a study's `own` settings, then a profile's overrides, then `overrides` (dotted
+    names): every study, notebook and command line starts here."""
+    config = override(default_config(), dict(own or {}))
+    return override(override(config, PROFILES[check_profile(profile)]), dict(overrides or {}))
 
 
 def notebook_config(profile: str, **knobs) -> Config:

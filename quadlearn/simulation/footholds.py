@@ -36,10 +36,6 @@ SWING_SAMPLES = 15  # points along each swing's path where the ground is looked 
 EDGE_CLEARANCE = 0.02  # [m]
 BRINK_MARGIN = 0.03  # [m]
 EDGE_RISE = 0.03  # [m]: a slope of 17 degrees over the 10 cm from the toe's centre to its clearance
-# The torso lags its commanded sway by about this much at every cycle rate (benchmarks/sway_lag.py: the median
-# over three policies at 0.6 to 1.8 Hz); the terrain-aware crawl's sway makes it up
-# (GaitDesign.sway_lag), so that its body leans over the stance feet when a hind foot lifts onto a step.
-SWAY_LAG = 0.11  # [s]
 
 
 def resting_height(ground: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:

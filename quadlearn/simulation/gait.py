@@ -12,13 +12,17 @@ rates its amplitude shrinks so that the commanded sideways acceleration stays be
 feet off the ground (notebook 04). The order, the sway and the neutral foot point are the gait's fixed design
 (`GaitDesign`, part of the simulator's config), not searched parameters. The sway and the neutral point are either
 set by hand or derived per policy by a physical rule that never looks at the score: the neutral point at the
-middle of the leg's reachable stride at the stance height and width (`neutral_reach`); the sway's phase so that
-the body leans furthest from a side midway through that side's swings (which maximises the static stability
-margin, `stability_margins`), and its amplitude half the way from the hips' centre line to the feet's
-(`leaning_sway`), capped by the sideways acceleration that rocks stance feet up.
+middle of the leg's reachable stride at the stance height and width (`neutral_reach`); the sway's amplitude half
+the way from the hips' centre line to the feet's (`leaning_sway`), capped by the sideways acceleration that rocks
+stance feet up; its phase either leads the steps by EQUAL_LEAN, where every foot lifts off at the same lean (the
+default), or is derived so that the body leans furthest from a side midway through that side's swings (which
+maximises the static stability margin, `stability_margins`, but leaves the hind feet to drag).
+The controller that walks its plan (issue 34, the default) times its legs by measured lags: the legs' commands lead
+the plan by COMMAND_LEAD, the sway makes up the rest of the torso's lag (SWAY_LAG), each swing ends `swing_pause`
+seconds before the next step lifts its foot, so that a foot that lands late is down first (the swing share is then a
+step less that pause), and the stance load is fed forward (`load_feedforward`, quadlearn.simulation.load).
 The ideal ground speed is (fore_step + aft_step) * speed / (1 - swing share): 4/3 of stride times cycle rate
-for the crawl, twice it for the trot. A design may end each swing `swing_pause` seconds before the next step lifts
-its foot, so that a foot that lands late is down first; the swing share is then a step less that pause.
+for the crawl, twice it for the trot.
 This module knows nothing of MuJoCo.
 """
 
@@ -48,6 +52,10 @@ COMMAND_LEAD = 0.07
 # Each swing ends this long before the next lift-off [s]: about the 90th percentile of the feet's touch-down lag
 # measured with this pause (a shorter swing lands later: 9 in 10 feet are down before the next lifts).
 SWING_PAUSE = 0.12
+# The torso lags its commanded sway by about this much at every cycle rate (benchmarks/sway_lag.py: the median over
+# three policies at 0.6 to 1.8 Hz); the sway makes up what the legs' command lead leaves of it (`sway_lag`), so that
+# the body leans over the stance feet as planned (and the terrain-aware crawl's when a hind foot lifts onto a step).
+SWAY_LAG = 0.11  # [s]
 LEAN_SHARE = 0.5  # a derived sway leans the body this share of the way from the hips' centre line to the feet's
 UNITS = {"shoulder_height": "m", "speed": "Hz", "lift_height": "m", "fore_step": "m", "aft_step": "m",
          "leg_width": "m"}
@@ -73,10 +81,10 @@ class GaitDesign:
               "LEAN_SHARE of the way from the hips' centre line to the feet's, per policy; 0 for a gait that swings "
               "legs together)")
     sway_lead: float | None = setting(
-        None, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; None: "
+        EQUAL_LEAN, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; None: "
                "the body leans furthest from a side midway through that side's swings)")
     sway_lag: float = setting(
-        0.0, "the torso's lag behind its commanded sway that the command makes up [s]: the sway leads by `sway_lead` "
+        round(SWAY_LAG - COMMAND_LEAD, 9), "the torso's lag behind its commanded sway that the command makes up [s]: the sway leads by `sway_lead` "
              "plus this lag times the cycle rate (benchmarks/sway_lag.py measures it)", before=0.0)
     # Above this commanded sideways acceleration the sway rocks stance feet off the ground (a crawl keeps three
     # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
@@ -92,16 +100,16 @@ class GaitDesign:
     planned_speed_share: float = setting(
         1.0, "terrain-aware: the share of its kinematic speed the plan takes the torso to walk at", before=1.0)
     load_feedforward: bool = setting(
-        False, "add to each stance leg's command the force that carries its share of the weight, over the servo's "
+        True, "add to each stance leg's command the force that carries its share of the weight, over the servo's "
                "gain (quadlearn.simulation.load), so the torso does not sag on its servos", before=False)
     replan_every: float | None = setting(
         0.5, "terrain-aware: remake the plan this often [s] from the torso's measured progress (None: open loop)",
         before=0.5)
     command_lead: float = setting(
-        0.0, "the legs' commands run this far [s] ahead of the plan's clock, which making up the servos' lag keeps the "
+        COMMAND_LEAD, "the legs' commands run this far [s] ahead of the plan's clock, which making up the servos' lag keeps the "
              "feet on time (COMMAND_LEAD: the feet's measured lift-off lag, benchmarks/step_timing.py)", before=0.0)
     swing_pause: float = setting(
-        0.0, "each leg's swing ends this long [s] before the next step's lift-off, all four feet standing in between, "
+        SWING_PAUSE, "each leg's swing ends this long [s] before the next step's lift-off, all four feet standing in between, "
              "so that a foot that lands late is down before the next lifts (SWING_PAUSE: the feet's measured "
              "touch-down lag, benchmarks/step_timing.py); at most half of a step (`swing_share`)", before=0.0)
 
@@ -268,16 +276,17 @@ BOUND_REASONS = {
     ("lift_height", "lower"): "a swing foot lifted less does not clear the ground (trial.AIR_GAP)",
     ("leg_width", "lower"): "a foot inside the line of its hip would swing its leg under the torso"}
 _INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
-# Table 4.1, ours: the smallest change per parameter that still moves the score measurably at the start, measured
-# by quadlearn.studies.epsilon_probes.measure_epsilons in notebook 04 (speed 0.025 Hz, fore and aft step 0.01 m, leg width
-# 0.02 m). Shoulder height moves the score by no measurable amount up to 8 cm and lift height only at 8 cm, so
-# those two take the 1 cm of the other lengths rather than a step as large as half their range.
+# The smallest change per parameter that still moved the score measurably at the start in the controller before
+# issue 34 (quadlearn.experiments.config.BEFORE), measured by quadlearn.studies.epsilon_probes.measure_epsilons in
+# notebook 04 then (speed 0.025 Hz, fore and aft step 0.01 m, leg width 0.02 m; shoulder and lift height take the 1 cm
+# of the other lengths); the small step that `space.limits_at` and the common-noise check take.
 _EPSILON = (0.01, 0.025, 0.01, 0.01, 0.01, 0.02)
-# The same rule in the walked controller (quadlearn.experiments.config.WALKED), its start's trials run whole
-# (runs/walked_epsilons/whole; runs/README.md gives the command): shoulder height 0.04 m, speed 0.05 Hz, fore step
-# 0.01 m, aft step 0.02 m, leg width 0.08 m; lift height moves the score by no measurable amount up to 8 cm, so it
-# takes the 1 cm of the fore step. With the crawl kept (runs/walked_epsilons/crawl_kept) the start's trials end where
-# two feet have been up too long, and the spread of where that falls hides the steps of every parameter but two.
+# Table 4.1, ours: the same rule in the controller that walks its plan, the searches' epsilons (`search.epsilon`),
+# the start's trials run whole (runs/walked_epsilons/whole; runs/README.md gives the command): shoulder height 0.04
+# m, speed 0.05 Hz, fore step 0.01 m, aft step 0.02 m, leg width 0.08 m; lift height moves the score by no measurable
+# amount up to 8 cm, so it takes the 1 cm of the fore step. With the crawl kept (runs/walked_epsilons/crawl_kept) the
+# start's trials end where two feet have been up too long, and the spread of where that falls hides the steps of
+# every parameter but two.
 WALKED_EPSILON = (0.04, 0.05, 0.01, 0.01, 0.02, 0.08)
 
 

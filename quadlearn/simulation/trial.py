@@ -93,7 +93,7 @@ class SimulatorConfig:
              "policy to count as reachable (None: no limit; the controls are clipped in simulation and scored)",
         before=0.0)
     crawl_limit: float | None = setting(
-        None, "a trial ends, keeping the distance it made, where it leaves the crawl: at the end of a swing in which "
+        CRAWL_SHARE, "a trial ends, keeping the distance it made, where it leaves the crawl: at the end of a swing in which "
               "a foot rose less than STEP_SHARE of its lift (a dragged foot is not a step), or once two or more feet "
               "have been up for this share of its scored duration; a gait is scored as far as it stayed a crawl "
               "(None: every trial runs its full duration)", before=None)

@@ -1,4 +1,4 @@
-"""The chapter-5 study: the thesis's four learners on both models, 10 seeds of 200 iterations (figures/data/grid).
+"""The chapter-5 study: the thesis's four learners on both models, 20 seeds of 200 iterations (figures/data/grid).
 
 Its measurements are the fresh trials its tables are made of (`fresh_trials`: the start and every run's optimum
 re-scored, the limits around each optimum, the transfer to the hardware proxy), the re-scored learning curves
@@ -49,6 +49,9 @@ from quadlearn.studies.rescoring import (
     run_key,
 )
 
+# Runs per cell: at 10 seeds three claims' designs could not decide an effect of the thesis's size (the interval's
+# half-width above it), so the study runs 20, issue 34's most (a user's grid.seeds still chooses the cells).
+SEEDS = 20
 MM_PER_INCH = 25.4
 THESIS_INITIAL_MM_S = 67.0  # simulated Aibo, hand-tuned gait (section 5.1.1)
 THESIS_TABLE_5_1 = {("HC1", "nondeterministic"): 267, ("HC1", "deterministic"): 266,
@@ -380,7 +383,7 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int,
     """Return fresh trials of the start (4 x `trials`) and of every run's optimum (`trials` each): speed, the time
     with two or more feet up, falls; what a small step from each optimum runs into (the limits active there); and
     on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every Hill Climbing 1 run's
-    optimum, its speed cut as the thesis cut it. A run's optimum is its best held policy that is a crawl
+    optimum, its speed cut as the thesis cut it (short of where a foot would leave the legs' reach). A run's optimum is its best held policy that is a crawl
     (`rescored_optima`)."""
     proxy_trials = 2 * trials if proxy_trials is None else proxy_trials
     rng = np.random.default_rng(seed)
@@ -392,8 +395,9 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int,
         keys = [run_key(row) for row in best.itertuples()]
         limits = {key: space.limits_at(sim, policy) for key, policy in zip(keys, best[list(FIELDS)].to_numpy())}
     hc1 = best[best.algorithm == "HC1"]
-    cut = np.array([proxy.proxy_speed(GaitParams(*p), initial).to_array() for p in hc1[list(FIELDS)].to_numpy()])
     with Simulator(proxy.hardware_proxy(config).simulator) as proxy_sim:
+        cut = np.array([proxy.proxy_speed(GaitParams(*p), initial, proxy_sim.demands).to_array()
+                        for p in hc1[list(FIELDS)].to_numpy()])
         transfer = proxy_sim.run(np.concatenate([np.repeat(initial.to_array()[None], proxy_trials, axis=0),
                                                  np.repeat(cut, proxy_trials, axis=0)]),
                                  np.tile(fresh_seeds(rng, proxy_trials), 1 + len(cut)))  # common to every policy
@@ -457,7 +461,7 @@ def analysis_tables(store: str | Path, trials: Chapter5Trials, others: dict[Grou
 # did not fall, over the iterations where some fell; "tilt by chance": the same with as many perturbations left
 # out at random from those that did not fall.
 #
-# Groups. "<learner>/<model>" are the chapter-5 grid's cells (10 seeds, 200 iterations). The sweeps run Policy
+# Groups. "<learner>/<model>" are the chapter-5 grid's cells (SEEDS seeds, 200 iterations). The sweeps run Policy
 # Gradient 1 on 5 seeds: the learning rate on the deterministic model ("PG1/eta=k", beside the grid's eta 2),
 # the evaluations per policy on the nondeterministic model at an equal trial budget (6000 search trials: repeats
 # 1, 3, 5 for 600, 200, 120 iterations; "PG1/repeats=k"). "fall regime": HC1 and PG1 on the deterministic model
@@ -641,4 +645,5 @@ CHAPTER5 = register(Study(
      Measurement("memo_wall_time", _memo_wall_time, {"learners": list(MEMO_LEARNERS), "seeds": 10, "iterations": 50},
                  {"seeds": 2, "iterations": 2},
                  timing=True)),
-    rules=CHAPTER5_RULES, notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain")))
+    rules=CHAPTER5_RULES, notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain"),
+    settings={"grid.seeds": list(range(SEEDS))}))

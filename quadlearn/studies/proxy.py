@@ -15,7 +15,9 @@ A trial on the proxy runs to its end, as a hardware trial does: the crawl limit 
 simulated searches' scoring rule, not the robot's.
 
 The speed cut: the thesis kept a third of its optimiser's speed increase ((5000 - 2000) / (11000 - 2000));
-`proxy_speed` does the same to ours.
+`proxy_speed` does the same to ours. A slower cycle changes the sway and the swings' timing, so a cut gait may ask
+its feet beyond the legs' reach; given the simulator's demands, the cut then stops where the targets still reach
+(`reach.project_along` from the optimum toward the cut, the rule of every move that leaves the space).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import dataclasses
 
 from quadlearn.experiments.config import Config, override
 from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.reach import DemandsOf, project_along
 
 PROXY = {"simulator.robot.toe_friction": 1.0, "simulator.robot.torso_mass_factor": 1.15,
          "simulator.robot.stiffness_factor": 0.8, "simulator.robot.filter_time_constant": 0.15,
@@ -36,8 +39,14 @@ def hardware_proxy(config: Config) -> Config:
     return override(config, PROXY)
 
 
-def proxy_speed(optimized: GaitParams, initial: GaitParams | None = None) -> GaitParams:
-    """Return the optimized gait with its cycle rate cut as the thesis cut its leg speed for the hardware."""
+def proxy_speed(optimized: GaitParams, initial: GaitParams | None = None,
+                demands_of: DemandsOf | None = None) -> GaitParams:
+    """Return the optimized gait with its cycle rate cut as the thesis cut its leg speed for the hardware; given
+    `demands_of` (a simulator's `demands`), the cut stops short where it would ask a foot beyond the legs' reach."""
     initial = GaitParams.initial() if initial is None else initial
     speed = initial.speed + SPEED_KEPT * (optimized.speed - initial.speed)
-    return dataclasses.replace(optimized, speed=speed)
+    cut = dataclasses.replace(optimized, speed=speed)
+    if demands_of is None:
+        return cut
+    kept, _, _ = project_along(optimized.to_array(), cut.to_array()[None], demands_of)
+    return GaitParams.from_array(kept[0])

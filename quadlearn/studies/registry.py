@@ -99,6 +99,8 @@ class Study:
     measurements: tuple[Measurement, ...] = ()
     notebooks: tuple[str, ...] = ()  # the notebooks that read it (`report` checks it is finished first)
     rules: tuple[Rule, ...] = ()  # the decision rules of its claims (their groups may name other studies' runs)
+    # The study's own settings over the defaults (chapter 5's seeds), under a profile's and a user's overrides.
+    settings: Mapping[str, object] = field(default_factory=dict)
 
     def bind(self, data: str | Path = DATA, profile: str = "full", overrides: Mapping | None = None) -> Bound:
         """Return the study under a data folder, a profile and overrides (dotted settings): what runs and reads it."""
@@ -120,8 +122,9 @@ class Study:
 
 @dataclass(frozen=True)
 class Bound:
-    """A study under one data folder, profile and overrides, with its base config (`base_config` of the two): it runs,
-    measures, reads and reports the study, and hands its measurements the other studies they read (`other`)."""
+    """A study under one data folder, profile and overrides, with its base config (`base_config` of the two over the
+    study's own settings): it runs, measures, reads and reports the study, and hands its measurements the other
+    studies they read (`other`)."""
 
     study: Study
     data: Path
@@ -130,7 +133,7 @@ class Bound:
     config: Config = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "config", base_config(self.profile, self.overrides))
+        object.__setattr__(self, "config", base_config(self.profile, self.overrides, self.study.settings))
 
     def other(self, name: str) -> Bound:
         """Return another registered study under the same data folder, profile and overrides."""

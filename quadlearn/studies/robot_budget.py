@@ -49,9 +49,9 @@ MODEL = "nondeterministic"  # a robot's trials are never repeated noise
 STARTS = {"start": "the hand-tuned start", "simulation": "the simulation's optimum at the proxy's speed"}
 STORES = {"start": "from_start", "simulation": "from_simulation"}
 # A move the redraws cannot bring inside the reachable space is left out, so an iteration may simulate fewer trials
-# than its probe (hill climbing from the simulation's optimum on the proxy fell short of the largest budget in
-# the iterations that would otherwise spend it); the runs are sized for this many trials more than the largest budget, so that every one spends it.
-SPARE_TRIALS = 20
+# than its probe: from the simulation's optimum, on the reachable space's boundary, hill climbing left out 43 to 96
+# of 220 moves. The runs are sized for twice the largest budget's trials, so that every one spends that budget.
+SIZED_FOR = 2 * max(BUDGETS)
 REFERENCE = "simulation's optimum"  # what every pick is measured against: the transfer without learning
 
 
@@ -65,23 +65,24 @@ def trials_per_iteration(learner_name: str, search) -> int:
 
 
 def budget_configs(config: Config, start) -> tuple[Config, ...]:
-    """Return the configs that run every learner on the proxy from `start` for at least max(BUDGETS) trials with
-    SPARE_TRIALS to spare: one config per iteration count (hill climbing's 10 trials an iteration get 22,
-    policy gradient's 30 get 8)."""
+    """Return the configs that run every learner on the proxy from `start` for SIZED_FOR trials: one config per
+    iteration count (hill climbing's 10 trials an iteration get 40, policy gradient's 30 get 14)."""
     config = override(proxy.hardware_proxy(config), {"search.start": tuple(float(x) for x in start),
                                                      "grid.models": [MODEL]})
     by_count: dict[int, list[str]] = {}
     for name in ROBOT_LEARNERS:
-        count = math.ceil((max(BUDGETS) + SPARE_TRIALS) / trials_per_iteration(name, config.search))
+        count = math.ceil(SIZED_FOR / trials_per_iteration(name, config.search))
         by_count.setdefault(count, []).append(name)
     return tuple(override(config, {"grid.learners": names, "search.iterations": count})
                  for count, names in by_count.items())
 
 
 def simulation_optimum(config: Config, chapter5_trials) -> np.ndarray:
-    """Return the fine-tuning start: chapter 5's best Hill Climbing 1 policy with its cycle rate cut for the proxy."""
+    """Return the fine-tuning start: chapter 5's best Hill Climbing 1 policy with its cycle rate cut for the proxy
+    (short of where a foot would leave the legs' reach)."""
     initial = GaitParams(*config.search.start)
-    return proxy.proxy_speed(GaitParams(*chapter5_trials.optimum), initial).to_array()
+    with Simulator(proxy.hardware_proxy(config).simulator) as sim:
+        return proxy.proxy_speed(GaitParams(*chapter5_trials.optimum), initial, sim.demands).to_array()
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,7 @@ def test_report_of_an_unfinished_study_names_the_missing_cells_and_the_command(t
     with pytest.raises(Unfinished) as error:
         check_studies(["05_results"], tmp_path)
     message = str(error.value)
-    assert "chapter5: 80 missing cells" in message and "HC1/deterministic/0" in message
+    assert "chapter5: 160 missing cells" in message and "HC1/deterministic/0" in message  # its 20 seeds
     assert f"python -m quadlearn run chapter5 --data {tmp_path}" in message
 
 

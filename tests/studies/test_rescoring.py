@@ -84,7 +84,7 @@ class _LiftSim:
     """A stand-in simulator: two feet are up half the time when the lift is 0.2 m or more; counts its calls."""
 
     calls = 0
-    config = ql.SimulatorConfig()  # the searches before the crawl was kept inside them: the best held crawl
+    config = ql.SimulatorConfig(crawl_limit=None)  # the searches before the crawl was kept inside them: the best held crawl
 
     def run(self, policies, seeds):
         self.calls += 1
@@ -144,13 +144,13 @@ def test_where_the_trials_keep_the_crawl_a_runs_optimum_is_its_best_held_policy(
     from quadlearn.simulation.trial import SimulatorConfig
     from quadlearn.studies.rescoring import CRAWL_LIMIT, optimum_crawl_limit
 
-    assert optimum_crawl_limit(SimulatorConfig()) == CRAWL_LIMIT  # the searches run before: the best held crawl
-    assert optimum_crawl_limit(SimulatorConfig(crawl_limit=0.05)) == np.inf  # the search's own score is the crawl's
-    assert optimum_crawl_limit(SimulatorConfig(gait=TROT)) == np.inf  # a trot is no crawl
+    assert optimum_crawl_limit(SimulatorConfig(crawl_limit=None)) == CRAWL_LIMIT  # searches before: the best held crawl
+    assert optimum_crawl_limit(SimulatorConfig()) == np.inf  # the search's own score is the crawl's (the default)
+    assert optimum_crawl_limit(SimulatorConfig(gait=TROT, crawl_limit=None)) == np.inf  # a trot is no crawl
     lifts = [0.30, 0.29, 0.15]  # its best held policies have two feet up half the time (_LiftSim)
     rows = [{"algorithm": "HC1", "model": "deterministic", "seed": 0, "iteration": i, "score": 100.0 - i,
              **dict(zip(FIELDS, [0.6, 1.0, lift, 0.1, 0.1, 0.3]))} for i, lift in enumerate(lifts)]
     kept = _LiftSim()
-    kept.config = SimulatorConfig(crawl_limit=0.05)  # its trials kept the crawl themselves
+    kept.config = SimulatorConfig()  # its trials kept the crawl themselves (the default)
     chosen = rescored_optima(kept, pd.DataFrame(rows), fresh_seeds(np.random.default_rng(0), 3))
     assert chosen.optimum_iteration == {"HC1/deterministic/0": 0} and not chosen.not_a_crawl

@@ -9,10 +9,10 @@ import pytest
 from quadlearn.experiments.config import default_config, override
 from quadlearn.experiments.grid import run_grid
 from quadlearn.studies import proxy, robot_budget
-from quadlearn.studies.robot_budget import BUDGETS, REFERENCE, Budgets, ProxyTrials, RescoredPick
+from quadlearn.studies.robot_budget import REFERENCE, Budgets, ProxyTrials, RescoredPick
 
 
-def test_every_learner_runs_the_fewest_iterations_that_spend_the_largest_budget_on_the_proxy_with_a_margin():
+def test_every_learner_runs_the_fewest_iterations_that_spend_twice_the_largest_budget_on_the_proxy():
     start = np.array(default_config().search.start) + 0.01
     parts = robot_budget.budget_configs(default_config(), start)
     seen = set()
@@ -21,7 +21,7 @@ def test_every_learner_runs_the_fewest_iterations_that_spend_the_largest_budget_
         assert part.grid.models == ("nondeterministic",) and np.allclose(part.search.start, start)
         for name in part.grid.learners:
             per = robot_budget.trials_per_iteration(name, part.search)
-            needed = max(BUDGETS) + robot_budget.SPARE_TRIALS
+            needed = robot_budget.SIZED_FOR
             assert per * part.search.iterations >= needed > per * (part.search.iterations - 1)
             seen.add(name)
     assert seen == set(robot_budget.ROBOT_LEARNERS)

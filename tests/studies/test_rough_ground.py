@@ -150,13 +150,16 @@ def test_the_highest_lift_stays_reachable_and_raises_the_lift():
     assert raised[2] > start[2] and np.array_equal(np.delete(raised, 2), np.delete(start, 2))
 
 
-def test_the_farthest_walker_is_chosen_on_the_ground_given():
+def test_the_farthest_walker_is_chosen_by_the_distance_its_trials_keep():
     config = ql.override(ql.default_config(), {"simulator.duration": 4.0})
     policies = {"start": ql.GaitParams.initial().to_array().tolist(), "fast": [0.63, 1.6, 0.15, 0.15, 0.12, 0.30]}
-    assert rough_ground.farthest_on(config, policies, ql.Terrain(), trials=2).tolist() == policies["fast"]
-    # the 12 cm step stops the fast gait at its face; the start's shorter, slower steps get further
+    # the fast gait walks about 2.5 m in 8 s run whole, but it leaves the crawl early and its trials end there
+    assert rough_ground.farthest_on(config, policies, ql.Terrain(), trials=2).tolist() == policies["start"]
+    whole = ql.override(config, {"simulator.crawl_limit": None})
+    assert rough_ground.farthest_on(whole, policies, ql.Terrain(), trials=2).tolist() == policies["fast"]
+    policies["optimum"] = [0.59, 1.2, 0.11, 0.20, 0.27, 0.38]  # chapter 5's walked optimum keeps the crawl
     assert rough_ground.farthest_on(config, policies, rough_ground.TRAINING_STEP, trials=2).tolist() == (
-        policies["start"])
+        policies["optimum"])
 
 
 def coarse_record(change: float) -> rough_ground.CoarseField:
