@@ -1,7 +1,7 @@
 """Trials per second on each kind of terrain against flat ground, measured in one run, in alternation, and what
 the cheaper height fields and MuJoCo's collision settings buy.
 
-    python benchmarks/rough_ground_throughput.py [--policies 64] [--repeats 3] [--store figures/data/terrain/crawl_on_bumps]
+    python benchmarks/rough_ground_throughput.py [--policies 64] [--repeats 3] [--store figures/studies/terrain/crawl_on_bumps]
 
 Two sets of distinct policies: near the start (one epsilon step in random directions; they walk about 2 m, much of
 it on the start patch) and near the crawls Hill Climbing 1 learned on bumps (the store's last policies, stepped
@@ -126,7 +126,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policies", type=int, default=64)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--store", default="figures/data/terrain/crawl_on_bumps")
+    parser.add_argument("--store", default="figures/studies/terrain/crawl_on_bumps")
     args = parser.parse_args()
     benchmark("near the start", distinct_policies(args.policies), args.repeats)
     benchmark("near the crawls learned on bumps", learned_policies(args.store, args.policies), args.repeats)

@@ -1,4 +1,4 @@
-"""Where the toes' tracking error comes from: the start (and chapter 5's optimum, where figures/data has it measured)
+"""Where the toes' tracking error comes from: the start (and chapter 5's optimum, where figures/studies has it measured)
 in the controller before issue 34 (`quadlearn.experiments.config.BEFORE`) and in the walked one (the default, its trials run whole), the
 error split into stance and swing and into the torso frame's axes (x forward, y left, z up).
 

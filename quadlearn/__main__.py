@@ -31,7 +31,7 @@ def parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="run (resume) a study, then make its missing measurements",
                               allow_abbrev=False)
     run.add_argument("study", help=f"one of {', '.join(STUDIES)}, or all")
-    run.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/data)")
+    run.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/studies)")
     run.add_argument("--profile", choices=list(PROFILES), default="full",
                      help="'quick' shrinks the trial length, iterations and seeds (its overrides come first)")
     run.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -40,7 +40,7 @@ def parser() -> argparse.ArgumentParser:
                      help="after the grids, make only these measurements of the study (afresh, even if up to date)")
     add_setting_flags(run)
     status = commands.add_parser("status", help="every study's cells and measurements")
-    status.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/data)")
+    status.add_argument("--data", default=str(DATA), help="the folder of the studies' stores (default: figures/studies)")
     report = commands.add_parser("report", help="run notebooks through papermill")
     report.add_argument("names", nargs="*", help="notebook stems (default: all, the main job)")
     report.add_argument("--profile", choices=list(PROFILES), default="full")

@@ -22,7 +22,7 @@ from tests.tolerance import assert_same_table, close_trials
 
 pytestmark = pytest.mark.slow  # reads the committed stores (tens of megabytes)
 
-DATA = FIGURES / "data"
+DATA = FIGURES / "studies"
 MANIFEST = json.loads((FIGURES / "manifest.json").read_text())
 DERIVED = {name: entry for name, entry in MANIFEST.items() if "computed_by" in entry}
 REPLAYS_BIT_FOR_BIT = store.simd_paths(DATA / "grid") == {simd_path()}  # this machine's numpy path made the store
@@ -75,11 +75,16 @@ def test_the_manifest_and_the_artifacts_match_one_to_one():
     on_disk = {p.relative_to(FIGURES).as_posix() for p in FIGURES.rglob("*") if p.is_file()}
     # each store's cells are described by its config and runs files, its measurements by their keys file
     described = {name for name in on_disk if f"/{store.CELLS}/" in name or f"/{store.MEASUREMENTS}/" in name}
-    assert on_disk - described - {"manifest.json"} == set(MANIFEST)
+    # the stores of the controller before issue 34, left under figures/data until a later submission removes them
+    # (a submission's diffs are limited; runs/README.md): no study reads them
+    left = [path.parent.relative_to(FIGURES).as_posix() + "/" for path in (FIGURES / "data").rglob(store.CONFIG_FILE)]
+    old = {name for name in on_disk if any(name.startswith(folder) for folder in left)}
+    assert all(folder.startswith("data/") for folder in left)
+    assert on_disk - described - old - {"manifest.json"} == set(MANIFEST)
 
 
 def test_every_store_belongs_to_a_registered_study_and_every_published_study_is_finished():
-    """A study is published once a notebook reads it or figures/data has its folder; one that is neither is being
+    """A study is published once a notebook reads it or figures/studies has its folder; one that is neither is being
     run elsewhere first (runs/README.md)."""
     assert registry.unowned_stores(DATA) == []
     for name, declared in STUDIES.items():

@@ -1,6 +1,6 @@
 """Run (or resume) a grid into a store from the command line; every setting of the config is a flag.
 
-    python -m quadlearn.experiments --store figures/data/grid            # chapter 5's grid
+    python -m quadlearn.experiments --store figures/studies/grid            # chapter 5's grid
     python -m quadlearn.experiments --store runs/noise5 --simulator.noise 0.05 --grid.seeds 0 1 2
     python -m quadlearn.experiments --help                               # every setting, with its default
 

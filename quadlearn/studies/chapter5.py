@@ -1,4 +1,4 @@
-"""The chapter-5 study: the thesis's four learners on both models, 20 seeds of 200 iterations (figures/data/grid).
+"""The chapter-5 study: the thesis's four learners on both models, 20 seeds of 200 iterations (figures/studies/grid).
 
 Its measurements are the fresh trials its tables are made of (`fresh_trials`: the start and every run's optimum
 re-scored, the limits around each optimum, the transfer to the hardware proxy), the re-scored learning curves

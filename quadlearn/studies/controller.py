@@ -3,7 +3,7 @@ the reachable space's extent and the tracking across it, the spread of scores un
 the sway and the optimum's sensitivity to each fixed choice, each simulated once and saved, so notebooks 03 and
 04 read them instead of simulating them on every main job.
 
-    python -m quadlearn run controller       # make (or remake) the missing measurements in figures/data/controller
+    python -m quadlearn run controller       # make (or remake) the missing measurements in figures/studies/controller
 
 The study runs no grid; the sway and fixed-choice measurements also walk chapter 5's optimum (its best Hill
 Climbing 1 crawl, the chapter's `trials` measurement).

@@ -10,7 +10,7 @@ on 30 cm bumps, searched from a slow narrow gait (`narrow_start`: its shoulder m
 The study runs Hill Climbing 1 and Policy Gradient 1 there, on the deterministic model, 10 seeds, into a store of
 its own, then re-scores their best policies and curves; its probe is the search for the regime.
 
-    python -m quadlearn run fall_regime      # run (or resume) into figures/data/fall_regime, then measure
+    python -m quadlearn run fall_regime      # run (or resume) into figures/studies/fall_regime, then measure
 """
 
 from __future__ import annotations

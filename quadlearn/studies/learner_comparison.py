@@ -1,7 +1,7 @@
 """The learners past the thesis (issues 11 and 20, notebook 07): CMA-ES, TPE (on a window of its points,
 SETTINGS) and a Gaussian process on both models, CMA-ES with pycma's noise handling on the nondeterministic model
 only (on the deterministic model a re-evaluation is the memo table's answer, so there is no noise to measure). Each runs chapter 5's config (200 iterations of 10 trials, the same
-start, box and seeds) into one store beside the grid (figures/data/learners), so the thesis's four come from the
+start, box and seeds) into one store beside the grid (figures/studies/learners), so the thesis's four come from the
 chapter-5 grid and all compare at equal trial budgets.
 
 Its tables (final scores, the trials each needs to reach Hill Climbing 1's score, where the optima lie, the
@@ -9,7 +9,7 @@ claims of MODERN_RULES) are computed from one saved measurement ("comparison": e
 fresh trials by chapter 5's estimator, its trials simulated, and the re-scored learning curves), and its timings
 from two more ("rates": trials per second run alone; "proposal_cost": each learner's own time per proposal).
 
-    python -m quadlearn run learners      # run (or resume) into figures/data/learners, then measure
+    python -m quadlearn run learners      # run (or resume) into figures/studies/learners, then measure
 """
 
 from __future__ import annotations
@@ -299,7 +299,7 @@ def recommendations(data: Comparison) -> pd.DataFrame:
 
 
 # Issue 11's rules, fixed here before the run of the learners past the thesis that they judge (the store
-# figures/data/learners: CMA-ES and TPE on both models, CMA-ES with noise handling on the nondeterministic one,
+# figures/studies/learners: CMA-ES and TPE on both models, CMA-ES with noise handling on the nondeterministic one,
 # 10 seeds, hill climbing's budget of 200 x 10 trials; this module). Beside them, the
 # trials each learner needs to reach Hill Climbing 1's score (below).
 #

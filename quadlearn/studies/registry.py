@@ -7,7 +7,7 @@ by what they were made from) and the notebooks that read them. A new study is on
 A `Study` only declares; `bind` puts it under a data folder, a profile and overrides, and the bound study does
 the work:
 
-    study = STUDIES["chapter5"].bind()                  # figures/data, the full profile, no overrides
+    study = STUDIES["chapter5"].bind()                  # figures/studies, the full profile, no overrides
     study.run()                                         # run (resume) its grids, then its missing measurements
     study.status()                                      # cells finished / partial / missing, measurements
     study.load("trials")                                # a saved measurement's record (Unfinished if stale)
@@ -37,7 +37,7 @@ from quadlearn.experiments.grid import cells, run_grid
 from quadlearn.provenance import ROOT
 from quadlearn.reporting.decisions import Rule, rules_digest
 
-DATA = ROOT / "figures" / "data"  # the committed studies' folders
+DATA = ROOT / "figures" / "studies"  # the committed studies' folders
 
 
 class Unfinished(RuntimeError):

@@ -18,7 +18,7 @@ terrain"; here we measure it there.
 - `coarse_field`: the learned optima on the held-out bumps drawn on a coarser grid, paired with the 5 cm grid's
   trials (COARSE_FIELD_RULES decides whether the cheaper ground changes results).
 
-    python -m quadlearn run terrain      # run (or resume) into figures/data/terrain, then measure
+    python -m quadlearn run terrain      # run (or resume) into figures/studies/terrain, then measure
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ nondeterministic model, where repeats are fresh trials, at an equal trial budget
 and 5 evaluations run 600, 200 and 120 iterations. A sweep's setting that equals the grid's (eta 2, repeats 3)
 is not run again: its runs are the grid's cells with the same seeds.
 
-    python -m quadlearn run sweeps      # run (or resume) every sweep into figures/data/sweeps, then re-score them
+    python -m quadlearn run sweeps      # run (or resume) every sweep into figures/studies/sweeps, then re-score them
 """
 
 from __future__ import annotations

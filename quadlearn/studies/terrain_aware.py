@@ -24,7 +24,7 @@ apart (DESIGNS):
 - `climb`: a recorded trial each of the terrain-aware and the blind crawl's typical optimum learned on the step, for
   the playback.
 
-    python -m quadlearn run terrain_aware      # run (or resume) into figures/data/terrain_aware, then measure
+    python -m quadlearn run terrain_aware      # run (or resume) into figures/studies/terrain_aware, then measure
 """
 
 from __future__ import annotations
