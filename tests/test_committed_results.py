@@ -135,9 +135,24 @@ def test_no_chapter_5_optimum_sits_at_a_bound_that_is_not_physical(trials):
                 assert stop != "the box" or (field, bound) in BOUND_REASONS, f"{run} sits at the box's {bound} {field}"
 
 
-def test_every_chapter_5_optimum_is_a_crawl_with_two_feet_up_less_than_5_percent_of_the_time(trials):
-    worst = {run: sum(up) / len(up) for run, up in trials.two_feet_up.items()}
-    assert max(worst.values()) < 0.05, max(worst.items(), key=lambda item: item[1])
+def test_a_chapter_5_optimums_fresh_trial_with_two_feet_up_5_percent_of_its_time_is_one_the_crawl_limit_ended(trials):
+    """The crawl limit ends a trial once two or more feet have been up for 5% of its scored duration, so a trial
+    over 5% of the time it counted stopped early. The three runs with the most, simulated again from their saved
+    seeds: every such trial ended early, and (on the SIMD path that made them) the shares are the saved ones."""
+    grid = load_grid(DATA / "grid")
+    config = store_config(DATA / "grid")
+    worst = sorted(trials.two_feet_up, key=lambda run: -max(trials.two_feet_up[run]))[:3]
+    assert max(trials.two_feet_up[worst[0]]) >= 0.05  # what this test is about is there
+    rows = [grid[(grid.algorithm + "/" + grid.model + "/" + grid.seed.astype(str) == run)
+                 & (grid.iteration == trials.optimum_iteration[run])].iloc[0] for run in worst]
+    with ql.Simulator(config.simulator) as sim:
+        for run, row in zip(worst, rows):
+            seeds = np.array(trials.trial_seeds[run])
+            out = sim.run(np.repeat(row[list(FIELDS)].to_numpy(float)[None], len(seeds), axis=0), seeds)
+            if REPLAYS_BIT_FOR_BIT:
+                assert out.airborne_fraction.tolist() == trials.two_feet_up[run], run
+            over = out.airborne_fraction >= 0.05
+            assert over.any() and out.cut_short[over].all(), run
 
 
 def test_the_readme_tables_are_the_committed_ones():

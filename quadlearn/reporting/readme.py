@@ -21,6 +21,7 @@ _MADE = re.compile(r"(<!-- made: (\w+) -->\n)(.*?)(<!-- end -->)", re.DOTALL)
 # a claim's model, as chapter 5's rules name it: "(deterministic)", "(nondeterministic; margin 25%)", ", deterministic)"
 _MODEL = re.compile(r" \((non)?deterministic\)|(?<=\()(non)?deterministic; |; (non)?deterministic(?=[;)])")
 THESIS_WIDTH = 36  # characters of the thesis's statement shown (the full text is in figures/claims.md)
+LINE_WIDTH = 160  # a row longer than this shows less of the thesis's statement (README.md fits on a page)
 CLAIM_WIDTH = 64  # characters of a claim shown, with the pair compared where a claim has several
 MODELS = {"deterministic": "det.", "nondeterministic": "nondet."}
 
@@ -92,10 +93,11 @@ def reproduction_table(root: Path = ROOT) -> str:
     for (head, pair), family in families.items():
         verdicts = family["verdicts"]
         pair = f" ({pair})" if pair and repeated[head] > 1 else ""
-        rows.append({"thesis's result or claim": _clipped(head, CLAIM_WIDTH - len(pair)) + pair,
-                     "thesis": _clipped(str(family["thesis"]), THESIS_WIDTH),
-                     "ours, 95% interval": "; ".join(family["ours"]),
-                     "verdict": verdicts[0] if len(set(verdicts)) == 1 else " / ".join(verdicts)})
+        row = {"thesis's result or claim": _clipped(head, CLAIM_WIDTH - len(pair)) + pair, "thesis": "",
+               "ours, 95% interval": "; ".join(family["ours"]),
+               "verdict": verdicts[0] if len(set(verdicts)) == 1 else " / ".join(verdicts)}
+        room = LINE_WIDTH - len(markdown(pd.DataFrame([row])).splitlines()[-1])
+        rows.append(row | {"thesis": _clipped(str(family["thesis"]), min(THESIS_WIDTH, room))})
     return markdown(pd.DataFrame(rows))
 
 

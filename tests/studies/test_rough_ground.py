@@ -118,7 +118,8 @@ def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
 @pytest.mark.slow
 def test_each_bump_learners_flat_crawl_is_read_from_the_stores_that_have_it_a_missing_one_skipped(tmp_path):
     data = Path(__file__).resolve().parents[2] / "figures" / "studies"
-    learned = rough_ground.learned_optima([data / "grid", tmp_path / "no store", data / "learners"], {}, fresh_trials=1)
+    learned = rough_ground.learned_optima([data / "grid", tmp_path / "no store", data / "learners"], {}, fresh_trials=1,
+                                          seeds=tuple(range(10)))  # chapter 5's first 10 of its 20, the learners' 10
     assert set(learned.policies) == {f"crawl on flat, {name}" for name in rough_ground.BUMP_LEARNERS}
     assert all(len(runs) == 10 for runs in learned.policies.values())
     assert all(design.single_step for design in learned.designs.values())
