@@ -383,8 +383,9 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int,
     """Return fresh trials of the start (4 x `trials`) and of every run's optimum (`trials` each): speed, the time
     with two or more feet up, falls; what a small step from each optimum runs into (the limits active there); and
     on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every Hill Climbing 1 run's
-    optimum, its speed cut as the thesis cut it (short of where a foot would leave the legs' reach). A run's optimum is its best held policy that is a crawl
-    (`rescored_optima`)."""
+    optimum, its speed cut as the thesis cut it (short of where a foot would leave the legs' reach). A run's optimum
+    is its best held policy that is a crawl (`rescored_optima`; where the trials keep the crawl, its best held
+    policy)."""
     proxy_trials = 2 * trials if proxy_trials is None else proxy_trials
     rng = np.random.default_rng(seed)
     initial = GaitParams(*config.search.start)
