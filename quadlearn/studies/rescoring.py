@@ -47,9 +47,11 @@ def _by_run(grid: pd.DataFrame) -> dict[str, pd.DataFrame]:
 
 
 def _ranked(run: pd.DataFrame) -> list[int]:
-    """Return a run's iterations in descending held score, one per distinct policy (the first time it was held)."""
-    distinct = run.sort_values("iteration").drop_duplicates(list(FIELDS))
-    return distinct.sort_values(["score", "iteration"], ascending=[False, True]).iteration.tolist()
+    """Return a run's iterations in descending held score, one per distinct policy: the first iteration at its
+    highest held score (a policy held again on the nondeterministic model carries a new score), so the first is the
+    run's best held policy, the one behind its best score."""
+    best_first = run.sort_values(["score", "iteration"], ascending=[False, True])
+    return best_first.drop_duplicates(list(FIELDS)).iteration.tolist()
 
 
 @dataclass(frozen=True)

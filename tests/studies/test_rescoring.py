@@ -95,6 +95,20 @@ class _LiftSim:
                                saturated=zeros, tracking_rms_mm=zeros, tracking_max_mm=zeros, least_foot_rise=zeros)
 
 
+def test_a_policy_held_again_with_a_higher_score_is_the_runs_best_held_policy_at_that_score():
+    """On the nondeterministic model a search may come back to a policy and hold it with a new score: the run's
+    optimum is the policy behind its best held score, at the first iteration it held that score."""
+    lifts, scores = [0.10, 0.12, 0.10, 0.14, 0.10], [500.0, 520.0, 540.0, 530.0, 540.0]
+    rows = [{"algorithm": "HC1", "model": "nondeterministic", "seed": 0, "iteration": i, "score": score,
+             **dict(zip(FIELDS, [0.6, 1.0, lift, 0.1, 0.1, 0.3]))} for i, (lift, score) in enumerate(zip(lifts, scores))]
+    sim = _LiftSim()
+    sim.config = ql.SimulatorConfig()  # the trials keep the crawl: the best held policy, crawl or not
+    chosen = rescored_optima(sim, pd.DataFrame(rows), fresh_seeds(np.random.default_rng(0), 2))
+    assert chosen.optimum_iteration == {"HC1/nondeterministic/0": 2}  # first held at 500, again at 540
+    best = best_held_rescored(sim, pd.DataFrame(rows), chosen.trial_seeds)
+    assert best.optimum_iteration == chosen.optimum_iteration
+
+
 def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_last_policy():
     lifts = {0: [0.30, 0.29, 0.28, 0.27, 0.26, 0.25, 0.24, 0.15, 0.14], 1: [0.10, 0.05], 2: [0.25, 0.24, 0.23]}
     rows = [{"algorithm": "HC1", "model": "deterministic", "seed": seed, "iteration": i, "score": 100.0 - i,
