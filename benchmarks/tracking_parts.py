@@ -1,6 +1,7 @@
-"""Where the toes' tracking error comes from: the start (and chapter 5's optimum, where figures/studies has it measured)
-in the controller before issue 34 (`quadlearn.experiments.config.BEFORE`) and in the walked one (the default, its trials run whole), the
-error split into stance and swing and into the torso frame's axes (x forward, y left, z up).
+"""Where the toes' tracking error comes from: the start (and chapter 5's optimum, where figures/studies has it
+measured) in the controller before issue 34 (`quadlearn.experiments.config.BEFORE`) and in the walked one (the
+default, its trials run whole), the error split into stance and swing and into the torso frame's axes (x forward,
+y left, z up).
 
     python benchmarks/tracking_parts.py [--seeds 4]
 
@@ -29,9 +30,9 @@ CONTROLLERS = {"before": BEFORE, "walked": {"simulator.crawl_limit": None}}
 def policies() -> dict[str, np.ndarray]:
     """Return the start and, where chapter 5's trials measurement is up to date, its optimum."""
     named = {"start": np.array(default_config().search.start, dtype=float)}
-    walked = STUDIES["chapter5"].bind()
-    if "up to date" == walked.status()["measurements"]["trials"]:
-        trials = walked.load("trials")
+    chapter5 = STUDIES["chapter5"].bind()
+    if "up to date" == chapter5.status()["measurements"]["trials"]:
+        trials = chapter5.load("trials")
         named[f"chapter 5's optimum ({trials.optimum_run})"] = np.array(trials.optimum)
     return named
 

@@ -81,11 +81,13 @@ class GaitDesign:
               "LEAN_SHARE of the way from the hips' centre line to the feet's, per policy; 0 for a gait that swings "
               "legs together)")
     sway_lead: float | None = setting(
-        EQUAL_LEAN, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; None: "
-               "the body leans furthest from a side midway through that side's swings)")
+        EQUAL_LEAN, "the sway leads the steps by this part of a cycle (0.125: each foot lifts at the same lean; "
+                    "None: the body leans furthest from a side midway through that side's swings)")
     sway_lag: float = setting(
-        round(SWAY_LAG - COMMAND_LEAD, 9), "the torso's lag behind its commanded sway that the command makes up [s]: the sway leads by `sway_lead` "
-             "plus this lag times the cycle rate (benchmarks/sway_lag.py measures it)", before=0.0)
+        round(SWAY_LAG - COMMAND_LEAD, 9),
+        "the torso's lag behind its commanded sway that the command makes up [s]: the sway leads by `sway_lead` plus "
+        "this lag times the cycle rate (SWAY_LAG less the legs' command lead; benchmarks/sway_lag.py measures it)",
+        before=0.0)
     # Above this commanded sideways acceleration the sway rocks stance feet off the ground (a crawl keeps three
     # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
     sway_acceleration: float | None = setting(
@@ -101,17 +103,19 @@ class GaitDesign:
         1.0, "terrain-aware: the share of its kinematic speed the plan takes the torso to walk at", before=1.0)
     load_feedforward: bool = setting(
         True, "add to each stance leg's command the force that carries its share of the weight, over the servo's "
-               "gain (quadlearn.simulation.load), so the torso does not sag on its servos", before=False)
+              "gain (quadlearn.simulation.load), so the torso does not sag on its servos", before=False)
     replan_every: float | None = setting(
         0.5, "terrain-aware: remake the plan this often [s] from the torso's measured progress (None: open loop)",
         before=0.5)
     command_lead: float = setting(
-        COMMAND_LEAD, "the legs' commands run this far [s] ahead of the plan's clock, which making up the servos' lag keeps the "
-             "feet on time (COMMAND_LEAD: the feet's measured lift-off lag, benchmarks/step_timing.py)", before=0.0)
+        COMMAND_LEAD,
+        "the legs' commands run this far [s] ahead of the plan's clock, which making up the servos' lag keeps the "
+        "feet on time (COMMAND_LEAD: the feet's measured lift-off lag, benchmarks/step_timing.py)", before=0.0)
     swing_pause: float = setting(
-        SWING_PAUSE, "each leg's swing ends this long [s] before the next step's lift-off, all four feet standing in between, "
-             "so that a foot that lands late is down before the next lifts (SWING_PAUSE: the feet's measured "
-             "touch-down lag, benchmarks/step_timing.py); at most half of a step (`swing_share`)", before=0.0)
+        SWING_PAUSE,
+        "each leg's swing ends this long [s] before the next step's lift-off, all four feet standing in between, so "
+        "that a foot that lands late is down before the next lifts (SWING_PAUSE: the feet's measured touch-down lag, "
+        "benchmarks/step_timing.py); at most half of a step (`swing_share`)", before=0.0)
 
     def __post_init__(self) -> None:
         order = tuple(self.swing_order)

@@ -93,10 +93,11 @@ class SimulatorConfig:
              "policy to count as reachable (None: no limit; the controls are clipped in simulation and scored)",
         before=0.0)
     crawl_limit: float | None = setting(
-        CRAWL_SHARE, "a trial ends, keeping the distance it made, where it leaves the crawl: at the end of a swing in which "
-              "a foot rose less than STEP_SHARE of its lift (a dragged foot is not a step), or once two or more feet "
-              "have been up for this share of its scored duration; a gait is scored as far as it stayed a crawl "
-              "(None: every trial runs its full duration)", before=None)
+        CRAWL_SHARE,
+        "a trial ends, keeping the distance it made, where it leaves the crawl: at the end of a swing in which "
+        "a foot rose less than STEP_SHARE of its lift (a dragged foot is not a step), or once two or more feet "
+        "have been up for this share of its scored duration; a gait is scored as far as it stayed a crawl "
+        "(None: every trial runs its full duration)", before=None)
     robot: RobotConfig = field(default_factory=RobotConfig, metadata={"help": "changes to the robot's physics"})
     gait: GaitDesign = field(default_factory=GaitDesign, metadata={"help": "the crawl's fixed swing order and sway"})
     terrain: Terrain = field(default_factory=Terrain, metadata={"help": "the ground: flat, or bumps (a height field)"})
