@@ -1,5 +1,5 @@
 """Where the toes' tracking error comes from: the start (and chapter 5's optimum, where figures/studies has it
-measured) in the controller before issue 34 (`quadlearn.experiments.config.BEFORE`) and in the walked one (the
+measured) in the uncompensated controller (`quadlearn.experiments.config.UNCOMPENSATED`) and in the walked one (the
 default, its trials run whole), the error split into stance and swing and into the torso frame's axes (x forward,
 y left, z up).
 
@@ -18,13 +18,13 @@ import argparse
 
 import numpy as np
 
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation.gait import gait_cycles, in_swing
 from quadlearn.simulation.trial import Simulator, _in_torso_frame
 from quadlearn.studies import STUDIES
 
 SETTLED = 2.0  # [s]: the walk's first cycles, from standing, are left out
-CONTROLLERS = {"before": BEFORE, "walked": {"simulator.crawl_limit": None}}
+CONTROLLERS = {"before": UNCOMPENSATED, "walked": {"simulator.crawl_limit": None}}
 
 
 def policies() -> dict[str, np.ndarray]:

@@ -1,5 +1,5 @@
 """Does the robot walk the gait the controller plans? The start and chapter 5's optimum, blind on flat ground, in
-the controller before issue 34 (`quadlearn.experiments.config.BEFORE`), with the sway's lag made up
+the uncompensated controller (`quadlearn.experiments.config.UNCOMPENSATED`), with the sway's lag made up
 (`GaitDesign.sway_lag` = gait.SWAY_LAG), with the stance load fed forward (`GaitDesign.load_feedforward`,
 quadlearn.simulation.load), with both, and walked as issue 34 plans it (the defaults: every foot lifting at the same
 lean, the commands leading by the servos' lag, a pause before each lift-off, the load fed forward; its trials run in
@@ -20,15 +20,15 @@ import argparse
 
 import numpy as np
 
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation.gait import SWAY_LAG
 from quadlearn.simulation.kinematics import TOE_RADIUS
 from quadlearn.simulation.trial import Simulator
 from quadlearn.studies import STUDIES
 
-CONTROLLERS = {"before": BEFORE, "lag made up": BEFORE | {"simulator.gait.sway_lag": SWAY_LAG},
-               "load fed forward": BEFORE | {"simulator.gait.load_feedforward": True},
-               "both": BEFORE | {"simulator.gait.sway_lag": SWAY_LAG, "simulator.gait.load_feedforward": True},
+CONTROLLERS = {"before": UNCOMPENSATED, "lag made up": UNCOMPENSATED | {"simulator.gait.sway_lag": SWAY_LAG},
+               "load fed forward": UNCOMPENSATED | {"simulator.gait.load_feedforward": True},
+               "both": UNCOMPENSATED | {"simulator.gait.sway_lag": SWAY_LAG, "simulator.gait.load_feedforward": True},
                "walked": {"simulator.crawl_limit": None}}  # whole trials, to measure what each foot does
 
 

@@ -1,7 +1,7 @@
 import pytest
 
 import quadlearn as ql
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 
 
 @pytest.fixture(scope="session")
@@ -17,9 +17,9 @@ def short_sim():
 
 
 @pytest.fixture(scope="session")
-def short_before_sim():
-    """2 s trials of the controller before issue 34 (config.BEFORE): no command lead, swings that fill their quarter
+def short_uncompensated_sim():
+    """2 s trials of the uncompensated controller (config.UNCOMPENSATED): no command lead, swings that fill their quarter
     of the cycle, no load fed forward, every trial run whole."""
-    config = override(default_config(), BEFORE | {"simulator.duration": 2.0, "simulator.noise": 0.03})
+    config = override(default_config(), UNCOMPENSATED | {"simulator.duration": 2.0, "simulator.noise": 0.03})
     with ql.Simulator(config.simulator) as simulator:
         yield simulator

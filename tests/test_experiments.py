@@ -7,8 +7,8 @@ import sys
 import pandas as pd
 import pytest
 
+from quadlearn.__main__ import main
 from quadlearn.experiments import grid, store
-from quadlearn.experiments.__main__ import main
 from quadlearn.experiments.config import default_config, from_dict, override, setting_help, settings, to_dict
 from quadlearn.experiments.grid import DamagedCells, run_grid
 from quadlearn.experiments.store import Journal, load_grid, load_traces, stored_cells
@@ -130,7 +130,7 @@ def test_a_damaged_cell_is_reported_with_its_path_and_rebuild_command_and_the_ot
         run_grid(CONFIG, tmp_path, progress=False)
     message = str(error.value)
     assert str(path) in message and "does not match its digest" in message
-    assert "python -m quadlearn.experiments --store" in message and "--grid.learners PG1 --grid.models nondeterministic" in message
+    assert "python -m quadlearn grid --store" in message and "--grid.learners PG1 --grid.models nondeterministic" in message
     healthy = store.Journal(tmp_path, ("HC2", "deterministic", 0), "").read()
     assert len(healthy) == CONFIG.search.iterations + 1
     with pytest.raises(store.DamagedCell, match="--grid.seeds 0"):
@@ -155,7 +155,7 @@ def test_load_grid_is_a_tidy_table_with_one_row_per_iteration(finished):
 ])
 def test_the_command_line_reports_a_bad_setting_in_one_line_and_exits_2(tmp_path, capsys, arguments, message):
     with pytest.raises(SystemExit) as stop:
-        main(["--store", str(tmp_path / "s"), "--no-progress", *arguments])
+        main(["grid", "--store", str(tmp_path / "s"), "--no-progress", *arguments])
     assert stop.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err and "Traceback" not in err
@@ -164,12 +164,12 @@ def test_the_command_line_reports_a_bad_setting_in_one_line_and_exits_2(tmp_path
 @pytest.mark.slow
 def test_the_command_line_refuses_a_store_of_another_config_and_lists_every_setting(tmp_path, finished):
     copy_of(finished, tmp_path)
-    command = [sys.executable, "-m", "quadlearn.experiments", "--store", str(tmp_path), "--no-progress",
+    command = [sys.executable, "-m", "quadlearn", "grid", "--store", str(tmp_path), "--no-progress",
                "--simulator.duration", "2.0", "--grid.learners", "HC2", "PG1", "--grid.seeds", "0"]
     result = subprocess.run(command, capture_output=True, text=True, check=False)
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert "differs in simulator.duration: 1.0 there, 2.0 here" in result.stderr
-    helped = subprocess.run([sys.executable, "-m", "quadlearn.experiments", "--help"], capture_output=True,
+    helped = subprocess.run([sys.executable, "-m", "quadlearn", "grid", "--help"], capture_output=True,
                             text=True, check=True).stdout
     meanings = setting_help()
     for name in settings(default_config()):
@@ -239,3 +239,20 @@ def test_another_studys_runs_are_read_at_the_seeds_asked_for(finished):
     path, traces = finished
     assert set(finished_traces(path, seeds=(0, 5))) == set(traces) and finished_traces(path, seeds=(1,)) == {}
     assert finished_runs(path, seeds=(1,)).empty and len(finished_runs(path, seeds=(0,))) == len(finished_runs(path))
+
+
+def test_a_saved_config_reads_as_it_was_made_a_setting_it_lacks_at_its_before_value_or_it_is_refused():
+    saved = to_dict(default_config())
+    del saved["simulator"]["crawl_limit"], saved["simulator"]["gait"]["load_feedforward"]  # added after it was saved
+    made = from_dict(saved)
+    assert made.simulator.crawl_limit is None and made.simulator.gait.load_feedforward is False  # their `before`
+    assert default_config().simulator.crawl_limit is not None and default_config().simulator.gait.load_feedforward
+    del saved["simulator"]["noise"], saved["search"]["epsilon"]  # there from the start: no value before them
+    with pytest.raises(ValueError, match=r"lacks simulator\.noise, search\.epsilon, which have no value from before"):
+        from_dict(saved)
+
+
+def test_the_searches_step_by_the_epsilon_that_gait_params_names():
+    from quadlearn.simulation.gait import GaitParams
+
+    assert default_config().search.epsilon == tuple(GaitParams.EPSILON.to_array())

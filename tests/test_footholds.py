@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation import footholds, gait
 from quadlearn.simulation.kinematics import TOE_RADIUS
 from quadlearn.simulation.reach import REACH_TOLERANCE
@@ -82,8 +82,8 @@ def test_the_torso_pitches_up_and_sits_back_with_its_front_feet_on_a_step_and_is
 
 def test_the_start_stays_within_reach_over_a_12_cm_step_in_the_controller_before_and_leaves_it_in_the_walked_one():
     """The walked controller's start asks beyond the legs' reach on the step (so terrain_aware moves its start until
-    it reaches); the controller before issue 34 (config.BEFORE) reached it."""
-    before = dataclasses.replace(override(default_config(), BEFORE).simulator.gait, terrain_aware=True)
+    it reaches); the uncompensated controller (config.UNCOMPENSATED) reached it."""
+    before = dataclasses.replace(override(default_config(), UNCOMPENSATED).simulator.gait, terrain_aware=True)
     with ql.Simulator(ql.SimulatorConfig(gait=before, terrain=STEP)) as sim:
         assert sim.demands(START).reach_excess[0] <= REACH_TOLERANCE
     with ql.Simulator(ql.SimulatorConfig(gait=AWARE, terrain=STEP)) as sim:

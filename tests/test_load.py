@@ -3,7 +3,7 @@
 import numpy as np
 
 import quadlearn as ql
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation.kinematics import inverse_kinematics
 from quadlearn.simulation.load import LOAD_RAMP, foot_loading, load_offsets, stance_shares
 
@@ -35,12 +35,12 @@ def test_the_offsets_push_the_loaded_legs_down_and_leave_a_leg_in_the_air_alone(
 
 def test_with_the_load_fed_forward_the_start_no_longer_sags_on_its_servos():
     """At the start the torso stands 5.6 cm under its planned height on the servos alone; fed forward, within 1 cm
-    (benchmarks/walking_the_plan.py): the load alone, in the controller before issue 34 (config.BEFORE), its trials
+    (benchmarks/walking_the_plan.py): the load alone, in the uncompensated controller (config.UNCOMPENSATED), its trials
     whole."""
     start = np.array(default_config().search.start)
     heights = {}
     for fed in (False, True):
-        config = override(default_config(), BEFORE | {"simulator.gait.load_feedforward": fed,
+        config = override(default_config(), UNCOMPENSATED | {"simulator.gait.load_feedforward": fed,
                                                       "simulator.duration": 3.0})
         with ql.Simulator(config.simulator) as sim:
             heights[fed] = sim.run([start], seeds=[0], record=True).recording.torso_position[0, :, 2].mean()

@@ -102,7 +102,7 @@ def test_the_start_is_reachable_and_a_wide_stride_is_not(short_sim):
 
 def test_the_quick_reach_check_decides_as_the_whole_cycle_does_and_solves_fewer_cycles(short_sim, monkeypatch):
     rng = np.random.default_rng(5)
-    policies = np.clip(START + rng.integers(-8, 9, size=(200, 6)) * EPS * 1.5, GaitParams.LOWER.to_array(),
+    policies = np.clip(START + rng.integers(-8, 9, size=(200, 6)) * EPS * 0.3, GaitParams.LOWER.to_array(),
                        GaitParams.UPPER.to_array())
     whole = ql.Simulator(short_sim.config).demands(policies).reachable  # a fresh simulator: nothing remembered
     assert 20 < whole.sum() < 180  # both kinds are there

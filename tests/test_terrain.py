@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation import terrain, trial
 from quadlearn.simulation.kinematics import TOE_RADIUS
 
@@ -112,9 +112,9 @@ def test_a_gait_that_lifts_far_less_than_an_obstacle_is_high_does_not_pass_it_an
 
 def test_two_feet_up_is_measured_from_the_ground_under_each_toe():
     ground = ql.Terrain("step", height=0.05, distance=1.0)
-    # the controller before issue 34 (config.BEFORE) leaning an eighth of a cycle ahead, so that the hind feet lift
+    # the uncompensated controller (config.UNCOMPENSATED) leaning an eighth of a cycle ahead, so that the hind feet lift
     # and climb (its derived lead drags them), its trial whole
-    before = override(default_config(), BEFORE | {"simulator.gait.sway_lead": 0.125}).simulator.gait
+    before = override(default_config(), UNCOMPENSATED | {"simulator.gait.sway_lead": 0.125}).simulator.gait
     with ql.Simulator(duration=8.0, noise=0.0, terrain=ground, gait=before, crawl_limit=None) as sim:
         out = sim.run([ql.GaitParams(0.63, 1.6, 0.15, 0.15, 0.12, 0.30)], [0], record=True)
     toes = out.recording.toe_position[0]

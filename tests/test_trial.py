@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation import gait, kinematics, robot, trial
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
@@ -90,13 +90,13 @@ def test_recording_has_every_series_with_matching_shapes(short_sim):
     assert np.abs(rec.joint_torque).max() > 1.0
 
 
-def test_interpolated_plan_follows_the_exact_gait_closely(short_before_sim):
+def test_interpolated_plan_follows_the_exact_gait_closely(short_uncompensated_sim):
     # the plan's IK alone: no command lead, no load fed forward
     params = np.array([GaitParams.initial().to_array(), UNSTABLE.to_array()])
-    controls = short_before_sim.plan(params).controls
+    controls = short_uncompensated_sim.plan(params).controls
     exact = kinematics.actuator_lengths(kinematics.inverse_kinematics(
-        gait.foot_targets(params, gait.gait_cycles(params, short_before_sim.times), short_before_sim.config.gait)).joints)
-    exact = kinematics.feedforward_controls(exact, short_before_sim.timestep, 0.1)
+        gait.foot_targets(params, gait.gait_cycles(params, short_uncompensated_sim.times), short_uncompensated_sim.config.gait)).joints)
+    exact = kinematics.feedforward_controls(exact, short_uncompensated_sim.timestep, 0.1)
     assert np.abs(controls - exact).max() < 0.05 * np.abs(exact).max()
 
 
@@ -155,14 +155,14 @@ def test_noise_added_in_place_equals_the_step_by_step_noise(short_sim):
     np.testing.assert_array_equal(controls, coarse.noise_for(np.array([1, 2])))
 
 
-def test_outcomes_say_how_far_a_policy_asks_beyond_reach_and_beyond_the_control_range(short_before_sim):
+def test_outcomes_say_how_far_a_policy_asks_beyond_reach_and_beyond_the_control_range(short_uncompensated_sim):
     # no load fed forward: the start asks nothing beyond the control range
     x = GaitParams.initial().to_array()
     far, fast = x.copy(), x.copy()
     far[[3, 4]] = 0.3  # both steps long: the legs cannot follow (issue 10)
     fast[1] = 3.0  # the filter feed-forward then asks for more than the actuators' range
-    out = short_before_sim.run([x, far, fast], seeds=[0, 0, 0])
-    targets = gait.foot_targets(far[None], np.arange(trial.CYCLE_SAMPLES) / trial.CYCLE_SAMPLES, short_before_sim.config.gait)
+    out = short_uncompensated_sim.run([x, far, fast], seeds=[0, 0, 0])
+    targets = gait.foot_targets(far[None], np.arange(trial.CYCLE_SAMPLES) / trial.CYCLE_SAMPLES, short_uncompensated_sim.config.gait)
     assert out.reach_excess[0] < 1e-9 and out.control_excess[0] == 0.0
     assert out.reach_excess[1] == pytest.approx(kinematics.inverse_kinematics(targets).max_error) and out.reach_excess[1] > 0.01
     assert out.control_excess[2] > 0.1 and out.reach_excess[2] < REACH_TOLERANCE  # within reach, out of range
@@ -190,19 +190,19 @@ def test_the_reachable_interval_ends_where_reach_or_the_control_range_ends_it():
     assert limits_table({**data, "rows": [row]}).loc[0, "ended below by"] == "box"
 
 
-def test_clipped_controls_are_counted_as_saturated_and_the_toes_tracking_error_is_measured(short_before_sim):
+def test_clipped_controls_are_counted_as_saturated_and_the_toes_tracking_error_is_measured(short_uncompensated_sim):
     # no load fed forward: the slow start's controls stay within their range
     import dataclasses
 
     slow, fast = ql.GaitParams.initial().to_array(), ql.GaitParams.initial().to_array()
     fast[1] = 2.5  # a fast cycle asks the feed-forward for more than the actuators' range
-    sim = ql.Simulator(dataclasses.replace(short_before_sim.config, control_limit=None, noise=0.0))
+    sim = ql.Simulator(dataclasses.replace(short_uncompensated_sim.config, control_limit=None, noise=0.0))
     out = sim.run(np.array([slow, fast]), seeds=[0, 0])
     assert out.control_excess[0] == 0 and out.saturated[0] == 0
     assert out.control_excess[1] > 0 and 0 < out.saturated[1] < 1
     assert 0 < out.tracking_rms_mm[0] <= out.tracking_max_mm[0] and out.tracking_rms_mm[1] > out.tracking_rms_mm[0]
     assert sim.demands(fast[None]).reachable[0]  # the range is physics here, not a limit
-    earlier = ql.Simulator(dataclasses.replace(short_before_sim.config, control_limit=0.0))
+    earlier = ql.Simulator(dataclasses.replace(short_uncompensated_sim.config, control_limit=0.0))
     assert not earlier.demands(fast[None]).reachable[0]  # the earlier rule refuses it
 
 
@@ -253,7 +253,7 @@ def test_a_crawl_limited_config_walks_a_trot_whole_and_keeps_its_limit_for_a_cra
 def test_with_a_crawl_limit_a_trial_ends_at_the_end_of_the_first_swing_of_a_dragged_foot(short_sim):
     from quadlearn.simulation.gait import gait_cycles, in_swing
 
-    before = override(default_config(), BEFORE).simulator  # the controller before issue 34 drags its hind feet
+    before = override(default_config(), UNCOMPENSATED).simulator  # the uncompensated controller drags its hind feet
     free = ql.Simulator(dataclasses.replace(before, duration=short_sim.config.duration, noise=0.0))
     limited = ql.Simulator(dataclasses.replace(free.config, crawl_limit=0.05))
     params = GaitParams.initial().to_array()[None]
@@ -331,7 +331,7 @@ def test_a_command_lead_runs_the_legs_commands_that_far_ahead_of_the_plans_clock
 def test_the_walked_controller_lifts_every_foot_of_the_start_most_of_its_lift_where_the_one_before_dragged_the_hind_ones():
     start = np.array(default_config().search.start)
     rise, missed = {}, {}
-    for name, changes in {"before": BEFORE, "walked": {}}.items():  # the whole trials, not kept to the crawl
+    for name, changes in {"before": UNCOMPENSATED, "walked": {}}.items():  # the whole trials, not kept to the crawl
         config = override(default_config(), changes | {"simulator.duration": 4.0, "simulator.crawl_limit": None})
         with ql.Simulator(config.simulator) as sim:
             out = sim.run([start] * 2, seeds=[0, 1])
@@ -345,7 +345,7 @@ def test_the_walked_controller_lifts_every_foot_of_the_start_most_of_its_lift_wh
 def test_the_achieved_toe_paths_follow_the_plan_closer_in_the_walked_controller_than_in_the_one_before():
     start = np.array(default_config().search.start)
     miss = {}
-    for name, changes in {"before": BEFORE, "walked": {}}.items():
+    for name, changes in {"before": UNCOMPENSATED, "walked": {}}.items():
         config = override(default_config(), changes | {"simulator.duration": 4.0})
         with ql.Simulator(config.simulator) as sim:
             went = sim.achieved_toe_paths([start], [0], phases=24)

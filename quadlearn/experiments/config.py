@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from quadlearn.learning.learners import THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS, ModelConfig
 from quadlearn.learning.search import SearchConfig
-from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.gait import UNCOMPENSATED_EPSILON
 from quadlearn.simulation.trial import SimulatorConfig
 from quadlearn.validation import NOT_ADDED, non_negative_int, setting
 
@@ -67,13 +67,15 @@ def default_config() -> Config:
     return Config()
 
 
-# The controller before issue 34, as overrides of the defaults (the controller that walks its plan): the sway's lead
-# derived from the swings' middles with no lag made up, the legs' commands on the plan's clock, swings that fill
-# their quarter of the cycle, no load fed forward, every trial run whole, and the epsilons the thesis's rule gave
-# there. benchmarks/walking_the_plan.py measures the two against each other.
-BEFORE = {"simulator.gait.sway_lead": None, "simulator.gait.command_lead": 0.0, "simulator.gait.sway_lag": 0.0,
-          "simulator.gait.swing_pause": 0.0, "simulator.gait.load_feedforward": False, "simulator.crawl_limit": None,
-          "search.epsilon": tuple(GaitParams.EPSILON.to_array().tolist())}
+# The uncompensated controller, as overrides of the defaults: the sway's lead derived from the swings' middles with no
+# lag made up, the legs' commands on the plan's clock, swings that fill their quarter of the cycle, no load fed
+# forward, every trial run whole, and the epsilons the thesis's rule gave there. It isolates a mechanism that the
+# servo compensation would hide (the tests' `short_uncompensated_sim`), and it reproduces the stores made before that
+# compensation was the default (issue 34; chapter 5 with `grid.seeds` 0-9, at a commit before it).
+# benchmarks/walking_the_plan.py measures the two against each other.
+UNCOMPENSATED = {"simulator.gait.sway_lead": None, "simulator.gait.command_lead": 0.0, "simulator.gait.sway_lag": 0.0,
+                 "simulator.gait.swing_pause": 0.0, "simulator.gait.load_feedforward": False,
+                 "simulator.crawl_limit": None, "search.epsilon": UNCOMPENSATED_EPSILON}
 
 # Profiles of the notebooks and the command line, as overrides: "quick" shrinks every loop (the tests use it).
 PROFILES = {"full": {}, "quick": {"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]}}
@@ -111,9 +113,15 @@ def setting_types(config_class: type = Config) -> dict[str, object]:
 def key_settings(config) -> dict[str, object]:
     """Return the settings that identify what a config makes: every setting, less those added after results were
     saved that are at the value reproducing them (their field's `before`, quadlearn.validation.setting)."""
-    before = _walk(type(config), lambda owner, f, kind: f.metadata.get("before", NOT_ADDED))
+    before = setting_before(type(config))
     return {name: value for name, value in settings(config).items()
             if before[name] is NOT_ADDED or value != before[name]}
+
+
+def setting_before(config_class: type = Config) -> dict[str, object]:
+    """Return each setting's `before` by its dotted name: the value that reproduces what was made before it was
+    added (quadlearn.validation.setting), or NOT_ADDED for a setting there from the start."""
+    return _walk(config_class, lambda owner, f, kind: f.metadata.get("before", NOT_ADDED))
 
 
 def setting_help(config_class: type = Config) -> dict[str, str]:
@@ -188,7 +196,9 @@ def to_dict(config) -> dict:
 
 
 def from_dict(data: Mapping) -> Config:
-    """Return the Config of nested dicts that `to_dict` made."""
+    """Return the Config of nested dicts that `to_dict` made, as it was made: a setting the dicts lack (one added
+    after they were saved) reads as its field's `before`, the value that reproduces what was made without it; a
+    lacking setting with no `before` raises ValueError naming every one."""
     flat = {}
 
     def walk(prefix: str, value) -> None:
@@ -199,7 +209,13 @@ def from_dict(data: Mapping) -> Config:
             flat[prefix[:-1]] = value
 
     walk("", data)
-    return override(default_config(), flat)
+    before = setting_before()
+    lacking = [name for name in before if name not in flat]
+    unknown = [name for name in lacking if before[name] is NOT_ADDED]
+    if unknown:
+        raise ValueError(f"a saved config lacks {', '.join(unknown)}, which have no value from before they were "
+                         f"added (quadlearn.validation.setting's `before`); it cannot be read as it was made")
+    return override(default_config(), {name: before[name] for name in lacking} | flat)
 
 
 CELL_SETTINGS = ("search.learner", "model.kind")  # chosen per cell by the grid
@@ -224,10 +240,10 @@ def check_profile(profile: str) -> str:
 
 
 def base_config(profile: str = "full", overrides: Mapping | None = None, own: Mapping | None = None) -> Config:
-    """Return the default config with a study's `own` settings, then a profile's overrides, then `overrides` (dotted
-    names): every study, notebook and command line starts here."""
-    config = override(default_config(), dict(own or {}))
-    return override(override(config, PROFILES[check_profile(profile)]), dict(overrides or {}))
+    """Return the defaults with a study's `own` settings, then a profile's, then the user's `overrides` (dotted
+    names), each applied once, in one `override` (a later one wins): every study, notebook and command line starts
+    here."""
+    return override(default_config(), {**(own or {}), **PROFILES[check_profile(profile)], **(overrides or {})})
 
 
 def notebook_config(profile: str, **knobs) -> Config:

@@ -62,7 +62,7 @@ def rebuild_command(store: Path, config: Config, cell: Cell) -> str:
     learner, model, seed = cell
     changed = [f"--{name} {_format(value)}" for name, value in store_key(config).items()
                if value != settings(default_config())[name]]
-    return " ".join(["python -m quadlearn.experiments --store", str(store), *changed,
+    return " ".join(["python -m quadlearn grid --store", str(store), *changed,
                      f"--search.iterations {config.search.iterations}", f"--grid.learners {learner}",
                      f"--grid.models {model}", f"--grid.seeds {seed}"])
 

@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from quadlearn.learning.models import Model
-from quadlearn.simulation.gait import FIELDS, WALKED_EPSILON, GaitParams
+from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.reach import Demands, project_along
 from quadlearn.validation import non_negative_int, number, positive_int, setting
 
@@ -60,7 +60,7 @@ class SearchConfig:
     start: tuple[float, ...] = setting(
         tuple(GaitParams.initial().to_array().tolist()), "the policy searches start from")
     epsilon: tuple[float, ...] = setting(
-        WALKED_EPSILON, "perturbation sizes, our Table 4.1")
+        tuple(GaitParams.EPSILON.to_array().tolist()), "perturbation sizes, our Table 4.1 (GaitParams.EPSILON)")
     lower: tuple[float, ...] = setting(
         tuple(GaitParams.LOWER.to_array().tolist()), "the box's lower bounds, per field (searches stay inside)")
     upper: tuple[float, ...] = setting(tuple(GaitParams.UPPER.to_array().tolist()), "the box's upper bounds, per field")

@@ -248,6 +248,12 @@ class GaitParams:
                                  f"{UNITS[field.name]}")
             object.__setattr__(self, field.name, float(value))
 
+    def __repr__(self) -> str:
+        """Show each value at the shortest decimal of its 12 significant digits, so that a policy on a search's
+        lattice (the start plus whole epsilons, summed in floating point) shows its decimal values."""
+        shown = (f"{field.name}={float(format(getattr(self, field.name), '.12g'))!r}" for field in fields(self))
+        return f"{type(self).__name__}({', '.join(shown)})"
+
     def to_array(self) -> np.ndarray:
         """Return the parameters as a float array of shape (6,), thesis order."""
         return np.array(astuple(self), dtype=float)
@@ -280,18 +286,18 @@ BOUND_REASONS = {
     ("lift_height", "lower"): "a swing foot lifted less does not clear the ground (trial.AIR_GAP)",
     ("leg_width", "lower"): "a foot inside the line of its hip would swing its leg under the torso"}
 _INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
-# The smallest change per parameter that still moved the score measurably at the start in the controller before
-# issue 34 (quadlearn.experiments.config.BEFORE), measured by quadlearn.studies.epsilon_probes.measure_epsilons in
-# notebook 04 then (speed 0.025 Hz, fore and aft step 0.01 m, leg width 0.02 m; shoulder and lift height take the 1 cm
-# of the other lengths); the small step that `space.limits_at` and the common-noise check take.
-_EPSILON = (0.01, 0.025, 0.01, 0.01, 0.01, 0.02)
-# Table 4.1, ours: the same rule in the controller that walks its plan, the searches' epsilons (`search.epsilon`),
-# the start's trials run whole (runs/walked_epsilons/whole; runs/README.md gives the command): shoulder height 0.04
-# m, speed 0.05 Hz, fore step 0.01 m, aft step 0.02 m, leg width 0.08 m; lift height moves the score by no measurable
-# amount up to 8 cm, so it takes the 1 cm of the fore step. With the crawl kept (runs/walked_epsilons/crawl_kept) the
-# start's trials end where two feet have been up too long, and the spread of where that falls hides the steps of
-# every parameter but two.
-WALKED_EPSILON = (0.04, 0.05, 0.01, 0.01, 0.02, 0.08)
+# Table 4.1, ours: the searches' perturbation sizes (`search.epsilon`), by the thesis's rule, the smallest change per
+# parameter that still moves the score measurably, measured at the start by quadlearn.studies.epsilon_probes
+# (notebook 04) with its trials run whole (runs/epsilons/whole; runs/README.md gives the command): shoulder
+# height 0.04 m, speed 0.05 Hz, fore step 0.01 m, aft step 0.02 m, leg width 0.08 m; lift height moves the score by
+# no measurable amount up to 8 cm, so it takes the 1 cm of the fore step. With the crawl kept
+# (runs/epsilons/crawl_kept) the start's trials end where two feet have been up too long, and the spread of
+# where that falls hides the steps of every parameter but two.
+_EPSILON = (0.04, 0.05, 0.01, 0.01, 0.02, 0.08)
+# The same rule's sizes in the uncompensated controller (quadlearn.experiments.config.UNCOMPENSATED: no servo lag
+# made up, no pause between swings, no load fed forward), where the searches stepped by them: speed 0.025 Hz, fore
+# and aft step 0.01 m, leg width 0.02 m; shoulder and lift height take the 1 cm of the other lengths.
+UNCOMPENSATED_EPSILON = (0.01, 0.025, 0.01, 0.01, 0.01, 0.02)
 
 
 def _unchecked(values) -> GaitParams:

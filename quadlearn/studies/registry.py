@@ -13,7 +13,11 @@ the work:
     study.load("trials")                                # a saved measurement's record (Unfinished if stale)
     STUDIES["chapter5"].bind("runs/quick", "quick")     # the same study elsewhere, under the quick profile
 
-`python -m quadlearn run STUDY` and `status` are the same on the command line.
+A bound study's config is resolved once (`base_config`): the defaults, then the study's own settings, then the
+profile's, then the user's overrides. Its grids are made from that config; where a grid sets a setting itself, the
+profile's value wins (a profile shrinks every loop), a user's choice of cells (`grid.*`) wins, and any other user
+override of it is refused with a message naming it. `python -m quadlearn run STUDY` and `status` are the same on
+the command line.
 """
 
 from __future__ import annotations
@@ -106,10 +110,13 @@ class Study:
         """Return the study under a data folder, a profile and overrides (dotted settings): what runs and reads it."""
         return Bound(self, Path(data), check_profile(profile), dict(overrides or {}))
 
-    def configs(self, config: Config, profile: str = "full") -> dict[str, tuple[Config, ...]]:
-        """Return each store's configs: the study's overrides of the base `config`, then the profile's, then the
-        settings in which `config` differs from the profile's base (`in_profile`)."""
-        return {name: in_profile(parts, config, profile) for name, parts in self.grids(config).items()}
+    def configs(self, config: Config, profile: str = "full", overrides: Mapping | None = None
+                ) -> dict[str, tuple[Config, ...]]:
+        """Return each store's configs: the study's grids made from the resolved `config` (the profile's and the
+        user's `overrides` in it), with the profile's values and the user's choice of cells (`grid.*`) over the
+        settings a grid sets itself; a user's override of any other setting a grid sets is refused (ValueError)."""
+        return {store: in_profile(parts, config, profile, overrides, f"study {self.name!r}, store {store!r}")
+                for store, parts in self.grids(config).items()}
 
     def measurement(self, name: str) -> Measurement:
         """Return the named measurement, or raise ValueError naming those there are."""
@@ -141,7 +148,7 @@ class Bound:
 
     def configs(self) -> dict[str, tuple[Config, ...]]:
         """Return each store's configs under the base config (`Study.configs`)."""
-        return self.study.configs(self.config, self.profile)
+        return self.study.configs(self.config, self.profile, self.overrides)
 
     def store_paths(self) -> dict[str, Path]:
         """Return where each of the study's grids' stores lies, by name, whether it exists or not."""
@@ -256,8 +263,8 @@ class Bound:
     def command(self) -> str:
         """Return the command line that finishes this study."""
         where = "" if self.data.resolve() == DATA.resolve() else f" --data {self.data}"
-        return (f"python -m quadlearn run {self.study.name}{where}"
-                f"{' --profile quick' if self.profile == 'quick' else ''}")
+        return (f"python -m quadlearn{' --profile quick' if self.profile == 'quick' else ''} run {self.study.name}"
+                f"{where}")
 
     def _key(self, measurement: Measurement) -> dict:
         """Return what a measurement is made from: its parameters, the config and the state of the stores it reads."""
@@ -285,19 +292,23 @@ def _json(value):
     return json.loads(json.dumps(value, default=str))
 
 
-def in_profile(parts, config: Config, profile: str) -> tuple[Config, ...]:
-    """Return a study's configs (its overrides of the base `config`) with the profile's overrides, then the settings
-    in which `config` differs from the profile's base: a user's overrides win over the profile's, and over the
-    study's own settings only where they choose the cells (`grid.*`, to restrict a study); elsewhere a setting the
-    study sets is the study's (a trot refuses the crawl limit), so that a study run under overrides is the study
-    run where those overrides are the defaults."""
-    base, given = settings(base_config(profile)), settings(config)
-    mine = {name: value for name, value in given.items() if value != base[name]}
+def in_profile(parts, config: Config, profile: str, overrides: Mapping | None = None, where: str = "a grid"
+               ) -> tuple[Config, ...]:
+    """Return grid configs made from the resolved `config` with the profile's values and the user's choice of cells
+    (`grid.*` of `overrides`) over the settings a part sets itself; raise ValueError naming a user's override of any
+    other setting a part sets (it is neither applied nor dropped: `where` names the grid in the message)."""
+    profile_settings, overrides = PROFILES[check_profile(profile)], dict(overrides or {})
+    given = settings(config)
     chosen = []
     for part in parts:
-        own = settings(part)
-        kept = {name: value for name, value in mine.items() if name.startswith("grid.") or own[name] == value}
-        chosen.append(override(override(part, PROFILES[profile]), kept))
+        own = {name: value for name, value in settings(part).items() if value != given[name]}
+        refused = sorted(name for name in own if name in overrides and not name.startswith("grid."))
+        if refused:
+            raise ValueError(f"{where} sets {', '.join(f'{name} = {own[name]!r}' for name in refused)} itself; the "
+                             f"override of {'it' if len(refused) == 1 else 'them'} is refused (run the other studies "
+                             f"without it)")
+        chosen.append(override(part, {name: value for name, value in (profile_settings | overrides).items()
+                                      if name in own}))
     return tuple(chosen)
 
 

@@ -12,10 +12,13 @@ from functools import lru_cache
 import numpy as np
 import pandas as pd
 
-from quadlearn.simulation.gait import BOUND_REASONS, ENCLOSES, FIELDS, UNITS, GaitParams
+from quadlearn.simulation.gait import BOUND_REASONS, ENCLOSES, FIELDS, UNCOMPENSATED_EPSILON, UNITS, GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
 from quadlearn.simulation.trial import Simulator, SimulatorConfig, fresh_seeds
 
+# The small step per parameter [m, Hz] with which `limits_at` asks what lies just past a policy: a quarter of the
+# uncompensated controller's epsilons (the searches stepped by them when the reachable space was first mapped).
+PROBE_STEP = np.asarray(UNCOMPENSATED_EPSILON) / 4
 SHOULDER_STEP = 0.01  # [m]: a start that the space does not reach has its shoulder height moved in these steps
 
 
@@ -135,10 +138,10 @@ def reachable_extent(sim: Simulator, start: np.ndarray, steps: int = 1000, point
 
 
 def limits_at(sim: Simulator, policy: np.ndarray) -> dict[str, dict[str, str]]:
-    """Return, per parameter and direction ("down", "up"), what a quarter-epsilon step from `policy` runs into:
+    """Return, per parameter and direction ("down", "up"), what a step of PROBE_STEP from `policy` runs into:
     "" (nothing: it stays reachable), "the box", "reach", "control range" or "reach and control range"."""
     low, high = GaitParams.LOWER.to_array(), GaitParams.UPPER.to_array()
-    steps = np.diag(GaitParams.EPSILON.to_array() / 4)
+    steps = np.diag(PROBE_STEP)
     moved = np.concatenate([policy - steps, policy + steps])  # (12, 6): every parameter down, then up
     demands = sim.demands(moved)
     limits = {}

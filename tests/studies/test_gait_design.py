@@ -4,16 +4,16 @@
 import dataclasses
 
 import quadlearn as ql
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation.gait import SWAY_LAG
 from quadlearn.studies.gait_design import sway_lag
 
 
 def test_making_up_the_measured_sway_lag_puts_the_torso_where_the_gait_aims_it():
-    """In the controller before issue 34 (config.BEFORE, no command lead) the sway alone makes up the lag; in the
+    """In the uncompensated controller (config.UNCOMPENSATED, no command lead) the sway alone makes up the lag; in the
     walked one (the default) the legs' command lead makes up part of it and the sway the rest."""
     start = ql.GaitParams.initial().to_array()[None]  # 1 Hz
-    before = override(default_config(), BEFORE | {"simulator.duration": 6.0}).simulator
+    before = override(default_config(), UNCOMPENSATED | {"simulator.duration": 6.0}).simulator
     lag = {made_up: sway_lag(dataclasses.replace(before, gait=dataclasses.replace(before.gait, sway_lag=made_up)),
                              start)[0][0] for made_up in (0.0, SWAY_LAG)}
     assert lag[0.0] > 0.08  # [cycles]: about a tenth of a second behind

@@ -1,7 +1,7 @@
 import numpy as np
 
 import quadlearn as ql
-from quadlearn.experiments.config import BEFORE, default_config, override, settings
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override, settings
 from quadlearn.simulation import robot
 from quadlearn.simulation.kinematics import LEGS
 from quadlearn.studies import proxy
@@ -11,7 +11,7 @@ def test_the_proxy_changes_exactly_the_documented_physics():
     config = proxy.hardware_proxy(default_config())
     changed_settings = {k for k, v in settings(config).items() if settings(default_config())[k] != v}
     assert changed_settings == set(proxy.PROXY)  # the crawl limit cleared: a proxy trial runs to its end
-    before = override(default_config(), BEFORE)
+    before = override(default_config(), UNCOMPENSATED)
     assert {k for k, v in settings(proxy.hardware_proxy(before)).items() if settings(before)[k] != v} == \
         set(proxy.PROXY) - {"simulator.crawl_limit"}  # the controller before had none to clear
     base, changed = robot.make_model(), robot.make_model(config.simulator.robot)

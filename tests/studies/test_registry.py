@@ -70,16 +70,35 @@ def test_a_users_overrides_win_over_the_profiles_and_a_grown_store_makes_its_mea
     assert study.bind(tmp_path, "quick", longer).status()["stores"][""]["finished"] == [("HC1", "deterministic", 0)]
 
 
-def test_a_study_keeps_its_own_settings_under_a_users_overrides_and_the_user_still_chooses_its_cells():
+def test_a_users_override_of_a_setting_a_study_sets_itself_is_refused_and_the_user_still_chooses_its_cells():
     from quadlearn.studies.rough_ground import TROT_SETTINGS
 
-    walked = {"simulator.crawl_limit": 0.05, "simulator.noise": 0.04, "grid.seeds": [3]}
-    config = registry.base_config("full", walked)
-    trot, crawl = registry.in_profile([override(config, TROT_SETTINGS), config], config, "full")
-    assert trot.simulator.crawl_limit is None and crawl.simulator.crawl_limit == 0.05  # a trot refuses the limit
+    mine = {"simulator.noise": 0.04, "grid.seeds": [3]}
+    config = registry.base_config("full", mine)
+    trot, crawl = registry.in_profile([override(config, TROT_SETTINGS), config], config, "full", mine)
+    assert trot.simulator.crawl_limit is None and crawl.simulator.crawl_limit == config.simulator.crawl_limit
     assert trot.simulator.noise == crawl.simulator.noise == 0.04 and trot.grid.seeds == crawl.grid.seeds == (3,)
-    fall = registry.in_profile([override(config, {"grid.seeds": [0, 1]})], config, "full")[0]
+    fall = registry.in_profile([override(config, {"grid.seeds": [0, 1]})], config, "full", mine)[0]
     assert fall.grid.seeds == (3,)  # a user's restriction of the cells wins over the study's
+    limited = mine | {"simulator.crawl_limit": 0.08}
+    config = registry.base_config("full", limited)
+    with pytest.raises(ValueError, match=r"the trot sets simulator.crawl_limit = None itself; the override of it is "
+                                         r"refused"):
+        registry.in_profile([override(config, TROT_SETTINGS), config], config, "full", limited, "the trot")
+    with pytest.raises(ValueError, match="study 'terrain', store 'trot_on_flat' sets simulator.crawl_limit = None"):
+        STUDIES["terrain"].bind(registry.DATA, "full", {"simulator.crawl_limit": 0.08}).configs()
+
+
+def test_a_bound_studys_config_is_one_resolution_of_its_own_settings_the_profile_and_the_users_overrides():
+    own = STUDIES["chapter5"].settings
+    assert own  # chapter 5 sets its seeds
+    user = {"grid.seeds": [4, 5], "simulator.noise": 0.05}
+    bound = STUDIES["chapter5"].bind(registry.DATA, "quick", user)
+    single = override(default_config(), {**own, **registry.PROFILES["quick"], **user})
+    assert bound.config == single and bound.config.grid.seeds == (4, 5)  # the user's override of its own setting wins
+    assert bound.config.simulator.duration == registry.PROFILES["quick"]["simulator.duration"]
+    assert {part.grid.seeds for parts in bound.configs().values() for part in parts} == {(4, 5)}
+    assert STUDIES["chapter5"].bind(registry.DATA).config.grid.seeds == tuple(own["grid.seeds"])
 
 
 def test_a_study_without_a_grid_is_listed_by_status_and_its_measurement_goes_stale_with_the_settings(tmp_path, capsys):
@@ -124,12 +143,12 @@ def test_the_trots_grids_start_with_the_shoulder_raised_only_where_the_space_nee
 
 
 def test_run_measure_makes_only_the_named_measurements_and_refuses_an_unknown_one(tmp_path, capsys):
-    flags = ["--data", str(tmp_path), "--profile", "quick", "--no-progress", "--grid.learners", "HC1",
+    flags = ["--data", str(tmp_path), "--no-progress", "--grid.learners", "HC1",
              "--grid.models", "deterministic", "--simulator.duration", "0.5"]
     with pytest.raises(SystemExit):
-        main(["run", "chapter5", "--measure", "tials", *flags])
+        main(["--profile", "quick", "run", "chapter5", "--measure", "tials", *flags])
     assert "no measurement 'tials'" in capsys.readouterr().err and not (tmp_path / "grid").exists()
-    main(["run", "chapter5", "--measure", "trials", *flags])
+    main(["--profile", "quick", "run", "chapter5", "--measure", "trials", *flags])
     small = {"grid.learners": ["HC1"], "grid.models": ["deterministic"], "simulator.duration": 0.5}
     made = STUDIES["chapter5"].bind(tmp_path, "quick", small).status()["measurements"]
     assert made == {"trials": "up to date", "any_gait": "missing", "curves": "missing", "neighbourhood": "missing",
@@ -183,9 +202,19 @@ def test_a_store_records_the_rules_that_judge_it_when_its_runs_begin_and_a_rule_
 
 
 def test_every_store_that_recorded_its_rules_is_judged_by_the_rules_it_recorded():
-    from quadlearn.provenance import ROOT
+    for name, study in STUDIES.items():
+        states = study.bind(registry.DATA).rules_state()
+        assert "changed after its runs began" not in states.values(), (name, states)
 
-    for data in (registry.DATA, ROOT / "runs" / "walked"):
-        for name, study in STUDIES.items():
-            states = study.bind(data).rules_state()
-            assert "changed after its runs began" not in states.values(), (data, name, states)
+
+def test_the_profile_given_once_before_any_command_is_the_one_it_runs(monkeypatch):
+    from quadlearn import notebook_runner
+
+    seen = []
+    monkeypatch.setattr(notebook_runner, "main", lambda names, profile: seen.append((names, profile)))
+    main(["--profile", "quick", "report", "01_introduction"])
+    main(["report"])
+    main(["--profile", "quick"])
+    assert seen == [(["01_introduction"], "quick"), ([], "full"), ([], "quick")]
+    with pytest.raises(SystemExit):
+        main(["report", "--profile", "quick"])  # one place for it: before the command

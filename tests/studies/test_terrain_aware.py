@@ -4,13 +4,13 @@ known answers."""
 import numpy as np
 import pytest
 
-from quadlearn.experiments.config import BEFORE, default_config, override
+from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.experiments.store import record_from
 from quadlearn.simulation.gait import SWAY_LAG
 from quadlearn.simulation.trial import Simulator
 from quadlearn.studies import STUDIES, rough_ground, terrain_aware
 
-GRIDS = [terrain_aware.BLIND_STEP_GRIDS["blind, lag made up"], terrain_aware.AWARE_ON_A_STEP]  # those of config.BEFORE
+GRIDS = [terrain_aware.BLIND_STEP_GRIDS["blind, lag made up"], terrain_aware.AWARE_ON_A_STEP]  # those of config.UNCOMPENSATED
 
 
 def sweep(highest: dict[str, float]) -> dict:
@@ -28,7 +28,7 @@ def sweep(highest: dict[str, float]) -> dict:
 def obstacles(aware_top: float, blind_top: float, seeds: int = 10, learned: list[str] | None = None
               ) -> terrain_aware.Obstacles:
     """`obstacles` data: the terrain-aware grid's optima cross up to aware_top, the other grids' up to blind_top
-    (the grids learned on the step: those of the controller before, config.BEFORE, by default)."""
+    (the grids learned on the step: those of the controller before, config.UNCOMPENSATED, by default)."""
     learned = learned or [*GRIDS, terrain_aware.BLIND_ON_A_STEP]
     tops = {grid: aware_top if grid == terrain_aware.AWARE_ON_A_STEP else blind_top for grid in learned}
     design = terrain_aware.learned_designs(learned)
@@ -54,7 +54,7 @@ def test_the_designs_tell_the_map_and_the_made_up_lag_apart_and_the_grids_walk_t
     designs = terrain_aware.DESIGNS
     assert {(d["terrain_aware"], d["lag_made_up"]) for d in designs.values()} == {
         (False, False), (False, True), (True, True), (True, False)}
-    before = override(default_config(), BEFORE)
+    before = override(default_config(), UNCOMPENSATED)
     assert terrain_aware.made_up_lag(before) == SWAY_LAG
     walked = default_config()  # its legs' command lead makes up part of the lag: not twice
     assert terrain_aware.made_up_lag(walked) + walked.simulator.gait.command_lead == pytest.approx(SWAY_LAG)
@@ -72,7 +72,7 @@ def test_the_designs_tell_the_map_and_the_made_up_lag_apart_and_the_grids_walk_t
 
 def test_where_the_default_crawl_makes_up_the_lag_the_study_learns_the_blind_crawl_without_it_for_the_comparison():
     walked = default_config()
-    assert terrain_aware.default_design(override(walked, BEFORE)) == "blind"
+    assert terrain_aware.default_design(override(walked, UNCOMPENSATED)) == "blind"
     assert terrain_aware.default_design(walked) == "blind, lag made up"
     grids = terrain_aware.step_grids(walked)
     assert grids == {terrain_aware.AWARE_ON_A_STEP: "terrain-aware",
