@@ -104,10 +104,27 @@ def test_a_saved_wide_table_shows_its_key_columns_and_links_the_whole_table():
     from quadlearn.reporting import shown
 
     wide = pd.DataFrame({f"column {k}": [float(k)] for k in range(12)})
-    assert shown.html_of(wide) == wide._repr_html_()  # never saved: as pandas shows it
+    assert shown.html_of(wide) == wide.to_html(index=False, notebook=True)  # never saved: as pandas, no bare index
+    assert shown.html_of(wide.set_index("column 0")) == wide.set_index("column 0")._repr_html_()
     wide.attrs["table"] = "some_table"
     page = shown.html_of(wide)
     assert "column 7" in page and "column 8" not in page and 'href="../some_table.md"' in page
+
+
+def test_a_saved_table_shows_as_its_markdown_file_reads(tmp_path):
+    import re
+
+    from quadlearn.reporting import shown
+
+    table = pd.DataFrame({"policy": ["initial", "optimized"], "values": [16, 40], "mm/s": [239.206042, 445.3638],
+                          "improvement": [0.0, 0.861842]})
+    Artifacts(tmp_path, "test", {}).table(table, "table5-3")
+    markdown = (tmp_path / "table5-3.md").read_text()
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in markdown.splitlines()[2:]]
+    page = shown.html_of(table)
+    assert [cell.strip() for cell in re.findall(r"<td[^>]*>(.*?)</td>", page)] == [cell for row in rows for cell in row]
+    assert "239.206042" not in page and "<th></th>" not in page and "0.862" in page
+    assert shown.text_of(table) + "\n" == markdown
 
 
 def test_every_key_column_is_a_column_of_its_committed_table():

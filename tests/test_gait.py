@@ -16,6 +16,17 @@ def test_fields_are_in_thesis_order_and_round_trip():
     assert GaitParams.from_array(p.to_array()) == p
 
 
+def test_a_policy_shows_its_decimal_values_and_keeps_a_real_difference():
+    values = GaitParams.initial().to_array()
+    for _ in range(4):  # four steps of 0.05 Hz, summed one at a time as a search sums them
+        values = values + np.array([0, 0.05, 0, 0, 0, 0])
+    on_lattice = GaitParams.from_array(values)
+    assert on_lattice.speed == 1.2000000000000002  # stored as summed
+    assert repr(on_lattice) == str(on_lattice) == ("GaitParams(shoulder_height=0.63, speed=1.2, lift_height=0.15, "
+                                                   "fore_step=0.11, aft_step=0.09, leg_width=0.3)")
+    assert "speed=1.20001," in repr(dataclasses.replace(on_lattice, speed=1.20001))
+
+
 @pytest.mark.parametrize("field, value", [("speed", 99.0), ("leg_width", -1.0), ("lift_height", math.nan),
                                           ("fore_step", math.inf)])
 def test_out_of_bounds_or_nan_names_field_value_and_range(field, value):

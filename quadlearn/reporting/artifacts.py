@@ -37,6 +37,7 @@ SIGNIFICANT = 10  # significant digits of every number written into a table or d
 ABSOLUTE = 1e-12  # a number written smaller than this is written as 0: the rest of a cancellation, not a result
 TOLERANCE = 1e-8  # relative: how far a committed number and one recomputed on another CPU may differ
 IMAGE_TOLERANCE = 1.0  # RMS difference of pixels (0-255) under which a figure counts as unchanged
+FLOATFMT = ".3g"  # how a table's Markdown file (and a notebook) shows its floats, unless a table says otherwise
 
 
 def rounded(value):
@@ -61,6 +62,12 @@ def rounded_frame(frame: pd.DataFrame) -> pd.DataFrame:
 def csv_text(frame: pd.DataFrame) -> str:
     """Return a table as its CSV file holds it: floats `rounded`."""
     return rounded_frame(frame).to_csv(index=False)
+
+
+def markdown_text(frame: pd.DataFrame, floatfmt: str = FLOATFMT, tablefmt: str = "pipe") -> str:
+    """Return a table as its Markdown file shows it: floats `rounded`, then at `floatfmt`, and no index (`tablefmt`
+    "html": the same cells as HTML, as a notebook shows them)."""
+    return rounded_frame(frame).to_markdown(index=False, floatfmt=floatfmt, tablefmt=tablefmt)
 
 
 def data_text(obj) -> str:
@@ -109,18 +116,18 @@ class Artifacts:
         write_image_if_changed(path, buffer.getvalue())
         return self._record(path)
 
-    def table(self, frame: pd.DataFrame, name: str, floatfmt: str = ".3g", **recompute: str) -> Path:
-        """Save a table as `<name>.csv` and `<name>.md`, and name the frame after it (`frame.attrs["table"]`, what
-        `shown` links to); return the CSV's path. `recompute` (computed_by, source) goes into the CSV's manifest
-        entry."""
-        frame.attrs["table"] = name
+    def table(self, frame: pd.DataFrame, name: str, floatfmt: str = FLOATFMT, **recompute: str) -> Path:
+        """Save a table as `<name>.csv` and `<name>.md`, and name the frame after it and its format
+        (`frame.attrs["table"]` and `["floatfmt"]`, what `shown` links to and shows it by); return the CSV's path.
+        `recompute` (computed_by, source) goes into the CSV's manifest entry."""
+        frame.attrs["table"], frame.attrs["floatfmt"] = name, floatfmt
         csv, markdown = self.output_dir / f"{name}.csv", self.output_dir / f"{name}.md"
-        write_if_changed(markdown, rounded_frame(frame).to_markdown(index=False, floatfmt=floatfmt) + "\n")
+        write_if_changed(markdown, markdown_text(frame, floatfmt) + "\n")
         write_if_changed(csv, csv_text(frame))
         self._record(markdown)
         return self._record(csv, **recompute)
 
-    def derived_table(self, name: str, function: Callable, data, data_name: str | None = None, floatfmt: str = ".3g",
+    def derived_table(self, name: str, function: Callable, data, data_name: str | None = None, floatfmt: str = FLOATFMT,
                       source: str | Path | None = None) -> pd.DataFrame:
         """Save the table `function(data)` as `<name>.csv` and `.md` and return it; the manifest names the function,
         the data's file and, for a record (a dataclass), its type, so the table can be recomputed from the saved

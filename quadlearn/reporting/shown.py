@@ -1,9 +1,10 @@
 """What a notebook shows of a table it saved: its key columns, at most MAX_COLUMNS, and a link to the whole table.
 
-`Artifacts.table` names each table it writes (`frame.attrs["table"]`); `install()`, called once in a notebook, makes
-IPython show such a table by KEY_COLUMNS (or its first MAX_COLUMNS) with a link to `figures/<name>.md`, relative to
-the executed copies in `figures/notebooks/`. Tables of MAX_COLUMNS or fewer, and frames that were never saved, show as
-pandas shows them.
+`Artifacts.table` names each table it writes and the format of its floats (`frame.attrs["table"]`, `["floatfmt"]`);
+`install()`, called once in a notebook, makes IPython show such a table as its Markdown file shows it (the same
+rounding, no index), by KEY_COLUMNS (or its first MAX_COLUMNS) with a link to `figures/<name>.md`, relative to the
+executed copies in `figures/notebooks/`. Tables of MAX_COLUMNS or fewer show whole; frames that were never saved show
+as pandas shows them, less a bare RangeIndex.
 """
 
 from __future__ import annotations
@@ -11,6 +12,8 @@ from __future__ import annotations
 import html
 
 import pandas as pd
+
+from quadlearn.reporting.artifacts import FLOATFMT, markdown_text
 
 MAX_COLUMNS = 8
 EXECUTED_TO_FIGURES = ".."  # from figures/notebooks/, where the executed copies are read, to figures/
@@ -79,20 +82,53 @@ def key_columns(frame: pd.DataFrame, name: str) -> list[str]:
 
 
 def html_of(frame: pd.DataFrame) -> str:
-    """Return a saved table's key columns as HTML with a link to the whole table; a frame never saved, or narrow
-    enough, as pandas shows it."""
+    """Return a frame as a notebook shows it in HTML (see the module's docstring)."""
     name = frame.attrs.get("table")
-    if name is None or len(frame.columns) <= MAX_COLUMNS:
-        return frame._repr_html_()
+    if name is None:
+        return frame.to_html(index=False, notebook=True, **_limits()) if _bare(frame) else frame._repr_html_()
+    page = _as_saved(frame, name, "html")
+    if len(frame.columns) <= MAX_COLUMNS:
+        return page
     link = f"{EXECUTED_TO_FIGURES}/{name}.md"
-    return (frame[key_columns(frame, name)].to_html() + f'<p>{MAX_COLUMNS} key columns of {len(frame.columns)}; '
+    return (page + f'<p>{MAX_COLUMNS} key columns of {len(frame.columns)}; '
             f'the whole table: <a href="{html.escape(link)}">figures/{html.escape(name)}.md</a></p>')
 
 
+def text_of(frame: pd.DataFrame) -> str:
+    """Return a frame as a notebook shows it in plain text: a saved table's shown columns as Markdown."""
+    name = frame.attrs.get("table")
+    if name is None:
+        return frame.to_string(index=False, **_limits()) if _bare(frame) else repr(frame)
+    text = _as_saved(frame, name, "pipe")
+    if len(frame.columns) <= MAX_COLUMNS:
+        return text
+    return text + f"\n{MAX_COLUMNS} key columns of {len(frame.columns)}; the whole table: figures/{name}.md"
+
+
+def _as_saved(frame: pd.DataFrame, name: str, tablefmt: str) -> str:
+    """Return the saved table `name` as its Markdown file shows it (`tablefmt` "html" or "pipe"): all columns of a
+    narrow one, else its `key_columns`."""
+    columns = list(frame.columns) if len(frame.columns) <= MAX_COLUMNS else key_columns(frame, name)
+    return markdown_text(frame[columns], frame.attrs.get("floatfmt", FLOATFMT), tablefmt)
+
+
+def _bare(frame: pd.DataFrame) -> bool:
+    """Return whether a frame's index only counts its rows (0, 1, 2, ... without a name)."""
+    return frame.index.equals(pd.RangeIndex(len(frame))) and frame.index.name is None
+
+
+def _limits() -> dict:
+    """Return pandas' display limits, for a frame shown without its index."""
+    return {"max_rows": pd.get_option("display.max_rows"), "max_cols": pd.get_option("display.max_columns"),
+            "show_dimensions": pd.get_option("display.show_dimensions")}
+
+
 def install() -> None:
-    """Make the running IPython show saved tables by their key columns (nothing outside IPython)."""
+    """Make the running IPython show frames by `html_of` and `text_of` (nothing outside IPython)."""
     from IPython import get_ipython
 
     shell = get_ipython()
     if shell is not None:
-        shell.display_formatter.formatters["text/html"].for_type(pd.DataFrame, html_of)
+        formatters = shell.display_formatter.formatters
+        formatters["text/html"].for_type(pd.DataFrame, html_of)
+        formatters["text/plain"].for_type(pd.DataFrame, lambda frame, printer, cycle: printer.text(text_of(frame)))
