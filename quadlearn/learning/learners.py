@@ -1,15 +1,16 @@
 """The registry of learners: a short name (as the thesis's chapter 5 abbreviates them) -> how to run it.
 
 CMA-ES, TPE and the Gaussian process load pycma, optuna and scikit-learn (the package's "learners" extra) only
-when they run. Every learner runs the
-same way, `LEARNERS[name].run(model, search_config, seed, resume, on_iteration)`, and
-returns a SearchTrace; a new learner is one entry here.
+when they run. Every learner runs the same way, `LEARNERS[name].run(model, search_config, seed, resume,
+on_iteration)`, returns a SearchTrace, and declares the trials one of its iterations simulates
+(`Learner.trials_per_iteration`). A new learner is one entry here (`register`); a study runs the learners it names.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from quadlearn.learning.models import Model
 from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, policy_gradient
@@ -17,10 +18,13 @@ from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, 
 
 @dataclass(frozen=True)
 class Learner:
-    """A learner's title (for tables and figures) and the function that runs it from a SearchConfig."""
+    """A learner's title (for tables and figures), the function that runs it from a SearchConfig, and the trials one
+    of its iterations simulates under a SearchConfig (its proposals and their repeats; a proposal left out because
+    it stays outside the space costs none)."""
 
     title: str
     run: Callable[[Model, SearchConfig, int, list[dict] | None, Callable | None], SearchTrace]
+    trials_per_iteration: Callable[[SearchConfig], int] = lambda search: search.perturbations
 
 
 def _hill_climbing(greedy: bool) -> Callable:
@@ -73,16 +77,37 @@ def _gp(model: Model, search: SearchConfig, seed: int, resume=None, on_iteration
                     resume=resume, on_iteration=on_iteration)
 
 
-LEARNERS = {
-    "HC1": Learner("Hill Climbing 1", _hill_climbing(greedy=False)),
-    "HC2": Learner("Hill Climbing 2", _hill_climbing(greedy=True)),
-    "PG1": Learner("Policy Gradient 1", _policy_gradient(greedy=False)),
-    "PG2": Learner("Policy Gradient 2", _policy_gradient(greedy=True)),
-    "CMA": Learner("CMA-ES", _cma_es(noise_handling=False)),
-    "CMA-NH": Learner("CMA-ES with noise handling", _cma_es(noise_handling=True)),
-    "TPE": Learner("Tree-structured Parzen estimator", _tpe),
-    "GP": Learner("Gaussian process (TuRBO)", _gp),
-}
+def _repeated(search: SearchConfig) -> int:
+    """Policy Gradient 1's trials an iteration: every perturbation `repeats` times (the stepped policy's score is a
+    measurement outside the budget)."""
+    return search.perturbations * search.repeats
+
+
+def _repeated_and_stepped(search: SearchConfig) -> int:
+    """Policy Gradient 2's trials an iteration: every perturbation `repeats` times, and the stepped policy too."""
+    return (search.perturbations + 1) * search.repeats
+
+
+_REGISTRY: dict[str, Learner] = {}
+LEARNERS = MappingProxyType(_REGISTRY)  # name -> Learner, in the order they were registered
+
+
+def register(name: str, entry: Learner) -> Learner:
+    """Add a learner to LEARNERS under `name` (each name once) and return it."""
+    if name in _REGISTRY:
+        raise ValueError(f"a learner named {name!r} is registered already")
+    _REGISTRY[name] = entry
+    return entry
+
+
+register("HC1", Learner("Hill Climbing 1", _hill_climbing(greedy=False)))
+register("HC2", Learner("Hill Climbing 2", _hill_climbing(greedy=True)))
+register("PG1", Learner("Policy Gradient 1", _policy_gradient(greedy=False), _repeated))
+register("PG2", Learner("Policy Gradient 2", _policy_gradient(greedy=True), _repeated_and_stepped))
+register("CMA", Learner("CMA-ES", _cma_es(noise_handling=False)))
+register("CMA-NH", Learner("CMA-ES with noise handling", _cma_es(noise_handling=True)))
+register("TPE", Learner("Tree-structured Parzen estimator", _tpe))
+register("GP", Learner("Gaussian process (TuRBO)", _gp))
 THESIS_LEARNERS = ("HC1", "HC2", "PG1", "PG2")  # chapter 5's four
 
 

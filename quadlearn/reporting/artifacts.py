@@ -37,6 +37,7 @@ SIGNIFICANT = 10  # significant digits of every number written into a table or d
 ABSOLUTE = 1e-12  # a number written smaller than this is written as 0: the rest of a cancellation, not a result
 TOLERANCE = 1e-8  # relative: how far a committed number and one recomputed on another CPU may differ
 IMAGE_TOLERANCE = 1.0  # RMS difference of pixels (0-255) under which a figure counts as unchanged
+NOTEBOOK_DATA = "notebook_data"  # the folder, under the output folder, of the raw data notebooks save beside tables
 FLOATFMT = ".3g"  # how a table's Markdown file (and a notebook) shows its floats, unless a table says otherwise
 
 
@@ -132,7 +133,7 @@ class Artifacts:
         """Save the table `function(data)` as `<name>.csv` and `.md` and return it; the manifest names the function,
         the data's file and, for a record (a dataclass), its type, so the table can be recomputed from the saved
         data alone (`recompute`). The data is a study's saved measurement at `source`, or else is saved here as
-        `data/<data_name or name>.json`."""
+        `notebook_data/<data_name or name>.json`."""
         record = dataclasses.is_dataclass(data)
         plain = dataclasses.asdict(data) if record else data
         saved = source is None
@@ -146,8 +147,8 @@ class Artifacts:
         return table
 
     def data(self, obj, name: str) -> Path:
-        """Save JSON-serialisable raw data as `data/<name>.json` and return its path."""
-        path = self.output_dir / "data" / f"{name}.json"
+        """Save JSON-serialisable raw data as `notebook_data/<name>.json` (NOTEBOOK_DATA) and return its path."""
+        path = self.output_dir / NOTEBOOK_DATA / f"{name}.json"
         path.parent.mkdir(exist_ok=True)
         write_if_changed(path, data_text(obj))
         return self._record(path)

@@ -12,15 +12,17 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from quadlearn.experiments.keys import RunKey
+
 
 def curve_table(data) -> pd.DataFrame:
     """Return re-scored curves (a `Curves` record, quadlearn.studies.rescoring) as a tidy table: algorithm, model,
     seed, iteration, trials simulated, re-scored speed."""
     rows = []
     for key, curve in data.curves.items():
-        learner, model, seed = key.split("/")
+        run = RunKey.parse(key)
         for iteration, spent, scores in zip(curve.iterations, curve.trials_simulated, curve.scores):
-            rows.append({"algorithm": learner, "model": model, "seed": int(seed), "iteration": iteration,
+            rows.append({"algorithm": run.learner, "model": run.model, "seed": run.seed, "iteration": iteration,
                          "trials simulated": spent, "re-scored [mm/s]": float(np.mean(scores))})
     return pd.DataFrame(rows)
 

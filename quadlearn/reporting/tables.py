@@ -1,4 +1,4 @@
-"""The tables of chapters 1-4, each computed from the measurements a notebook saved under `figures/data/`.
+"""The tables of chapters 1-4, each computed from the measurements a notebook saved (`figures/notebook_data/`).
 
 A notebook measures (runs Q-learning, draws scenarios, simulates trials), saves the raw numbers and makes the
 table from them with one of these functions, through `Artifacts.derived_table`; the manifest names the function,

@@ -22,6 +22,7 @@ import pandas as pd
 
 from quadlearn.experiments.config import Config, with_cell
 from quadlearn.experiments.grid import cell_seeds
+from quadlearn.experiments.keys import RunKey
 from quadlearn.experiments.store import load_grid, load_traces, store_config
 from quadlearn.learning.learners import LEARNERS, THESIS_LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS as MODELS
@@ -204,9 +205,9 @@ def optimum_neighbourhood(data: Neighbourhood) -> pd.DataFrame:
     rows = []
     for key, entry in data.runs.items():
         own = np.array(entry.own)
-        algorithm, model, seed = key.split("/")
+        run = RunKey.parse(key)
         for field, steps in entry.steps.items():
-            row = {"run": key, "algorithm": algorithm, "model": model, "seed": int(seed), "parameter": field}
+            row = {"run": key, "algorithm": run.learner, "model": run.model, "seed": run.seed, "parameter": field}
             up = entry.two_feet_up.get(field, {})
             for side, sign in (("down", -1), ("up", 1)):
                 names = [str(sign * abs(k)) for k in sorted({abs(k) for k in data.steps})]
@@ -346,11 +347,11 @@ def _curve_groups(curves: Curves | None) -> dict[Group, np.ndarray]:
     from LATE_ITERATION to the last (the `curves` measurement)."""
     per = {}
     for key, curve in (curves.curves if curves else {}).items():
-        algorithm, model, seed = key.split("/")
+        run = RunKey.parse(key)
         scores = np.array(curve.scores).mean(axis=1)
         iterations = curve.iterations
         late = scores[-1] - scores[iterations.index(LATE_ITERATION)] if LATE_ITERATION in iterations else np.nan
-        per.setdefault((algorithm, model), []).append((int(seed), scores.mean(), late))
+        per.setdefault((run.learner, run.model), []).append((run.seed, scores.mean(), late))
     groups = {}
     for (algorithm, model), rows in per.items():
         rows.sort()

@@ -23,6 +23,7 @@ import pandas as pd
 
 from quadlearn.experiments.config import Config, override, with_cell
 from quadlearn.experiments.grid import cell_seeds
+from quadlearn.experiments.keys import RunKey
 from quadlearn.learning.learners import LEARNERS
 from quadlearn.learning.models import MODEL_KINDS as MODELS
 from quadlearn.learning.models import FunctionModel, make_model
@@ -40,11 +41,13 @@ from quadlearn.studies.rescoring import (
     optima,
     rescore_curves,
     rescored_optima,
+    run_key,
 )
 
 ON_BOTH_MODELS = ("CMA", "TPE", "GP")
 NONDETERMINISTIC_ONLY = ("CMA-NH",)
 MODERN_LEARNERS = ON_BOTH_MODELS + NONDETERMINISTIC_ONLY
+COMPARED = ("HC1", "HC2", "PG1", "PG2", "CMA", "CMA-NH", "TPE", "GP")  # chapter 5's four and the modern ones, in order
 # TPE fits on a window of its points (its recent ones and its best), so that its own cost per proposal stays
 # below a trial's as its history grows (issue 20); the study's grids and its timings alike run with it.
 SETTINGS = {"search.tpe_window": 100}
@@ -53,10 +56,10 @@ REFERENCE = "HC1"  # the learner every other is measured against
 
 def group(learner_name: str, model: str) -> Group:
     """Return the claim group of a learner's runs on a model, as the comparison re-scored them."""
-    if learner_name not in LEARNERS or model not in MODELS or (learner_name in NONDETERMINISTIC_ONLY
+    if learner_name not in COMPARED or model not in MODELS or (learner_name in NONDETERMINISTIC_ONLY
                                                                 and model != "nondeterministic"):
         raise ValueError(f"the learners study has no runs of {learner_name!r} on {model!r}; its learners are "
-                         f"{list(LEARNERS)} on {list(MODELS)} ({', '.join(NONDETERMINISTIC_ONLY)} nondeterministic only)")
+                         f"{list(COMPARED)} on {list(MODELS)} ({', '.join(NONDETERMINISTIC_ONLY)} nondeterministic only)")
     return Group("learners", learner_name, model, label=f"{learner_name}/{model}")
 
 
@@ -183,10 +186,10 @@ def comparison_data(config: Config, grid: pd.DataFrame, traces: dict, fresh_tria
     with Simulator(config.simulator) as sim:
         chosen = rescored_optima(sim, grid, fresh_seeds(np.random.default_rng(seed), fresh_trials))
     best = optima(grid, chosen)
-    keys = best.algorithm + "/" + best.model + "/" + best.seed.astype(str)
+    keys = [run_key(row) for row in best.itertuples()]
     spent = grid.groupby(["algorithm", "model", "seed"]).new_trials.sum()
     return Comparison(chosen, dict(zip(keys, best[list(FIELDS)].to_numpy().tolist())),
-                      {f"{a}/{m}/{s}": int(n) for (a, m, s), n in spent.items()},
+                      {str(RunKey(a, m, int(s))): int(n) for (a, m, s), n in spent.items()},
                       rescore_curves(config.simulator, traces, curve_every, curve_trials, seed + 1),
                       list(config.search.epsilon), fresh_trials, seed)
 
@@ -195,11 +198,11 @@ def _runs(data: Comparison) -> pd.DataFrame:
     """Return one row per run: learner, model, seed, its optimum re-scored [mm/s], trials simulated, policy."""
     rows = []
     for key, scores in data.optima.reevaluated.items():
-        learner, model, seed = key.split("/")
-        rows.append({"learner": learner, "model": model, "seed": int(seed), "re-scored": float(np.mean(scores)),
+        run = RunKey.parse(key)
+        rows.append({"learner": run.learner, "model": run.model, "seed": run.seed, "re-scored": float(np.mean(scores)),
                      "two feet up": float(np.mean(data.optima.two_feet_up[key])),
                      "trials": data.trials_simulated[key], **dict(zip(FIELDS, data.policies[key]))})
-    order = {name: k for k, name in enumerate(LEARNERS)}
+    order = {name: k for k, name in enumerate(COMPARED)}
     frame = pd.DataFrame(rows)
     return frame.sort_values(["model", "learner", "seed"], key=lambda c: c.map(order) if c.name == "learner" else c)
 
@@ -247,7 +250,7 @@ def trials_to_reach(data: Comparison) -> pd.DataFrame:
                              "trials to reach, median": median, "95% interval, low": low, "95% interval, high": high,
                              "runs not reaching it": int(np.isinf(needed).sum()), "seeds": len(needed),
                              f"{BUDGET_SHARE:.0%} of HC1's trials": limit, "verdict": verdict})
-    order = {name: k for k, name in enumerate(LEARNERS)}
+    order = {name: k for k, name in enumerate(COMPARED)}
     return pd.DataFrame(rows).sort_values(["model", "learner", "share of HC1's score"], kind="stable",
                                           key=lambda c: c.map(order) if c.name == "learner" else c).reset_index(drop=True)
 
@@ -332,11 +335,11 @@ def _comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials:
 
 
 def _rates(study: Bound, seeds: int, iterations: int) -> Rates:
-    return learner_rates(override(study.config, SETTINGS), list(LEARNERS), range(seeds), iterations)
+    return learner_rates(override(study.config, SETTINGS), list(COMPARED), range(seeds), iterations)
 
 
 def _proposal_cost(study: Bound, iterations: int, seed: int) -> ProposalCost:
-    return proposal_cost(override(study.config, SETTINGS), list(LEARNERS), iterations, seed)
+    return proposal_cost(override(study.config, SETTINGS), list(COMPARED), iterations, seed)
 
 
 LEARNERS_STUDY = register(Study(

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from quadlearn.experiments.keys import RunKey
 from quadlearn.experiments.store import Cell, load_grid, load_traces, store_config
 from quadlearn.learning.search import SearchTrace
 from quadlearn.simulation.gait import FIELDS, GaitParams
@@ -36,13 +37,13 @@ CRAWL_LIMIT = CRAWL_SHARE
 
 
 def run_key(row) -> str:
-    """Return how measurements name a run: "<learner>/<model>/<seed>"."""
-    return f"{row.algorithm}/{row.model}/{row.seed}"
+    """Return how measurements name a `load_grid` row's run: its RunKey's text, "<learner>/<model>/<seed>"."""
+    return str(RunKey(row.algorithm, row.model, int(row.seed)))
 
 
 def _by_run(grid: pd.DataFrame) -> dict[str, pd.DataFrame]:
     """Return the grid's runs by run key "<learner>/<model>/<seed>", each indexed by iteration."""
-    return {f"{a}/{m}/{s}": run.set_axis(run.iteration.to_numpy(), axis=0)
+    return {str(RunKey(a, m, int(s))): run.set_axis(run.iteration.to_numpy(), axis=0)
             for (a, m, s), run in grid.groupby(["algorithm", "model", "seed"])}
 
 
@@ -191,8 +192,8 @@ def store_trials(stores: dict[str, str | Path], trials: int, seed: int) -> Store
         with Simulator(store_config(store).simulator) as sim:
             chosen = rescored_optima(sim, grid, fresh_seeds(rng, trials))
         for key, values in chosen.reevaluated.items():
-            learner, _, run_seed = key.split("/")
-            result.setdefault(name, {}).setdefault(learner, {})[run_seed] = values
+            run = RunKey.parse(key)
+            result.setdefault(name, {}).setdefault(run.learner, {})[str(run.seed)] = values
     return StoreTrials(result)
 
 
@@ -244,8 +245,8 @@ def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], eve
         scores = sim.run(np.array(policies), np.tile(common, len(policies) // trials)).speed_mm_s
     scores = scores.reshape(-1, trials)
     curves, row = {}, 0
-    for (learner, model, cell_seed), its, spent in plan:
-        curves[f"{learner}/{model}/{cell_seed}"] = Curve(its, spent, scores[row:row + len(its)].tolist())
+    for cell, its, spent in plan:
+        curves[str(RunKey(*cell))] = Curve(its, spent, scores[row:row + len(its)].tolist())
         row += len(its)
     return Curves(curves, trials, every, seed)
 
@@ -264,7 +265,7 @@ def best_policy(table: pd.DataFrame, **where) -> tuple[GaitParams, pd.Series]:
 def optima(grid: pd.DataFrame, trials: RunTrials) -> pd.DataFrame:
     """Return one row per run: its optimum, the held policy `trials` walked (`rescored_optima`'s choice)."""
     chosen = trials.optimum_iteration
-    keys = grid.algorithm + "/" + grid.model + "/" + grid.seed.astype(str)
+    keys = pd.Series([str(RunKey(*run)) for run in zip(grid.algorithm, grid.model, grid.seed)], dtype=object)
     rows = grid[grid.iteration.to_numpy() == keys.map(chosen).to_numpy()]
     return rows.sort_values(["algorithm", "model", "seed"]).reset_index(drop=True)
 

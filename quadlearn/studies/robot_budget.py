@@ -23,8 +23,6 @@ run by the measurement `fine_tuning` (resumable: a store like any grid's) once c
 
 from __future__ import annotations
 
-import dataclasses
-import functools
 import math
 from dataclasses import dataclass
 
@@ -33,9 +31,9 @@ import pandas as pd
 
 from quadlearn.experiments.config import Config, override
 from quadlearn.experiments.grid import cells, run_grid
+from quadlearn.experiments.keys import BudgetKey
 from quadlearn.experiments.store import Journal, rebuild_command, store_config, stored_cells
 from quadlearn.learning.learners import LEARNERS
-from quadlearn.learning.models import FunctionModel
 from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
@@ -44,7 +42,7 @@ from quadlearn.studies import proxy
 from quadlearn.studies.registry import Bound, Measurement, Study, in_profile, register
 
 BUDGETS = (50, 100, 200)  # trials a robot owner may spend
-ROBOT_LEARNERS = tuple(LEARNERS)
+ROBOT_LEARNERS = ("HC1", "HC2", "PG1", "PG2", "CMA", "CMA-NH", "TPE", "GP")  # chapter 5's four and notebook 07's
 MODEL = "nondeterministic"  # a robot's trials are never repeated noise
 STARTS = {"start": "the hand-tuned start", "simulation": "the simulation's optimum at the proxy's speed"}
 STORES = {"start": "from_start", "simulation": "from_simulation"}
@@ -55,15 +53,6 @@ SIZED_FOR = 2 * max(BUDGETS)
 REFERENCE = "simulation's optimum"  # what every pick is measured against: the transfer without learning
 
 
-@functools.lru_cache(maxsize=64)
-def trials_per_iteration(learner_name: str, search) -> int:
-    """Return the trials one iteration of a learner simulates with these search settings (probed on an analytic
-    function, one iteration)."""
-    model = FunctionModel(lambda x: -(x ** 2).sum(axis=1))
-    trace = LEARNERS[learner_name].run(model, dataclasses.replace(search, iterations=1), 0)
-    return int(trace.new_trials[1])
-
-
 def budget_configs(config: Config, start) -> tuple[Config, ...]:
     """Return the configs that run every learner on the proxy from `start` for SIZED_FOR trials: one config per
     iteration count (hill climbing's 10 trials an iteration get 40, policy gradient's 30 get 14)."""
@@ -71,7 +60,7 @@ def budget_configs(config: Config, start) -> tuple[Config, ...]:
                                                      "grid.models": [MODEL]})
     by_count: dict[int, list[str]] = {}
     for name in ROBOT_LEARNERS:
-        count = math.ceil(SIZED_FOR / trials_per_iteration(name, config.search))
+        count = math.ceil(SIZED_FOR / LEARNERS[name].trials_per_iteration(config.search))
         by_count.setdefault(count, []).append(name)
     return tuple(override(config, {"grid.learners": names, "search.iterations": count})
                  for count, names in by_count.items())
@@ -133,8 +122,8 @@ class FineTuning:
     cells: list[tuple[str, str, int]]  # the fine-tuning runs (learner, model, seed)
 
 
-def budget_picks(store, budgets=BUDGETS) -> dict[str, Pick]:
-    """Return every run's pick at each budget, by "<learner>/<seed>/<budget>": the iteration, policy and held
+def budget_picks(store, budgets=BUDGETS) -> dict[BudgetKey, Pick]:
+    """Return every run's pick at each budget, by BudgetKey: the iteration, policy and held
     score of the best policy it held within that many of its own trials, the trials those iterations simulated,
     and the falls among every trial it simulated up to there (the model's count)."""
     config = store_config(store)
@@ -150,23 +139,23 @@ def budget_picks(store, budgets=BUDGETS) -> dict[str, Pick]:
             within = int(np.searchsorted(spent, budget, side="right"))  # iterations 0..within-1 fit the budget
             best = int(np.argmax(scores[:within]))
             model = records[within - 1]["model"]
-            picks[f"{learner_name}/{seed}/{budget}"] = Pick(
+            picks[BudgetKey(learner_name, seed, budget)] = Pick(
                 best, records[best]["entry"]["policies"], float(scores[best]), int(spent[within - 1]),
                 int(model["falls"]) if model else None)
     return picks
 
 
-def rescore(config: Config, picks: dict[str, dict[str, Pick]], reference: np.ndarray, trials: int,
+def rescore(config: Config, picks: dict[str, dict[BudgetKey, Pick]], reference: np.ndarray, trials: int,
             seed: int) -> Budgets:
     """Return `trials` fresh proxy trials of every pick (by start, then key), of the simulation's optimum
     (`reference`) and of the hand-tuned start, the same trial seeds for every policy of one grid seed."""
     rng = np.random.default_rng(seed)
-    seeds = sorted({int(key.split("/")[1]) for by_key in picks.values() for key in by_key})
+    seeds = sorted({key.seed for by_key in picks.values() for key in by_key})
     optimum, start, rescored = {}, {}, {name: {} for name in picks}
     with Simulator(proxy.hardware_proxy(config).simulator) as sim:
         for grid_seed in seeds:
             common = fresh_seeds(rng, trials)
-            keys = [(name, key) for name, by_key in picks.items() for key in by_key if int(key.split("/")[1]) == grid_seed]
+            keys = [(name, key) for name, by_key in picks.items() for key in by_key if key.seed == grid_seed]
             policies = [reference, np.array(config.search.start)] + [picks[name][key].policy for name, key in keys]
             outcome = sim.run(np.repeat(np.array(policies, dtype=float), trials, axis=0),
                               np.tile(common, len(policies)))
@@ -174,8 +163,8 @@ def rescore(config: Config, picks: dict[str, dict[str, Pick]], reference: np.nda
             optimum[str(grid_seed)] = ProxyTrials(speed[0].tolist(), int(fell[0].sum()))
             start[str(grid_seed)] = ProxyTrials(speed[1].tolist(), int(fell[1].sum()))
             for k, (name, key) in enumerate(keys, start=2):
-                rescored[name][key] = RescoredPick(**vars(picks[name][key]), scores=speed[k].tolist(),
-                                                   fell=int(fell[k].sum()))
+                rescored[name][str(key)] = RescoredPick(**vars(picks[name][key]), scores=speed[k].tolist(),
+                                                        fell=int(fell[k].sum()))
     return Budgets(trials, seed, optimum, start, rescored)
 
 
@@ -185,9 +174,10 @@ def _runs(data: Budgets) -> pd.DataFrame:
     rows = []
     for start, by_key in data.picks.items():
         for key, pick in by_key.items():
-            learner_name, seed, budget = key.split("/")
-            rows.append({"start": start, "learner": learner_name, "seed": int(seed), "budget": int(budget),
-                         "re-scored": np.mean(pick.scores), "reference": np.mean(data.simulation_optimum[seed].scores),
+            run = BudgetKey.parse(key)
+            rows.append({"start": start, "learner": run.learner, "seed": run.seed, "budget": run.budget,
+                         "re-scored": np.mean(pick.scores),
+                         "reference": np.mean(data.simulation_optimum[str(run.seed)].scores),
                          "trials": pick.trials, "falls while learning": pick.falls_while_learning,
                          "fresh trials fallen": pick.fell})
     frame = pd.DataFrame(rows)
@@ -303,7 +293,8 @@ def _fine_tuning(study: Bound) -> FineTuning:
     trials = study.other("chapter5").load("trials")
     start = simulation_optimum(study.config, trials)
     store = study.folder / STORES["simulation"]
-    parts = in_profile(budget_configs(study.config, start), study.config, study.profile)
+    parts = in_profile(budget_configs(study.config, start), study.config, study.profile, study.overrides,
+                       f"study 'robot_budget', store {STORES['simulation']!r}")
     for part in parts:
         run_grid(part, store, progress=False)
     return FineTuning(start.tolist(), trials.optimum_run, [tuple(cell) for part in parts for cell in cells(part)])

@@ -36,6 +36,7 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.experiments.config import Config, override
+from quadlearn.experiments.keys import GridRun
 from quadlearn.reporting.decisions import Group, Rule, claims
 from quadlearn.simulation.gait import SWAY_LAG
 from quadlearn.simulation.robot import LEG_LENGTH
@@ -166,7 +167,7 @@ def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> Obstacle
     sweeps = {}
     for design in DESIGNS:
         policies = {f"{name}, {design}": policy for name, policy in named.items()}
-        policies |= {f"{grid}, seed {seed_}": policy for grid, runs in learned.items() if own[grid] == design
+        policies |= {str(GridRun(grid, int(seed_))): policy for grid, runs in learned.items() if own[grid] == design
                      for seed_, policy in runs.items()}
         sweeps[design] = obstacle_sweep(override(config, _design(design, config)), policies, OBSTACLE_HEIGHTS,
                                         trials, seed, longest, kinds=("step",))
@@ -264,7 +265,7 @@ def _climb(study: Bound, seconds: float, frame_rate: float, trials: int, seed: i
     shown = []
     for design in ("terrain-aware", "blind, lag made up"):
         grid = next(grid for grid, its in designs.items() if its == design)
-        runs = {int(name.rsplit(" ", 1)[1]): policy for name, policy in policies.items()
+        runs = {GridRun.parse(name).seed: policy for name, policy in policies.items()
                 if name.startswith(f"{grid}, seed ")}
         chosen = sorted(runs)[int(np.flatnonzero(highest[grid] == typical[grid])[0])]
         config = override(study.config, _design(design, study.config) | {
@@ -328,7 +329,7 @@ def learned_highest(data: Obstacles) -> dict[str, np.ndarray]:
     result = {}
     for grid in data.learned:
         mine = outcomes[outcomes.policy.str.startswith(f"{grid}, seed ")]
-        heights = {int(policy.rsplit(" ", 1)[1]): highest_crossed(runs) for policy, runs in mine.groupby("policy")}
+        heights = {GridRun.parse(policy).seed: highest_crossed(runs) for policy, runs in mine.groupby("policy")}
         result[grid] = np.array([heights[k] for k in sorted(heights)])
     return result
 

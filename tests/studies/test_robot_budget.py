@@ -1,6 +1,7 @@
 """Learning on the hardware proxy with a robot's budget: the runs' budgets, the picks, the paired re-scoring and
 the verdicts."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -8,6 +9,9 @@ import pytest
 
 from quadlearn.experiments.config import default_config, override
 from quadlearn.experiments.grid import run_grid
+from quadlearn.experiments.keys import BudgetKey
+from quadlearn.learning.learners import LEARNERS
+from quadlearn.learning.models import FunctionModel
 from quadlearn.studies import proxy, robot_budget
 from quadlearn.studies.robot_budget import REFERENCE, Budgets, ProxyTrials, RescoredPick
 
@@ -20,12 +24,20 @@ def test_every_learner_runs_the_fewest_iterations_that_spend_twice_the_largest_b
         assert part.simulator == proxy.hardware_proxy(default_config()).simulator
         assert part.grid.models == ("nondeterministic",) and np.allclose(part.search.start, start)
         for name in part.grid.learners:
-            per = robot_budget.trials_per_iteration(name, part.search)
+            per = LEARNERS[name].trials_per_iteration(part.search)
             needed = robot_budget.SIZED_FOR
             assert per * part.search.iterations >= needed > per * (part.search.iterations - 1)
             seen.add(name)
     assert seen == set(robot_budget.ROBOT_LEARNERS)
-    assert {robot_budget.trials_per_iteration(n, parts[0].search) for n in ("HC1", "PG1")} == {10, 30}
+    assert {LEARNERS[n].trials_per_iteration(parts[0].search) for n in ("HC1", "PG1")} == {10, 30}
+
+
+@pytest.mark.parametrize("name", robot_budget.ROBOT_LEARNERS)
+def test_each_learner_declares_the_trials_one_of_its_iterations_simulates(name):
+    model = FunctionModel(lambda x: -(x ** 2).sum(axis=1))  # an analytic function: no memo table, nothing left out
+    search = default_config().search
+    trace = LEARNERS[name].run(model, dataclasses.replace(search, iterations=2), 0)
+    assert trace.new_trials[1:] == [LEARNERS[name].trials_per_iteration(search)] * 2
 
 
 @pytest.fixture(scope="module")
@@ -49,12 +61,12 @@ def test_a_pick_is_the_best_held_policy_within_the_budget_and_a_budget_not_spent
     picks = robot_budget.budget_picks(store, [5, 20, 99, 1000])
     hc1, pg2 = traces[("HC1", "nondeterministic", 0)], traces[("PG2", "nondeterministic", 0)]
     assert np.cumsum(hc1.new_trials).tolist() == [0, 10, 20, 30] and np.cumsum(pg2.new_trials)[-1] == 99
-    assert picks["HC1/0/5"].iteration == 0 and picks["HC1/0/5"].trials == 0
-    best = int(np.argmax(hc1.scores[:3]))
-    assert picks["HC1/0/20"].iteration == best and picks["HC1/0/20"].held == hc1.scores[best]
-    assert picks["HC1/0/20"].policy == list(hc1.policies[best]) and picks["HC1/0/20"].trials == 20
-    assert picks["PG2/0/99"].trials == 99 and picks["PG2/0/20"].iteration == 0
-    assert "HC1/0/99" not in picks and "HC1/0/1000" not in picks
+    assert picks[BudgetKey("HC1", 0, 5)].iteration == 0 and picks[BudgetKey("HC1", 0, 5)].trials == 0
+    best, twenty = int(np.argmax(hc1.scores[:3])), picks[BudgetKey("HC1", 0, 20)]
+    assert twenty.iteration == best and twenty.held == hc1.scores[best]
+    assert twenty.policy == list(hc1.policies[best]) and twenty.trials == 20
+    assert picks[BudgetKey("PG2", 0, 99)].trials == 99 and picks[BudgetKey("PG2", 0, 20)].iteration == 0
+    assert BudgetKey("HC1", 0, 99) not in picks and BudgetKey("HC1", 0, 1000) not in picks
     assert all(pick.falls_while_learning >= 0 for pick in picks.values())
 
 
