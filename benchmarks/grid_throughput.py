@@ -25,10 +25,10 @@ from typing import ClassVar
 import mujoco
 import numpy as np
 from mujoco import rollout
-from quadlearn.experiments.__main__ import add_setting_flags
 from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
+from quadlearn.__main__ import add_setting_flags
 from quadlearn.experiments import grid
 from quadlearn.experiments.config import Config, base_config, override
 
