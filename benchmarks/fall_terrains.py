@@ -6,7 +6,7 @@ roughness (RMS height, slopes, dominant wavelength).
 
     python benchmarks/fall_terrains.py [--perturbations 32] [--seed 1]
 
-A fall regime needs at least quadlearn.studies.fall_regime.FALL_REGIME_SHARE of them to fall.
+A fall regime needs at least quadlearn.analysis.fall_regime.FALL_REGIME_SHARE of them to fall.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ import argparse
 import numpy as np
 import pandas as pd
 
+from quadlearn.analysis.fall_regime import fall_probe, fall_probe_table
 from quadlearn.experiments.config import default_config
 from quadlearn.simulation.terrain import Terrain, roughness
-from quadlearn.studies.fall_regime import fall_probe, fall_probe_table
 
 POLICIES = {"start": (0.63, 1.0, 0.15, 0.11, 0.09, 0.30),
             "the rerun's chapter-5 optimum (a crawl)": (0.58, 1.65, 0.09, 0.29, 0.30, 0.30),

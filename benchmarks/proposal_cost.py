@@ -1,5 +1,5 @@
 """Each learner's own time per proposal as its history grows, on an analytic bowl that costs next to nothing to
-score: the learners study's `proposal_cost` measurement (quadlearn.studies.learner_comparison), run here on its own.
+score: the learners study's `proposal_cost` measurement (quadlearn.analysis.learner_comparison), run here on its own.
 
     python benchmarks/proposal_cost.py [--learners GP TPE] [--iterations 200] [--tpe-window 100] [--reach]
 
@@ -16,9 +16,9 @@ import argparse
 
 import pandas as pd
 
+from quadlearn.analysis.learner_comparison import proposal_cost, proposal_cost_table
 from quadlearn.experiments.config import default_config, override
 from quadlearn.simulation.trial import Simulator
-from quadlearn.studies.learner_comparison import proposal_cost, proposal_cost_table
 
 
 def main() -> None:

@@ -17,8 +17,8 @@ import itertools
 import numpy as np
 
 import quadlearn as ql
+from quadlearn.analysis.space import reachable_start
 from quadlearn.simulation.gait import GaitParams
-from quadlearn.studies.space import reachable_start
 
 
 def main() -> None:

@@ -4,7 +4,7 @@ every foot lifting at the same lean (gait.EQUAL_LEAN), the stance load fed forwa
 (gait.SWAY_LAG) made up, for the start and chapter 5's optimum at cycle rates from 0.6 to 1.4 Hz: first with no
 lead and no pause, then with COMMAND_LEAD (the sway's own lead less it), then with SWING_PAUSE as well. Per policy
 and rate the median and 90th percentile of each foot's lift-off and touch-down lag over its whole swings
-(`quadlearn.studies.gait_design.step_lags`, 4 trials each) and the share of swings in which the foot did not rise
+(`quadlearn.analysis.gait_design.step_lags`, 4 trials each) and the share of swings in which the foot did not rise
 AIR_GAP; then the pooled median lift-off lag and 90th percentile touch-down lag.
 
     python benchmarks/step_timing.py
@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 import quadlearn as ql
+from quadlearn.analysis.gait_design import step_lags
 from quadlearn.simulation.gait import COMMAND_LEAD, EQUAL_LEAN, SWAY_LAG, SWING_PAUSE
-from quadlearn.studies.gait_design import step_lags
 
 POLICIES = {"start": (0.63, 1.0, 0.15, 0.11, 0.09, 0.30),  # the thesis's hand-tuned start
             "chapter 5's optimum": (0.58, 1.65, 0.09, 0.29, 0.30, 0.30)}  # the rerun's best HC1 crawl

@@ -1,6 +1,6 @@
 """How far the torso lags its commanded sway, in the space where the dynamics set the optimum (the defaults), blind
 on flat ground: for three policies at cycle rates from 0.6 to 1.8 Hz, the lag of the torso's sideways motion behind
-the sway the gait aims for (`quadlearn.studies.gait_design.sway_lag`), in cycles and in milliseconds, and its
+the sway the gait aims for (`quadlearn.analysis.gait_design.sway_lag`), in cycles and in milliseconds, and its
 amplitude as a share of the commanded one; first with no lag made up (`GaitDesign.sway_lag` 0), then with
 `quadlearn.simulation.gait.SWAY_LAG` made up (its residual lag should be near 0).
 
@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 import quadlearn as ql
+from quadlearn.analysis.gait_design import sway_lag
 from quadlearn.simulation.gait import SWAY_LAG
-from quadlearn.studies.gait_design import sway_lag
 
 POLICIES = {"start": (0.63, 1.0, 0.15, 0.11, 0.09, 0.30),  # the thesis's hand-tuned start
             "chapter 5's optimum": (0.58, 1.65, 0.09, 0.29, 0.30, 0.30),  # the rerun's best HC1 crawl

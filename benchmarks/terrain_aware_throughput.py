@@ -7,7 +7,7 @@ flat ground as the yardstick.
 
 The policies are distinct walking gaits near the start (throughput.distinct_policies); each design and ground gets
 its own Simulator (the default space: soft control limits, derived sway and neutral point). Prints each one's best
-round, its median ratio to the bare rollout over the rounds and, on the step, the share of trials whose torso got `quadlearn.studies.rough_ground.PAST` beyond the step's face in the
+round, its median ratio to the bare rollout over the rounds and, on the step, the share of trials whose torso got `quadlearn.analysis.rough_ground.PAST` beyond the step's face in the
 ten-second trial.
 """
 
@@ -19,8 +19,8 @@ import numpy as np
 from throughput import bare_rollout, distinct_policies, round_times
 
 import quadlearn as ql
+from quadlearn.analysis.rough_ground import PAST
 from quadlearn.simulation.gait import SWAY_LAG
-from quadlearn.studies.rough_ground import PAST
 
 DESIGNS = {"blind": {}, "terrain-aware, open loop": {"terrain_aware": True, "sway_lag": SWAY_LAG, "replan_every": None},
            "terrain-aware, replanned": {"terrain_aware": True, "sway_lag": SWAY_LAG}}

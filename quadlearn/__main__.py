@@ -84,7 +84,8 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> None:
     """Parse the command line and do what it says; bad input exits with status 2 and one line naming it."""
-    from quadlearn.studies import STUDIES, Unfinished, registry
+    from quadlearn.analysis import registry
+    from quadlearn.studies import STUDIES, Unfinished
 
     parse = parser()
     args = parse.parse_args(argv)

@@ -25,12 +25,13 @@ import nbformat
 import pandas as pd
 import papermill
 
+from quadlearn.analysis import registry
 from quadlearn.experiments import store
 from quadlearn.experiments.config import check_profile
 from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme
 from quadlearn.reporting.artifacts import Artifacts, prune_manifest, same_image, write_if_changed
-from quadlearn.studies import DATA, STUDIES, Unfinished, registry
+from quadlearn.studies import DATA, STUDIES, Unfinished
 
 NOTEBOOK_DIR = ROOT / "notebooks"
 FIGURES = ROOT / "figures"

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
+from quadlearn.analysis import chapter5, fall_regime, registry, sweeps
 from quadlearn.experiments import store
 from quadlearn.experiments.config import override
 from quadlearn.experiments.grid import run_cell
@@ -17,7 +18,7 @@ from quadlearn.reporting import readme
 from quadlearn.reporting.artifacts import csv_text, recompute
 from quadlearn.simulation.gait import BOUND_REASONS, FIELDS
 from quadlearn.simulation.trial import fresh_seeds
-from quadlearn.studies import STUDIES, chapter5, fall_regime, registry, sweeps
+from quadlearn.studies import STUDIES
 from tests.tolerance import assert_same_table, close_trials
 
 pytestmark = pytest.mark.slow  # reads the committed stores (tens of megabytes)

@@ -3,6 +3,10 @@
 import numpy as np
 import pytest
 
+from quadlearn.analysis import chapter5, fall_regime, learner_comparison, rough_ground, sweeps
+from quadlearn.analysis.chapter5 import CHAPTER5_RULES
+from quadlearn.analysis.learner_comparison import MODERN_RULES
+from quadlearn.analysis.rough_ground import TERRAIN_RULES
 from quadlearn.reporting import decisions
 from quadlearn.reporting.decisions import (
     KINDS,
@@ -15,10 +19,6 @@ from quadlearn.reporting.decisions import (
     median_within,
     verdict,
 )
-from quadlearn.studies import chapter5, fall_regime, learner_comparison, rough_ground, sweeps
-from quadlearn.studies.chapter5 import CHAPTER5_RULES
-from quadlearn.studies.learner_comparison import MODERN_RULES
-from quadlearn.studies.rough_ground import TERRAIN_RULES
 
 RNG = np.random.default_rng(12)
 

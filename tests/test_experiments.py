@@ -234,7 +234,7 @@ def test_a_store_without_a_crawl_limit_reads_as_cutting_nothing_short_where_its_
 
 
 def test_another_studys_runs_are_read_at_the_seeds_asked_for(finished):
-    from quadlearn.studies.rescoring import finished_runs, finished_traces
+    from quadlearn.analysis.rescoring import finished_runs, finished_traces
 
     path, traces = finished
     assert set(finished_traces(path, seeds=(0, 5))) == set(traces) and finished_traces(path, seeds=(1,)) == {}

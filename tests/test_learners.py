@@ -38,7 +38,8 @@ if sys.argv[1] == "toy":
     from quadlearn.learning import learners
     learners.register("RS", learners.Learner("Random search", lambda *arguments: None))
 from quadlearn.experiments.config import to_dict
-from quadlearn.studies import STUDIES, registry
+from quadlearn.analysis import registry
+from quadlearn.studies import STUDIES
 print(json.dumps({name: {store: [to_dict(part) for part in parts] for store, parts in
                          study.bind(registry.DATA).configs().items()} for name, study in STUDIES.items()}))
 """

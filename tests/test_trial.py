@@ -169,7 +169,7 @@ def test_outcomes_say_how_far_a_policy_asks_beyond_reach_and_beyond_the_control_
 
 
 def test_alternating_swing_orders_are_the_eight_where_front_and_back_take_turns():
-    from quadlearn.studies.gait_design import alternating_orders
+    from quadlearn.analysis.gait_design import alternating_orders
 
     orders = alternating_orders()
     assert len(orders) == len(set(orders)) == 8 and gait.DESIGN.swing_order in orders
@@ -177,7 +177,7 @@ def test_alternating_swing_orders_are_the_eight_where_front_and_back_take_turns(
 
 
 def test_the_reachable_interval_ends_where_reach_or_the_control_range_ends_it():
-    from quadlearn.studies.space import limits_table
+    from quadlearn.analysis.space import limits_table
 
     row = {"policy": "p", "parameter": "fore_step", "own": 0.1, "values": [0.0, 0.05, 0.1, 0.15, 0.2],
            "reach_excess": [0.0, 0.0, 0.0, 0.0, 0.01], "control_excess": [0.3, 0.0, 0.0, 0.0, 0.0]}

@@ -16,7 +16,7 @@ from quadlearn.experiments.keys import RunKey
 
 
 def curve_table(data) -> pd.DataFrame:
-    """Return re-scored curves (a `Curves` record, quadlearn.studies.rescoring) as a tidy table: algorithm, model,
+    """Return re-scored curves (a `Curves` record, quadlearn.analysis.rescoring) as a tidy table: algorithm, model,
     seed, iteration, trials simulated, re-scored speed."""
     rows = []
     for key, curve in data.curves.items():

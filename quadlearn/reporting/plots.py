@@ -120,7 +120,7 @@ def held_scores(ax, grid, algorithm: str, model: str, colour: str, label: str) -
 
 def budget_scores(ax, table, start: str, reference: float, colours: dict[str, str]) -> None:
     """Draw each learner's picks re-scored on the proxy against the trials it was given, from one start
-    (quadlearn.studies.robot_budget.budget_table): the mean over seeds with its 95% interval, and the simulation's
+    (quadlearn.analysis.robot_budget.budget_table): the mean over seeds with its 95% interval, and the simulation's
     optimum on the proxy, without learning, as a line."""
     part = table[table.start == start]
     for learner, runs in part.groupby("learner", sort=False):

@@ -114,7 +114,7 @@ def ik_check(data: dict) -> pd.DataFrame:
 
 def initial_gait_score(data) -> pd.DataFrame:
     """Notebook 04: the initial gait's speed, in both units, and heading drift over its trials (an `InitialGait`
-    record, quadlearn.studies.controller); the falls."""
+    record, quadlearn.analysis.controller); the falls."""
     columns = {"speed [mm/s]": data.speed_mm_s, "speed [leg lengths/s]": data.leg_lengths_per_s,
                "heading drift [deg]": data.heading_drift}
     rows = [{"quantity": name, "mean": np.mean(values), "sd": np.std(values, ddof=1), "min": np.min(values),
@@ -125,7 +125,7 @@ def initial_gait_score(data) -> pd.DataFrame:
 
 def noise_spread(data) -> pd.DataFrame:
     """Notebook 04: the spread of one nondeterministic trial against deterministic estimates with m scenarios (a
-    `NoiseSpread` record, quadlearn.studies.controller)."""
+    `NoiseSpread` record, quadlearn.analysis.controller)."""
     fresh = np.array(data.fresh)
     rows = [{"model": "nondeterministic", "scenarios m": 1, "estimates": len(fresh), "mean [mm/s]": fresh.mean(),
              "sd [mm/s]": fresh.std(ddof=1)}]

@@ -287,7 +287,7 @@ BOUND_REASONS = {
     ("leg_width", "lower"): "a foot inside the line of its hip would swing its leg under the torso"}
 _INITIAL = (0.63, 1.0, 0.15, 0.11, 0.09, 0.30)
 # Table 4.1, ours: the searches' perturbation sizes (`search.epsilon`), by the thesis's rule, the smallest change per
-# parameter that still moves the score measurably, measured at the start by quadlearn.studies.epsilon_probes
+# parameter that still moves the score measurably, measured at the start by quadlearn.analysis.epsilon_probes
 # (notebook 04) with its trials run whole (runs/epsilons/whole; runs/README.md gives the command): shoulder
 # height 0.04 m, speed 0.05 Hz, fore step 0.01 m, aft step 0.02 m, leg width 0.08 m; lift height moves the score by
 # no measurable amount up to 8 cm, so it takes the 1 cm of the fore step. With the crawl kept

@@ -1,205 +1,43 @@
-"""The controller's measurements (chapter 4, and chapter 3's check on the quadruped): the epsilons of Table 4.1,
-the reachable space's extent and the tracking across it, the spread of scores under joint noise, the swing orders,
-the sway and the optimum's sensitivity to each fixed choice, each simulated once and saved, so notebooks 03 and
-04 read them instead of simulating them on every main job.
+"""The controller's measurements (chapters 3 and 4): Table 4.1's epsilons, the reachable space, the spread under joint
+noise, the swing orders, the sway and the fixed choices; it runs no grid.
+
+The study "controller", declared: its grids, measurements, rules and notebooks. What each measurement
+computes, and the tables made of them, are in quadlearn.analysis.controller.
 
     python -m quadlearn run controller       # make (or remake) the missing measurements in figures/studies/controller
-
-The study runs no grid; the sway and fixed-choice measurements also walk chapter 5's optimum (its best Hill
-Climbing 1 crawl, the chapter's `trials` measurement).
 """
 
-from __future__ import annotations
-
-import dataclasses
-from dataclasses import dataclass
-
-import numpy as np
-
-from quadlearn.experiments.config import Config
-from quadlearn.learning.models import DeterministicModel, NondeterministicModel
-from quadlearn.simulation import gait
-from quadlearn.simulation.trial import Simulator
-from quadlearn.studies import epsilon_probes, gait_design, space
-from quadlearn.studies.registry import Bound, Measurement, Study, register
-
-OPTIMUM = "chapter 5's optimum"  # the walked policy that comes from chapter 5: its best Hill Climbing 1 crawl
-
-
-def walked_policies(config: Config, optimum=None) -> dict[str, np.ndarray]:
-    """Return the policies the sway and the reachable intervals are measured at: the start, and chapter 5's optimum
-    (the `trials` measurement's "optimum": its best Hill Climbing 1 crawl) where it is given."""
-    policies = {"start": np.array(config.search.start, dtype=float)}
-    if optimum is not None:
-        policies[OPTIMUM] = np.array(optimum, dtype=float)
-    return policies
-
-
-def chapter5_optimum(study: Bound) -> list[float] | None:
-    """Return chapter 5's optimum where its grid has run (its `trials` measurement's), else None."""
-    return study.other("chapter5").load("trials").optimum if study.other("chapter5").stores() else None
-
-
-def _epsilon_probes(study: Bound, trials: int, start_trials: int, ladder_steps: list[int] | None,
-                    seed: int) -> epsilon_probes.EpsilonProbes:
-    ladders = epsilon_probes.LADDERS if ladder_steps is None else {
-        name: steps[slice(*ladder_steps)] for name, steps in epsilon_probes.LADDERS.items()}
-    whole = dataclasses.replace(study.config.simulator, crawl_limit=None)  # the gait's own response, not the crawl's
-    with Simulator(whole) as sim:
-        return epsilon_probes.measure_epsilons(sim, gait.GaitParams(*study.config.search.start),
-                                               study.config.search.epsilon, trials=trials, start_trials=start_trials,
-                                               ladders=ladders, seed=seed)
-
-
-def _reachable_extent(study: Bound, steps: int, seed: int) -> space.ReachableExtent:
-    with Simulator(study.config.simulator) as sim:
-        return space.reachable_extent(sim, np.array(study.config.search.start), steps=steps, seed=seed)
-
-
-@dataclass(frozen=True)
-class InitialGait:
-    """Trials of the start (seeds 0, 1, ...), one value per trial."""
-
-    speed_mm_s: list[float]
-    leg_lengths_per_s: list[float]
-    heading_drift: list[float]  # [deg]
-    fell: list[bool]
-
-
-def initial_gait_trials(sim: Simulator, start, trials: int) -> InitialGait:
-    """Return `trials` trials of the start (seeds 0, 1, ...): speed in both units, heading drift and falls."""
-    out = sim.run([start] * trials, seeds=list(range(trials)))
-    return InitialGait(out.speed_mm_s.tolist(), out.leg_lengths_per_s.tolist(), out.heading_drift.tolist(),
-                       out.fell.tolist())
-
-
-@dataclass(frozen=True)
-class NoiseSpread:
-    """The start's scores [mm/s]: fresh nondeterministic trials, and deterministic models' estimates."""
-
-    fresh: list[float]
-    deterministic: dict[str, list[float]]  # by scenario count: one estimate per model seed
-
-
-def noise_spread_trials(sim: Simulator, start, trials: int, scenario_counts: list[int], model_seeds: int,
-                        seed: int) -> NoiseSpread:
-    """Return one nondeterministic trial each of `trials` copies of the start, and its score under `model_seeds`
-    deterministic models (seeds seed, seed + 1, ...) of each scenario count; check the memo table on the way."""
-    fresh = NondeterministicModel(sim, seed=seed).evaluate([start] * trials)
-    estimates = {}
-    for m in scenario_counts:
-        models = [DeterministicModel(sim, seed=seed + k, scenarios=m) for k in range(model_seeds)]
-        estimates[str(m)] = [float(model.evaluate([start])[0]) for model in models]
-        if models[0].evaluate([start])[0] != estimates[str(m)][0] or models[0].cache_hits != 1:
-            raise AssertionError("the deterministic model's memo table did not return the scored policy")
-    return NoiseSpread(fresh.tolist(), estimates)
-
-
-def _initial_gait(study: Bound, trials: int) -> InitialGait:
-    with Simulator(study.config.simulator) as sim:
-        return initial_gait_trials(sim, gait.GaitParams(*study.config.search.start), trials)
-
-
-def _noise_spread(study: Bound, trials: int, scenario_counts: list[int], model_seeds: int,
-                  seed: int) -> NoiseSpread:
-    with Simulator(study.config.simulator) as sim:
-        return noise_spread_trials(sim, gait.GaitParams(*study.config.search.start), trials, scenario_counts,
-                                   model_seeds, seed)
-
-
-def _swing_orders(study: Bound, rates: list[float], trials: int, seed: int) -> gait_design.SwingOrders:
-    return gait_design.order_study(study.config.simulator, np.array(study.config.search.start), rates, trials, seed)
-
-
-def _sway(study: Bound, rates: list[float], sways: list[float], trials: int, seed: int) -> gait_design.Sway:
-    start = np.array(study.config.search.start, dtype=float)
-    policies = {f"start at {rate:g} Hz": np.where(np.arange(6) == gait.FIELDS.index("speed"), rate, start)
-                for rate in rates}
-    walked = walked_policies(study.config, chapter5_optimum(study))
-    policies |= {name: policy for name, policy in walked.items() if name != "start"}
-    return gait_design.sway_study(study.config.simulator, policies, sways, trials, seed)
-
-
-def _fixed_choices(study: Bound, trials: int, seed: int) -> gait_design.FixedChoices:
-    """Chapter 5's optimum (the start where its grid has not run) under each fixed choice of the design changed
-    alone."""
-    walked = walked_policies(study.config, chapter5_optimum(study))
-    name = OPTIMUM if OPTIMUM in walked else "start"
-    return gait_design.fixed_choices_study(study.config.simulator, walked[name], trials, seed, name)
-
-
-def _tracking(study: Bound, every: int, trials: int, seed: int) -> space.Tracking:
-    """The reachable space's sampled walk (every `every`-th policy), walked: saturation and tracking across it."""
-    walk = np.array(study.load("reachable_extent").walk)[::every]
-    with Simulator(study.config.simulator) as sim:
-        return space.tracking_study(sim, walk, trials, seed)
-
-
-@dataclass(frozen=True)
-class ToePaths:
-    """Where the toes went over one cycle of one trial, by named policy."""
-
-    policies: dict[str, list[float]]  # FIELDS' order
-    achieved: dict[str, list[list[list[float]]]]  # per phase and leg, the toe's position [m]
-    phases: int
-
-
-def _toe_paths(study: Bound, phases: int, seed: int) -> ToePaths:
-    """Where the toes go over a cycle against their plan (Figs. 4-2 and 5-5), at the start and chapter 5's optimum:
-    one trial each (`Simulator.achieved_toe_paths`)."""
-    walked = walked_policies(study.config, chapter5_optimum(study))
-    with Simulator(study.config.simulator) as sim:
-        paths = sim.achieved_toe_paths(np.array(list(walked.values())), np.full(len(walked), seed), phases)
-    return ToePaths({name: policy.tolist() for name, policy in walked.items()},
-                    {name: path.tolist() for name, path in zip(walked, paths)}, phases)
-
-
-@dataclass(frozen=True)
-class CommonNoise:
-    """Chapter 3's check on the quadruped [mm/s]: the start's deterministic score (m = 1), fresh trials, and the
-    start (a) and a neighbour (b) on shared noise seeds, the start on other seeds (a_other)."""
-
-    deterministic: float
-    fresh: list[float]
-    a: list[float]
-    a_other: list[float]
-    b: list[float]
-
-
-def common_noise_trials(sim: Simulator, start, trials: int, seed: int) -> CommonNoise:
-    """Return chapter 3's check on the quadruped: the deterministic score (m = 1), fresh trials, and the start
-    and a neighbour one fore-step epsilon further walked on shared noise seeds (a, b) and on other seeds (a_other)."""
-    deterministic = DeterministicModel(sim, seed=seed, scenarios=1).evaluate([start])[0]
-    fresh = NondeterministicModel(sim, seed=seed).evaluate([start] * trials)
-    neighbour = start.to_array() + gait.GaitParams.EPSILON.to_array() * [0, 0, 0, 1, 0, 0]
-    shared_seeds, other_seeds = np.random.default_rng(seed).integers(0, 2**63, size=(2, trials))
-    out = sim.run([start] * (2 * trials) + [neighbour] * trials, np.concatenate([shared_seeds, other_seeds, shared_seeds]))
-    a, a_other, b = np.split(out.speed_mm_s, 3)
-    return CommonNoise(float(deterministic), fresh.tolist(), a.tolist(), a_other.tolist(), b.tolist())
-
-
-def _common_noise(study: Bound, trials: int, seed: int) -> CommonNoise:
-    with Simulator(study.config.simulator) as sim:
-        return common_noise_trials(sim, gait.GaitParams(*study.config.search.start), trials, seed)
-
+from quadlearn.analysis.controller import (
+    measure_common_noise,
+    measure_epsilon_probes,
+    measure_fixed_choices,
+    measure_initial_gait,
+    measure_noise_spread,
+    measure_reachable_extent,
+    measure_sway,
+    measure_swing_orders,
+    measure_toe_paths,
+    measure_tracking,
+)
+from quadlearn.analysis.registry import Measurement, Study, register
 
 CONTROLLER_STUDY = register(Study(
     "controller", "The controller's epsilons, reachable space, noise and fixed choices (chapters 3 and 4)",
     "controller", lambda config: {},
-    (Measurement("epsilon_probes", _epsilon_probes, {"trials": 8, "start_trials": 16, "ladder_steps": None, "seed": 0},
+    (Measurement("epsilon_probes", measure_epsilon_probes, {"trials": 8, "start_trials": 16, "ladder_steps": None, "seed": 0},
                  {"trials": 2, "start_trials": 4, "ladder_steps": [2, 5]}),
-     Measurement("reachable_extent", _reachable_extent, {"steps": 1000, "seed": 0}, {"steps": 100}),
-     Measurement("initial_gait", _initial_gait, {"trials": 64}, {"trials": 4}),
-     Measurement("noise_spread", _noise_spread, {"trials": 64, "scenario_counts": [1, 4, 16], "model_seeds": 32, "seed": 0},
+     Measurement("reachable_extent", measure_reachable_extent, {"steps": 1000, "seed": 0}, {"steps": 100}),
+     Measurement("initial_gait", measure_initial_gait, {"trials": 64}, {"trials": 4}),
+     Measurement("noise_spread", measure_noise_spread, {"trials": 64, "scenario_counts": [1, 4, 16], "model_seeds": 32, "seed": 0},
                  {"trials": 4, "scenario_counts": [1, 4], "model_seeds": 2}),
-     Measurement("swing_orders", _swing_orders, {"rates": [0.5, 1.0, 1.5, 2.0], "trials": 6, "seed": 0},
+     Measurement("swing_orders", measure_swing_orders, {"rates": [0.5, 1.0, 1.5, 2.0], "trials": 6, "seed": 0},
                  {"rates": [0.5, 1.0, 1.5], "trials": 2}),
-     Measurement("sway", _sway, {"rates": [0.8, 1.0, 1.2, 1.35], "sways": [0.0, 0.05, 0.075, 0.10, 0.125, 0.15, 0.20],
+     Measurement("sway", measure_sway, {"rates": [0.8, 1.0, 1.2, 1.35], "sways": [0.0, 0.05, 0.075, 0.10, 0.125, 0.15, 0.20],
                                  "trials": 6, "seed": 0},
                  {"rates": [1.0, 1.35], "sways": [0.0, 0.10, 0.15], "trials": 2}, reads=("chapter5",)),
-     Measurement("common_noise", _common_noise, {"trials": 64, "seed": 0}, {"trials": 8}),
-     Measurement("fixed_choices", _fixed_choices, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("chapter5",)),
-     Measurement("tracking", _tracking, {"every": 10, "trials": 2, "seed": 0}, {"every": 25, "trials": 1},
+     Measurement("common_noise", measure_common_noise, {"trials": 64, "seed": 0}, {"trials": 8}),
+     Measurement("fixed_choices", measure_fixed_choices, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("chapter5",)),
+     Measurement("tracking", measure_tracking, {"every": 10, "trials": 2, "seed": 0}, {"every": 25, "trials": 1},
                  uses=("reachable_extent",)),
-     Measurement("toe_paths", _toe_paths, {"phases": 48, "seed": 0}, reads=("chapter5",))),
+     Measurement("toe_paths", measure_toe_paths, {"phases": 48, "seed": 0}, reads=("chapter5",))),
     notebooks=("03_policy_search_by_dp", "04_controller")))

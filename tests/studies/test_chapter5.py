@@ -1,7 +1,7 @@
 """Chapter 5's memo-table timing on a tiny config: every learner on both models, the table per learner."""
 
+from quadlearn.analysis import chapter5
 from quadlearn.experiments.config import default_config, override
-from quadlearn.studies import chapter5
 
 
 def test_the_memo_timing_runs_each_learner_on_both_models_and_the_table_answers_policy_gradients_repeats():

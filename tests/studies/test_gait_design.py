@@ -4,9 +4,9 @@
 import dataclasses
 
 import quadlearn as ql
+from quadlearn.analysis.gait_design import sway_lag
 from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation.gait import SWAY_LAG
-from quadlearn.studies.gait_design import sway_lag
 
 
 def test_making_up_the_measured_sway_lag_puts_the_torso_where_the_gait_aims_it():

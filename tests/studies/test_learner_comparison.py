@@ -2,10 +2,8 @@
 
 import numpy as np
 
-from quadlearn.experiments.store import record_from
-from quadlearn.simulation.gait import FIELDS, GaitParams
-from quadlearn.studies import learner_comparison
-from quadlearn.studies.learner_comparison import (
+from quadlearn.analysis import learner_comparison
+from quadlearn.analysis.learner_comparison import (
     Comparison,
     LearnerCost,
     ProposalCost,
@@ -14,6 +12,8 @@ from quadlearn.studies.learner_comparison import (
     learner_rates_table,
     proposal_cost_table,
 )
+from quadlearn.experiments.store import record_from
+from quadlearn.simulation.gait import FIELDS, GaitParams
 
 EPS = GaitParams.EPSILON.to_array()
 START = GaitParams.initial().to_array()

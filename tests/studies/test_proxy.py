@@ -1,10 +1,10 @@
 import numpy as np
 
 import quadlearn as ql
+from quadlearn.analysis import proxy
 from quadlearn.experiments.config import UNCOMPENSATED, default_config, override, settings
 from quadlearn.simulation import robot
 from quadlearn.simulation.kinematics import LEGS
-from quadlearn.studies import proxy
 
 
 def test_the_proxy_changes_exactly_the_documented_physics():

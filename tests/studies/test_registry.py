@@ -1,5 +1,6 @@
 """The registry of studies and the command line on tiny data folders: bad input, status, unfinished studies."""
 
+import ast
 import dataclasses
 import re
 import sys
@@ -7,20 +8,63 @@ from pathlib import Path
 
 import pytest
 
+from quadlearn import studies
 from quadlearn.__main__ import main
+from quadlearn.analysis import registry
 from quadlearn.experiments.config import default_config, override
 from quadlearn.experiments.store import open_store
 from quadlearn.notebook_runner import check_studies
-from quadlearn.studies import STUDIES, Unfinished, registry
+from quadlearn.studies import STUDIES, Unfinished
 
 
-def test_every_module_that_registers_a_study_is_imported_and_its_study_registered():
-    folder = Path(registry.__file__).parent
-    registering = {path.stem: re.findall(r'register\(Study\(\s*(?:name=)?"(\w+)"', path.read_text())
-                   for path in folder.glob("*.py") if "register(Study(" in path.read_text()}
+def layout_faults(folder: Path) -> list[str]:
+    """Return what breaks the studies' layout in `folder`: a module that does not register exactly one study named as
+    itself, or that imports another study module."""
+    faults = []
+    for path in sorted(folder.glob("*.py")):
+        if path.name == "__init__.py":
+            continue
+        source = path.read_text()
+        names = re.findall(r'register\(Study\(\s*(?:name=)?"(\w+)"', source)
+        if names != [path.stem]:
+            faults.append(f"{path.name} registers {names}, not one study named {path.stem!r}")
+        imported = {node.module for node in ast.walk(ast.parse(source)) if isinstance(node, ast.ImportFrom)}
+        if any(module and module.startswith("quadlearn.studies") for module in imported):
+            faults.append(f"{path.name} imports a study module")
+    return faults
+
+
+def test_every_module_of_the_studies_layer_registers_one_study_named_as_itself_and_imports_no_other():
+    folder = Path(studies.__file__).parent
+    assert layout_faults(folder) == []
     imported = {name.rsplit(".", 1)[-1] for name in sys.modules if name.startswith("quadlearn.studies.")}
-    assert set(registering) <= imported, f"registering modules not imported: {set(registering) - imported}"
-    assert sorted(name for names in registering.values() for name in names) == sorted(STUDIES)
+    assert sorted(path.stem for path in folder.glob("*.py") if path.stem != "__init__") == sorted(STUDIES)
+    assert set(STUDIES) <= imported
+
+
+def test_a_module_of_the_studies_layer_that_registers_no_study_or_imports_another_fails_the_layout(tmp_path):
+    (tmp_path / "helpers.py").write_text("def shared():\n    return 1\n")
+    (tmp_path / "mine.py").write_text('from quadlearn.studies.chapter5 import CHAPTER5\nregister(Study("mine"))\n')
+    (tmp_path / "two.py").write_text('register(Study("two"))\nregister(Study("three"))\n')
+    assert layout_faults(tmp_path) == ["helpers.py registers [], not one study named 'helpers'",
+                                       "mine.py imports a study module",
+                                       "two.py registers ['two', 'three'], not one study named 'two'"]
+
+
+def test_a_measurement_reaches_only_the_studies_its_reads_name_and_loads_only_what_its_uses_name(tmp_path):
+    chapter5 = STUDIES["chapter5"].bind(tmp_path, "quick")
+    measuring = dataclasses.replace(chapter5, measuring=chapter5.study.measurement("any_gait"))
+    with pytest.raises(ValueError, match=r"measurement 'any_gait' of study 'chapter5' reads study 'learners', which "
+                                         r"its reads \[\] do not name"):
+        measuring.other("learners")
+    with pytest.raises(ValueError, match=r"loads its study's measurement 'curves', which its uses \['trials'\] do "
+                                         r"not name"):
+        measuring.load("curves")
+    with pytest.raises(Unfinished):
+        measuring.load("trials")  # declared: it reads as any load does
+    controller = STUDIES["controller"].bind(tmp_path, "quick")
+    sway = dataclasses.replace(controller, measuring=controller.study.measurement("sway"))
+    assert sway.other("chapter5").study.name == "chapter5"
 
 
 def test_run_of_an_unknown_study_names_the_known_ones_and_exits_2(capsys):
@@ -71,7 +115,7 @@ def test_a_users_overrides_win_over_the_profiles_and_a_grown_store_makes_its_mea
 
 
 def test_a_users_override_of_a_setting_a_study_sets_itself_is_refused_and_the_user_still_chooses_its_cells():
-    from quadlearn.studies.rough_ground import TROT_SETTINGS
+    from quadlearn.analysis.rough_ground import TROT_SETTINGS
 
     mine = {"simulator.noise": 0.04, "grid.seeds": [3]}
     config = registry.base_config("full", mine)
@@ -113,7 +157,7 @@ def test_a_study_without_a_grid_is_listed_by_status_and_its_measurement_goes_sta
 
 
 def test_the_fall_regimes_narrow_start_is_lowered_only_as_far_as_the_space_needs():
-    from quadlearn.studies import fall_regime
+    from quadlearn.analysis import fall_regime
 
     earlier = registry.base_config("full", {"simulator.control_limit": 0.0, "simulator.gait.sway": 0.15,
                                             "simulator.gait.sway_lead": 0.125, "simulator.gait.neutral_reach": 0.3})
@@ -125,7 +169,7 @@ def test_the_fall_regimes_narrow_start_is_lowered_only_as_far_as_the_space_needs
 
 
 def test_the_trots_grids_start_with_the_shoulder_raised_only_where_the_space_needs_it():
-    from quadlearn.studies.space import reachable_start
+    from quadlearn.analysis.space import reachable_start
 
     hand_set = registry.base_config("full", {"simulator.control_limit": None, "simulator.gait.neutral_reach": 0.3})
     derived = registry.base_config("full", {"simulator.control_limit": None, "simulator.gait.sway": None,

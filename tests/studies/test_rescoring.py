@@ -5,12 +5,8 @@ import numpy as np
 import pandas as pd
 
 import quadlearn as ql
-from quadlearn.learning.models import FunctionModel
-from quadlearn.reporting.curves import curve_table, on_common_trials
-from quadlearn.simulation.gait import FIELDS
-from quadlearn.simulation.trial import fresh_seeds
-from quadlearn.studies.chapter5 import optimum_neighbourhood
-from quadlearn.studies.rescoring import (
+from quadlearn.analysis.chapter5 import optimum_neighbourhood
+from quadlearn.analysis.rescoring import (
     Neighbourhood,
     Scan,
     best_held_rescored,
@@ -19,6 +15,10 @@ from quadlearn.studies.rescoring import (
     rescored_optima,
     sampled_iterations,
 )
+from quadlearn.learning.models import FunctionModel
+from quadlearn.reporting.curves import curve_table, on_common_trials
+from quadlearn.simulation.gait import FIELDS
+from quadlearn.simulation.trial import fresh_seeds
 
 
 def test_sampled_iterations_include_the_start_and_the_last():
@@ -133,9 +133,9 @@ def test_a_runs_optimum_is_its_best_held_crawl_and_a_run_without_one_keeps_its_l
 def test_a_stores_runs_are_rescored_at_their_optimum_by_chapter_5s_rule(tmp_path, monkeypatch):
     from functools import partial
 
+    from quadlearn.analysis import rescoring
     from quadlearn.experiments.config import default_config, override
     from quadlearn.experiments.grid import run_grid
-    from quadlearn.studies import rescoring
 
     config = override(default_config(), {"grid.learners": ["HC1"], "grid.models": ["deterministic"],
                                          "grid.seeds": [0], "search.iterations": 3, "simulator.duration": 0.5})
@@ -154,9 +154,9 @@ def test_a_stores_runs_are_rescored_at_their_optimum_by_chapter_5s_rule(tmp_path
 
 
 def test_where_the_trials_keep_the_crawl_a_runs_optimum_is_its_best_held_policy():
+    from quadlearn.analysis.rescoring import CRAWL_LIMIT, optimum_crawl_limit
     from quadlearn.simulation.gait import TROT
     from quadlearn.simulation.trial import SimulatorConfig
-    from quadlearn.studies.rescoring import CRAWL_LIMIT, optimum_crawl_limit
 
     assert optimum_crawl_limit(SimulatorConfig(crawl_limit=None)) == CRAWL_LIMIT  # searches before: the best held crawl
     assert optimum_crawl_limit(SimulatorConfig()) == np.inf  # the search's own score is the crawl's (the default)

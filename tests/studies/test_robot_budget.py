@@ -7,13 +7,13 @@ import math
 import numpy as np
 import pytest
 
+from quadlearn.analysis import proxy, robot_budget
+from quadlearn.analysis.robot_budget import REFERENCE, Budgets, ProxyTrials, RescoredPick
 from quadlearn.experiments.config import default_config, override
 from quadlearn.experiments.grid import run_grid
 from quadlearn.experiments.keys import BudgetKey
 from quadlearn.learning.learners import LEARNERS
 from quadlearn.learning.models import FunctionModel
-from quadlearn.studies import proxy, robot_budget
-from quadlearn.studies.robot_budget import REFERENCE, Budgets, ProxyTrials, RescoredPick
 
 
 def test_every_learner_runs_the_fewest_iterations_that_spend_twice_the_largest_budget_on_the_proxy():

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import quadlearn as ql
+from quadlearn.analysis import rough_ground
 from quadlearn.experiments.store import record_from
 from quadlearn.simulation.robot import LEG_LENGTH
-from quadlearn.studies import rough_ground
 
 FLAT_SPEED = 250.0  # [mm/s]: the synthetic gait's time allowed is 2 x 1.7 m / 0.25 m/s = 13.6 s
 

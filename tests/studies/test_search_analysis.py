@@ -1,14 +1,14 @@
 import numpy as np
 import pandas as pd
 
-from quadlearn.learning.search import SearchTrace
-from quadlearn.simulation.gait import FIELDS
-from quadlearn.studies.search_analysis import (
+from quadlearn.analysis.search_analysis import (
     falls_during_search,
     gradient_tilt,
     hill_climbing_versions,
     perturbation_stops,
 )
+from quadlearn.learning.search import SearchTrace
+from quadlearn.simulation.gait import FIELDS
 
 
 def _run(algorithm: str, seed: int, scores: list[float]) -> pd.DataFrame:
@@ -58,7 +58,7 @@ def test_a_perturbation_the_crawl_limit_cut_short_counts_as_a_fall_and_an_unreco
 
 
 def test_the_fall_probe_calls_a_condition_a_fall_regime_by_the_perturbations_that_stopped():
-    from quadlearn.studies.fall_regime import FallProbe, ProbeRow, fall_probe_table
+    from quadlearn.analysis.fall_regime import FallProbe, ProbeRow, fall_probe_table
 
     rows = [ProbeRow("flat", "start", 40, 0, 300.0), ProbeRow("flat, crawl limit", "start", 40, 0, 200.0, 2),
             ProbeRow("bumps", "start", 40, 1, 100.0, 1)]

@@ -4,11 +4,12 @@ known answers."""
 import numpy as np
 import pytest
 
+from quadlearn.analysis import rough_ground, terrain_aware
 from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.experiments.store import record_from
 from quadlearn.simulation.gait import SWAY_LAG
 from quadlearn.simulation.trial import Simulator
-from quadlearn.studies import STUDIES, rough_ground, terrain_aware
+from quadlearn.studies import STUDIES
 
 GRIDS = [terrain_aware.BLIND_STEP_GRIDS["blind, lag made up"], terrain_aware.AWARE_ON_A_STEP]  # those of config.UNCOMPENSATED
 

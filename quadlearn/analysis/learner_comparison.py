@@ -21,6 +21,17 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from quadlearn.analysis.registry import Bound
+from quadlearn.analysis.rescoring import (
+    Curves,
+    Optima,
+    finished_runs,
+    finished_traces,
+    optima,
+    rescore_curves,
+    rescored_optima,
+    run_key,
+)
 from quadlearn.experiments.config import Config, override, with_cell
 from quadlearn.experiments.grid import cell_seeds
 from quadlearn.experiments.keys import RunKey
@@ -32,17 +43,6 @@ from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval, me
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
-from quadlearn.studies.registry import Bound, Measurement, Study, register
-from quadlearn.studies.rescoring import (
-    Curves,
-    Optima,
-    finished_runs,
-    finished_traces,
-    optima,
-    rescore_curves,
-    rescored_optima,
-    run_key,
-)
 
 ON_BOTH_MODELS = ("CMA", "TPE", "GP")
 NONDETERMINISTIC_ONLY = ("CMA-NH",)
@@ -63,7 +63,7 @@ def group(learner_name: str, model: str) -> Group:
     return Group("learners", learner_name, model, label=f"{learner_name}/{model}")
 
 
-def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
+def grids(config: Config) -> dict[str, tuple[Config, ...]]:
     config = override(config, SETTINGS)
     return {"": (override(config, {"grid.learners": list(ON_BOTH_MODELS)}),
                  override(config, {"grid.learners": list(NONDETERMINISTIC_ONLY), "grid.models": ["nondeterministic"]}))}
@@ -326,7 +326,7 @@ SHARES = (0.95, 1.0)
 BUDGET_SHARE = 0.10
 
 
-def _comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials: int, seed: int) -> Comparison:
+def measure_comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials: int, seed: int) -> Comparison:
     stores = [study.other("chapter5").store(), study.store()]  # chapter 5's runs at the seeds this study runs
     seeds = study.config.grid.seeds
     grid = pd.concat([finished_runs(store, seeds) for store in stores], ignore_index=True)
@@ -334,18 +334,9 @@ def _comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials:
     return comparison_data(study.config, grid, traces, fresh_trials, curve_every, curve_trials, seed)
 
 
-def _rates(study: Bound, seeds: int, iterations: int) -> Rates:
+def measure_rates(study: Bound, seeds: int, iterations: int) -> Rates:
     return learner_rates(override(study.config, SETTINGS), list(COMPARED), range(seeds), iterations)
 
 
-def _proposal_cost(study: Bound, iterations: int, seed: int) -> ProposalCost:
+def measure_proposal_cost(study: Bound, iterations: int, seed: int) -> ProposalCost:
     return proposal_cost(override(study.config, SETTINGS), list(COMPARED), iterations, seed)
-
-
-LEARNERS_STUDY = register(Study(
-    "learners", "Past the thesis: every learner at equal trial budgets", "learners", _grids,
-    (Measurement("comparison", _comparison, {"fresh_trials": 8, "curve_every": 5, "curve_trials": 4, "seed": 0},
-                 {"fresh_trials": 2, "curve_every": 1, "curve_trials": 2}, reads=("chapter5",)),
-     Measurement("rates", _rates, {"seeds": 3, "iterations": 10}, {"seeds": 1, "iterations": 2}, timing=True),
-     Measurement("proposal_cost", _proposal_cost, {"iterations": 200, "seed": 0}, {"iterations": 5}, timing=True)),
-    rules=MODERN_RULES, notebooks=("07_beyond_learners", "08_rough_terrain")))

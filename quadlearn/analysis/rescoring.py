@@ -1,7 +1,7 @@
 """Fresh trials outside a search's budget, shared by the studies' measurements: each run's optimum re-scored
 (`rescored_optima`), the learning curves re-scored (`rescore_curves`) and other stores' best policies
 (`store_trials`). A study's measurements call these once, when its runs finish, and save what they return
-beside its stores (quadlearn.studies.registry); tables read the saved data.
+beside its stores (quadlearn.analysis.registry); tables read the saved data.
 
 Every policy re-scored in one call is walked on the same trial seeds (common random numbers): the runs' optima
 share their fresh trials' noise, and so do a curve's sampled policies, so comparisons between runs that share a

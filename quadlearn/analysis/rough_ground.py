@@ -30,6 +30,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from quadlearn.analysis.registry import Bound
+from quadlearn.analysis.rescoring import finished_runs, finished_traces, optima, rescored_optima
+from quadlearn.analysis.search_analysis import falls_during_search
+from quadlearn.analysis.space import reachable_start
 from quadlearn.experiments.config import Config, override
 from quadlearn.experiments.store import CONFIG_FILE, load_grid, store_config
 from quadlearn.learning.learners import LEARNERS
@@ -40,10 +44,6 @@ from quadlearn.simulation.reach import project_along
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain, roughness
 from quadlearn.simulation.trial import Simulator, fresh_seeds
-from quadlearn.studies.registry import Bound, Measurement, Study, register
-from quadlearn.studies.rescoring import finished_runs, finished_traces, optima, rescored_optima
-from quadlearn.studies.search_analysis import falls_during_search
-from quadlearn.studies.space import reachable_start
 
 BUMP_HEIGHTS = (0.05, 0.10, 0.15, 0.20, 0.25)  # [m]: 0.07 to 0.36 leg lengths
 TRAINING_BUMPS = Terrain("bumps", height=0.15, variants=16, seed=0)  # 0.21 leg lengths, issue 12's target height
@@ -617,7 +617,7 @@ COARSE_FIELD_RULES = (
 )
 
 
-def _grids(config: Config) -> dict[str, tuple[Config, ...]]:
+def grids(config: Config) -> dict[str, tuple[Config, ...]]:
     return {STORE_NAMES[name]: (from_a_reachable_start(override(config, changes)),)
             for name, changes in ROUGH_GRIDS.items()}
 
@@ -634,12 +634,12 @@ def rough_stores(stores: dict[str, Path]) -> dict[str, Path]:
     return {name: stores[STORE_NAMES[name]] for name in ROUGH_GRIDS if STORE_NAMES[name] in stores}
 
 
-def _optima(study: Bound, fresh_trials: int, seed: int) -> LearnedOptima:
+def measure_optima(study: Bound, fresh_trials: int, seed: int) -> LearnedOptima:
     flat = [study.other("chapter5").store(), study.other("learners").store()]
     return learned_optima(flat, rough_stores(study.stores()), fresh_trials, seed, seeds=study.config.grid.seeds)
 
 
-def _transfer(study: Bound, fields: int, trials: int, seed: int) -> Transfer:
+def measure_transfer(study: Bound, fields: int, trials: int, seed: int) -> Transfer:
     return transfer(study.config, study.load("optima"), fields, trials, seed)
 
 
@@ -652,16 +652,16 @@ def named_gaits(config: Config, walked: Transfer) -> dict[str, np.ndarray]:
     return gaits
 
 
-def _coarse_field(study: Bound, fields: int, trials: int, seed: int) -> CoarseField:
+def measure_coarse_field(study: Bound, fields: int, trials: int, seed: int) -> CoarseField:
     return coarse_field(study.config, study.load("optima"), fields, trials, seed)
 
 
-def _bump_sweep(study: Bound, fields: int, trials: int, seed: int) -> BumpSweep:
+def measure_bump_sweep(study: Bound, fields: int, trials: int, seed: int) -> BumpSweep:
     gaits = named_gaits(study.config, study.load("transfer"))
     return bump_sweep(study.config, gaits, fields=fields, trials=trials, seed=seed)
 
 
-def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> ObstacleSweep:
+def measure_obstacles(study: Bound, trials: int, seed: int, longest: float) -> ObstacleSweep:
     config = study.config
     gaits = named_gaits(config, study.load("transfer"))
     climbers = gaits | {f"{name}, highest reachable lift": highest_lift(config, gaits[name])
@@ -670,18 +670,3 @@ def _obstacles(study: Bound, trials: int, seed: int, longest: float) -> Obstacle
     if on_step:
         climbers["step optimum (HC1)"] = farthest_on(config, on_step, TRAINING_STEP, trials, seed)
     return obstacle_sweep(config, climbers, trials=trials, seed=seed, longest=longest)
-
-
-TERRAIN_STUDY = register(Study(
-    "terrain", "Rough ground and obstacles (chapter 6's future work)", "terrain", _grids,
-    (Measurement("optima", _optima, {"fresh_trials": 8, "seed": 0}, {"fresh_trials": 2}, reads=("chapter5", "learners")),
-     Measurement("transfer", _transfer, {"fields": 16, "trials": 8, "seed": 0}, {"fields": 2, "trials": 2},
-                 reads=("chapter5", "learners"), uses=("optima",)),
-     Measurement("bump_sweep", _bump_sweep, {"fields": 8, "trials": 16, "seed": 0}, {"fields": 2, "trials": 2},
-                 reads=("chapter5", "learners"), uses=("transfer",)),
-     Measurement("obstacles", _obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL}, {"trials": 2},
-                 reads=("chapter5", "learners"),
-                 uses=("optima", "transfer")),
-     Measurement("coarse_field", _coarse_field, {"fields": 16, "trials": 8, "seed": 0}, {"fields": 2, "trials": 2},
-                 reads=("chapter5", "learners"), uses=("optima",))),
-    rules=TERRAIN_RULES + COARSE_FIELD_RULES, notebooks=("08_rough_terrain",)))

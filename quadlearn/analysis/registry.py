@@ -1,4 +1,4 @@
-"""The registry of studies: one entry per experiment of the project, each declared in one module of this package.
+"""The registry of studies: one entry per experiment of the project, each declared in a module of quadlearn.studies.
 
 A study is what one experiment needs in one place: the grids it runs (overrides of the chapter-5 config, each
 into a store of its own under the study's folder), the measurements its tables are made of (fresh trials of the
@@ -131,19 +131,26 @@ class Study:
 class Bound:
     """A study under one data folder, profile and overrides, with its base config (`base_config` of the two over the
     study's own settings): it runs, measures, reads and reports the study, and hands its measurements the other
-    studies they read (`other`)."""
+    studies they read (`other`). A measurement is given the study bound `measuring` it: it may reach only the
+    studies its `reads` names and load only the measurements its `uses` names (what its key is made of)."""
 
     study: Study
     data: Path
     profile: str = "full"
     overrides: Mapping = field(default_factory=dict)
+    measuring: Measurement | None = field(default=None, repr=False, compare=False)
     config: Config = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "config", base_config(self.profile, self.overrides, self.study.settings))
 
     def other(self, name: str) -> Bound:
-        """Return another registered study under the same data folder, profile and overrides."""
+        """Return a registered study under the same data folder, profile and overrides (during a measurement, its own
+        or one that its `reads` names, else ValueError)."""
+        if self.measuring is not None and name not in (self.study.name, *self.measuring.reads):
+            raise ValueError(f"measurement {self.measuring.name!r} of study {self.study.name!r} reads study {name!r}, "
+                             f"which its reads {list(self.measuring.reads)} do not name: declare it, so that its key "
+                             f"holds that study's stores")
         return study(name).bind(self.data, self.profile, self.overrides)
 
     def configs(self) -> dict[str, tuple[Config, ...]]:
@@ -187,7 +194,8 @@ class Bound:
             and (timing is None or m.timing == timing)]
         for measurement in tqdm(chosen, desc=f"{self.study.name}: measurements", disable=not progress or not chosen):
             began = time.perf_counter()
-            made = measurement.compute(self, **measurement.settings(self.profile))
+            made = measurement.compute(dataclasses.replace(self, measuring=measurement),
+                                       **measurement.settings(self.profile))
             if not isinstance(made, measurement.record):
                 raise TypeError(f"measurement {measurement.name!r} returned a {type(made).__name__}, not its record "
                                 f"{measurement.record.__name__}")
@@ -198,6 +206,10 @@ class Bound:
     def load(self, name: str):
         """Return a saved measurement's record (its dataclass); raise Unfinished (naming the command that makes it)
         if it is missing or was made from other runs or parameters."""
+        if self.measuring is not None and name not in self.measuring.uses:
+            raise ValueError(f"measurement {self.measuring.name!r} of study {self.study.name!r} loads its study's "
+                             f"measurement {name!r}, which its uses {list(self.measuring.uses)} do not name: declare it, "
+                             f"so that its key holds that measurement's")
         measurement = self.study.measurement(name)
         state = self._state(measurement)
         if state != "up to date":

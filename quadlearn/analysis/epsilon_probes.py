@@ -82,6 +82,6 @@ def smallest_measurable(data: EpsilonProbes) -> pd.Series:
 
 def table_4_1(data: EpsilonProbes) -> pd.DataFrame:
     """Return our Table 4.1: per parameter its unit, initial value, the searches' epsilon and the smallest measurable
-    step (the bounds and their reasons are `quadlearn.studies.space.bounds_table`)."""
+    step (the bounds and their reasons are `quadlearn.analysis.space.bounds_table`)."""
     return pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data.start,
                          "epsilon": data.epsilon, "smallest measurable step": smallest_measurable(data).to_numpy()})

@@ -1,0 +1,152 @@
+"""Looking for a regime where perturbations fall (issue 10): the thesis explains policy gradient's lag by fallen
+perturbations, so we look for a documented condition in which at least 5% of them fall. Each condition is a
+set of overrides of the chapter-5 config (more noise, a slippery floor, a heavier torso, weaker servos, rough
+ground); in each, perturbations of named policies are drawn as the searches draw them (one epsilon per
+parameter, kept inside the reachable space) and walked once each.
+
+None of the conditions on our splayed legs makes 5% fall, at the start or at chapter 5's optimum. `FALL_REGIME`
+does: an Aibo-like narrow track (the feet at most 14 cm outside the hips, as the Aibo's legs stand under its body)
+on 30 cm bumps, searched from a slow narrow gait (`narrow_start`: its shoulder moved until the space reaches it).
+The study runs Hill Climbing 1 and Policy Gradient 1 there, on the deterministic model, 10 seeds, into a store of
+its own, then re-scores their best policies and curves; its probe is the search for the regime.
+
+    python -m quadlearn run fall_regime      # run (or resume) into figures/studies/fall_regime, then measure
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from quadlearn.analysis.registry import Bound
+from quadlearn.analysis.rescoring import Curves, StoreTrials, finished_traces, rescore_curves, store_trials
+from quadlearn.analysis.space import reachable_start
+from quadlearn.experiments.config import Config, override
+from quadlearn.experiments.store import store_config
+from quadlearn.learning.models import FunctionModel
+from quadlearn.learning.search import SearchLoop
+from quadlearn.reporting.decisions import Group
+from quadlearn.simulation.gait import GaitParams
+from quadlearn.simulation.trial import Simulator, fresh_seeds
+
+FALL_REGIME_SHARE = 0.05  # the share of perturbation trials that must fall for a condition to be a fall regime
+CONDITIONS = {
+    "chapter 5 (3% noise, flat)": {},
+    "noise 10%": {"simulator.noise": 0.10},
+    "noise 30%": {"simulator.noise": 0.30},
+    "toe friction 0.3": {"simulator.robot.toe_friction": 0.3},
+    "toe friction 0.1": {"simulator.robot.toe_friction": 0.1},
+    "torso mass x2": {"simulator.robot.torso_mass_factor": 2.0},
+    "torso mass x4": {"simulator.robot.torso_mass_factor": 4.0},
+    "servo stiffness x0.5": {"simulator.robot.stiffness_factor": 0.5},
+    "bumps 15 cm": {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.15},
+    "bumps 30 cm": {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.30},
+    "bumps 30 cm, noise 10%, toe friction 0.3": {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.30,
+                                                 "simulator.noise": 0.10, "simulator.robot.toe_friction": 0.3},
+    # Random steps (issue 21's rough family at the feet's scale): squares 20 cm on a side, a little over a toe's
+    # footprint, each of a random height up to 20 or 30 cm.
+    "blocks 20 cm": {"simulator.terrain.kind": "blocks", "simulator.terrain.height": 0.20,
+                     "simulator.terrain.scale": 0.2},
+    "blocks 30 cm": {"simulator.terrain.kind": "blocks", "simulator.terrain.height": 0.30,
+                     "simulator.terrain.scale": 0.2},
+}
+
+
+NARROW_START = (0.70, 0.6, 0.15, 0.13, -0.10, 0.14)  # a slow gait on a narrow track (it walks)
+FALL_REGIME = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.30,
+               "search.upper": [*GaitParams.UPPER.to_array()[:-1].tolist(), 0.14],
+               "grid.learners": ["HC1", "PG1"], "grid.models": ["deterministic"], "grid.seeds": list(range(10))}
+STORE = "fall regime"  # the store's name in the re-scored trials
+MEASURES = ("best", "tilt", "tilt by chance")
+
+
+def narrow_start(config: Config) -> list[float]:
+    """Return NARROW_START with its shoulder height moved until its targets are reachable in the config's space
+    (`space.reachable_start`: a derived sway and neutral point can put narrow feet out of reach at 0.70 m)."""
+    ground = {name: value for name, value in FALL_REGIME.items() if name.startswith("simulator.")}
+    return list(reachable_start(override(config, ground).simulator, NARROW_START))
+
+
+@dataclass(frozen=True)
+class ProbeRow:
+    """One condition and policy of the fall probe."""
+
+    condition: str
+    policy: str
+    perturbations: int  # walked, one trial each
+    fell: int  # of them
+    speed_mm_s: float  # their mean speed
+    cut_short: int = 0  # of them, ended by the crawl limit before any fall (0 where it was not set)
+
+
+@dataclass(frozen=True)
+class FallProbe:
+    """The search for a fall regime: per condition and policy, how many perturbations fell."""
+
+    rows: list[ProbeRow]
+    threshold: float  # the share that makes a fall regime (FALL_REGIME_SHARE)
+
+
+def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: int = 32, seed: int = 0,
+               conditions: dict[str, dict] | None = None) -> FallProbe:
+    """Return, per condition and named policy, how many of `perturbations` perturbed policies (drawn as a search
+    draws them, inside the reachable space) fell in one trial each, how many the crawl limit cut short, and their
+    mean speed."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for name, changes in (CONDITIONS if conditions is None else conditions).items():
+        with Simulator(override(config, changes).simulator) as sim:
+            space = FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands)
+            for label, policy in policies.items():
+                draw = SearchLoop(space, policy, 1, perturbations, int(rng.integers(2**32)), config.search.epsilon,
+                                  config.search.lower, config.search.upper, config.search.redraws)
+                candidates = draw.perturb(np.asarray(policy, dtype=float)).policies
+                out = sim.run(candidates, fresh_seeds(rng, len(candidates)))
+                rows.append(ProbeRow(name, label, len(candidates), int(out.fell.sum()), float(out.speed_mm_s.mean()),
+                                     int(out.cut_short.sum())))
+    return FallProbe(rows, FALL_REGIME_SHARE)
+
+
+def fall_probe_table(data: FallProbe) -> pd.DataFrame:
+    """Return, per condition and policy, the shares of perturbations that fell and that stopped (fell, or were cut
+    short by the crawl limit, which scores a trial as a fall), and whether that makes it a fall regime (stopped at
+    least FALL_REGIME_SHARE)."""
+    table = pd.DataFrame(data.rows)
+    table["fell (share)"] = table.fell / table.perturbations
+    table["stopped (share)"] = (table.fell + table.cut_short) / table.perturbations
+    table["a fall regime"] = table["stopped (share)"] >= data.threshold
+    return table.rename(columns={"speed_mm_s": "speed, mean [mm/s]"})
+
+
+
+def group(learner: str, measure: str = "best") -> Group:
+    """Return the claim group of a learner's fall-regime runs, by what each seed contributes (MEASURES)."""
+    if learner not in FALL_REGIME["grid.learners"] or measure not in MEASURES:
+        raise ValueError(f"the fall regime has no group {learner!r}, {measure!r}; its learners are "
+                         f"{FALL_REGIME['grid.learners']} and its measures {list(MEASURES)}")
+    label = f"{learner}/fall regime" + ("" if measure == "best" else f" {measure}")
+    return Group("fall_regime", learner, "deterministic", measure=measure, label=label)
+
+
+def claim_groups(trials: StoreTrials) -> dict[Group, np.ndarray]:
+    """Return each learner's per-seed re-scored best in the fall regime, by group."""
+    return {group(learner): np.array([np.mean(per_seed[seed]) for seed in sorted(per_seed, key=int)])
+            for learner, per_seed in trials.scores.get(STORE, {}).items()}
+
+
+def measure_trials(study: Bound, trials: int, seed: int) -> StoreTrials:
+    return store_trials({STORE: study.store()}, trials, seed)
+
+
+def measure_curves(study: Bound, every: int, trials: int, seed: int) -> Curves:
+    store = study.store()
+    return rescore_curves(store_config(store).simulator, finished_traces(store), every, trials, seed)
+
+
+def measure_probe(study: Bound, perturbations: int, seed: int) -> FallProbe:
+    """The search for a fall regime, around the start and chapter 5's optimum (its best Hill Climbing 1 crawl)."""
+    optimum = np.array(study.other("chapter5").load("trials").optimum)
+    policies = {"start": np.array(study.config.search.start), "chapter 5 optimum": optimum}
+    return fall_probe(study.config, policies, perturbations, seed)
