@@ -4,9 +4,10 @@
     python -m quadlearn --profile quick          # small loops, products into a temporary folder
     python -m quadlearn report 04_controller     # only the named notebooks
 
-Each notebook has a cell tagged `parameters` with `profile` and `output_dir`. Only a full-profile run writes into
-`figures/`: its executed copies, outputs in, go to `figures/notebooks/` for reading on the code host, and it then
-refreshes the result tables in README.md (`quadlearn.reporting.readme`). A committed copy holds only what the
+Each notebook has a cell tagged `parameters` with `profile`, `output_dir` and its own sizes at the full profile's
+values; a profile's changes to them are handed to papermill (`Profile.notebooks`, quadlearn.experiments.config).
+Only a full-profile run writes into `figures/`: its executed copies, outputs in, go to `figures/notebooks/` for
+reading on the code host, and it then refreshes the result tables in README.md (`quadlearn.reporting.readme`). A committed copy holds only what the
 notebook shows: no timestamps, no paths of the machine, no widget ids, playback pages left to `figures/playback/`,
 and a figure whose pixels did not change keeps its committed bytes (`artifacts.same_image`); other profiles' copies
 go to `build/notebooks/` (ignored by git).
@@ -27,7 +28,7 @@ import papermill
 
 from quadlearn.analysis import registry
 from quadlearn.experiments import store
-from quadlearn.experiments.config import check_profile
+from quadlearn.experiments.config import PROFILES, check_profile
 from quadlearn.provenance import ROOT
 from quadlearn.reporting import readme
 from quadlearn.reporting.artifacts import Artifacts, prune_manifest, same_image, write_if_changed
@@ -38,6 +39,9 @@ FIGURES = ROOT / "figures"
 EXECUTED = FIGURES / "notebooks"  # the full profile's executed copies, committed
 INLINE = "module://matplotlib_inline.backend_inline"  # the kernel's matplotlib: figures into the outputs, headless
 PLAYBACK_PAGE = "<iframe srcdoc="  # the start of an output that embeds a playback page (quadlearn.reporting.playback)
+# The kernel logs errors only: ipykernel warns at every start that it talks over TCP on this machine's loopback, which
+# says nothing of a notebook (a cell's own warnings are its outputs, as before).
+KERNEL_ARGUMENTS = ["--IPKernelApp.log_level=ERROR"]
 
 
 def notebook_paths(names: list[str] | None = None) -> list[Path]:
@@ -60,9 +64,10 @@ def run_notebook(path: Path, output_dir: Path, profile: str = "full", executed_d
     executed = executed_dir / path.name
     with tempfile.TemporaryDirectory() as scratch, _environment(MPLBACKEND=INLINE):
         papermill.execute_notebook(str(path), str(Path(scratch) / path.name), cwd=str(path.parent),
-                                   kernel_name="python3", progress_bar=False,
+                                   kernel_name="python3", progress_bar=False, extra_arguments=KERNEL_ARGUMENTS,
                                    parameters={"profile": profile,
-                                               "output_dir": os.path.relpath(Path(output_dir).resolve(), path.parent)})
+                                               "output_dir": os.path.relpath(Path(output_dir).resolve(), path.parent),
+                                               **PROFILES[profile].notebooks.get(path.stem, {})})
         notebook = readable(nbformat.read(Path(scratch) / path.name, as_version=4),
                             nbformat.read(executed, as_version=4) if executed.is_file() else None)
     write_if_changed(executed, nbformat.writes(notebook) + "\n")

@@ -69,9 +69,9 @@ def test_a_readable_copy_drops_timings_widgets_and_pages_and_keeps_unchanged_ima
 
 
 @pytest.mark.slow
-def test_the_main_job_writes_an_executed_copy_again_byte_for_byte(tmp_path, monkeypatch):
+def test_the_main_job_writes_an_executed_copy_again_byte_for_byte(tmp_path, monkeypatch, capfd):
     """Notebook 02 (it simulates nothing) run again under the full profile beside its committed copy: the same bytes
-    but for the parameters papermill injects (here another output folder)."""
+    but for the parameters papermill injects (here another output folder), and no kernel warning on the way."""
     monkeypatch.setenv("MPLBACKEND", "Agg")
     path = notebooks.NOTEBOOK_DIR / "02_background_mdp.ipynb"
     (tmp_path / "executed").mkdir()
@@ -82,6 +82,7 @@ def test_the_main_job_writes_an_executed_copy_again_byte_for_byte(tmp_path, monk
     for new, old in zip(*cells):
         if "injected-parameters" not in new.metadata.get("tags", []):
             assert new == old, new.source[:60]
+    assert "Kernel is running over TCP" not in capfd.readouterr().err
 
 
 @pytest.mark.slow

@@ -56,16 +56,15 @@ class Measurement:
 
     name: str
     compute: Callable[..., dict]
-    parameters: Mapping[str, object] = field(default_factory=dict)  # the full profile's
-    quick: Mapping[str, object] = field(default_factory=dict)  # the quick profile's changes to them
+    parameters: Mapping[str, object] = field(default_factory=dict)  # the full profile's (a profile's changes to them:
+    # its `measurements` under "study/measurement", quadlearn.experiments.config.PROFILES)
     reads: tuple[str, ...] = ()  # other studies whose stores it reads, beside its own
     uses: tuple[str, ...] = ()  # measurements of its own study that it reads (made before it)
     timing: bool = False  # a wall-time measurement: its numbers are the host's at the time it ran
 
     def __post_init__(self):
-        """Check the parameters against `compute`'s signature: each of its keyword parameters given once, under every
-        profile; the quick profile changes only parameters the full one has, to values of their kind; `compute`
-        returns a record (a dataclass)."""
+        """Check the parameters against `compute`'s signature (each of its keyword parameters given once) and that
+        `compute` returns a record (a dataclass)."""
         if not dataclasses.is_dataclass(self.record):
             raise ValueError(f"measurement {self.name!r}: {self.compute.__name__} must be annotated to return a "
                              f"dataclass (its record), got {self.record!r}")
@@ -73,23 +72,29 @@ class Measurement:
         if sorted(self.parameters) != sorted(wanted):
             raise ValueError(f"measurement {self.name!r}: parameters {sorted(self.parameters)} are not those of "
                              f"{self.compute.__name__}, {sorted(wanted)}")
-        for name, value in self.quick.items():
-            if name not in self.parameters:
-                raise ValueError(f"measurement {self.name!r}: the quick profile changes {name!r}, which is not one of "
-                                 f"its parameters {sorted(self.parameters)}")
-            full = self.parameters[name]
-            if full is not None and value is not None and not isinstance(value, type(full)):
-                raise ValueError(f"measurement {self.name!r}: the quick profile's {name} = {value!r} is not of the "
-                                 f"full profile's kind ({type(full).__name__})")
+
+    def check_profiles(self, study: str) -> None:
+        """Raise ValueError where a profile changes a parameter this measurement (of `study`) does not have, or to a
+        value not of the full profile's kind."""
+        for profile, entry in PROFILES.items():
+            for name, value in entry.measurements.get(f"{study}/{self.name}", {}).items():
+                if name not in self.parameters:
+                    raise ValueError(f"measurement {study}/{self.name}: the {profile} profile changes {name!r}, which "
+                                     f"is not one of its parameters {sorted(self.parameters)}")
+                full = self.parameters[name]
+                if full is not None and value is not None and not isinstance(value, type(full)):
+                    raise ValueError(f"measurement {study}/{self.name}: the {profile} profile's {name} = {value!r} "
+                                     f"is not of the full profile's kind ({type(full).__name__})")
 
     @property
     def record(self) -> type:
         """Return the record type `compute` returns (its return annotation)."""
         return typing.get_type_hints(self.compute).get("return")
 
-    def settings(self, profile: str) -> dict[str, object]:
-        """Return the parameters under a profile."""
-        return dict(self.parameters) | (dict(self.quick) if check_profile(profile) == "quick" else {})
+    def settings(self, profile: str, study: str) -> dict[str, object]:
+        """Return the parameters under a profile, as a measurement of `study`."""
+        return dict(self.parameters) | dict(PROFILES[check_profile(profile)].measurements.get(f"{study}/{self.name}",
+                                                                                             {}))
 
 
 @dataclass(frozen=True)
@@ -105,6 +110,11 @@ class Study:
     rules: tuple[Rule, ...] = ()  # the decision rules of its claims (their groups may name other studies' runs)
     # The study's own settings over the defaults (chapter 5's seeds), under a profile's and a user's overrides.
     settings: Mapping[str, object] = field(default_factory=dict)
+
+    def __post_init__(self):
+        """Check every profile's changes to the study's measurements."""
+        for measurement in self.measurements:
+            measurement.check_profiles(self.name)
 
     def bind(self, data: str | Path = DATA, profile: str = "full", overrides: Mapping | None = None) -> Bound:
         """Return the study under a data folder, a profile and overrides (dotted settings): what runs and reads it."""
@@ -195,7 +205,7 @@ class Bound:
         for measurement in tqdm(chosen, desc=f"{self.study.name}: measurements", disable=not progress or not chosen):
             began = time.perf_counter()
             made = measurement.compute(dataclasses.replace(self, measuring=measurement),
-                                       **measurement.settings(self.profile))
+                                       **measurement.settings(self.profile, self.study.name))
             if not isinstance(made, measurement.record):
                 raise TypeError(f"measurement {measurement.name!r} returned a {type(made).__name__}, not its record "
                                 f"{measurement.record.__name__}")
@@ -208,8 +218,8 @@ class Bound:
         if it is missing or was made from other runs or parameters."""
         if self.measuring is not None and name not in self.measuring.uses:
             raise ValueError(f"measurement {self.measuring.name!r} of study {self.study.name!r} loads its study's "
-                             f"measurement {name!r}, which its uses {list(self.measuring.uses)} do not name: declare it, "
-                             f"so that its key holds that measurement's")
+                             f"measurement {name!r}, which its uses {list(self.measuring.uses)} do not name: declare "
+                             f"it, so that its key holds that measurement's")
         measurement = self.study.measurement(name)
         state = self._state(measurement)
         if state != "up to date":
@@ -281,11 +291,11 @@ class Bound:
     def _key(self, measurement: Measurement) -> dict:
         """Return what a measurement is made from: its parameters, the config and the state of the stores it reads."""
         state = {}
-        for name in (self.study.name, *measurement.reads):
-            for store_name, path in self.other(name).store_paths().items():
+        for name in (self.study.name, *measurement.reads):  # as declared (not `other`: this may be a measurement's)
+            for store_name, path in study(name).bind(self.data, self.profile, self.overrides).store_paths().items():
                 state[f"{name}/{store_name}"] = stores.store_state(path)
         used = stores.measurement_keys(self.folder)
-        return {"profile": self.profile, "parameters": measurement.settings(self.profile),
+        return {"profile": self.profile, "parameters": measurement.settings(self.profile, self.study.name),
                 "config": _digest(key_settings(self.config)), "stores": _digest(state),
                 "uses": _digest({name: used.get(name, {}).get("key") for name in measurement.uses})}
 
@@ -309,7 +319,7 @@ def in_profile(parts, config: Config, profile: str, overrides: Mapping | None = 
     """Return grid configs made from the resolved `config` with the profile's values and the user's choice of cells
     (`grid.*` of `overrides`) over the settings a part sets itself; raise ValueError naming a user's override of any
     other setting a part sets (it is neither applied nor dropped: `where` names the grid in the message)."""
-    profile_settings, overrides = PROFILES[check_profile(profile)], dict(overrides or {})
+    profile_settings, overrides = PROFILES[check_profile(profile)].settings, dict(overrides or {})
     given = settings(config)
     chosen = []
     for part in parts:

@@ -77,8 +77,61 @@ UNCOMPENSATED = {"simulator.gait.sway_lead": None, "simulator.gait.command_lead"
                  "simulator.gait.swing_pause": 0.0, "simulator.gait.load_feedforward": False,
                  "simulator.crawl_limit": None, "search.epsilon": UNCOMPENSATED_EPSILON}
 
-# Profiles of the notebooks and the command line, as overrides: "quick" shrinks every loop (the tests use it).
-PROFILES = {"full": {}, "quick": {"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]}}
+@dataclass(frozen=True)
+class Profile:
+    """A named set of changes, each defined here once: to the config's settings (dotted overrides, applied after a
+    study's own settings and before the user's), to measurements' parameters ("study/measurement" -> its changes,
+    checked against its parameters when the study registers) and to notebooks' parameters (notebook stem -> the values
+    the main job hands papermill), so that no notebook and no study branches on a profile's name."""
+
+    settings: Mapping[str, object] = field(default_factory=dict)
+    measurements: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
+    notebooks: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
+
+
+# The profiles of the command line, the notebooks and the tests: "full" is the defaults, "quick" shrinks every loop
+# (short trials, few iterations, one seed, small samples) and makes a notebook's tiny studies where it runs.
+PROFILES = {"full": Profile(), "quick": Profile(
+    settings={"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]},
+    measurements={
+        "chapter5/trials": {"fresh_trials": 2, "proxy_trials": 2},
+        "chapter5/curves": {"every": 1, "trials": 2},
+        "chapter5/neighbourhood": {"trials": 2},
+        "chapter5/memo_wall_time": {"seeds": 2, "iterations": 2},
+        "controller/epsilon_probes": {"trials": 2, "start_trials": 4, "ladder_steps": [2, 5]},
+        "controller/reachable_extent": {"steps": 100},
+        "controller/initial_gait": {"trials": 4},
+        "controller/noise_spread": {"trials": 4, "scenario_counts": [1, 4], "model_seeds": 2},
+        "controller/swing_orders": {"rates": [0.5, 1.0, 1.5], "trials": 2},
+        "controller/sway": {"rates": [1.0, 1.35], "sways": [0.0, 0.1, 0.15], "trials": 2},
+        "controller/common_noise": {"trials": 8},
+        "controller/fixed_choices": {"trials": 2},
+        "controller/tracking": {"every": 25, "trials": 1},
+        "fall_regime/trials": {"trials": 2},
+        "fall_regime/curves": {"every": 1, "trials": 2},
+        "fall_regime/probe": {"perturbations": 2},
+        "learners/comparison": {"fresh_trials": 2, "curve_every": 1, "curve_trials": 2},
+        "learners/rates": {"seeds": 1, "iterations": 2},
+        "learners/proposal_cost": {"iterations": 5},
+        "robot_budget/budgets": {"budgets": [10, 20], "trials": 2},
+        "sweeps/trials": {"trials": 2},
+        "terrain/optima": {"fresh_trials": 2},
+        "terrain/transfer": {"fields": 2, "trials": 2},
+        "terrain/bump_sweep": {"fields": 2, "trials": 2},
+        "terrain/obstacles": {"trials": 2},
+        "terrain/coarse_field": {"fields": 2, "trials": 2},
+        "terrain_aware/optima": {"fresh_trials": 2},
+        "terrain_aware/obstacles": {"trials": 2, "longest": 10.0},
+        "terrain_aware/fall_regime": {"trials": 2},
+        "terrain_aware/climb": {"seconds": 2.0}},
+    notebooks={
+        "01_introduction": {"duration": 3.0, "gif_seconds": 2.0},
+        "02_background_mdp": {"q_steps": 5_000, "histories": 20},
+        "03_policy_search_by_dp": {"repeats": 20, "psdp_mdps": 50, "ms": [1, 4, 16, 64], "horizon_mdps": 5,
+                                   "bound_draws": 200, "run_missing": True},
+        "04_controller": {"box_samples": 200, "limit_points": 21, "run_missing": True},
+        **{name: {"run_missing": True} for name in ("05_results", "06_analysis", "07_beyond_learners",
+                                                     "08_rough_terrain", "A_appendix_joints_torques")}})}
 
 
 def _walk(config_class: type, leaf) -> dict[str, object]:
@@ -243,7 +296,7 @@ def base_config(profile: str = "full", overrides: Mapping | None = None, own: Ma
     """Return the defaults with a study's `own` settings, then a profile's, then the user's `overrides` (dotted
     names), each applied once, in one `override` (a later one wins): every study, notebook and command line starts
     here."""
-    return override(default_config(), {**(own or {}), **PROFILES[check_profile(profile)], **(overrides or {})})
+    return override(default_config(), {**(own or {}), **PROFILES[check_profile(profile)].settings, **(overrides or {})})
 
 
 def notebook_config(profile: str, **knobs) -> Config:

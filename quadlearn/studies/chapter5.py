@@ -21,14 +21,13 @@ from quadlearn.analysis.registry import Measurement, Study, register
 
 CHAPTER5 = register(Study(
     "chapter5", "Chapter 5: the thesis's four learners on both models", "grid", lambda config: {"": (config,)},
-    (Measurement("trials", measure_trials, {"fresh_trials": 8, "proxy_trials": 16, "seed": 0},
-                 {"fresh_trials": 2, "proxy_trials": 2}),
+    (Measurement("trials", measure_trials, {"fresh_trials": 8, "proxy_trials": 16, "seed": 0}),
      Measurement("any_gait", measure_any_gait, uses=("trials",)),
-     Measurement("curves", measure_curves, {"every": 10, "trials": 4, "seed": 0}, {"every": 1, "trials": 2}),
-     Measurement("neighbourhood", measure_neighbourhood, {"learners": ["HC1"], "trials": 8, "seed": 0}, {"trials": 2},
+     Measurement("curves", measure_curves, {"every": 10, "trials": 4, "seed": 0}),
+     Measurement("neighbourhood", measure_neighbourhood, {"learners": ["HC1"], "trials": 8, "seed": 0},
                  uses=("trials",)),
-     Measurement("memo_wall_time", measure_memo_wall_time, {"learners": list(MEMO_LEARNERS), "seeds": 10, "iterations": 50},
-                 {"seeds": 2, "iterations": 2},
+     Measurement("memo_wall_time", measure_memo_wall_time,
+                 {"learners": list(MEMO_LEARNERS), "seeds": 10, "iterations": 50},
                  timing=True)),
     rules=CHAPTER5_RULES, notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain"),
     settings={"grid.seeds": list(range(SEEDS))}))

@@ -20,7 +20,7 @@ from quadlearn.experiments.config import override
 FALL_REGIME_STUDY = register(Study(
     "fall_regime", "Where perturbations fall: a narrow track on 30 cm bumps (section 5.2.1)", "fall_regime",
     lambda config: {"": (override(config, FALL_REGIME | {"search.start": narrow_start(config)}),)},
-    (Measurement("trials", measure_trials, {"trials": 8, "seed": 0}, {"trials": 2}),
-     Measurement("curves", measure_curves, {"every": 10, "trials": 4, "seed": 0}, {"every": 1, "trials": 2}),
-     Measurement("probe", measure_probe, {"perturbations": 32, "seed": 0}, {"perturbations": 2}, reads=("chapter5",))),
+    (Measurement("trials", measure_trials, {"trials": 8, "seed": 0}),
+     Measurement("curves", measure_curves, {"every": 10, "trials": 4, "seed": 0}),
+     Measurement("probe", measure_probe, {"perturbations": 32, "seed": 0}, reads=("chapter5",))),
     notebooks=("06_analysis",)))

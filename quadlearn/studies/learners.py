@@ -18,8 +18,8 @@ from quadlearn.analysis.registry import Measurement, Study, register
 
 LEARNERS_STUDY = register(Study(
     "learners", "Past the thesis: every learner at equal trial budgets", "learners", grids,
-    (Measurement("comparison", measure_comparison, {"fresh_trials": 8, "curve_every": 5, "curve_trials": 4, "seed": 0},
-                 {"fresh_trials": 2, "curve_every": 1, "curve_trials": 2}, reads=("chapter5",)),
-     Measurement("rates", measure_rates, {"seeds": 3, "iterations": 10}, {"seeds": 1, "iterations": 2}, timing=True),
-     Measurement("proposal_cost", measure_proposal_cost, {"iterations": 200, "seed": 0}, {"iterations": 5}, timing=True)),
+    (Measurement("comparison", measure_comparison,
+                 {"fresh_trials": 8, "curve_every": 5, "curve_trials": 4, "seed": 0}, reads=("chapter5",)),
+     Measurement("rates", measure_rates, {"seeds": 3, "iterations": 10}, timing=True),
+     Measurement("proposal_cost", measure_proposal_cost, {"iterations": 200, "seed": 0}, timing=True)),
     rules=MODERN_RULES, notebooks=("07_beyond_learners", "08_rough_terrain")))

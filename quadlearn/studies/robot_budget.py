@@ -14,5 +14,5 @@ ROBOT_BUDGET = register(Study(
     "robot_budget", "Learning on the hardware proxy with a robot's budget", "robot_budget", grids,
     (Measurement("fine_tuning", measure_fine_tuning, reads=("chapter5",)),
      Measurement("budgets", measure_budgets, {"budgets": list(BUDGETS), "trials": 8, "seed": 0},
-                 {"budgets": [10, 20], "trials": 2}, uses=("fine_tuning",))),
+                 uses=("fine_tuning",))),
     rules=BUDGET_RULES, notebooks=("07_beyond_learners",)))

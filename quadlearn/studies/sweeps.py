@@ -11,4 +11,4 @@ from quadlearn.analysis.sweeps import grids, measure_trials
 
 SWEEPS_STUDY = register(Study(
     "sweeps", "Policy Gradient 1's learning rate and evaluations per policy (section 5.2.1)", "sweeps", grids,
-    (Measurement("trials", measure_trials, {"trials": 8, "seed": 0}, {"trials": 2}),), notebooks=("06_analysis",)))
+    (Measurement("trials", measure_trials, {"trials": 8, "seed": 0}),), notebooks=("06_analysis",)))

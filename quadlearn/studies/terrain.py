@@ -22,14 +22,14 @@ from quadlearn.analysis.rough_ground import (
 
 TERRAIN_STUDY = register(Study(
     "terrain", "Rough ground and obstacles (chapter 6's future work)", "terrain", grids,
-    (Measurement("optima", measure_optima, {"fresh_trials": 8, "seed": 0}, {"fresh_trials": 2}, reads=("chapter5", "learners")),
-     Measurement("transfer", measure_transfer, {"fields": 16, "trials": 8, "seed": 0}, {"fields": 2, "trials": 2},
+    (Measurement("optima", measure_optima, {"fresh_trials": 8, "seed": 0}, reads=("chapter5", "learners")),
+     Measurement("transfer", measure_transfer, {"fields": 16, "trials": 8, "seed": 0},
                  reads=("chapter5", "learners"), uses=("optima",)),
-     Measurement("bump_sweep", measure_bump_sweep, {"fields": 8, "trials": 16, "seed": 0}, {"fields": 2, "trials": 2},
+     Measurement("bump_sweep", measure_bump_sweep, {"fields": 8, "trials": 16, "seed": 0},
                  reads=("chapter5", "learners"), uses=("transfer",)),
-     Measurement("obstacles", measure_obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL}, {"trials": 2},
+     Measurement("obstacles", measure_obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL},
                  reads=("chapter5", "learners"),
                  uses=("optima", "transfer")),
-     Measurement("coarse_field", measure_coarse_field, {"fields": 16, "trials": 8, "seed": 0}, {"fields": 2, "trials": 2},
+     Measurement("coarse_field", measure_coarse_field, {"fields": 16, "trials": 8, "seed": 0},
                  reads=("chapter5", "learners"), uses=("optima",))),
     rules=TERRAIN_RULES + COARSE_FIELD_RULES, notebooks=("08_rough_terrain",)))

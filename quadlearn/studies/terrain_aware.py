@@ -21,11 +21,11 @@ from quadlearn.analysis.terrain_aware import (
 TERRAIN_AWARE_STUDY = register(Study(
     "terrain_aware", "The terrain-aware crawl against the blind one at a step and in the fall regime (issue 21)",
     "terrain_aware", grids,
-    (Measurement("optima", measure_optima, {"fresh_trials": 8, "seed": 0}, {"fresh_trials": 2}, reads=("fall_regime",)),
+    (Measurement("optima", measure_optima, {"fresh_trials": 8, "seed": 0}, reads=("fall_regime",)),
      Measurement("obstacles", measure_obstacles, {"trials": 8, "seed": 0, "longest": LONGEST_TRIAL},
-                 {"trials": 2, "longest": 10.0}, reads=("terrain", "chapter5", "learners"), uses=("optima",)),
-     Measurement("fall_regime", measure_fall_regime, {"trials": 8, "seed": 0}, {"trials": 2}, reads=("fall_regime",),
+                 reads=("terrain", "chapter5", "learners"), uses=("optima",)),
+     Measurement("fall_regime", measure_fall_regime, {"trials": 8, "seed": 0}, reads=("fall_regime",),
                  uses=("optima",)),
-     Measurement("climb", measure_climb, {"seconds": 20.0, "frame_rate": 25.0, "trials": 3, "seed": 0}, {"seconds": 2.0},
+     Measurement("climb", measure_climb, {"seconds": 20.0, "frame_rate": 25.0, "trials": 3, "seed": 0},
                  uses=("optima", "obstacles"))),
     rules=TERRAIN_AWARE_RULES + FALL_REGIME_RULES, notebooks=("08_rough_terrain",)))

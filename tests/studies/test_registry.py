@@ -138,9 +138,9 @@ def test_a_bound_studys_config_is_one_resolution_of_its_own_settings_the_profile
     assert own  # chapter 5 sets its seeds
     user = {"grid.seeds": [4, 5], "simulator.noise": 0.05}
     bound = STUDIES["chapter5"].bind(registry.DATA, "quick", user)
-    single = override(default_config(), {**own, **registry.PROFILES["quick"], **user})
+    single = override(default_config(), {**own, **registry.PROFILES["quick"].settings, **user})
     assert bound.config == single and bound.config.grid.seeds == (4, 5)  # the user's override of its own setting wins
-    assert bound.config.simulator.duration == registry.PROFILES["quick"]["simulator.duration"]
+    assert bound.config.simulator.duration == registry.PROFILES["quick"].settings["simulator.duration"]
     assert {part.grid.seeds for parts in bound.configs().values() for part in parts} == {(4, 5)}
     assert STUDIES["chapter5"].bind(registry.DATA).config.grid.seeds == tuple(own["grid.seeds"])
 
@@ -204,24 +204,40 @@ class _Scores:
     scores: list[float]
 
 
-def test_a_measurement_whose_parameters_are_not_its_computes_is_refused_when_declared():
+def test_a_measurement_whose_parameters_are_not_its_computes_is_refused_when_declared(monkeypatch):
     def compute(study, trials: int, seed: int) -> _Scores:
         return _Scores([])
 
     def untyped(study, trials: int, seed: int) -> dict:
         return {}
 
-    assert registry.Measurement("fine", compute, {"trials": 8, "seed": 0}, {"trials": 2}).record is _Scores
+    assert registry.Measurement("fine", compute, {"trials": 8, "seed": 0}).record is _Scores
     with pytest.raises(ValueError, match="untyped must be annotated to return a dataclass"):
         registry.Measurement("untyped", untyped, {"trials": 8, "seed": 0})
     with pytest.raises(ValueError, match=r"parameters \['seed', 'trails'\] are not those of compute"):
         registry.Measurement("typo", compute, {"trails": 8, "seed": 0})
-    with pytest.raises(ValueError, match="the quick profile changes 'iterations'"):
-        registry.Measurement("extra", compute, {"trials": 8, "seed": 0}, {"iterations": 2})
+    fine = registry.Measurement("fine", compute, {"trials": 8, "seed": 0})
+    quick = dataclasses.replace(registry.PROFILES["quick"], measurements={"toy/fine": {"iterations": 2}})
+    monkeypatch.setitem(registry.PROFILES, "quick", quick)
+    with pytest.raises(ValueError, match="toy/fine: the quick profile changes 'iterations'"):
+        registry.Study("toy", "a toy", "toy", lambda config: {}, (fine,))
+    monkeypatch.setitem(registry.PROFILES, "quick", dataclasses.replace(quick, measurements={"toy/fine": {"trials": 2.5}}))
     with pytest.raises(ValueError, match="the quick profile's trials = 2.5 is not of the full profile's kind"):
-        registry.Measurement("kind", compute, {"trials": 8, "seed": 0}, {"trials": 2.5})
+        registry.Study("toy", "a toy", "toy", lambda config: {}, (fine,))
+    monkeypatch.setitem(registry.PROFILES, "quick", dataclasses.replace(quick, measurements={"toy/fine": {"trials": 2}}))
+    assert fine.settings("quick", "toy") == {"trials": 2, "seed": 0} and fine.settings("full", "toy") == {"trials": 8,
+                                                                                                          "seed": 0}
     with pytest.raises(ValueError, match="profile must be one of"):
-        registry.Measurement("fine", compute, {"trials": 8, "seed": 0}).settings("medium")
+        fine.settings("medium", "toy")
+
+
+def test_every_profiles_changes_name_a_registered_measurement_or_notebook():
+    from quadlearn.notebook_runner import notebook_paths
+
+    measurements = {f"{name}/{m.name}" for name, study in STUDIES.items() for m in study.measurements}
+    notebooks = {path.stem for path in notebook_paths()}
+    for profile in registry.PROFILES.values():
+        assert set(profile.measurements) <= measurements and set(profile.notebooks) <= notebooks
 
 
 def test_a_store_records_the_rules_that_judge_it_when_its_runs_begin_and_a_rule_changed_after_shows(tmp_path,
@@ -262,3 +278,10 @@ def test_the_profile_given_once_before_any_command_is_the_one_it_runs(monkeypatc
     assert seen == [(["01_introduction"], "quick"), ([], "full"), ([], "quick")]
     with pytest.raises(SystemExit):
         main(["report", "--profile", "quick"])  # one place for it: before the command
+
+
+def test_a_measurement_loads_a_declared_measurement_whose_own_reads_are_not_its_own(tmp_path):
+    budget = STUDIES["robot_budget"].bind(tmp_path, "quick")
+    measuring = dataclasses.replace(budget, measuring=budget.study.measurement("budgets"))  # reads no study
+    with pytest.raises(Unfinished, match="measurement 'fine_tuning' is missing"):
+        measuring.load("fine_tuning")  # whose key holds chapter 5's stores: read as its key says, not refused
