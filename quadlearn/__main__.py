@@ -97,6 +97,8 @@ def main(argv: list[str] | None = None) -> None:
                 raise ValueError("--measure names measurements of one study; give a study, not 'all', and not "
                                  "--runs-only beside it")
             bound = {name: STUDIES[name].bind(args.data, args.profile, chosen) for name in names}
+            for study in bound.values():
+                study.configs()  # an override that a study's grid refuses fails here, before anything runs
             progress = not args.no_progress
             if args.measure:
                 study = bound[names[0]]
@@ -112,7 +114,7 @@ def main(argv: list[str] | None = None) -> None:
             for study in [] if args.runs_only else bound.values():
                 study.measure(progress=progress, timing=True)
         elif args.command == "status":
-            print(registry.status_table(args.data).to_markdown(index=False))
+            print(registry.status_table(args.data, args.profile).to_markdown(index=False))
         elif args.command == "grid":
             run_grid(base_config(args.profile, chosen), args.store, threads=args.threads,
                      progress=not args.no_progress)

@@ -28,3 +28,14 @@ def test_other_keys_name_their_own_form():
         BudgetKey.parse("HC1/deterministic/13")
     with pytest.raises(ValueError, match="'start, blind' is not a GridRun: expected '<grid>, seed <seed>'"):
         GridRun.parse("start, blind")
+
+
+def test_a_journals_file_name_is_its_runs_key_and_reads_back_as_its_cell(tmp_path):
+    from quadlearn.experiments import store
+
+    cell = ("CMA-NH", "nondeterministic", 12)
+    path = store.cell_path(tmp_path, cell)
+    assert path.name == "CMA-NH__nondeterministic__12.journal"
+    path.parent.mkdir(parents=True)
+    path.write_text("")
+    assert store.stored_cells(tmp_path) == [cell]

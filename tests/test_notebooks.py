@@ -8,6 +8,7 @@ import papermill
 import pytest
 
 from quadlearn import notebook_runner as notebooks
+from quadlearn.experiments.config import PROFILES
 from quadlearn.reporting.artifacts import MANIFEST
 from quadlearn.simulation.trial import NO_SIMULATION
 from quadlearn.studies import DATA, STUDIES
@@ -102,6 +103,13 @@ def test_every_committed_notebook_has_a_parameters_cell_and_no_outputs():
         cells = json.loads(path.read_text())["cells"]
         assert any("parameters" in c.get("metadata", {}).get("tags", []) for c in cells), path.name
         assert not any(c.get("outputs") for c in cells if c["cell_type"] == "code"), path.name
+
+
+def test_every_profiles_changes_to_a_notebook_are_its_parameters():
+    for name, profile in PROFILES.items():
+        for stem, changes in profile.notebooks.items():
+            parameters = papermill.inspect_notebook(str(notebooks.NOTEBOOK_DIR / f"{stem}.ipynb"))
+            assert set(changes) <= set(parameters), (name, stem, set(changes) - set(parameters))
 
 
 def test_unknown_notebook_names_and_profiles_are_rejected(tmp_path):

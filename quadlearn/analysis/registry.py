@@ -58,9 +58,9 @@ class Measurement:
     compute: Callable[..., dict]
     parameters: Mapping[str, object] = field(default_factory=dict)  # the full profile's (a profile's changes to them:
     # its `measurements` under "study/measurement", quadlearn.experiments.config.PROFILES)
-    reads: tuple[str, ...] = ()  # other studies whose stores it reads, beside its own
-    uses: tuple[str, ...] = ()  # measurements of its own study that it reads (made before it)
-    timing: bool = False  # a wall-time measurement: its numbers are the host's at the time it ran
+    reads: tuple[str, ...] = field(default=(), kw_only=True)  # other studies whose stores it reads, beside its own
+    uses: tuple[str, ...] = field(default=(), kw_only=True)  # measurements of its own study it reads (made before it)
+    timing: bool = field(default=False, kw_only=True)  # a wall-time measurement: the host's numbers when it ran
 
     def __post_init__(self):
         """Check the parameters against `compute`'s signature (each of its keyword parameters given once) and that
@@ -285,8 +285,8 @@ class Bound:
     def command(self) -> str:
         """Return the command line that finishes this study."""
         where = "" if self.data.resolve() == DATA.resolve() else f" --data {self.data}"
-        return (f"python -m quadlearn{' --profile quick' if self.profile == 'quick' else ''} run {self.study.name}"
-                f"{where}")
+        return (f"python -m quadlearn{'' if self.profile == 'full' else f' --profile {self.profile}'} run "
+                f"{self.study.name}{where}")
 
     def _key(self, measurement: Measurement) -> dict:
         """Return what a measurement is made from: its parameters, the config and the state of the stores it reads."""
@@ -324,7 +324,8 @@ def in_profile(parts, config: Config, profile: str, overrides: Mapping | None = 
     chosen = []
     for part in parts:
         own = {name: value for name, value in settings(part).items() if value != given[name]}
-        refused = sorted(name for name in own if name in overrides and not name.startswith("grid."))
+        refused = sorted(name for name in own if not name.startswith("grid.")
+                         and any(name == given_name or name.startswith(f"{given_name}.") for given_name in overrides))
         if refused:
             raise ValueError(f"{where} sets {', '.join(f'{name} = {own[name]!r}' for name in refused)} itself; the "
                              f"override of {'it' if len(refused) == 1 else 'them'} is refused (run the other studies "
@@ -385,14 +386,14 @@ def rules_judging(name: str) -> tuple[Rule, ...]:
                  if name in (rule.a.study, rule.b.study))
 
 
-def status_table(data: str | Path = DATA):
+def status_table(data: str | Path = DATA, profile: str = "full"):
     """Return one row per study and store: cells finished, partial and missing, trials, wall time, whether the
     rules that judge it were fixed before its runs, measurements (and a row for each store that belongs to no study)."""
     import pandas as pd
 
     rows = []
     for name in in_reading_order():
-        bound = _REGISTRY[name].bind(data)
+        bound = _REGISTRY[name].bind(data, profile)
         state, rules = bound.status(), bound.rules_state()
         made = ", ".join(f"{m} ({s})" for m, s in state["measurements"].items())
         for store, row in state["stores"].items():

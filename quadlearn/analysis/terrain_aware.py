@@ -8,8 +8,8 @@ apart (DESIGNS):
 
 - `step_grids`: Hill Climbing 1 learning to climb the terrain study's TRAINING_STEP (12 cm) in the terrain-aware
   crawl and in the blind crawl of the design the terrain study's "crawl on a step" is not (that grid is the blind
-  crawl of the default design, `default_design`: without the lag made up in the controller before the walked one,
-  with it in the walked one), each a grid of the terrain study's settings (10 seeds of ITERATIONS iterations, the
+  crawl of the default design, `default_design`: without the lag made up in the uncompensated controller,
+  with it in the default one), each a grid of the terrain study's settings (10 seeds of ITERATIONS iterations, the
   nondeterministic model) from the start moved until its plan is reachable there.
 - `FALL_GRID`: Hill Climbing 1 learning the terrain-aware crawl in the fall regime (notebook 06: a narrow track on
   30 cm bumps, where a tenth of the blind crawl's perturbations fall), from the narrow start moved until its plan is

@@ -294,9 +294,12 @@ def check_profile(profile: str) -> str:
 
 def base_config(profile: str = "full", overrides: Mapping | None = None, own: Mapping | None = None) -> Config:
     """Return the defaults with a study's `own` settings, then a profile's, then the user's `overrides` (dotted
-    names), each applied once, in one `override` (a later one wins): every study, notebook and command line starts
-    here."""
-    return override(default_config(), {**(own or {}), **PROFILES[check_profile(profile)].settings, **(overrides or {})})
+    names), each applied once, in that order (a later one wins, also where it sets a whole component): every study,
+    notebook and command line starts here."""
+    config = default_config()
+    for changes in (own or {}, PROFILES[check_profile(profile)].settings, overrides or {}):
+        config = override(config, changes)
+    return config
 
 
 def notebook_config(profile: str, **knobs) -> Config:

@@ -1,6 +1,7 @@
 """How measurements name a grid's runs: typed keys, and their text, which the saved records hold as JSON keys.
 
     RunKey("HC1", "deterministic", 13)          "HC1/deterministic/13"     a run of a grid (a store's Cell)
+    JournalName("HC1", "deterministic", 13)     "HC1__deterministic__13"   the file name of its journal
     BudgetKey("HC1", 13, 100)                   "HC1/13/100"               a run's pick at a budget of trials
     GridRun("crawl on a step", 13)              "crawl on a step, seed 13" a run of a named grid (one learner)
 
@@ -69,3 +70,10 @@ class GridRun(Key):
 
     grid: str
     seed: int
+
+
+@dataclasses.dataclass(frozen=True)
+class JournalName(RunKey):
+    """A run's journal's file name in its store (quadlearn.experiments.store: `<name>.journal` under `cells/`)."""
+
+    FORM: ClassVar[str] = "{learner}__{model}__{seed}"

@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.experiments.config import CELL_SETTINGS, Config, default_config, from_dict, settings, to_dict
+from quadlearn.experiments.keys import JournalName
 from quadlearn.learning.search import SearchTrace
 from quadlearn.provenance import SIMD_BEFORE_RECORDED, code_version, command_line, simd_path
 from quadlearn.simulation.gait import FIELDS
@@ -131,16 +132,14 @@ def write_atomically(path: Path, text: str) -> None:
 
 def cell_path(store: str | Path, cell: Cell) -> Path:
     """Return where a cell's journal lies."""
-    learner, model, seed = cell
-    return Path(store) / CELLS / f"{learner}__{model}__{seed}{_SUFFIX}"
+    return Path(store) / CELLS / f"{JournalName(*cell)}{_SUFFIX}"
 
 
 def stored_cells(store: str | Path) -> list[Cell]:
     """Return every cell that has a journal in the store, sorted."""
     cells = []
     for path in (Path(store) / CELLS).glob(f"*{_SUFFIX}"):
-        learner, model, seed = path.name.removesuffix(_SUFFIX).split("__")
-        cells.append((learner, model, int(seed)))
+        cells.append(dataclasses.astuple(JournalName.parse(path.name.removesuffix(_SUFFIX))))
     return sorted(cells)
 
 

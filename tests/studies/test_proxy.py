@@ -13,7 +13,7 @@ def test_the_proxy_changes_exactly_the_documented_physics():
     assert changed_settings == set(proxy.PROXY)  # the crawl limit cleared: a proxy trial runs to its end
     before = override(default_config(), UNCOMPENSATED)
     assert {k for k, v in settings(proxy.hardware_proxy(before)).items() if settings(before)[k] != v} == \
-        set(proxy.PROXY) - {"simulator.crawl_limit"}  # the controller before had none to clear
+        set(proxy.PROXY) - {"simulator.crawl_limit"}  # the uncompensated controller has none to clear
     base, changed = robot.make_model(), robot.make_model(config.simulator.robot)
     toes = [base.geom(f"toe_{leg}").id for leg in LEGS]
     assert (changed.geom_friction[toes, 0] == 1.0).all() and (base.geom_friction[toes, 0] == 1.5).all()

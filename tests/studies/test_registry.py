@@ -11,9 +11,10 @@ import pytest
 from quadlearn import studies
 from quadlearn.__main__ import main
 from quadlearn.analysis import registry
-from quadlearn.experiments.config import default_config, override
+from quadlearn.experiments.config import base_config, default_config, override
 from quadlearn.experiments.store import open_store
 from quadlearn.notebook_runner import check_studies
+from quadlearn.simulation.terrain import Terrain
 from quadlearn.studies import STUDIES, Unfinished
 
 
@@ -28,8 +29,13 @@ def layout_faults(folder: Path) -> list[str]:
         names = re.findall(r'register\(Study\(\s*(?:name=)?"(\w+)"', source)
         if names != [path.stem]:
             faults.append(f"{path.name} registers {names}, not one study named {path.stem!r}")
-        imported = {node.module for node in ast.walk(ast.parse(source)) if isinstance(node, ast.ImportFrom)}
-        if any(module and module.startswith("quadlearn.studies") for module in imported):
+        imported = set()
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, ast.Import):
+                imported |= {alias.name for alias in node.names}
+            elif isinstance(node, ast.ImportFrom):  # a relative import is one of this package's
+                imported.add(f"quadlearn.studies.{node.module or ''}" if node.level else node.module or "")
+        if any(module.startswith("quadlearn.studies") for module in imported):
             faults.append(f"{path.name} imports a study module")
     return faults
 
@@ -46,9 +52,12 @@ def test_a_module_of_the_studies_layer_that_registers_no_study_or_imports_anothe
     (tmp_path / "helpers.py").write_text("def shared():\n    return 1\n")
     (tmp_path / "mine.py").write_text('from quadlearn.studies.chapter5 import CHAPTER5\nregister(Study("mine"))\n')
     (tmp_path / "two.py").write_text('register(Study("two"))\nregister(Study("three"))\n')
+    (tmp_path / "yours.py").write_text('import quadlearn.studies.chapter5\nregister(Study("yours"))\n')
+    (tmp_path / "ours.py").write_text('from .chapter5 import CHAPTER5\nregister(Study("ours"))\n')
     assert layout_faults(tmp_path) == ["helpers.py registers [], not one study named 'helpers'",
-                                       "mine.py imports a study module",
-                                       "two.py registers ['two', 'three'], not one study named 'two'"]
+                                       "mine.py imports a study module", "ours.py imports a study module",
+                                       "two.py registers ['two', 'three'], not one study named 'two'",
+                                       "yours.py imports a study module"]
 
 
 def test_a_measurement_reaches_only_the_studies_its_reads_name_and_loads_only_what_its_uses_name(tmp_path):
@@ -131,15 +140,21 @@ def test_a_users_override_of_a_setting_a_study_sets_itself_is_refused_and_the_us
         registry.in_profile([override(config, TROT_SETTINGS), config], config, "full", limited, "the trot")
     with pytest.raises(ValueError, match="study 'terrain', store 'trot_on_flat' sets simulator.crawl_limit = None"):
         STUDIES["terrain"].bind(registry.DATA, "full", {"simulator.crawl_limit": 0.08}).configs()
+    whole = {"simulator.terrain": Terrain("step")}  # a whole component covers the settings in it
+    with pytest.raises(ValueError, match=r"store 'crawl_on_bumps' sets simulator\.terrain\.\w+ = "):
+        STUDIES["terrain"].bind(registry.DATA, "full", whole).configs()
 
 
-def test_a_bound_studys_config_is_one_resolution_of_its_own_settings_the_profile_and_the_users_overrides():
+def test_a_bound_studys_config_is_one_resolution_of_its_own_settings_the_profile_and_the_users_overrides(monkeypatch):
     own = STUDIES["chapter5"].settings
     assert own  # chapter 5 sets its seeds
     user = {"grid.seeds": [4, 5], "simulator.noise": 0.05}
+    calls = []
+    monkeypatch.setattr(registry, "base_config", lambda *arguments: calls.append(arguments) or base_config(*arguments))
     bound = STUDIES["chapter5"].bind(registry.DATA, "quick", user)
-    single = override(default_config(), {**own, **registry.PROFILES["quick"].settings, **user})
-    assert bound.config == single and bound.config.grid.seeds == (4, 5)  # the user's override of its own setting wins
+    assert calls == [("quick", user, own)]  # resolved once, when bound
+    once = override(override(override(default_config(), own), registry.PROFILES["quick"].settings), user)
+    assert bound.config == once and bound.config.grid.seeds == (4, 5)  # the user's override of its own setting wins
     assert bound.config.simulator.duration == registry.PROFILES["quick"].settings["simulator.duration"]
     assert {part.grid.seeds for parts in bound.configs().values() for part in parts} == {(4, 5)}
     assert STUDIES["chapter5"].bind(registry.DATA).config.grid.seeds == tuple(own["grid.seeds"])

@@ -29,7 +29,7 @@ def sweep(highest: dict[str, float]) -> dict:
 def obstacles(aware_top: float, blind_top: float, seeds: int = 10, learned: list[str] | None = None
               ) -> terrain_aware.Obstacles:
     """`obstacles` data: the terrain-aware grid's optima cross up to aware_top, the other grids' up to blind_top
-    (the grids learned on the step: those of the controller before, config.UNCOMPENSATED, by default)."""
+    (the grids learned on the step: those of the uncompensated controller, config.UNCOMPENSATED, by default)."""
     learned = learned or [*GRIDS, terrain_aware.BLIND_ON_A_STEP]
     tops = {grid: aware_top if grid == terrain_aware.AWARE_ON_A_STEP else blind_top for grid in learned}
     design = terrain_aware.learned_designs(learned)
