@@ -20,6 +20,8 @@ scores follow the candidates' in the trace.
 
 The trace keeps, per generation, the best candidate as the policy held and its score (as hill climbing holds its
 best perturbation), the candidates' scores and falls.
+
+The learner's state is an ask/tell object (`Evolution`, as the Gaussian process's `TrustRegion` is); `cma_es` runs it.
 """
 
 from __future__ import annotations
@@ -54,6 +56,44 @@ def default_popsize(dimensions: int) -> int:
     return 4 + int(3 * np.log(dimensions))
 
 
+class Evolution:
+    """CMA-ES's state, ask/tell: pycma's strategy in epsilon units and, with `noise_handling`, its uncertainty
+    handling. `ask` proposes a generation inside the reachable space of `search` (with the candidates re-evaluated
+    after it), `tell` takes their scores and moves the distribution."""
+
+    def __init__(self, search: SearchLoop, popsize: int, seed: int, sigma0: float, noise_handling: bool):
+        self.search, self.popsize, self.noise_handling = search, popsize, noise_handling
+        self.es = cma.CMAEvolutionStrategy(search.start / search.epsilon, sigma0, {
+            "popsize": popsize, "bounds": [list(search.lower / search.epsilon), list(search.upper / search.epsilon)],
+            "randn": _Normal(seed), "seed": seed + 1,  # pycma seeds numpy's global stream; we draw from randn
+            "verbose": -9, "maxfevals": np.inf, "tolfun": 0, "tolx": 0,
+            "tolstagnation": np.inf, "tolflatfitness": np.inf})
+        self.noise = cma.NoiseHandler(len(FIELDS), maxevals=1, reevals=REEVALUATIONS, epsilon=0)  # one trial a score
+        self.again = np.arange(REEVALUATIONS if noise_handling else 0)  # re-evaluated per generation
+
+    def ask(self, held: np.ndarray) -> Candidates:
+        """Return the next generation's candidates (popsize, 6) in parameter units, inside the space (one that
+        leaves it drawn again from pycma's distribution, `redraws` times at most)."""
+        es, epsilon = self.es, self.search.epsilon
+        draw = lambda slots: np.array(es.ask() if len(slots) == self.popsize else es.ask(len(slots))) * epsilon
+        return self.search.draw_inside(held, draw, self.popsize)
+
+    def evaluated(self, candidates: Candidates) -> Candidates:
+        """Return what a generation evaluates: every candidate, then the re-evaluated ones again."""
+        return candidates[np.r_[:self.popsize, self.again]]
+
+    def tell(self, candidates: np.ndarray, scores) -> None:
+        """Tell pycma the candidates' scores; with noise handling, widen its step as their re-scores say."""
+        self.es.tell(list(candidates / self.search.epsilon), [-s for s in scores[:self.popsize]])  # pycma minimises
+        if self.noise_handling:
+            first = [-s for s in scores[:self.popsize]]
+            self.noise.fit, self.noise.fitre, self.noise.idx = first, list(first), self.again
+            for i, score in zip(self.again, scores[self.popsize:]):
+                self.noise.fitre[i] = -score
+            self.noise.update_measure()  # pycma's measure of how far the re-scores moved the ranks
+            self.es.sigma *= self.noise.treat()
+
+
 def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: int = 0, *, sigma0: float = SIGMA0,
            noise_handling: bool = False, epsilon=None, lower=None, upper=None, redraws: int = 0,
            resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
@@ -70,41 +110,19 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
     sigma0 = number("sigma0", sigma0, 0.0, above=True, meaning="a positive number of epsilons")
     search = SearchLoop(model, start, trials // generation, popsize, seed, epsilon, lower, upper, redraws)
     trace = SearchTrace("cma_es", search.settings(sigma0=sigma0, seed=seed, noise_handling=noise_handling))
-    es = cma.CMAEvolutionStrategy(search.start / search.epsilon, sigma0, {
-        "popsize": popsize, "bounds": [list(search.lower / search.epsilon), list(search.upper / search.epsilon)],
-        "randn": _Normal(seed), "seed": seed + 1,  # pycma seeds numpy's global stream with this; we draw from randn
-        "verbose": -9, "maxfevals": np.inf, "tolfun": 0, "tolx": 0,
-        "tolstagnation": np.inf, "tolflatfitness": np.inf})
-    noise = cma.NoiseHandler(len(FIELDS), maxevals=1, reevals=REEVALUATIONS, epsilon=0)  # one trial per score
-    again = np.arange(REEVALUATIONS if noise_handling else 0)  # the candidates re-evaluated, of each generation
-
-    def ask(held: np.ndarray) -> Candidates:
-        """Return the next generation's candidates (popsize, 6) in parameter units, inside the space (one that
-        leaves it drawn again from pycma's distribution, `redraws` times at most)."""
-        draw = lambda slots: np.array(es.ask() if len(slots) == popsize else es.ask(len(slots))) * search.epsilon
-        return search.draw_inside(held, draw, popsize)
-
-    def tell(candidates: np.ndarray, scores) -> None:
-        """Tell pycma the candidates' scores; with noise handling, widen its step as their re-scores say."""
-        es.tell(list(candidates / search.epsilon), [-s for s in scores[:popsize]])  # pycma minimises
-        if noise_handling:
-            first = [-s for s in scores[:popsize]]
-            noise.fit, noise.fitre, noise.idx = first, list(first), again
-            for i, score in zip(again, scores[popsize:]):
-                noise.fitre[i] = -score
-            noise.update_measure()  # pycma's measure of how far the re-scores moved the ranks
-            es.sigma *= noise.treat()
+    evolution = Evolution(search, popsize, seed, sigma0, noise_handling)
 
     def step(policy: np.ndarray, score: float) -> Step:
-        candidates = ask(policy)
-        evaluated = candidates[np.r_[:popsize, again]]  # every candidate, then the re-evaluated ones again
+        candidates = evolution.ask(policy)
+        evaluated = evolution.evaluated(candidates)
         evaluation = search.evaluate(evaluated.policies)
         search.note_perturbations(trace, evaluated, evaluation)
-        tell(candidates.policies, evaluation.scores)
+        evolution.tell(candidates.policies, evaluation.scores)
         best = int(np.argmax(evaluation.scores[:popsize]))
         return Step(candidates.policies[best], evaluation.scores[best], evaluation.new_trials, evaluation.memo_hits)
 
     if resume:  # replay the recorded generations: the same draws and scores rebuild pycma's state exactly
         for held, record in pairwise(resume):
-            tell(ask(np.array(held["entry"]["policies"])).policies, record["entry"]["perturbation_scores"])
+            evolution.tell(evolution.ask(np.array(held["entry"]["policies"])).policies,
+                           record["entry"]["perturbation_scores"])
     return search.run(trace, search.score_start, step, resume, on_iteration)
