@@ -1,0 +1,67 @@
+"""How much margin does the crawl have? The start and chapter 5's optimum, blind on flat ground, their trials run
+whole (no crawl limit), under the servos' stiffness (`robot.stiffness_factor`, kp 1000 at 1) and the controller's
+timing (`gait.command_lead`, `gait.swing_pause`) around today's defaults: the measurements issue 44 asks for before
+the servo model and the timing are chosen by a physical rule.
+
+    python benchmarks/crawl_margin.py [--seeds 8] [--stiffness 1 2] [--leads 0 0.07] [--pauses 0.06 0.12 0.18]
+
+Prints per policy and setting, over fresh trials (the same seeds for every setting: paired): the share of trials
+that stay a crawl to the end (every foot steps, two or more feet up under CRAWL_SHARE), the mean share of time with
+two or more feet up and its worst trial, the least foot rise as a share of the plan's lift (mean and worst), the
+toes' tracking RMS, the saturated share of control samples and the speed (reported beside, not a criterion).
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import time
+
+import numpy as np
+
+from quadlearn.experiments.config import default_config, override
+from quadlearn.simulation.trial import CRAWL_SHARE, Simulator
+from quadlearn.studies import STUDIES
+
+
+def policies() -> dict[str, np.ndarray]:
+    """Return the start and chapter 5's optimum (from the committed trials measurement)."""
+    trials = STUDIES["chapter5"].bind().load("trials")
+    return {"start": np.array(default_config().search.start, dtype=float),
+            f"optimum ({trials.optimum_run})": np.array(trials.optimum)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=8)
+    parser.add_argument("--stiffness", type=float, nargs="+", default=[1.0, 1.5, 2.0])
+    parser.add_argument("--leads", type=float, nargs="+", default=[0.0, 0.035, 0.07])
+    parser.add_argument("--pauses", type=float, nargs="+", default=[0.06, 0.12, 0.18])
+    args = parser.parse_args()
+    seeds = np.arange(args.seeds) + 200
+    named = policies()
+    batch = np.repeat(np.array(list(named.values())), len(seeds), axis=0)
+    lift = batch[:, 2]
+    print(f"{len(seeds)} fresh trials per policy and setting (seeds {seeds[0]}-{seeds[-1]}), trials run whole; a crawl: "
+          f"every foot steps and two or more feet up under {CRAWL_SHARE:.0%} of the time\n")
+    print("policy | kp factor | command lead [s] | swing pause [s] | crawls to the end | two feet up, mean / worst | "
+          "least rise / lift, mean / worst | tracking RMS [mm] | saturated | speed [mm/s]")
+    print("|".join(["---"] * 10))
+    began = time.perf_counter()
+    for stiffness, lead, pause in itertools.product(args.stiffness, args.leads, args.pauses):
+        changes = {"simulator.robot.stiffness_factor": stiffness, "simulator.gait.command_lead": lead,
+                   "simulator.gait.swing_pause": pause, "simulator.crawl_limit": None}
+        with Simulator(override(default_config(), changes).simulator) as sim:
+            out = sim.run(batch, np.tile(seeds, len(named)))
+        for k, name in enumerate(named):
+            part = slice(k * len(seeds), (k + 1) * len(seeds))
+            rise, up = out.least_foot_rise[part] / lift[part], out.airborne_fraction[part]
+            print(f"{name} | {stiffness:g} | {lead:g} | {pause:g} | {out.crawled[part].mean():.2f} | "
+                  f"{up.mean():.3f} / {up.max():.3f} | {rise.mean():.2f} / {rise.min():.2f} | "
+                  f"{out.tracking_rms_mm[part].mean():.1f} | {out.saturated[part].mean():.3f} | "
+                  f"{out.speed_mm_s[part].mean():.0f}")
+    print(f"\n{time.perf_counter() - began:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
