@@ -7,8 +7,10 @@ the servo model and the timing are chosen by a physical rule.
 
 Prints per policy and setting, over fresh trials (the same seeds for every setting: paired): the share of trials
 that stay a crawl to the end (every foot steps, two or more feet up under CRAWL_SHARE), the mean share of time with
-two or more feet up and its worst trial, the least foot rise as a share of the plan's lift (mean and worst), the
-toes' tracking RMS, the saturated share of control samples and the speed (reported beside, not a criterion).
+two or more feet up and its worst trial, and what those moments are made of (the share of the time a foot the plan
+has standing is up: within a step after its planned touch-down, a late landing, or later in its stance, a lifted
+stance foot), the least foot rise as a share of the plan's lift (mean and worst), the toes' tracking RMS, the
+saturated share of control samples and the speed (reported beside, not a criterion).
 """
 
 from __future__ import annotations
@@ -20,7 +22,9 @@ import time
 import numpy as np
 
 from quadlearn.experiments.config import default_config, override
-from quadlearn.simulation.trial import CRAWL_SHARE, Simulator
+from quadlearn.simulation.gait import gait_cycles, in_swing, leg_phase
+from quadlearn.simulation.kinematics import TOE_RADIUS
+from quadlearn.simulation.trial import AIR_GAP, CRAWL_SHARE, Simulator
 from quadlearn.studies import STUDIES
 
 
@@ -29,6 +33,20 @@ def policies() -> dict[str, np.ndarray]:
     trials = STUDIES["chapter5"].bind().load("trials")
     return {"start": np.array(default_config().search.start, dtype=float),
             f"optimum ({trials.optimum_run})": np.array(trials.optimum)}
+
+
+def standing_feet_up(out, params: np.ndarray, design) -> tuple[np.ndarray, np.ndarray]:
+    """Return per trial the share of time, among the moments two or more feet are up, that a foot the plan has
+    standing is up within one step after its planned touch-down (a late landing) and later in its stance (lifted)."""
+    recording = out.recording
+    up = recording.toe_position[..., 2] - TOE_RADIUS > AIR_GAP  # (P, T, 4), flat ground
+    cycles = gait_cycles(params, recording.time)
+    standing = ~in_swing(cycles, design, params)
+    since = (leg_phase(cycles, design) - design.swing_share(params)[:, None, None]) % 1.0  # cycles since touch-down
+    two = (up.sum(axis=-1) >= 2)[..., None]
+    late = (up & standing & two & (since < design.swing_fraction)).any(axis=-1).mean(axis=1)
+    lifted = (up & standing & two & (since >= design.swing_fraction)).any(axis=-1).mean(axis=1)
+    return late, lifted
 
 
 def main() -> None:
@@ -45,19 +63,23 @@ def main() -> None:
     print(f"{len(seeds)} fresh trials per policy and setting (seeds {seeds[0]}-{seeds[-1]}), trials run whole; a crawl: "
           f"every foot steps and two or more feet up under {CRAWL_SHARE:.0%} of the time\n")
     print("policy | kp factor | command lead [s] | swing pause [s] | crawls to the end | two feet up, mean / worst | "
-          "least rise / lift, mean / worst | tracking RMS [mm] | saturated | speed [mm/s]")
-    print("|".join(["---"] * 10))
+          "a standing foot up: late landing / lifted | least rise / lift, mean / worst | tracking RMS [mm] | "
+          "saturated | speed [mm/s]")
+    print("|".join(["---"] * 11))
     began = time.perf_counter()
     for stiffness, lead, pause in itertools.product(args.stiffness, args.leads, args.pauses):
         changes = {"simulator.robot.stiffness_factor": stiffness, "simulator.gait.command_lead": lead,
                    "simulator.gait.swing_pause": pause, "simulator.crawl_limit": None}
-        with Simulator(override(default_config(), changes).simulator) as sim:
-            out = sim.run(batch, np.tile(seeds, len(named)))
+        config = override(default_config(), changes).simulator
+        with Simulator(config) as sim:
+            out = sim.run(batch, np.tile(seeds, len(named)), record=True)
+        late, lifted = standing_feet_up(out, batch, config.gait)
         for k, name in enumerate(named):
             part = slice(k * len(seeds), (k + 1) * len(seeds))
             rise, up = out.least_foot_rise[part] / lift[part], out.airborne_fraction[part]
             print(f"{name} | {stiffness:g} | {lead:g} | {pause:g} | {out.crawled[part].mean():.2f} | "
-                  f"{up.mean():.3f} / {up.max():.3f} | {rise.mean():.2f} / {rise.min():.2f} | "
+                  f"{up.mean():.3f} / {up.max():.3f} | {late[part].mean():.3f} / {lifted[part].mean():.3f} | "
+                  f"{rise.mean():.2f} / {rise.min():.2f} | "
                   f"{out.tracking_rms_mm[part].mean():.1f} | {out.saturated[part].mean():.3f} | "
                   f"{out.speed_mm_s[part].mean():.0f}")
     print(f"\n{time.perf_counter() - began:.0f} s")
