@@ -76,12 +76,7 @@ def test_the_manifest_and_the_artifacts_match_one_to_one():
     on_disk = {p.relative_to(FIGURES).as_posix() for p in FIGURES.rglob("*") if p.is_file()}
     # each store's cells are described by its config and runs files, its measurements by their keys file
     described = {name for name in on_disk if f"/{store.CELLS}/" in name or f"/{store.MEASUREMENTS}/" in name}
-    # the stores of the uncompensated controller (config.UNCOMPENSATED), left under figures/data until a later
-    # submission removes them (a submission's diffs are limited; runs/README.md): no study reads them
-    left = [path.parent.relative_to(FIGURES).as_posix() + "/" for path in (FIGURES / "data").rglob(store.CONFIG_FILE)]
-    old = {name for name in on_disk if any(name.startswith(folder) for folder in left)}
-    assert all(folder.startswith("data/") for folder in left)
-    assert on_disk - described - old - {"manifest.json"} == set(MANIFEST)
+    assert on_disk - described - {"manifest.json"} == set(MANIFEST)
 
 
 def test_every_store_belongs_to_a_registered_study_and_every_published_study_is_finished():
