@@ -1,15 +1,17 @@
 """How much margin does the crawl have? The start and chapter 5's optimum, blind on flat ground, their trials run
-whole (no crawl limit), under the servos' stiffness (`robot.stiffness_factor`, kp 1000 at 1) and the controller's
-timing (`gait.command_lead`, `gait.swing_pause`) around today's defaults: the measurements issue 44 asks for before
-the servo model and the timing are chosen by a physical rule.
+whole (no crawl limit), over any settings of the servos and the controller (every combination of the `--vary`
+values; by default the servos' stiffness, `robot.stiffness_factor`, kp 1000 at 1, and the controller's timing,
+`gait.command_lead` and `gait.swing_pause`, around today's defaults): the measurements issue 44 asks for before the
+servo model and the timing are chosen by a physical rule.
 
-    python benchmarks/crawl_margin.py [--seeds 8] [--stiffness 1 2] [--leads 0 0.07] [--pauses 0.06 0.12 0.18]
+    python benchmarks/crawl_margin.py [--seeds 8] [--vary simulator.gait.sway=None,0.05 simulator.robot.damping_factor=1,0.7]
 
 Prints per policy and setting, over fresh trials (the same seeds for every setting: paired): the share of trials
 that stay a crawl to the end (every foot steps, two or more feet up under CRAWL_SHARE), the mean share of time with
 two or more feet up and its worst trial, and what those moments are made of (the share of the time a foot the plan
 has standing is up: within a step after its planned touch-down, a late landing, or later in its stance, a lifted
-stance foot), the least foot rise as a share of the plan's lift (mean and worst), the toes' tracking RMS, the
+stance foot), the least foot rise as a share of the plan's lift (mean and worst), the torso's roll RMS, the toes'
+tracking RMS, the
 saturated share of control samples and the speed (reported beside, not a criterion).
 """
 
@@ -22,10 +24,15 @@ import time
 import numpy as np
 
 from quadlearn.experiments.config import default_config, override
+from quadlearn.simulation.robot import torso_roll
 from quadlearn.simulation.gait import gait_cycles, in_swing, leg_phase
 from quadlearn.simulation.kinematics import TOE_RADIUS
 from quadlearn.simulation.trial import AIR_GAP, CRAWL_SHARE, Simulator
 from quadlearn.studies import STUDIES
+
+
+DEFAULT_VARY = ("simulator.robot.stiffness_factor=1,1.5,2", "simulator.gait.command_lead=0,0.035,0.07",
+                "simulator.gait.swing_pause=0.06,0.12,0.18")
 
 
 def policies() -> dict[str, np.ndarray]:
@@ -49,37 +56,49 @@ def standing_feet_up(out, params: np.ndarray, design) -> tuple[np.ndarray, np.nd
     return late, lifted
 
 
+def parse_vary(texts: list[str]) -> dict[str, list]:
+    """Return the settings to vary from `name=v1,v2` texts (`None` for None, numbers as floats)."""
+    varied = {}
+    for text in texts:
+        name, _, values = text.partition("=")
+        if not values:
+            raise SystemExit(f"--vary {text!r}: expected a setting and its values, as simulator.gait.sway=None,0.05")
+        varied[name] = [None if value == "None" else float(value) for value in values.split(",")]
+    return varied
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=8)
-    parser.add_argument("--stiffness", type=float, nargs="+", default=[1.0, 1.5, 2.0])
-    parser.add_argument("--leads", type=float, nargs="+", default=[0.0, 0.035, 0.07])
-    parser.add_argument("--pauses", type=float, nargs="+", default=[0.06, 0.12, 0.18])
+    parser.add_argument("--vary", nargs="+", default=list(DEFAULT_VARY), metavar="SETTING=V1,V2",
+                        help="settings to vary, every combination (default: %(default)s)")
     args = parser.parse_args()
+    varied = parse_vary(args.vary)
     seeds = np.arange(args.seeds) + 200
     named = policies()
     batch = np.repeat(np.array(list(named.values())), len(seeds), axis=0)
     lift = batch[:, 2]
     print(f"{len(seeds)} fresh trials per policy and setting (seeds {seeds[0]}-{seeds[-1]}), trials run whole; a crawl: "
           f"every foot steps and two or more feet up under {CRAWL_SHARE:.0%} of the time\n")
-    print("policy | kp factor | command lead [s] | swing pause [s] | crawls to the end | two feet up, mean / worst | "
-          "a standing foot up: late landing / lifted | least rise / lift, mean / worst | tracking RMS [mm] | "
-          "saturated | speed [mm/s]")
-    print("|".join(["---"] * 11))
+    print("policy | " + " | ".join(name.removeprefix("simulator.") for name in varied) + " | crawls to the end | "
+          "two feet up, mean / worst | a standing foot up: late landing / lifted | least rise / lift, mean / worst | "
+          "roll RMS [deg] | tracking RMS [mm] | saturated | speed [mm/s]")
+    print("|".join(["---"] * (len(varied) + 9)))
     began = time.perf_counter()
-    for stiffness, lead, pause in itertools.product(args.stiffness, args.leads, args.pauses):
-        changes = {"simulator.robot.stiffness_factor": stiffness, "simulator.gait.command_lead": lead,
-                   "simulator.gait.swing_pause": pause, "simulator.crawl_limit": None}
+    for values in itertools.product(*varied.values()):
+        changes = dict(zip(varied, values)) | {"simulator.crawl_limit": None}
         config = override(default_config(), changes).simulator
         with Simulator(config) as sim:
             out = sim.run(batch, np.tile(seeds, len(named)), record=True)
         late, lifted = standing_feet_up(out, batch, config.gait)
+        roll = np.sqrt((np.degrees(torso_roll(out.recording.torso_quaternion)) ** 2).mean(axis=1))
         for k, name in enumerate(named):
             part = slice(k * len(seeds), (k + 1) * len(seeds))
             rise, up = out.least_foot_rise[part] / lift[part], out.airborne_fraction[part]
-            print(f"{name} | {stiffness:g} | {lead:g} | {pause:g} | {out.crawled[part].mean():.2f} | "
+            print(f"{name} | " + " | ".join(f"{value:g}" if value is not None else "None" for value in values) +
+                  f" | {out.crawled[part].mean():.2f} | "
                   f"{up.mean():.3f} / {up.max():.3f} | {late[part].mean():.3f} / {lifted[part].mean():.3f} | "
-                  f"{rise.mean():.2f} / {rise.min():.2f} | "
+                  f"{rise.mean():.2f} / {rise.min():.2f} | {roll[part].mean():.1f} | "
                   f"{out.tracking_rms_mm[part].mean():.1f} | {out.saturated[part].mean():.3f} | "
                   f"{out.speed_mm_s[part].mean():.0f}")
     print(f"\n{time.perf_counter() - began:.0f} s")

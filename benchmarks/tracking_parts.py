@@ -20,6 +20,7 @@ import numpy as np
 
 from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
 from quadlearn.simulation.gait import gait_cycles, in_swing
+from quadlearn.simulation.robot import torso_roll
 from quadlearn.simulation.trial import Simulator, _in_torso_frame
 from quadlearn.studies import STUDIES
 
@@ -40,7 +41,7 @@ def policies() -> dict[str, np.ndarray]:
 def roll_pitch(quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return the roll and pitch [deg] of unit quaternions (..., 4), w first."""
     w, x, y, z = np.moveaxis(quaternion, -1, 0)
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x**2 + y**2))
+    roll = torso_roll(quaternion)
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
     return np.degrees(roll), np.degrees(pitch)
 

@@ -369,13 +369,47 @@ def test_a_blind_gaits_remembered_demands_are_those_computed_afresh_whatever_the
         assert len(fresh._demanded) == 7 and len(fresh.demands(policies[:0]).reach_excess) == 0
 
 
-def test_a_trial_is_a_crawl_only_if_every_foot_stepped_and_two_feet_were_up_under_the_crawls_share():
-    from quadlearn.simulation.trial import CRAWL_SHARE
+def _crawl_end(config: ql.SimulatorConfig, airborne: np.ndarray, dragged: np.ndarray) -> np.ndarray:
+    """Return `Simulator._crawl_end` of 1 Hz trials of 10 s with two feet `airborne` (P, 2000) and `dragged` swings
+    (P, 4, 10), swing k of each leg ending at step 200 (k + 1)."""
+    params = np.tile(GaitParams.initial().to_array(), (len(airborne), 1))
+    params[:, 1] = 1.0
+    ends = np.broadcast_to(200 * (np.arange(10) + 1), dragged.shape)
+    with ql.Simulator(config) as sim:
+        return sim._crawl_end(params, airborne, dragged, ends)
 
-    fields = {name: np.zeros(4) for name in trial._PER_TRIAL}
-    fields["missed_steps"] = np.array([0.0, 0.02, 0.0, 0.0])  # the second dragged a foot once
-    fields["airborne_fraction"] = np.array([0.01, 0.01, CRAWL_SHARE, 0.049])  # the third had two up too long
-    np.testing.assert_array_equal(trial.Outcome(**fields).crawled, [True, False, False, True])
+
+def test_the_crawl_rule_over_a_window_refuses_a_trot_and_a_dragging_gait_but_not_one_marginal_swing():
+    steps = np.arange(2000)
+    airborne = np.zeros((5, 2000), dtype=bool)
+    airborne[1] = steps % 200 < 100  # a trot: two feet up half of every cycle
+    airborne[2, 1000:1020] = True  # one landing late by a tenth of a cycle
+    airborne[3] = steps % 200 < 4  # brief overlaps, 2% of the time
+    airborne[4, 1000:1030] = True  # late by more than the window's limit
+    dragged = np.zeros((5, 4, 10), dtype=bool)
+    dragged[0, :, 1:] = True  # a dragging gait: every foot drags from its second swing
+    dragged[2, 1, 4] = dragged[3, 2, 6] = dragged[3, 3, 7] = True  # single dragged swings, of different feet
+    windowed = ql.SimulatorConfig(crawl_limit=0.125, crawl_window=1.0, drag_limit=2)
+    np.testing.assert_array_equal(_crawl_end(windowed, airborne, dragged), [600, 199, 2000, 2000, 1024])
+    # the whole trial's share and a single dragged swing (the rule before issue 44) end the marginal ones too
+    cumulative = ql.SimulatorConfig(crawl_limit=0.01)
+    np.testing.assert_array_equal(_crawl_end(cumulative, airborne, dragged), [400, 19, 1000, 803, 1019])
+    with pytest.raises(ValueError, match=r"drag_limit 0: expected a whole number of swings, 1 or more"):
+        ql.SimulatorConfig(drag_limit=0)
+    with pytest.raises(ValueError, match="crawl_window"):
+        ql.SimulatorConfig(crawl_window=-1.0)
+
+
+def test_a_simulated_trot_and_a_dragging_crawl_break_the_windowed_crawl_rule_while_the_start_keeps_it(short_sim):
+    windowed = dataclasses.replace(short_sim.config, crawl_limit=None, crawl_window=1.0, drag_limit=2)
+    start = GaitParams.initial().to_array()
+    dragging = start.copy()
+    dragging[1] = 2.5  # [Hz]: swings too short for the servos to lift the feet (they rise about 13 mm of 150)
+    with ql.Simulator(windowed) as crawl, ql.Simulator(windowed.walking(gait.TROT)) as trot:
+        crawled = crawl.run(np.stack([start, dragging]), [3, 3]).crawled
+        trotted = trot.run(start[None], [3]).crawled
+    np.testing.assert_array_equal([*crawled, *trotted], [True, False, False])
+
 
 
 def test_the_remembered_demands_and_neutral_points_hold_when_searches_in_other_threads_fill_and_clear_them(
@@ -407,3 +441,24 @@ def test_a_plan_is_the_same_whether_its_paths_were_remembered_from_other_batches
         assert np.array_equal(getattr(a, field), getattr(b, field))
     assert np.array_equal(a.demands.reach_excess, b.demands.reach_excess)
     assert np.array_equal(a.demands.control_excess, b.demands.control_excess)
+
+
+def test_a_policys_plan_and_trial_give_the_same_bits_alone_and_in_any_mixed_batch(short_sim):
+    """Issue 44: nothing of a policy's plan (IK, load model, controls) or trial depends on the other policies in
+    its batch, nor on its place in it."""
+    rng = np.random.default_rng(44)
+    policies = GaitParams.initial().to_array() + rng.normal(0.0, 0.02, (6, 6))
+    seeds = rng.integers(0, 2**31, 6)
+    with ql.Simulator(short_sim.config) as fresh:
+        batch_plan, batch = fresh.plan(policies), fresh.run(policies, seeds)
+        for order in (np.arange(6), np.arange(6)[::-1], rng.permutation(6)):
+            mixed = fresh.run(policies[order], seeds[order])
+            for name in trial._PER_TRIAL:
+                np.testing.assert_array_equal(getattr(mixed, name), getattr(batch, name)[order], err_msg=name)
+        for k in range(6):
+            with ql.Simulator(short_sim.config) as alone:  # nothing remembered from the batch
+                plan, out = alone.plan(policies[k : k + 1]), alone.run(policies[k : k + 1], seeds[k : k + 1])
+            np.testing.assert_array_equal(plan.controls[0], batch_plan.controls[k])
+            np.testing.assert_array_equal(plan.starts[0], batch_plan.starts[k])
+            for name in trial._PER_TRIAL:
+                np.testing.assert_array_equal(getattr(out, name)[0], getattr(batch, name)[k], err_msg=name)

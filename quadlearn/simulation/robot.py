@@ -55,9 +55,11 @@ class RobotConfig:
     stiffness_factor: float = setting(1.0, "the position actuators' kp (gain and bias) is multiplied by this")
     filter_time_constant: float | None = setting(
         None, "[s] of the actuators' activation filter (None: the model's, 0.1)")
+    damping_factor: float = setting(1.0, "the leg joints' damping (the model's 30, the ankles' included) is multiplied by this",
+                                    before=1.0)
 
     def __post_init__(self) -> None:
-        for name in ("toe_friction", "torso_mass_factor", "stiffness_factor", "filter_time_constant"):
+        for name in ("toe_friction", "torso_mass_factor", "stiffness_factor", "filter_time_constant", "damping_factor"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, number(f"robot.{name}", value, 0.0, above=True,
@@ -91,6 +93,7 @@ def make_model(config: RobotConfig = RobotConfig(), floor_half_size: float = FLO
     model.actuator_biasprm[:, 1] *= config.stiffness_factor
     if config.filter_time_constant is not None:
         model.actuator_dynprm[:, 0] = config.filter_time_constant
+    model.dof_damping[6:] *= config.damping_factor  # every joint but the torso's free one
     return model
 
 
@@ -173,3 +176,9 @@ def torso_heading(quaternions: np.ndarray) -> np.ndarray:
 def has_fallen(torso_height: np.ndarray, up_z: np.ndarray) -> np.ndarray:
     """Return where the torso is too low or too tilted to be walking (the fall test)."""
     return (torso_height < FALL_HEIGHT) | (up_z < FALL_UPRIGHT)
+
+
+def torso_roll(quaternions: np.ndarray) -> np.ndarray:
+    """Return the torso's roll [rad] about its forward axis, positive with its left side up, quaternions (..., 4)."""
+    w, x, y, z = np.moveaxis(quaternions, -1, 0)
+    return np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))

@@ -96,8 +96,15 @@ class SimulatorConfig:
         CRAWL_SHARE,
         "a trial ends, keeping the distance it made, where it leaves the crawl: at the end of a swing in which "
         "a foot rose less than STEP_SHARE of its lift (a dragged foot is not a step), or once two or more feet "
-        "have been up for this share of its scored duration; a gait is scored as far as it stayed a crawl "
-        "(None: every trial runs its full duration)", before=None)
+        "have been up for this share of its scored duration (or of `crawl_window`); a gait is scored as far as it "
+        "stayed a crawl (None: every trial runs its full duration)", before=None)
+    crawl_window: float | None = setting(
+        None, "the span [gait cycles] over which the crawl rule judges two or more feet up: the crawl ends once they "
+              "have been up for `crawl_limit` of the last `crawl_window` cycles (None: of the whole scored duration, "
+              "counted from the trial's start)", before=None)
+    drag_limit: int = setting(
+        1, "the crawl ends at the end of this many successive swings of one foot that each rose less than "
+           "STEP_SHARE of its lift (1: a single dragged swing ends it)", before=1)
     robot: RobotConfig = field(default_factory=RobotConfig, metadata={"help": "changes to the robot's physics"})
     gait: GaitDesign = field(default_factory=GaitDesign, metadata={"help": "the crawl's fixed swing order and sway"})
     terrain: Terrain = field(default_factory=Terrain, metadata={"help": "the ground: flat, or bumps (a height field)"})
@@ -115,6 +122,12 @@ class SimulatorConfig:
         if self.crawl_limit is not None:
             object.__setattr__(self, "crawl_limit", number(
                 "crawl_limit", self.crawl_limit, 0.0, 1.0, above=True, meaning="a share of the trial in (0, 1] or None"))
+        if self.crawl_window is not None:
+            object.__setattr__(self, "crawl_window", number(
+                "crawl_window", self.crawl_window, 0.0, above=True, meaning="a positive number of gait cycles or None"))
+        if isinstance(self.drag_limit, bool) or not isinstance(self.drag_limit, (int, np.integer)) \
+                or self.drag_limit < 1:
+            raise ValueError(f"drag_limit {self.drag_limit!r}: expected a whole number of swings, 1 or more")
         if not isinstance(self.robot, RobotConfig) or not isinstance(self.gait, GaitDesign) \
                 or not isinstance(self.terrain, Terrain):
             raise TypeError(f"robot, gait and terrain must be a RobotConfig, a GaitDesign and a Terrain, got "
@@ -189,14 +202,9 @@ class Outcome:
     missed_steps: np.ndarray  # share of the feet's whole swings after the walk's first cycle, up to the trial's end,
     # in which the foot rose less than STEP_SHARE of the planned lift_height: a dragged foot is not a step (0: every
     # foot stepped)
+    crawled: np.ndarray  # the crawl rule (thesis section 4.1.1, counted per foot: `Simulator._crawl_end`) held to
+    # the trial's end or its fall, whether or not the simulator's crawl_limit ends trials that break it
     recording: Recording | None = None
-
-    @property
-    def crawled(self) -> np.ndarray:
-        """Return per trial whether it kept the crawl (thesis section 4.1.1, counted per foot): every foot stepped in
-        every whole swing after the walk's first cycle (`missed_steps` 0) and two or more feet were up less than
-        CRAWL_SHARE of the time."""
-        return (self.missed_steps == 0) & (self.airborne_fraction < CRAWL_SHARE)
 
     @property
     def cut_short(self) -> np.ndarray:
@@ -560,12 +568,11 @@ class Simulator:
         airborne = (rise > AIR_GAP).sum(axis=-1) >= 2
         highest, ends = self._swings(plan.params, rise, first)
         dragged = highest < STEP_SHARE * plan.params[:, FIELDS.index("lift_height"), None, None]  # whole swings only
+        crawl_end = self._crawl_end(plan.params, airborne, np.where(np.isfinite(highest), dragged, False), ends)
+        kept_crawl = crawl_end >= first  # the rule held to the trial's end or its fall
         left_crawl = np.zeros(len(first), dtype=bool)
         if self.config.crawl_limit is not None:
-            over = np.cumsum(airborne, axis=1) >= self.config.crawl_limit * steps
-            crawl_end = np.minimum(np.where(over.any(axis=1), over.argmax(axis=1), steps),
-                                   np.where(dragged & np.isfinite(highest), ends, steps).min(axis=(1, 2)))
-            left_crawl = crawl_end < first
+            left_crawl = ~kept_crawl
             first = np.where(left_crawl, crawl_end, first)
             fell &= ~left_crawl  # a fall after the trial ended is not the trial's
         last_good = np.where(broken[np.arange(len(first)), first], np.maximum(first - 1, 0), first)
@@ -587,8 +594,31 @@ class Simulator:
             control_excess=plan.demands.control_excess, saturated=saturated, tracking_rms_mm=rms,
             tracking_max_mm=largest,
             least_foot_rise=np.where(within[..., None], np.nan_to_num(rise, nan=-np.inf), -np.inf).max(axis=1).min(axis=1),
-            missed_steps=_missed_share(highest, ends, dragged, first),
+            missed_steps=_missed_share(highest, ends, dragged, first), crawled=kept_crawl,
             recording=self._recording(state, sensors) if record else None)
+
+    def _crawl_end(self, params: np.ndarray, airborne: np.ndarray, dragged: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """Return per trial the step of the scored part at which the crawl rule first fails (the step count if it
+        never does): two or more feet `airborne` (P, T) for `crawl_limit` (where None CRAWL_SHARE) of the trial's
+        scored duration, or of the last `crawl_window` cycles, or the end of the `drag_limit`-th successive
+        `dragged` swing (P, 4, S) of one foot, each swing ending at its step `ends` (P, 4, S)."""
+        config = self.config
+        limit = CRAWL_SHARE if config.crawl_limit is None else config.crawl_limit
+        steps = airborne.shape[1]
+        counted = np.concatenate([np.zeros((len(airborne), 1), dtype=np.int64), np.cumsum(airborne, axis=1)], axis=1)
+        if config.crawl_window is None:
+            over = counted[:, 1:] >= limit * steps
+        else:  # the share of each step's last window, full windows only
+            window = np.rint(config.crawl_window / params[:, FIELDS.index("speed")] / self.timestep).astype(int)
+            span = np.minimum(window, steps)[:, None]
+            now = np.arange(1, steps + 1)[None, :]
+            over = (now >= span) & (counted[:, 1:] - np.take_along_axis(counted, np.maximum(now - span, 0), axis=1)
+                                    >= limit * span)
+        end = np.where(over.any(axis=1), over.argmax(axis=1), steps)
+        runs = dragged
+        for _ in range(config.drag_limit - 1):  # a swing ends the crawl where it and the ones before it all dragged
+            runs = runs & np.concatenate([np.zeros_like(runs[..., :1]), runs[..., :-1]], axis=-1)
+        return np.minimum(end, np.where(runs, ends, steps).min(axis=(1, 2)))
 
     def _swings(self, params: np.ndarray, rise: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Return per trial, leg and swing (P, 4, S) the foot's highest rise in it (its rise (P, T, 4) above the
