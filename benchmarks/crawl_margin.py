@@ -24,12 +24,11 @@ import time
 import numpy as np
 
 from quadlearn.experiments.config import default_config, override
-from quadlearn.simulation.robot import torso_roll
 from quadlearn.simulation.gait import gait_cycles, in_swing, leg_phase
 from quadlearn.simulation.kinematics import TOE_RADIUS
+from quadlearn.simulation.robot import torso_roll
 from quadlearn.simulation.trial import AIR_GAP, CRAWL_SHARE, Simulator
 from quadlearn.studies import STUDIES
-
 
 DEFAULT_VARY = ("simulator.robot.stiffness_factor=1,1.5,2", "simulator.gait.command_lead=0,0.035,0.07",
                 "simulator.gait.swing_pause=0.06,0.12,0.18")

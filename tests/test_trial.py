@@ -390,7 +390,7 @@ def test_the_crawl_rule_over_a_window_refuses_a_trot_and_a_dragging_gait_but_not
     dragged[0, :, 1:] = True  # a dragging gait: every foot drags from its second swing
     dragged[2, 1, 4] = dragged[3, 2, 6] = dragged[3, 3, 7] = True  # single dragged swings, of different feet
     windowed = ql.SimulatorConfig(crawl_limit=0.125, crawl_window=1.0, drag_limit=2)
-    np.testing.assert_array_equal(_crawl_end(windowed, airborne, dragged), [600, 199, 2000, 2000, 1024])
+    np.testing.assert_array_equal(_crawl_end(windowed, airborne, dragged), [600, 399, 2000, 2000, 1024])
     # the whole trial's share and a single dragged swing (the rule before issue 44) end the marginal ones too
     cumulative = ql.SimulatorConfig(crawl_limit=0.01)
     np.testing.assert_array_equal(_crawl_end(cumulative, airborne, dragged), [400, 19, 1000, 803, 1019])

@@ -39,7 +39,7 @@ from quadlearn.experiments import store as stores
 from quadlearn.experiments.config import PROFILES, Config, base_config, check_profile, key_settings, override, settings
 from quadlearn.experiments.grid import cells, run_grid
 from quadlearn.provenance import ROOT
-from quadlearn.reporting.decisions import Rule, rules_digest
+from quadlearn.reporting.decisions import Definition, Rule, rules_digest
 
 DATA = ROOT / "figures" / "studies"  # the committed studies' folders
 
@@ -108,6 +108,10 @@ class Study:
     measurements: tuple[Measurement, ...] = ()
     notebooks: tuple[str, ...] = ()  # the notebooks that read it (`report` checks it is finished first)
     rules: tuple[Rule, ...] = ()  # the decision rules of its claims (their groups may name other studies' runs)
+    definitions: tuple[Definition, ...] = ()  # what else decides its verdicts (the optimum, scoring, a fall)
+    # The rules and definitions a profile judges it by instead: the next controller's, fixed before its runs begin
+    # and made the study's own when its stores replace these.
+    under: Mapping[str, tuple[tuple[Rule, ...], tuple[Definition, ...]]] = field(default_factory=dict)
     # The study's own settings over the defaults (chapter 5's seeds), under a profile's and a user's overrides.
     settings: Mapping[str, object] = field(default_factory=dict)
 
@@ -188,7 +192,7 @@ class Bound:
         """Run (or resume) every grid of the study into its stores, then make its missing or stale measurements
         (the timings last, when nothing else of the study runs beside them)."""
         paths = self.store_paths()
-        record = {"rules": rules_digest(rules_judging(self.study.name))}
+        record = {"rules": rules_digest(rules_judging(self.study.name, self.profile))}
         for name, parts in self.configs().items():
             for part in parts:
                 run_grid(part, paths[name], progress=progress, record=record)
@@ -268,7 +272,7 @@ class Bound:
         """Return per existing store whether the rules that judge its runs (`rules_judging`) were fixed before they
         began: "fixed before its runs" where its first run recorded their digest as it is now, "changed after its
         runs began" where it recorded another, "not recorded" for a store begun before runs recorded it."""
-        digest = rules_digest(rules_judging(self.study.name))
+        digest = rules_digest(rules_judging(self.study.name, self.profile))
         states = {}
         for name, path in self.stores().items():
             recorded = stores.first_run(path).get("rules")
@@ -380,10 +384,20 @@ def unowned_stores(data: str | Path = DATA) -> list[Path]:
                                                                     for folder in folders))
 
 
-def rules_judging(name: str) -> tuple[Rule, ...]:
-    """Return every registered study's rules that compare runs of study `name` (a group of theirs names it)."""
-    return tuple(rule for study in _REGISTRY.values() for rule in study.rules
-                 if name in (rule.a.study, rule.b.study))
+def verdict_rules(study: Study, profile: str = "full") -> tuple[tuple[Rule, ...], tuple[Definition, ...]]:
+    """Return a study's rules and definitions under a profile (`Study.under`, else its own)."""
+    return study.under.get(check_profile(profile), (study.rules, study.definitions))
+
+
+def rules_judging(name: str, profile: str = "full") -> tuple[Rule | Definition, ...]:
+    """Return every registered study's rules that compare runs of study `name` (a group of theirs names it), with
+    those studies' definitions, under a profile."""
+    judging = []
+    for entry in _REGISTRY.values():
+        rules, definitions = verdict_rules(entry, profile)
+        mine = [rule for rule in rules if name in (rule.a.study, rule.b.study)]
+        judging += mine + (list(definitions) if mine or entry.name == name else [])
+    return tuple(judging)
 
 
 def status_table(data: str | Path = DATA, profile: str = "full"):

@@ -1,7 +1,7 @@
 """The terrain-aware crawl against the blind one at a step (issue 21, notebook 08).
 
 The terrain-aware crawl (`quadlearn.simulation.footholds`) plans its feet over the known height map and makes up
-the torso's lag behind its commanded sway (`gait.SWAY_LAG`), so that its body leans over the stance feet when
+the torso's lag behind its commanded sway (`GaitDesign.torso_lag`), so that its body leans over the stance feet when
 a hind foot lifts onto a step. Here it meets the blind crawl at the obstacle sweep's steps (`terrain.obstacle_sweep`,
 a time allowance scaled to each gait's own flat speed), in four designs, so that the map and the lag are told
 apart (DESIGNS):
@@ -61,7 +61,6 @@ from quadlearn.analysis.search_analysis import perturbation_stops
 from quadlearn.experiments.config import Config, override
 from quadlearn.experiments.keys import GridRun
 from quadlearn.reporting.decisions import Group, Rule, claims
-from quadlearn.simulation.gait import SWAY_LAG
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.terrain import Terrain
 from quadlearn.simulation.trial import Recording, Simulator
@@ -85,9 +84,10 @@ FALL_GROUND = {name: value for name, value in FALL_REGIME.items() if name.starts
 
 
 def made_up_lag(config: Config) -> float:
-    """Return the sway lag [s] that makes up the torso's measured lag (`gait.SWAY_LAG`) in `config`: what the
+    """Return the sway lag [s] that makes up the torso's measured lag (`GaitDesign.torso_lag`) in `config`: what the
     legs' command lead (`GaitDesign.command_lead`, which leads the sway's clock too) leaves of it."""
-    return max(round(SWAY_LAG - config.simulator.gait.command_lead, 6), 0.0)
+    gait = config.simulator.gait
+    return max(round(gait.torso_lag - gait.command_lead, 6), 0.0)
 
 
 def default_design(config: Config) -> str:

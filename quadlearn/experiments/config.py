@@ -79,19 +79,39 @@ UNCOMPENSATED = {"simulator.gait.sway_lead": None, "simulator.gait.command_lead"
 
 @dataclass(frozen=True)
 class Profile:
-    """A named set of changes, each defined here once: to the config's settings (dotted overrides, applied after a
+    """A named set of changes, each defined here once: to the defaults (dotted overrides applied before a study's own
+    settings, which win over them: a controller the studies run in), to the config's settings (applied after a
     study's own settings and before the user's), to measurements' parameters ("study/measurement" -> its changes,
     checked against its parameters when the study registers) and to notebooks' parameters (notebook stem -> the values
     the main job hands papermill), so that no notebook and no study branches on a profile's name."""
 
+    defaults: Mapping[str, object] = field(default_factory=dict)
     settings: Mapping[str, object] = field(default_factory=dict)
     measurements: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
     notebooks: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
 
 
+# A crawl with margin (issue 44), as changes to the defaults, each chosen by a physical rule that never looks at the
+# score, in this order (benchmarks/servo_and_timing.py derives them, benchmarks/crawl_margin.py measures the result):
+# - the servos' kp doubled, so that their time constant (the joints' damping over kp) is 15 ms, a seventh of the
+#   shortest swing the chapter-5 optima take (104 ms at 1.2 Hz): at the model's kp the optimum's feet rise 0.71 of
+#   their lift, and the Aibo's servos are stiff position servos;
+# - the sway's sideways acceleration capped where the torso's roll it adds lifts a landing foot by half the air gap
+#   (AIR_GAP / 2) over the roll of a crawl with no sway: the roll held the start's landing hind feet 22-54 mm up;
+# - the legs' command lead: the feet's median lift-off lag with no lead; the torso's sway lag, measured with no lead
+#   (`sway_lag` makes up what the lead leaves of it); the pause between swings: the shortest in which 99 in 100 feet
+#   have landed before the next lifts;
+# - the crawl rule judged over two cycles (WINDOW_SHARE) and ended only by a foot that drags twice running.
+# It is the studies' next controller: `--profile margin` runs them in it, judged by their rules under it
+# (`Study.under`), until its stores replace today's and it becomes the defaults.
+MARGIN = {"simulator.robot.servo_kp": 2000.0, "simulator.gait.sway_acceleration": 2.0,
+          "simulator.gait.command_lead": 0.045, "simulator.gait.torso_lag": 0.085, "simulator.gait.swing_pause": 0.05,
+          "simulator.crawl_limit": 0.15, "simulator.crawl_window": 2.0, "simulator.drag_limit": 2}
+
 # The profiles of the command line, the notebooks and the tests: "full" is the defaults, "quick" shrinks every loop
-# (short trials, few iterations, one seed, small samples) and makes a notebook's tiny studies where it runs.
-PROFILES = {"full": Profile(), "quick": Profile(
+# (short trials, few iterations, one seed, small samples) and makes a notebook's tiny studies where it runs; "margin"
+# runs in the next controller.
+PROFILES = {"full": Profile(), "margin": Profile(defaults=MARGIN), "quick": Profile(
     settings={"simulator.duration": 2.0, "search.iterations": 2, "grid.seeds": [0]},
     measurements={
         "chapter5/trials": {"fresh_trials": 2, "proxy_trials": 2},
@@ -293,11 +313,12 @@ def check_profile(profile: str) -> str:
 
 
 def base_config(profile: str = "full", overrides: Mapping | None = None, own: Mapping | None = None) -> Config:
-    """Return the defaults with a study's `own` settings, then a profile's, then the user's `overrides` (dotted
-    names), each applied once, in that order (a later one wins, also where it sets a whole component): every study,
-    notebook and command line starts here."""
+    """Return the defaults with a profile's changes to them, then a study's `own` settings, then the profile's
+    settings, then the user's `overrides` (dotted names), each applied once, in that order (a later one wins, also
+    where it sets a whole component): every study, notebook and command line starts here."""
+    chosen = PROFILES[check_profile(profile)]
     config = default_config()
-    for changes in (own or {}, PROFILES[check_profile(profile)].settings, overrides or {}):
+    for changes in (chosen.defaults, own or {}, chosen.settings, overrides or {}):
         config = override(config, changes)
     return config
 

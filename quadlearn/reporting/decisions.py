@@ -187,9 +187,19 @@ class Rule:
 
 
 
+@dataclass(frozen=True)
+class Definition:
+    """What decides a study's verdicts beside its rules' comparisons, fixed with them (and in their digest): the
+    optimum's definition, a scoring rule, what counts as a fall: its name, what it says and the values it uses."""
+
+    name: str
+    text: str
+    values: tuple = ()
+
+
 def rules_digest(rules) -> str:
-    """Return a digest of decision rules (each Rule's every field): a store's runs file records it when a run
-    begins, so that rules changed after the runs they judge began show (`registry.Bound.rules_state`)."""
+    """Return a digest of decision rules and definitions (each one's every field): a store's runs file records it
+    when a run begins, so that rules changed after the runs they judge began show (`registry.Bound.rules_state`)."""
     return hashlib.sha256("\n".join(map(repr, rules)).encode()).hexdigest()[:16]
 
 

@@ -86,8 +86,11 @@ class GaitDesign:
     sway_lag: float = setting(
         round(SWAY_LAG - COMMAND_LEAD, 9),
         "the torso's lag behind its commanded sway that the command makes up [s]: the sway leads by `sway_lead` plus "
-        "this lag times the cycle rate (SWAY_LAG less the legs' command lead; benchmarks/sway_lag.py measures it)",
+        "this lag times the cycle rate (`torso_lag` less the legs' command lead; benchmarks/sway_lag.py measures it)",
         before=0.0)
+    torso_lag: float = setting(
+        SWAY_LAG, "the torso's measured lag behind its commanded sway [s] with these servos (benchmarks/sway_lag.py): "
+                  "the sway lag that makes it up is it less the command lead", before=SWAY_LAG)
     # Above this commanded sideways acceleration the sway rocks stance feet off the ground (a crawl keeps three
     # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
     sway_acceleration: float | None = setting(
@@ -140,6 +143,8 @@ class GaitDesign:
                                                         meaning="a non-negative time [s]"))
         object.__setattr__(self, "swing_pause", number("swing_pause", self.swing_pause, 0.0,
                                                        meaning="a non-negative time [s]"))
+        object.__setattr__(self, "torso_lag", number("torso_lag", self.torso_lag, 0.0,
+                                                     meaning="a non-negative number of seconds"))
         if self.sway_acceleration is not None:
             object.__setattr__(self, "sway_acceleration", number(
                 "sway_acceleration", self.sway_acceleration, 0.0, above=True,

@@ -52,6 +52,8 @@ class RobotConfig:
 
     toe_friction: float | None = setting(None, "sliding friction of the toes on the floor (None: the model's, 1.5)")
     torso_mass_factor: float = setting(1.0, "the torso's mass and inertia are multiplied by this")
+    servo_kp: float | None = setting(
+        None, "the position servos' gain kp (None: the model's, 1000), before `stiffness_factor`", before=None)
     stiffness_factor: float = setting(1.0, "the position actuators' kp (gain and bias) is multiplied by this")
     filter_time_constant: float | None = setting(
         None, "[s] of the actuators' activation filter (None: the model's, 0.1)")
@@ -59,7 +61,8 @@ class RobotConfig:
                                     before=1.0)
 
     def __post_init__(self) -> None:
-        for name in ("toe_friction", "torso_mass_factor", "stiffness_factor", "filter_time_constant", "damping_factor"):
+        for name in ("toe_friction", "torso_mass_factor", "servo_kp", "stiffness_factor", "filter_time_constant",
+                     "damping_factor"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, number(f"robot.{name}", value, 0.0, above=True,
@@ -89,6 +92,9 @@ def make_model(config: RobotConfig = RobotConfig(), floor_half_size: float = FLO
     torso = model.body("torso")
     torso.mass[0] *= config.torso_mass_factor
     torso.inertia[:] *= config.torso_mass_factor
+    if config.servo_kp is not None:
+        model.actuator_gainprm[:, 0] = config.servo_kp
+        model.actuator_biasprm[:, 1] = -config.servo_kp
     model.actuator_gainprm[:, 0] *= config.stiffness_factor
     model.actuator_biasprm[:, 1] *= config.stiffness_factor
     if config.filter_time_constant is not None:

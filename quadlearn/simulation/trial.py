@@ -54,6 +54,9 @@ NOISE_PERIOD_STEPS = 4  # joint noise is redrawn every 4 physics steps (20 ms) a
 AIR_GAP = 0.02  # a toe centre this much higher than resting on the ground [m] counts as off the ground
 STEP_SHARE = 0.5  # a foot steps in a swing when it rises at least this share of the planned lift_height in it
 CRAWL_SHARE = 0.05  # a crawl has two or more feet up at most this share of the time (and every foot steps)
+# ... or, judged over a window of cycles (`crawl_window`), of any window: within two cycles (eight steps) the feet
+# overlap for at most 1.2 steps; a trot has two up half the time (benchmarks/crawl_margin.py measures the margin)
+WINDOW_SHARE = 0.15
 TRACKING_EVERY = 4  # the toes' tracking error is measured every 4 physics steps (20 ms)
 # A terrain-aware plan runs its IK on this many phases of each cycle of the trial (a quarter of CYCLE_SAMPLES, so
 # lift-off and touch-down still fall on samples; the blind gait's one cycle takes CYCLE_SAMPLES).
@@ -100,8 +103,8 @@ class SimulatorConfig:
         "stayed a crawl (None: every trial runs its full duration)", before=None)
     crawl_window: float | None = setting(
         None, "the span [gait cycles] over which the crawl rule judges two or more feet up: the crawl ends once they "
-              "have been up for `crawl_limit` of the last `crawl_window` cycles (None: of the whole scored duration, "
-              "counted from the trial's start)", before=None)
+              "have been up for `crawl_limit` of the last `crawl_window` cycles, after the walk's first cycle (None: of "
+              "the whole scored duration, counted from the trial's start)", before=None)
     drag_limit: int = setting(
         1, "the crawl ends at the end of this many successive swings of one foot that each rose less than "
            "STEP_SHARE of its lift (1: a single dragged swing ends it)", before=1)
@@ -599,21 +602,27 @@ class Simulator:
 
     def _crawl_end(self, params: np.ndarray, airborne: np.ndarray, dragged: np.ndarray, ends: np.ndarray) -> np.ndarray:
         """Return per trial the step of the scored part at which the crawl rule first fails (the step count if it
-        never does): two or more feet `airborne` (P, T) for `crawl_limit` (where None CRAWL_SHARE) of the trial's
-        scored duration, or of the last `crawl_window` cycles, or the end of the `drag_limit`-th successive
+        never does): two or more feet `airborne` (P, T) for `crawl_limit` (where None CRAWL_SHARE, or WINDOW_SHARE
+        over a window) of the trial's
+        scored duration, or of the last `crawl_window` cycles (windows after the walk's first cycle, which starts
+        from standing, as the swings counted are; shorter where the trial holds less), or the end of the `drag_limit`-th successive
         `dragged` swing (P, 4, S) of one foot, each swing ending at its step `ends` (P, 4, S)."""
         config = self.config
-        limit = CRAWL_SHARE if config.crawl_limit is None else config.crawl_limit
+        limit = config.crawl_limit
+        if limit is None:
+            limit = CRAWL_SHARE if config.crawl_window is None else WINDOW_SHARE
         steps = airborne.shape[1]
         counted = np.concatenate([np.zeros((len(airborne), 1), dtype=np.int64), np.cumsum(airborne, axis=1)], axis=1)
         if config.crawl_window is None:
             over = counted[:, 1:] >= limit * steps
-        else:  # the share of each step's last window, full windows only
-            window = np.rint(config.crawl_window / params[:, FIELDS.index("speed")] / self.timestep).astype(int)
-            span = np.minimum(window, steps)[:, None]
+        else:  # the share of each step's last window, whole windows after the walk's first cycle (from standing)
+            first_cycle = np.ceil(1.0 / params[:, FIELDS.index("speed")] / self.timestep)[:, None]  # [steps]
+            # a window of crawl_window cycles, or whatever the trial holds after the walk's first cycle
+            span = np.maximum(np.minimum(np.rint(config.crawl_window * first_cycle), steps - first_cycle), 1).astype(int)
             now = np.arange(1, steps + 1)[None, :]
-            over = (now >= span) & (counted[:, 1:] - np.take_along_axis(counted, np.maximum(now - span, 0), axis=1)
-                                    >= limit * span)
+            began = now - span
+            over = (began >= first_cycle) & (
+                counted[:, 1:] - np.take_along_axis(counted, np.clip(began, 0, steps), axis=1) >= limit * span)
         end = np.where(over.any(axis=1), over.argmax(axis=1), steps)
         runs = dragged
         for _ in range(config.drag_limit - 1):  # a swing ends the crawl where it and the ones before it all dragged
