@@ -4,10 +4,10 @@ values; by default the servos' stiffness, `robot.stiffness_factor`, kp 1000 at 1
 `gait.command_lead` and `gait.swing_pause`, around today's defaults): the measurements issue 44 asks for before the
 servo model and the timing are chosen by a physical rule.
 
-    python benchmarks/crawl_margin.py [--seeds 8] [--vary simulator.gait.sway=None,0.05 simulator.robot.damping_factor=1,0.7]
+    python benchmarks/crawl_margin.py [--seeds 8] [--profile margin] [--vary simulator.gait.sway=None,0.05 simulator.robot.damping_factor=1,0.7]
 
 Prints per policy and setting, over fresh trials (the same seeds for every setting: paired): the share of trials
-that stay a crawl to the end (every foot steps, two or more feet up under CRAWL_SHARE), the mean share of time with
+that stay a crawl to the end (the config's crawl rule, `Outcome.crawled`), the mean share of time with
 two or more feet up and its worst trial, and what those moments are made of (the share of the time a foot the plan
 has standing is up: within a step after its planned touch-down, a late landing, or later in its stance, a lifted
 stance foot), the least foot rise as a share of the plan's lift (mean and worst), the torso's roll RMS, the toes'
@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from quadlearn.experiments.config import default_config, override
+from quadlearn.experiments.config import base_config, default_config, override
 from quadlearn.simulation.gait import gait_cycles, in_swing, leg_phase
 from quadlearn.simulation.kinematics import TOE_RADIUS
 from quadlearn.simulation.robot import torso_roll
@@ -69,6 +69,7 @@ def parse_vary(texts: list[str]) -> dict[str, list]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=8)
+    parser.add_argument("--profile", default="full", help="the controller varied around: a profile's (default: %(default)s)")
     parser.add_argument("--vary", nargs="+", default=list(DEFAULT_VARY), metavar="SETTING=V1,V2",
                         help="settings to vary, every combination (default: %(default)s)")
     args = parser.parse_args()
@@ -78,7 +79,8 @@ def main() -> None:
     batch = np.repeat(np.array(list(named.values())), len(seeds), axis=0)
     lift = batch[:, 2]
     print(f"{len(seeds)} fresh trials per policy and setting (seeds {seeds[0]}-{seeds[-1]}), trials run whole; a crawl: "
-          f"every foot steps and two or more feet up under {CRAWL_SHARE:.0%} of the time\n")
+          f"the config's crawl rule held to the end (Outcome.crawled; today every foot steps and two or more feet up "
+          f"under {CRAWL_SHARE:.0%} of the time)\n")
     print("policy | " + " | ".join(name.removeprefix("simulator.") for name in varied) + " | crawls to the end | "
           "two feet up, mean / worst | a standing foot up: late landing / lifted | least rise / lift, mean / worst | "
           "roll RMS [deg] | tracking RMS [mm] | saturated | speed [mm/s]")
@@ -86,7 +88,7 @@ def main() -> None:
     began = time.perf_counter()
     for values in itertools.product(*varied.values()):
         changes = dict(zip(varied, values)) | {"simulator.crawl_limit": None}
-        config = override(default_config(), changes).simulator
+        config = override(base_config(args.profile), changes).simulator
         with Simulator(config) as sim:
             out = sim.run(batch, np.tile(seeds, len(named)), record=True)
         late, lifted = standing_feet_up(out, batch, config.gait)

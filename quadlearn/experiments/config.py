@@ -93,19 +93,21 @@ class Profile:
 
 # A crawl with margin (issue 44), as changes to the defaults, each chosen by a physical rule that never looks at the
 # score, in this order (benchmarks/servo_and_timing.py derives them, benchmarks/crawl_margin.py measures the result):
-# - the servos' kp doubled, so that their time constant (the joints' damping over kp) is 15 ms, a seventh of the
-#   shortest swing the chapter-5 optima take (104 ms at 1.2 Hz): at the model's kp the optimum's feet rise 0.71 of
-#   their lift, and the Aibo's servos are stiff position servos;
-# - the sway's sideways acceleration capped where the torso's roll it adds lifts a landing foot by half the air gap
-#   (AIR_GAP / 2) over the roll of a crawl with no sway: the roll held the start's landing hind feet 22-54 mm up;
-# - the legs' command lead: the feet's median lift-off lag with no lead; the torso's sway lag, measured with no lead
-#   (`sway_lag` makes up what the lead leaves of it); the pause between swings: the shortest in which 99 in 100 feet
-#   have landed before the next lifts;
+# - the servos' kp doubled: the smallest factor of the model's (1, 1.5, 2, 3) at which the 10th percentile swing of
+#   the start and of chapter 5's optimum rises its whole lift (at the model's kp the optimum's rises 0.64 of it; the
+#   servos' time constant, the joints' damping over kp, is then 15 ms); the Aibo's servos are stiff position servos;
+# - the derived sway leans the centre of pressure, not the body, half the way to the feet (`pressure_lean`, the
+#   cart-table model): the body's lean of today puts the centre of pressure 3.5 times as far at 1 Hz, past the feet,
+#   and the torso rolls; its roll then held the start's landing hind feet 22-54 mm up;
+# - the torso's sway lag measured with no lead (`torso_lag`; `sway_lag` makes up what the lead leaves of it); the
+#   legs' command lead: the feet's median lift-off lag with no lead; the pause between swings: the shortest in which
+#   99 in 100 feet have landed before the next lifts;
 # - the crawl rule judged over two cycles (WINDOW_SHARE) and ended only by a foot that drags twice running.
 # It is the studies' next controller: `--profile margin` runs them in it, judged by their rules under it
 # (`Study.under`), until its stores replace today's and it becomes the defaults.
-MARGIN = {"simulator.robot.servo_kp": 2000.0, "simulator.gait.sway_acceleration": 2.0,
-          "simulator.gait.command_lead": 0.045, "simulator.gait.torso_lag": 0.085, "simulator.gait.swing_pause": 0.05,
+MARGIN = {"simulator.robot.servo_kp": 2000.0, "simulator.gait.pressure_lean": True,
+          "simulator.gait.torso_lag": 0.1, "simulator.gait.command_lead": 0.04, "simulator.gait.sway_lag": 0.06,
+          "simulator.gait.swing_pause": 0.055,
           "simulator.crawl_limit": 0.15, "simulator.crawl_window": 2.0, "simulator.drag_limit": 2}
 
 # The profiles of the command line, the notebooks and the tests: "full" is the defaults, "quick" shrinks every loop

@@ -34,6 +34,7 @@ from typing import ClassVar
 import numpy as np
 
 from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS, inverse_kinematics
+from quadlearn.simulation.load import GRAVITY
 from quadlearn.simulation.reach import REACH_TOLERANCE
 from quadlearn.simulation.remembered import remembered
 from quadlearn.validation import number, setting
@@ -95,6 +96,10 @@ class GaitDesign:
     # down), so the amplitude at cycle rate f is min(sway, sway_acceleration / (2 pi f)^2).
     sway_acceleration: float | None = setting(
         5.0, "cap on the sway's commanded sideways acceleration [m/s^2] (None: no cap)")
+    pressure_lean: bool = setting(
+        False, "a derived sway leans the centre of pressure, not the body, LEAN_SHARE of the way (the cart-table "
+               "model: the body sways that lean / (1 + h (2 pi f)^2 / g), h the shoulder height, f the cycle rate)",
+        before=False)
     neutral_reach: float | None = setting(
         None, "the neutral foot point's distance ahead of a front hip (behind a rear hip) [m] (None: the "
                        "middle of the leg's reachable stride at the stance height and width, per policy)",
@@ -162,11 +167,15 @@ class GaitDesign:
 
     def sway_at(self, params: np.ndarray) -> np.ndarray:
         """Return the sway amplitude [m] of policies (P, 6): `sway` (or where None `leaning_sway` for a single-step
-        crawl, and 0 for a gait that swings legs together: a diagonal pair's support line runs under the body),
-        capped by `sway_acceleration` at each policy's cycle rate."""
+        crawl, of the body or with `pressure_lean` of the centre of pressure, and 0 for a gait that swings legs
+        together: a diagonal pair's support line runs under the body), capped by `sway_acceleration` at each
+        policy's cycle rate."""
         params = np.atleast_2d(params)
         if self.sway is None:
             amplitude = leaning_sway(params) if self.single_step else np.zeros(len(params))
+            if self.pressure_lean:
+                rate = 2 * np.pi * params[:, FIELDS.index("speed")]
+                amplitude = amplitude / (1.0 + params[:, FIELDS.index("shoulder_height")] * rate**2 / GRAVITY)
         else:
             amplitude = np.full(len(params), self.sway)
         if self.sway_acceleration is None:
