@@ -15,7 +15,12 @@ start, chapter 5's optimum and a policy between them, blind on flat ground, tria
 3. the torso's lag behind its commanded sway (no lead, no lag made up; `gait_design.sway_lag`), the median;
 4. the legs' command lead: the feet's median lift-off lag with no lead (`gait_design.step_lags`);
 5. the pause between swings: the shortest (5 ms steps) at which 99 in 100 feet land before the next lifts, with
-   that lead.
+   that lead;
+6. the cycle rate's upper bound: the highest (0.1 Hz steps) at which 99 in 100 of the start's swings rise at least
+   LIFT_KEPT of their planned lift (past it lift_height loses its meaning);
+7. the start: its shoulder moved until its targets are reachable (`space.reachable_start`);
+8. the searches' epsilons at that start (`epsilon_probes.table_4_1`, the thesis's rule; a parameter no step of
+   whose ladder moves the score measurably takes the fore step's).
 
 Each measured time is rounded to 5 ms. Prints each step's table and the choices.
 
@@ -29,9 +34,11 @@ import time
 
 import numpy as np
 
+from quadlearn.analysis import epsilon_probes
 from quadlearn.analysis.gait_design import step_lags, sway_lag
+from quadlearn.analysis.space import reachable_start
 from quadlearn.experiments.config import default_config, override
-from quadlearn.simulation.gait import FIELDS, gait_cycles, in_swing
+from quadlearn.simulation.gait import FIELDS, GaitParams, gait_cycles, in_swing
 from quadlearn.simulation.kinematics import HIP_POSITIONS, TOE_RADIUS
 from quadlearn.simulation.robot import make_model, torso_roll
 from quadlearn.simulation.trial import AIR_GAP, Simulator
@@ -41,7 +48,9 @@ KP_FACTORS = (1.0, 1.5, 2.0, 3.0)
 STEP_RATES = (0.6, 1.0, 1.4)  # [Hz] the lags' cycle rates
 SWAY_RATES = (0.6, 0.8, 1.0, 1.2, 1.4, 1.8)  # [Hz]
 PAUSES = np.round(np.arange(0.02, 0.1001, 0.005), 3)  # [s]
-LAND_SHARE = 99  # percent of the feet that land before the next lifts
+LAND_SHARE = 99  # percent of the feet that land before the next lifts, and of the swings that rise LIFT_KEPT
+LIFT_KEPT = 0.7  # of the planned lift (issue 44's target for a foot's lowest swing)
+BOUND_RATES = np.round(np.arange(1.0, 2.01, 0.1), 2)  # [Hz]
 SETTLED = 1.0  # [s] into a trial before the roll counts
 ROUNDING = 0.005  # [s]
 
@@ -168,8 +177,38 @@ def main() -> None:
             chosen_pause = float(pause)
             break
     print(f"   pause: {chosen_pause} s\n")
-    print(f"chosen: servo_kp {chosen_kp:g}, pressure_lean True, torso_lag {torso_lag:g}, command_lead "
-          f"{lead:g}, sway_lag {round(torso_lag - lead, 3):g}, swing_pause {chosen_pause} ({time.perf_counter() - began:.0f} s)")
+
+    paused = simulator(timed | {"simulator.gait.swing_pause": chosen_pause})
+    start = named["start"]
+    batch = np.repeat(start[None], len(BOUND_RATES), axis=0)
+    batch[:, FIELDS.index("speed")] = BOUND_RATES
+    rises = swing_rises(paused, np.repeat(batch, 2 * len(seeds), axis=0),
+                        np.tile(np.arange(2 * len(seeds)) + 100, len(BOUND_RATES)))
+    print(f"6. the start's cycle rate [Hz] | its swings' rise / lift, {100 - LAND_SHARE}th percentile, 10th, median")
+    bound = BOUND_RATES[0]
+    for k, rate in enumerate(BOUND_RATES):
+        rise = np.concatenate(rises[2 * len(seeds) * k:2 * len(seeds) * (k + 1)])
+        low = np.percentile(rise, 100 - LAND_SHARE)
+        print(f"{rate:g} | {low:.2f}, {np.percentile(rise, 10):.2f}, {np.median(rise):.2f}")
+        if low >= LIFT_KEPT and bound == BOUND_RATES[k - 1 if k else 0]:
+            bound = rate
+    print(f"   the cycle rate's upper bound: {bound:g} Hz\n")
+
+    chosen = timed | {"simulator.gait.swing_pause": chosen_pause}
+    reachable = reachable_start(simulator(chosen), tuple(start))
+    print(f"7. the start {start.tolist()} reachable as {[float(x) for x in reachable]}\n")
+    config = override(default_config(), chosen | {"search.start": list(reachable)})
+    with Simulator(config.simulator) as sim:
+        probes = epsilon_probes.measure_epsilons(sim, GaitParams(*reachable), config.search.epsilon, seed=0)
+    table = epsilon_probes.table_4_1(probes)
+    print("8. Table 4.1 at that start, its trials kept to the crawl\n" + table.to_string(index=False))
+    measured = table.set_index("parameter")["smallest measurable step"]
+    fallback = measured["fore_step"]
+    epsilons = [float(measured[name]) if np.isfinite(measured[name]) else float(fallback) for name in FIELDS]
+
+    print(f"\nchosen: servo_kp {chosen_kp:g}, pressure_lean True, torso_lag {torso_lag:g}, command_lead {lead:g}, "
+          f"sway_lag {round(torso_lag - lead, 3):g}, swing_pause {chosen_pause}, speed bound {bound:g} Hz, start "
+          f"{[float(x) for x in reachable]}, epsilon {epsilons} ({time.perf_counter() - began:.0f} s)")
 
 
 if __name__ == "__main__":

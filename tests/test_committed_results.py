@@ -76,7 +76,9 @@ def test_the_manifest_and_the_artifacts_match_one_to_one():
     on_disk = {p.relative_to(FIGURES).as_posix() for p in FIGURES.rglob("*") if p.is_file()}
     # each store's cells are described by its config and runs files, its measurements by their keys file
     described = {name for name in on_disk if f"/{store.CELLS}/" in name or f"/{store.MEASUREMENTS}/" in name}
-    assert on_disk - described - {"manifest.json"} == set(MANIFEST)
+    # the next controller's stores, rerun under registry.NEXT_DATA, until they replace the studies' (issue 44)
+    rerun = {name for name in on_disk if name.startswith(f"{registry.NEXT_DATA.relative_to(FIGURES).as_posix()}/")}
+    assert on_disk - described - rerun - {"manifest.json"} == set(MANIFEST)
 
 
 def test_every_store_belongs_to_a_registered_study_and_every_published_study_is_finished():

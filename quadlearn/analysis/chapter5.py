@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quadlearn.analysis import fall_regime, proxy, search_analysis, space, sweeps
+from quadlearn.analysis import definitions, fall_regime, proxy, search_analysis, space, sweeps
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import (
     CRAWL_LIMIT,
@@ -268,6 +268,10 @@ def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
         if model or measure != "proxy leg lengths/s":
             raise ValueError(f"the thesis's group is its hardware speed, 'proxy leg lengths/s', got {measure!r}")
         return Group("chapter5", "thesis", "", measure=measure, label="thesis: 0.75 leg lengths/s on the Aibo")
+    if learner_name == "no gain":
+        if model or measure != "late gain":
+            raise ValueError(f"'no gain' is the zero a late gain is measured against, got {model!r}, {measure!r}")
+        return Group("chapter5", "no gain", "", measure=measure, label="no gain")
     if learner_name == "start":
         if model or measure not in ("best", "on the proxy", *FIELDS):
             raise ValueError(f"the start is one group per measure 'best', 'on the proxy' or a parameter "
@@ -358,6 +362,7 @@ def _curve_groups(curves: Curves | None) -> dict[Group, np.ndarray]:
         groups[group(algorithm, model, "curve mean")] = np.array([mean for _, mean, _ in rows])
         if not np.isnan([late for *_, late in rows]).any():
             groups[group(algorithm, model, "late gain")] = np.array([late for *_, late in rows])
+            groups[group("no gain", measure="late gain")] = np.zeros(len(rows))
     return groups
 
 
@@ -542,6 +547,24 @@ CHAPTER5_RULES = tuple(
             fall_regime.group("PG1", "tilt"), fall_regime.group("PG1", "tilt by chance"), "tilt",
             thesis="argued, not measured", paired=True)])
 
+
+# Chapter 5's rules in the crawl with margin (issue 44; the study's rules under that profile, `Study.under`): those
+# above less two the thesis does not make as they stood -- hill climbing 2 ahead of policy gradient 2 over the
+# iterations (the thesis's "consistently outperforms" is said of Figs. 5-1 and 5-2, the first versions; its own
+# Table 5.1 has HC2 126 < PG2 226 mm/s nondeterministic) and "stuck" decided against the other version -- with
+# "stuck" decided by an absolute rule: the greedy version gains less than STUCK_GAIN from LATE_ITERATION to the
+# last iteration (its re-scored curve); and the definitions the verdicts rest on.
+STUCK_GAIN = 10.0  # [mm/s]
+_DROPPED = ("Hill climbing stays ahead of policy gradient over the iterations: HC2",
+            f"The greedy version is stuck after {LATE_ITERATION} iterations:")
+_MARGIN_RULES = tuple(
+    [rule for rule in CHAPTER5_RULES if not rule.claim.startswith(_DROPPED)]
+    + [Rule(f"The greedy version is stuck after {LATE_ITERATION} iterations: {v}2 gains less than {STUCK_GAIN:g} mm/s "
+            f"from there to the last ({m})", "not greater", group(f"{v}2", m, "late gain"),
+            group("no gain", measure="late gain"), "late gain", margin=STUCK_GAIN,
+            thesis="the completely greedy versions remain stuck in local optima after 120 iterations (section 5.2)")
+       for v in ("HC", "PG") for m in MODELS])
+UNDER_MARGIN = (_MARGIN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM))
 
 # What the memo table saves in wall time, not only in trials: each of MEMO_LEARNERS run alone on each model, one
 # search at a time on one Simulator, the models and learners alternating seed by seed so that the machine's drift

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from quadlearn.analysis import definitions
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import Curves, StoreTrials, finished_traces, rescore_curves, store_trials
 from quadlearn.analysis.space import reachable_start
@@ -28,7 +29,6 @@ from quadlearn.experiments.store import store_config
 from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.search import SearchLoop
 from quadlearn.reporting.decisions import Group
-from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 
 FALL_REGIME_SHARE = 0.05  # the share of perturbation trials that must fall for a condition to be a fall regime
@@ -56,10 +56,18 @@ CONDITIONS = {
 
 NARROW_START = (0.70, 0.6, 0.15, 0.13, -0.10, 0.14)  # a slow gait on a narrow track (it walks)
 FALL_REGIME = {"simulator.terrain.kind": "bumps", "simulator.terrain.height": 0.30,
-               "search.upper": [*GaitParams.UPPER.to_array()[:-1].tolist(), 0.14],
                "grid.learners": ["HC1", "PG1"], "grid.models": ["deterministic"], "grid.seeds": list(range(10))}
+NARROW_WIDTH = 0.14  # [m] the box's leg width in the fall regime: the feet at most this far outside the hips
+
+
+def fall_regime(config: Config) -> dict:
+    """Return the fall regime's settings for `config`: FALL_REGIME, in the config's box narrowed to NARROW_WIDTH."""
+    return FALL_REGIME | {"search.upper": [*config.search.upper[:-1], NARROW_WIDTH]}
 STORE = "fall regime"  # the store's name in the re-scored trials
 MEASURES = ("best", "tilt", "tilt by chance")
+# In the crawl with margin (issue 44): chapter 5's rules judge these runs; the regime is one where perturbations
+# fall, falls only (definitions.FALL_REGIME).
+UNDER_MARGIN = ((), (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.FALL_REGIME))
 
 
 def narrow_start(config: Config) -> list[float]:

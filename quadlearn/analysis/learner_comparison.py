@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from quadlearn.analysis import definitions
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import (
     Curves,
@@ -315,6 +316,9 @@ MODERN_RULES = tuple(
      if m == "nondeterministic" or name not in NONDETERMINISTIC_ONLY]
     + [Rule("Noise handling helps CMA-ES (nondeterministic)", "greater", group("CMA-NH", "nondeterministic"),
             group("CMA", "nondeterministic"), "best", thesis="past the thesis", paired=True)])
+
+# In the crawl with margin (issue 44): the same rules, each learner's reported policy its method's (definitions).
+UNDER_MARGIN = (MODERN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.LEARNER_OPTIMA))
 
 
 # Trials to a score: per run, the trials the search had simulated when the policy it held first re-scored at

@@ -11,8 +11,9 @@ of the config) were fixed before any result on the proxy was looked at:
 - actuator filter time constant 0.1 s -> 0.15 s (slower servos)
 - joint noise 3% -> 5% of each control range (sloppier joints)
 
-A trial on the proxy runs to its end, as a hardware trial does: the crawl limit (`simulator.crawl_limit`) is the
-simulated searches' scoring rule, not the robot's.
+A trial on the proxy ran to its end under the crawl rule of the whole trial (`simulator.crawl_window` None): that
+crawl limit was cleared after the start dragged a foot on the proxy. Under the crawl rule judged over a window (the
+crawl with margin, issue 44) the proxy scores as the simulation does, fixed before its runs (`definitions.CRAWL`).
 
 The speed cut: the thesis kept a third of its optimiser's speed increase ((5000 - 2000) / (11000 - 2000));
 `proxy_speed` does the same to ours. A slower cycle changes the sway and the swings' timing, so a cut gait may ask
@@ -35,8 +36,11 @@ SPEED_KEPT = (5000 - 2000) / (11000 - 2000)  # the thesis's share of the cycle-r
 
 
 def hardware_proxy(config: Config) -> Config:
-    """Return the config with the proxy's physics and noise."""
-    return override(config, PROXY)
+    """Return the config with the proxy's physics and noise (its trials run whole under the crawl rule of the whole
+    trial, and keep the crawl rule judged over a window)."""
+    windowed = config.simulator.crawl_window is not None
+    return override(config, {name: value for name, value in PROXY.items()
+                             if not (windowed and name == "simulator.crawl_limit")})
 
 
 def proxy_speed(optimized: GaitParams, initial: GaitParams | None = None,

@@ -42,6 +42,9 @@ from quadlearn.provenance import ROOT
 from quadlearn.reporting.decisions import Definition, Rule, rules_digest
 
 DATA = ROOT / "figures" / "studies"  # the committed studies' folders
+# Where the studies rerun in the next controller (`--profile margin`, issue 44) until its stores replace DATA's and
+# it becomes the home of every study's stores (committed as the runs grow).
+NEXT_DATA = ROOT / "figures" / "stores"
 
 
 class Unfinished(RuntimeError):

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from quadlearn.analysis import proxy
+from quadlearn.analysis import definitions, proxy
 from quadlearn.analysis.registry import Bound, in_profile
 from quadlearn.experiments.config import Config, override
 from quadlearn.experiments.grid import cells, run_grid
@@ -252,6 +252,9 @@ BUDGET_RULES = tuple(
          f"{budget} trials, beats the simulation's optimum on the proxy", "greater", group(name, start, budget),
          REFERENCE_GROUP, "on the proxy", thesis="past the thesis", paired=True)
     for start in STARTS for budget in BUDGETS for name in ROBOT_LEARNERS)
+
+# In the crawl with margin (issue 44): the same rules; the proxy's trials keep the crawl as the simulation's do.
+UNDER_MARGIN = (BUDGET_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.BUDGET_PICK))
 
 
 def budget_claims(data: Budgets) -> pd.DataFrame:

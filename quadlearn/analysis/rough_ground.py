@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from quadlearn.analysis import definitions
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import finished_runs, finished_traces, optima, rescored_optima
 from quadlearn.analysis.search_analysis import falls_during_search
@@ -615,6 +616,9 @@ COARSE_FIELD_RULES = (
                label="learned optima on the 5 cm field"), "speed", paired=True,
          thesis="issue 21: cheaper rough ground only where results do not change"),
 )
+
+# In the crawl with margin (issue 44): the same rules; "falls" counts falls only (definitions.FALL).
+UNDER_MARGIN = (TERRAIN_RULES + COARSE_FIELD_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM))
 
 
 def grids(config: Config) -> dict[str, tuple[Config, ...]]:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from quadlearn.analysis import definitions
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import StoreTrials, store_trials
 from quadlearn.experiments.config import Config, override
@@ -41,6 +42,10 @@ def group(setting: str) -> Group:
         raise ValueError(f"unknown sweep setting {setting!r}; the settings are {[*SWEEPS, *GRID_REFERENCES]}")
     models = SWEEPS[setting]["grid.models"] if setting in SWEEPS else [GRID_REFERENCES[setting][1]]
     return Group("sweeps", "PG1", models[0], variant=setting, label=f"PG1/{setting}")
+
+
+# In the crawl with margin (issue 44): chapter 5's rules judge these runs.
+UNDER_MARGIN = ((), (*definitions.SIMULATION, definitions.HELD_OPTIMUM))
 
 
 def grids(config: Config) -> dict[str, tuple[Config, ...]]:

@@ -35,7 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from quadlearn.analysis.fall_regime import FALL_REGIME, NARROW_START
+from quadlearn.analysis import definitions
+from quadlearn.analysis.fall_regime import FALL_REGIME, NARROW_START, fall_regime
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import finished_traces
 from quadlearn.analysis.rough_ground import (
@@ -130,7 +131,7 @@ def _design(design: str, config: Config) -> dict:
 def grids(config: Config) -> dict[str, tuple[Config, ...]]:
     grids = {name: override(config, GRID_BASE | ON_THE_STEP | _design(design, config))
              for name, design in step_grids(config).items()}
-    in_the_fall_regime = FALL_REGIME | {"grid.learners": ["HC1"], "search.start": list(NARROW_START)}
+    in_the_fall_regime = fall_regime(config) | {"grid.learners": ["HC1"], "search.start": list(NARROW_START)}
     grids[FALL_GRID] = override(config, in_the_fall_regime | _design("terrain-aware", config))
     grids[TROT_FALLS] = override(config, in_the_fall_regime | TROT_SETTINGS)
     return {store_name(name): (from_a_reachable_start(grid),) for name, grid in grids.items()}
@@ -399,6 +400,11 @@ FALL_REGIME_RULES = (
          _group(TROT_FALLS, "falls"), _group(BLIND_FALLS, "falls"), "falls", margin=0.01, paired=True,
          thesis="the crawl's rationale: three feet down keep the balance"),
 )
+
+# In the crawl with margin (issue 44): the same rules; "falls" counts a search's perturbations that fell, not those
+# the crawl rule cut short (definitions.FALL), in a regime where they fall (definitions.FALL_REGIME).
+UNDER_MARGIN = (TERRAIN_AWARE_RULES + FALL_REGIME_RULES,
+                (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.FALL_REGIME))
 
 
 def step_claims(obstacles: Obstacles) -> pd.DataFrame:

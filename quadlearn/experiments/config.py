@@ -102,13 +102,25 @@ class Profile:
 # - the torso's sway lag measured with no lead (`torso_lag`; `sway_lag` makes up what the lead leaves of it); the
 #   legs' command lead: the feet's median lift-off lag with no lead; the pause between swings: the shortest in which
 #   99 in 100 feet have landed before the next lifts;
-# - the crawl rule judged over two cycles (WINDOW_SHARE) and ended only by a foot that drags twice running.
+# - the cycle rate's upper bound (the box's): the highest, in 0.1 Hz steps, at which 99 in 100 of the start's swings
+#   rise at least 70% of their planned lift (1.6 Hz; 0.68 of it at 1.7 Hz): past it a swing is too short for the
+#   servos to lift the foot its planned height, and lift_height loses its meaning;
+# - the crawl rule judged over two cycles (WINDOW_SHARE) and ended only by a foot that drags twice running;
+# - the start with its shoulder moved until its targets are reachable (`space.reachable_start`, as the trot's and the
+#   fall regime's are): the longer swings and the sway's lag ask the start's feet 10 mm beyond the legs' reach at
+#   the thesis's 0.63 m, and 0.64 m reaches;
+# - the searches' epsilons by the thesis's rule (Table 4.1, quadlearn.analysis.epsilon_probes at that start, the
+#   same with its trials run whole and kept to the crawl): speed 0.1 Hz, fore and aft step 0.02 m; shoulder height,
+#   lift height and leg width move the score by no measurable amount up to 8 cm (the start walks its plan, whose
+#   speed is the stride's and the cycle rate's), so they take the fore step's, as the lift did before.
 # It is the studies' next controller: `--profile margin` runs them in it, judged by their rules under it
 # (`Study.under`), until its stores replace today's and it becomes the defaults.
 MARGIN = {"simulator.robot.servo_kp": 2000.0, "simulator.gait.pressure_lean": True,
           "simulator.gait.torso_lag": 0.1, "simulator.gait.command_lead": 0.04, "simulator.gait.sway_lag": 0.06,
           "simulator.gait.swing_pause": 0.055,
-          "simulator.crawl_limit": 0.15, "simulator.crawl_window": 2.0, "simulator.drag_limit": 2}
+          "simulator.crawl_limit": 0.15, "simulator.crawl_window": 2.0, "simulator.drag_limit": 2,
+          "search.epsilon": [0.02, 0.1, 0.02, 0.02, 0.02, 0.02], "search.start": [0.64, 1.0, 0.15, 0.11, 0.09, 0.3],
+          "search.upper": [0.95, 1.6, 0.4, 0.4, 0.4, 0.7]}
 
 # The profiles of the command line, the notebooks and the tests: "full" is the defaults, "quick" shrinks every loop
 # (short trials, few iterations, one seed, small samples) and makes a notebook's tiny studies where it runs; "margin"

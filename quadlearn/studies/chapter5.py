@@ -11,6 +11,7 @@ from quadlearn.analysis.chapter5 import (
     CHAPTER5_RULES,
     MEMO_LEARNERS,
     SEEDS,
+    UNDER_MARGIN,
     measure_any_gait,
     measure_curves,
     measure_memo_wall_time,
@@ -29,5 +30,5 @@ CHAPTER5 = register(Study(
      Measurement("memo_wall_time", measure_memo_wall_time,
                  {"learners": list(MEMO_LEARNERS), "seeds": 10, "iterations": 50},
                  timing=True)),
-    rules=CHAPTER5_RULES, notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain"),
+    rules=CHAPTER5_RULES, under={"margin": UNDER_MARGIN}, notebooks=("05_results", "06_analysis", "07_beyond_learners", "08_rough_terrain"),
     settings={"grid.seeds": list(range(SEEDS))}))

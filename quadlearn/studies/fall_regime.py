@@ -8,7 +8,8 @@ computes, and the tables made of them, are in quadlearn.analysis.fall_regime.
 """
 
 from quadlearn.analysis.fall_regime import (
-    FALL_REGIME,
+    UNDER_MARGIN,
+    fall_regime,
     measure_curves,
     measure_probe,
     measure_trials,
@@ -19,8 +20,8 @@ from quadlearn.experiments.config import override
 
 FALL_REGIME_STUDY = register(Study(
     "fall_regime", "Where perturbations fall: a narrow track on 30 cm bumps (section 5.2.1)", "fall_regime",
-    lambda config: {"": (override(config, FALL_REGIME | {"search.start": narrow_start(config)}),)},
+    lambda config: {"": (override(config, fall_regime(config) | {"search.start": narrow_start(config)}),)},
     (Measurement("trials", measure_trials, {"trials": 8, "seed": 0}),
      Measurement("curves", measure_curves, {"every": 10, "trials": 4, "seed": 0}),
      Measurement("probe", measure_probe, {"perturbations": 32, "seed": 0}, reads=("chapter5",))),
-    notebooks=("06_analysis",)))
+    under={"margin": UNDER_MARGIN}, notebooks=("06_analysis",)))

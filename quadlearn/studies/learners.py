@@ -9,6 +9,7 @@ computes, and the tables made of them, are in quadlearn.analysis.learner_compari
 
 from quadlearn.analysis.learner_comparison import (
     MODERN_RULES,
+    UNDER_MARGIN,
     grids,
     measure_comparison,
     measure_proposal_cost,
@@ -22,4 +23,4 @@ LEARNERS_STUDY = register(Study(
                  {"fresh_trials": 8, "curve_every": 5, "curve_trials": 4, "seed": 0}, reads=("chapter5",)),
      Measurement("rates", measure_rates, {"seeds": 3, "iterations": 10}, timing=True),
      Measurement("proposal_cost", measure_proposal_cost, {"iterations": 200, "seed": 0}, timing=True)),
-    rules=MODERN_RULES, notebooks=("07_beyond_learners", "08_rough_terrain")))
+    rules=MODERN_RULES, under={"margin": UNDER_MARGIN}, notebooks=("07_beyond_learners", "08_rough_terrain")))

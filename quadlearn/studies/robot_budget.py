@@ -8,11 +8,18 @@ computes, and the tables made of them, are in quadlearn.analysis.robot_budget.
 """
 
 from quadlearn.analysis.registry import Measurement, Study, register
-from quadlearn.analysis.robot_budget import BUDGET_RULES, BUDGETS, grids, measure_budgets, measure_fine_tuning
+from quadlearn.analysis.robot_budget import (
+    BUDGET_RULES,
+    BUDGETS,
+    UNDER_MARGIN,
+    grids,
+    measure_budgets,
+    measure_fine_tuning,
+)
 
 ROBOT_BUDGET = register(Study(
     "robot_budget", "Learning on the hardware proxy with a robot's budget", "robot_budget", grids,
     (Measurement("fine_tuning", measure_fine_tuning, reads=("chapter5",)),
      Measurement("budgets", measure_budgets, {"budgets": list(BUDGETS), "trials": 8, "seed": 0},
                  uses=("fine_tuning",))),
-    rules=BUDGET_RULES, notebooks=("07_beyond_learners",)))
+    rules=BUDGET_RULES, under={"margin": UNDER_MARGIN}, notebooks=("07_beyond_learners",)))

@@ -7,8 +7,9 @@ computes, and the tables made of them, are in quadlearn.analysis.sweeps.
 """
 
 from quadlearn.analysis.registry import Measurement, Study, register
-from quadlearn.analysis.sweeps import grids, measure_trials
+from quadlearn.analysis.sweeps import UNDER_MARGIN, grids, measure_trials
 
 SWEEPS_STUDY = register(Study(
     "sweeps", "Policy Gradient 1's learning rate and evaluations per policy (section 5.2.1)", "sweeps", grids,
-    (Measurement("trials", measure_trials, {"trials": 8, "seed": 0}),), notebooks=("06_analysis",)))
+    (Measurement("trials", measure_trials, {"trials": 8, "seed": 0}),), under={"margin": UNDER_MARGIN},
+    notebooks=("06_analysis",)))

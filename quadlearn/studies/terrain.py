@@ -12,6 +12,7 @@ from quadlearn.analysis.rough_ground import (
     COARSE_FIELD_RULES,
     LONGEST_TRIAL,
     TERRAIN_RULES,
+    UNDER_MARGIN,
     grids,
     measure_bump_sweep,
     measure_coarse_field,
@@ -32,4 +33,4 @@ TERRAIN_STUDY = register(Study(
                  uses=("optima", "transfer")),
      Measurement("coarse_field", measure_coarse_field, {"fields": 16, "trials": 8, "seed": 0},
                  reads=("chapter5", "learners"), uses=("optima",))),
-    rules=TERRAIN_RULES + COARSE_FIELD_RULES, notebooks=("08_rough_terrain",)))
+    rules=TERRAIN_RULES + COARSE_FIELD_RULES, under={"margin": UNDER_MARGIN}, notebooks=("08_rough_terrain",)))

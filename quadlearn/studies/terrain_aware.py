@@ -11,6 +11,7 @@ from quadlearn.analysis.rough_ground import LONGEST_TRIAL
 from quadlearn.analysis.terrain_aware import (
     FALL_REGIME_RULES,
     TERRAIN_AWARE_RULES,
+    UNDER_MARGIN,
     grids,
     measure_climb,
     measure_fall_regime,
@@ -28,4 +29,5 @@ TERRAIN_AWARE_STUDY = register(Study(
                  uses=("optima",)),
      Measurement("climb", measure_climb, {"seconds": 20.0, "frame_rate": 25.0, "trials": 3, "seed": 0},
                  uses=("optima", "obstacles"))),
-    rules=TERRAIN_AWARE_RULES + FALL_REGIME_RULES, notebooks=("08_rough_terrain",)))
+    rules=TERRAIN_AWARE_RULES + FALL_REGIME_RULES, under={"margin": UNDER_MARGIN},
+    notebooks=("08_rough_terrain",)))

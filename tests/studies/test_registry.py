@@ -12,8 +12,9 @@ from quadlearn import studies
 from quadlearn.__main__ import main
 from quadlearn.analysis import registry
 from quadlearn.experiments.config import base_config, default_config, override
-from quadlearn.experiments.store import open_store
+from quadlearn.experiments.store import log_run, open_store
 from quadlearn.notebook_runner import check_studies
+from quadlearn.reporting.decisions import rules_digest
 from quadlearn.simulation.terrain import Terrain
 from quadlearn.studies import STUDIES, Unfinished
 
@@ -276,6 +277,40 @@ def test_a_store_records_the_rules_that_judge_it_when_its_runs_begin_and_a_rule_
     assert study.bind(tmp_path, "quick", small).rules_state() == {"": "changed after its runs began"}
 
 
+def test_a_definition_or_a_rule_changed_after_a_stores_runs_began_under_a_profile_shows(tmp_path, monkeypatch):
+    """The rules and definitions a profile judges a study by (`Study.under`) are recorded when its runs begin; the
+    optimum's definition, a scoring rule or a rule changed afterwards shows."""
+    study = STUDIES["chapter5"]
+    rules, definitions = study.under["margin"]
+    assert {d.name for d in definitions} >= {"score", "crawl", "fall", "optimum"}
+    assert registry.rules_judging("chapter5", "margin") != registry.rules_judging("chapter5")
+    open_store(tmp_path / "grid", default_config())
+    log_run(tmp_path / "grid", {"rules": rules_digest(registry.rules_judging("chapter5", "margin"))})
+    assert study.bind(tmp_path, "margin").rules_state() == {"": "fixed before its runs"}
+    assert study.bind(tmp_path).rules_state() == {"": "changed after its runs began"}  # not the full profile's
+    for changed in ((rules, (*definitions[:-1], dataclasses.replace(definitions[-1], text="the last iteration's"))),
+                    (rules, tuple(dataclasses.replace(d, values=(("AIR_GAP", 0.03),)) if d.name == "crawl" else d
+                                  for d in definitions)),
+                    (rules[1:], definitions)):
+        monkeypatch.setitem(registry._REGISTRY, "chapter5", dataclasses.replace(study, under={"margin": changed}))
+        assert registry._REGISTRY["chapter5"].bind(tmp_path, "margin").rules_state() == {
+            "": "changed after its runs began"}
+
+
+def test_a_profiles_defaults_lose_to_a_studys_own_settings_and_a_grids():
+    """The margin profile changes the defaults: a study's own settings and a grid's own (the fall probe's weak
+    servos, the terrain-aware study's crawl with no lag made up, a trot's whole trials) win over them."""
+    margin = registry.PROFILES["margin"].defaults
+    bound = STUDIES["terrain_aware"].bind(registry.DATA, "margin")
+    assert bound.config.simulator.robot.servo_kp == margin["simulator.robot.servo_kp"]
+    parts = {name: parts[0] for name, parts in bound.configs().items()}
+    assert parts["blind_crawl_on_a_step_no_lag_made_up"].simulator.gait.sway_lag == 0.0
+    assert parts["terrain_aware_crawl_on_a_step"].simulator.gait.sway_lag == margin["simulator.gait.sway_lag"]
+    assert parts["trot_in_the_fall_regime"].simulator.crawl_limit is None
+    assert STUDIES["chapter5"].bind(registry.DATA, "margin").config.grid.seeds == tuple(
+        STUDIES["chapter5"].settings["grid.seeds"])
+
+
 def test_every_store_that_recorded_its_rules_is_judged_by_the_rules_it_recorded():
     for name, study in STUDIES.items():
         states = study.bind(registry.DATA).rules_state()
@@ -300,3 +335,17 @@ def test_a_measurement_loads_a_declared_measurement_whose_own_reads_are_not_its_
     measuring = dataclasses.replace(budget, measuring=budget.study.measurement("budgets"))  # reads no study
     with pytest.raises(Unfinished, match="measurement 'fine_tuning' is missing"):
         measuring.load("fine_tuning")  # whose key holds chapter 5's stores: read as its key says, not refused
+
+
+def test_the_next_controllers_start_is_reachable_inside_its_box_and_its_trials_keep_the_crawl():
+    import numpy as np
+
+    import quadlearn as ql
+
+    config = base_config("margin")
+    start = np.array(config.search.start)
+    assert (np.array(config.search.lower) <= start).all() and (start <= np.array(config.search.upper)).all()
+    with ql.Simulator(override(config, {"simulator.duration": 3.0}).simulator) as sim:
+        assert sim.demands(start[None]).reachable[0]
+        out = sim.run(np.repeat(start[None], 4, axis=0), [0, 1, 2, 3])
+    assert out.crawled.all() and not out.cut_short.any()
