@@ -12,7 +12,9 @@ two or more feet up and its worst trial, and what those moments are made of (the
 has standing is up: within a step after its planned touch-down, a late landing, or later in its stance, a lifted
 stance foot), the least foot rise as a share of the plan's lift (mean and worst), the torso's roll RMS, the toes'
 tracking RMS, the
-saturated share of control samples and the speed (reported beside, not a criterion).
+saturated share of control samples and the speed (reported beside, not a criterion); then the same trials under
+the config's crawl rule (`simulator.crawl_limit`, a trial ending where it leaves the crawl): the single-trial spread
+of the speed run whole and under the rule, and the share the rule cut short.
 """
 
 from __future__ import annotations
@@ -83,14 +85,17 @@ def main() -> None:
           f"under {CRAWL_SHARE:.0%} of the time)\n")
     print("policy | " + " | ".join(name.removeprefix("simulator.") for name in varied) + " | crawls to the end | "
           "two feet up, mean / worst | a standing foot up: late landing / lifted | least rise / lift, mean / worst | "
-          "roll RMS [deg] | tracking RMS [mm] | saturated | speed [mm/s]")
-    print("|".join(["---"] * (len(varied) + 9)))
+          "roll RMS [deg] | tracking RMS [mm] | saturated | speed [mm/s] | single-trial sd [mm/s], run whole / "
+          "under the crawl rule | cut short by it")
+    print("|".join(["---"] * (len(varied) + 11)))
     began = time.perf_counter()
     for values in itertools.product(*varied.values()):
-        changes = dict(zip(varied, values)) | {"simulator.crawl_limit": None}
-        config = override(base_config(args.profile), changes).simulator
+        kept = override(base_config(args.profile), dict(zip(varied, values)))
+        config = override(kept, {"simulator.crawl_limit": None}).simulator
         with Simulator(config) as sim:
             out = sim.run(batch, np.tile(seeds, len(named)), record=True)
+        with Simulator(kept.simulator) as sim:  # the same trials, ended where they leave the crawl
+            ruled = sim.run(batch, np.tile(seeds, len(named)))
         late, lifted = standing_feet_up(out, batch, config.gait)
         roll = np.sqrt((np.degrees(torso_roll(out.recording.torso_quaternion)) ** 2).mean(axis=1))
         for k, name in enumerate(named):
@@ -101,7 +106,8 @@ def main() -> None:
                   f"{up.mean():.3f} / {up.max():.3f} | {late[part].mean():.3f} / {lifted[part].mean():.3f} | "
                   f"{rise.mean():.2f} / {rise.min():.2f} | {roll[part].mean():.1f} | "
                   f"{out.tracking_rms_mm[part].mean():.1f} | {out.saturated[part].mean():.3f} | "
-                  f"{out.speed_mm_s[part].mean():.0f}")
+                  f"{out.speed_mm_s[part].mean():.0f} | {out.speed_mm_s[part].std(ddof=1):.1f} / "
+                  f"{ruled.speed_mm_s[part].std(ddof=1):.1f} | {ruled.cut_short[part].mean():.2f}")
     print(f"\n{time.perf_counter() - began:.0f} s")
 
 
