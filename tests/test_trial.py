@@ -462,3 +462,24 @@ def test_a_policys_plan_and_trial_give_the_same_bits_alone_and_in_any_mixed_batc
             np.testing.assert_array_equal(plan.starts[0], batch_plan.starts[k])
             for name in trial._PER_TRIAL:
                 np.testing.assert_array_equal(getattr(out, name)[0], getattr(batch, name)[k], err_msg=name)
+
+
+def test_a_trial_cut_short_is_no_fall_and_under_the_windowed_rule_a_later_fall_is_still_its_fall(monkeypatch):
+    """Issue 44: the crawl rule cutting a trial short does not make it a fall; judged over a window, a trial's
+    exposure to falls is its whole duration (as a trot's, run whole), so a fall after the cut counts, at its time."""
+    base = ql.SimulatorConfig(duration=3.0, crawl_limit=0.01, crawl_window=0.5, drag_limit=1)  # cut within 1.2 s
+    start = [GaitParams.initial()] * 2
+    with ql.Simulator(base) as sim:
+        cut = sim.run(start, [0, 1])
+    assert cut.cut_short.all() and not cut.fell.any() and np.isnan(cut.fall_time).all()
+    falls_at = 400  # a fall test that holds from 2 s into the scored part, for the second trial only
+    monkeypatch.setattr(trial.robot, "has_fallen", lambda height, up: (np.arange(height.shape[1]) >= falls_at)[None]
+                        & (np.arange(len(height)) == 1)[:, None])
+    for config, later_fall_counts in ((base, True), (dataclasses.replace(base, crawl_window=None), False)):
+        with ql.Simulator(config) as sim:
+            out = sim.run(start, [0, 1])
+        assert out.cut_short.all() and (out.crawl_end_time < falls_at * sim.timestep).all()
+        np.testing.assert_array_equal(out.fell, [False, later_fall_counts])
+        np.testing.assert_allclose(out.fall_time[1], falls_at * sim.timestep if later_fall_counts else np.nan)
+        if later_fall_counts:  # the same rule as `cut`'s: the score ends where the crawl did, fall or not
+            np.testing.assert_array_equal(out.distance, cut.distance)

@@ -256,9 +256,10 @@ def neighbourhood_summary(data: Neighbourhood) -> pd.DataFrame:
 # "distance": a run's optimum from Hill Climbing 1's region (the mean of its other runs' optima) in epsilons;
 # "closest approach": the nearest any policy a Policy Gradient 1 run held came to that region.
 # "proxy leg lengths/s": on the proxy in leg lengths per second ("thesis": the thesis's 0.75 on the Aibo, as a group).
+# "last score" and "score at 120": the re-scored curve's mean at the last sampled iteration and at LATE_ITERATION.
+LATE_ITERATION = 120  # "the completely greedy versions remain stuck in local optima after 120 iterations" (5.1.1)
 MEASURES = ("best", "on the proxy", "distance", "closest approach", "seconds", "curve mean", "late gain", "trials",
-            "proxy leg lengths/s", *FIELDS)
-LATE_ITERATION = 120  # "the greedy versions get stuck after about 120 iterations" (section 5.2)
+            "proxy leg lengths/s", "last score", f"score at {LATE_ITERATION}", *FIELDS)
 
 
 def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
@@ -268,10 +269,6 @@ def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
         if model or measure != "proxy leg lengths/s":
             raise ValueError(f"the thesis's group is its hardware speed, 'proxy leg lengths/s', got {measure!r}")
         return Group("chapter5", "thesis", "", measure=measure, label="thesis: 0.75 leg lengths/s on the Aibo")
-    if learner_name == "no gain":
-        if model or measure != "late gain":
-            raise ValueError(f"'no gain' is the zero a late gain is measured against, got {model!r}, {measure!r}")
-        return Group("chapter5", "no gain", "", measure=measure, label="no gain")
     if learner_name == "start":
         if model or measure not in ("best", "on the proxy", *FIELDS):
             raise ValueError(f"the start is one group per measure 'best', 'on the proxy' or a parameter "
@@ -354,15 +351,17 @@ def _curve_groups(curves: Curves | None) -> dict[Group, np.ndarray]:
         run = RunKey.parse(key)
         scores = np.array(curve.scores).mean(axis=1)
         iterations = curve.iterations
-        late = scores[-1] - scores[iterations.index(LATE_ITERATION)] if LATE_ITERATION in iterations else np.nan
-        per.setdefault((run.learner, run.model), []).append((run.seed, scores.mean(), late))
+        at = scores[iterations.index(LATE_ITERATION)] if LATE_ITERATION in iterations else np.nan
+        per.setdefault((run.learner, run.model), []).append((run.seed, scores.mean(), scores[-1], at))
     groups = {}
     for (algorithm, model), rows in per.items():
         rows.sort()
-        groups[group(algorithm, model, "curve mean")] = np.array([mean for _, mean, _ in rows])
-        if not np.isnan([late for *_, late in rows]).any():
-            groups[group(algorithm, model, "late gain")] = np.array([late for *_, late in rows])
-            groups[group("no gain", measure="late gain")] = np.zeros(len(rows))
+        groups[group(algorithm, model, "curve mean")] = np.array([mean for _, mean, _, _ in rows])
+        last, at = np.array([row[2] for row in rows]), np.array([row[3] for row in rows])
+        if not np.isnan(at).any():
+            groups[group(algorithm, model, "late gain")] = last - at
+            groups[group(algorithm, model, "last score")] = last
+            groups[group(algorithm, model, f"score at {LATE_ITERATION}")] = at
     return groups
 
 
@@ -548,23 +547,70 @@ CHAPTER5_RULES = tuple(
             thesis="argued, not measured", paired=True)])
 
 
-# Chapter 5's rules in the crawl with margin (issue 44; the study's rules under that profile, `Study.under`): those
-# above less two the thesis does not make as they stood -- hill climbing 2 ahead of policy gradient 2 over the
-# iterations (the thesis's "consistently outperforms" is said of Figs. 5-1 and 5-2, the first versions; its own
-# Table 5.1 has HC2 126 < PG2 226 mm/s nondeterministic) and "stuck" decided against the other version -- with
-# "stuck" decided by an absolute rule: the greedy version gains less than STUCK_GAIN from LATE_ITERATION to the
-# last iteration (its re-scored curve); and the definitions the verdicts rest on.
-STUCK_GAIN = 10.0  # [mm/s]
-_DROPPED = ("Hill climbing stays ahead of policy gradient over the iterations: HC2",
-            f"The greedy version is stuck after {LATE_ITERATION} iterations:")
-_MARGIN_RULES = tuple(
-    [rule for rule in CHAPTER5_RULES if not rule.claim.startswith(_DROPPED)]
-    + [Rule(f"The greedy version is stuck after {LATE_ITERATION} iterations: {v}2 gains less than {STUCK_GAIN:g} mm/s "
-            f"from there to the last ({m})", "not greater", group(f"{v}2", m, "late gain"),
-            group("no gain", measure="late gain"), "late gain", margin=STUCK_GAIN,
-            thesis="the completely greedy versions remain stuck in local optima after 120 iterations (section 5.2)")
-       for v in ("HC", "PG") for m in MODELS])
-UNDER_MARGIN = (_MARGIN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM))
+# Chapter 5's rules in the crawl with margin (issue 44; the study's rules under that profile, `Study.under`), each
+# checked against the thesis's text: its claims as it makes them (section 5.1.1 unless said), ours labelled as ours.
+# Against those above: hill climbing 2 ahead of policy gradient 2 over the iterations is gone (the thesis's
+# "consistently outperforms" is said of Figs. 5-1 and 5-2, the first versions, and its own Table 5.1 has HC2 126 <
+# PG2 226 mm/s nondeterministic); "stuck after 120 iterations" is decided on the greedy version alone, its re-scored
+# curve at the last iteration against at LATE_ITERATION (paired, the usual margin), not against the other version;
+# "a short aft step" is the thesis's, beside its much longer fore step, not our "stays the start's" (its own 4 -> 5
+# is +25%); the thesis magnitudes our box cannot reach say so.
+def _as_said(rule: Rule, thesis: str, **changes) -> Rule:
+    return dataclasses.replace(rule, thesis=thesis, **changes)
+
+
+def _margin_rule(rule: Rule) -> list[Rule]:
+    """Return what a rule of CHAPTER5_RULES becomes in the crawl with margin (none, itself, or restated)."""
+    claim = rule.claim
+    if claim.startswith("Hill climbing stays ahead of policy gradient over the iterations: HC2"):
+        return []
+    if claim.startswith("Hill climbing stays ahead of policy gradient over the iterations: HC1"):
+        return [_as_said(rule, "'consistently outperforms' (Figs. 5-1 and 5-2, the first versions); ours: the "
+                               "re-scored curve's mean")]
+    model = next((m for m in MODELS if f"({m}" in claim), "")
+    if claim.startswith(f"The greedy version is stuck after {LATE_ITERATION} iterations:"):
+        v = "HC" if ": HC1 gains" in claim else "PG"
+        return [Rule(f"The greedy version is stuck after {LATE_ITERATION} iterations: {v}2's re-scored policy scores "
+                     f"at the last iteration what it did at {LATE_ITERATION} ({model})", "equivalent",
+                     group(f"{v}2", model, "last score"), group(f"{v}2", model, f"score at {LATE_ITERATION}"),
+                     "late score", paired=True,
+                     thesis="the completely greedy versions remain stuck in local optima after 120 iterations")]
+    if claim.startswith("Policy gradient never finds the optimized region"):
+        return [_as_said(rule, "stated: 'The Policy Gradient Algorithm was never able to find the expected "
+                               "optimized region'")]
+    if claim.startswith("Hill Climbing 1 improves on the start in simulation"):
+        return [_as_said(rule, "+297% (67 -> 266 or 267 mm/s)", thesis_a=266)]
+    if claim.startswith("On the hardware the optimum walks 0.75 leg lengths/s"):
+        return [_as_said(rule, "0.75 leg lengths/s on the Aibo (section 5.1.2); ours in the model's leg length "
+                               "(hip to toe, 0.704 m), the 25% margin ours")]
+    if claim.startswith("No real-world difference"):
+        return [_as_said(rule, "inferred from simulation (sections 5.2, 5.2.2), not measured on the hardware")]
+    if claim.startswith("The memo table saves") and "wall time" not in claim:
+        return [_as_said(rule, "PEGASUS's memo table answers repeated policies (sections 3.1.1, 5.2.2)")]
+    if claim.startswith("The memo table saves wall time"):
+        return [_as_said(rule, "stated: it 'speeds up the overall execution time' (sections 5.2.2, 6.3)")]
+    if claim.startswith("Leg speed rises"):
+        return [_as_said(rule, rule.thesis + "; our box ends at 1.6 Hz, 1.6x the start's 1 Hz, so the thesis's "
+                                             "magnitude is out of its reach")]
+    if claim.startswith("The stance widens"):
+        return [_as_said(rule, rule.thesis + "; our box ends at 0.7 m, 2.3x the start's 0.3 m, so the thesis's "
+                                             "magnitude is out of its reach")]
+    if claim.startswith("A short aft step"):
+        return [Rule(f"A short aft step beside a much longer fore step: Hill Climbing 1's fore step over its aft step "
+                     f"({model})", "greater", group("HC1", model, "fore_step"), group("HC1", model, "aft_step"),
+                     "step [m]",
+                     thesis="'a short aft step distance, and a much longer forward step distance' (Table 5.2: 34 "
+                            "against 5)", thesis_a=34, thesis_b=5, paired=True)]
+    if claim.startswith("1 evaluation(s) per policy"):
+        return [_as_said(rule, "ours: the thesis uses 3, after Kohl and Stone")]
+    if claim.startswith("5 evaluation(s) per policy"):
+        return [_as_said(rule, "argued in the thesis (section 5.2.1), not measured")]
+    return [rule]
+
+
+_MARGIN_RULES = tuple(restated for rule in CHAPTER5_RULES for restated in _margin_rule(rule))
+UNDER_MARGIN = (_MARGIN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.CHAPTER5_OPTIMUM,
+                                definitions.PROXY_TRANSFER, definitions.CHAPTER5_MEASURES, definitions.FALL_CLAIMS))
 
 # What the memo table saves in wall time, not only in trials: each of MEMO_LEARNERS run alone on each model, one
 # search at a time on one Simulator, the models and learners alternating seed by seed so that the machine's drift

@@ -67,7 +67,8 @@ STORE = "fall regime"  # the store's name in the re-scored trials
 MEASURES = ("best", "tilt", "tilt by chance")
 # In the crawl with margin (issue 44): chapter 5's rules judge these runs; the regime is one where perturbations
 # fall, falls only (definitions.FALL_REGIME).
-UNDER_MARGIN = ((), (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.FALL_REGIME))
+UNDER_MARGIN = ((), (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.FALL_REGIME,
+                     definitions.FALL_CLAIMS))
 
 
 def narrow_start(config: Config) -> list[float]:

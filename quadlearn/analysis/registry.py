@@ -393,12 +393,14 @@ def verdict_rules(study: Study, profile: str = "full") -> tuple[tuple[Rule, ...]
 
 
 def rules_judging(name: str, profile: str = "full") -> tuple[Rule | Definition, ...]:
-    """Return every registered study's rules that compare runs of study `name` (a group of theirs names it), with
-    those studies' definitions, under a profile."""
+    """Return every registered study's rules that compare runs of study `name` (a group of theirs names it, and
+    under a profile it declares rules for, every rule of its own: a sweep's group may read its grid), with those
+    studies' definitions, under a profile."""
     judging = []
     for entry in _REGISTRY.values():
         rules, definitions = verdict_rules(entry, profile)
-        mine = [rule for rule in rules if name in (rule.a.study, rule.b.study)]
+        own = entry.name == name and profile in entry.under  # its own rules, whatever groups they name
+        mine = [rule for rule in rules if own or name in (rule.a.study, rule.b.study)]
         judging += mine + (list(definitions) if mine or entry.name == name else [])
     return tuple(judging)
 

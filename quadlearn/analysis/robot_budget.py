@@ -254,7 +254,8 @@ BUDGET_RULES = tuple(
     for start in STARTS for budget in BUDGETS for name in ROBOT_LEARNERS)
 
 # In the crawl with margin (issue 44): the same rules; the proxy's trials keep the crawl as the simulation's do.
-UNDER_MARGIN = (BUDGET_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.BUDGET_PICK))
+UNDER_MARGIN = (BUDGET_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.CHAPTER5_OPTIMUM,
+                               definitions.BUDGET_PICK, definitions.PROXY_TRANSFER))
 
 
 def budget_claims(data: Budgets) -> pd.DataFrame:

@@ -404,7 +404,7 @@ FALL_REGIME_RULES = (
 # In the crawl with margin (issue 44): the same rules; "falls" counts a search's perturbations that fell, not those
 # the crawl rule cut short (definitions.FALL), in a regime where they fall (definitions.FALL_REGIME).
 UNDER_MARGIN = (TERRAIN_AWARE_RULES + FALL_REGIME_RULES,
-                (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.FALL_REGIME))
+                (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.FALL_REGIME, definitions.FALL_CLAIMS))
 
 
 def step_claims(obstacles: Obstacles) -> pd.DataFrame:

@@ -186,7 +186,9 @@ class Outcome:
     distance: np.ndarray  # along the torso's initial heading, up to the fall if it fell (or the crawl's end) [m]
     speed_mm_s: np.ndarray  # distance / full duration [mm/s]: the thesis's score; a fall keeps what it made
     leg_lengths_per_s: np.ndarray  # the same speed in leg lengths per second
-    fell: np.ndarray  # the fall test (robot.has_fallen) held at some step, or the simulation diverged
+    fell: np.ndarray  # the fall test (robot.has_fallen) held at some step, or the simulation diverged (under the
+    # crawl rule of the whole trial, only before the crawl ended; judged over a window, anywhere: a trial cut short
+    # may have fallen after, and one that did not is no fall)
     fall_time: np.ndarray  # seconds into the trial of the first fallen step; NaN if it did not fall
     crawl_end_time: np.ndarray  # seconds into the trial where it stopped counting as a crawl (the simulator's
     # crawl_limit: a dragged foot's swing ended, or two feet had been up too long), so its score ends there; NaN if
@@ -562,7 +564,8 @@ class Simulator:
                           stacklevel=3)
         fallen = robot.has_fallen(position[..., 2], robot.torso_up_z(quaternion)) | broken
         fell = fallen.any(axis=1)
-        first = np.where(fell, fallen.argmax(axis=1), steps - 1)
+        fall_step = fallen.argmax(axis=1)
+        first = np.where(fell, fall_step, steps - 1)
         ground = np.empty(toes.shape[:-1])  # the ground's height under each toe, on each trial's own ground
         for k in np.unique(grounds):
             mine = grounds == k
@@ -576,8 +579,9 @@ class Simulator:
         left_crawl = np.zeros(len(first), dtype=bool)
         if self.config.crawl_limit is not None:
             left_crawl = ~kept_crawl
+            if self.config.crawl_window is None:
+                fell &= ~left_crawl  # the rule of the whole trial: a fall after the crawl ended is not the trial's
             first = np.where(left_crawl, crawl_end, first)
-            fell &= ~left_crawl  # a fall after the trial ended is not the trial's
         last_good = np.where(broken[np.arange(len(first)), first], np.maximum(first - 1, 0), first)
         heading0 = robot.torso_heading(quaternion[:, 0])
         forward = np.stack([np.cos(heading0), np.sin(heading0)], axis=-1)
@@ -590,7 +594,7 @@ class Simulator:
         rms, largest = self._tracking(plan.params, grounds, position, quaternion, toes, first)
         return Outcome(
             distance=distance, speed_mm_s=1000.0 * speed, leg_lengths_per_s=speed / robot.LEG_LENGTH, fell=fell,
-            fall_time=np.where(fell, first * self.timestep, np.nan),
+            fall_time=np.where(fell, fall_step * self.timestep, np.nan),
             crawl_end_time=np.where(left_crawl, first * self.timestep, np.nan),
             airborne_fraction=(airborne & within).sum(axis=1) / within.sum(axis=1), heading_drift=drift,
             diverged=diverged, ik_clipped=plan.ik_clipped, reach_excess=plan.demands.reach_excess,
