@@ -202,3 +202,17 @@ def test_a_windowed_parzen_estimator_resumed_past_its_window_asks_only_for_the_g
     resumed = resumed_after(run, 5)  # the interrupted run asks for generations 1-5, the resumed one for 6-8 alone
     assert dataclasses.replace(resumed, seconds=[]) == dataclasses.replace(whole, seconds=[])
     assert len(asks) == asked_by_the_whole_run
+
+
+def test_cma_es_reports_its_distributions_mean_rebuilt_from_a_runs_records():
+    """Issue 44: CMA-ES's reported policy is its distribution's mean, rebuilt from a run's records as a resumed run
+    rebuilds its state: at the start before any generation, then nearer the bowl's peak than the start, and nearer
+    after the whole run than after its first generations."""
+    from quadlearn.learning.cma import distribution_mean
+
+    records = []
+    cma(bowl(), 240, seed=3, on_iteration=lambda trace, record: records.append(json.loads(json.dumps(record))))
+    mean = lambda upto, trials=240: distribution_mean(bowl(), START, trials, seed=3, resume=records[:upto + 1])
+    np.testing.assert_allclose(mean(0), START)
+    away = lambda policy: np.linalg.norm((policy - PEAK) / EPS)
+    assert away(mean(len(records) - 1)) < min(0.5 * away(START), away(mean(2)))

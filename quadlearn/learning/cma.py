@@ -62,7 +62,7 @@ class Evolution:
     after it), `tell` takes their scores and moves the distribution."""
 
     def __init__(self, search: SearchLoop, popsize: int, seed: int, sigma0: float, noise_handling: bool):
-        self.search, self.popsize, self.noise_handling = search, popsize, noise_handling
+        self.search, self.popsize, self.sigma0, self.noise_handling = search, popsize, sigma0, noise_handling
         self.es = cma.CMAEvolutionStrategy(search.start / search.epsilon, sigma0, {
             "popsize": popsize, "bounds": [list(search.lower / search.epsilon), list(search.upper / search.epsilon)],
             "randn": _Normal(seed), "seed": seed + 1,  # pycma seeds numpy's global stream; we draw from randn
@@ -82,6 +82,11 @@ class Evolution:
         """Return what a generation evaluates: every candidate, then the re-evaluated ones again."""
         return candidates[np.r_[:self.popsize, self.again]]
 
+    def replay(self, records: list[dict]) -> None:
+        """Replay a run's recorded generations: the same draws and scores rebuild pycma's state exactly."""
+        for held, record in pairwise(records):
+            self.tell(self.ask(np.array(held["entry"]["policies"])).policies, record["entry"]["perturbation_scores"])
+
     def tell(self, candidates: np.ndarray, scores) -> None:
         """Tell pycma the candidates' scores; with noise handling, widen its step as their re-scores say."""
         self.es.tell(list(candidates / self.search.epsilon), [-s for s in scores[:self.popsize]])  # pycma minimises
@@ -99,18 +104,10 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
            resume: list[dict] | None = None, on_iteration: Callable | None = None) -> SearchTrace:
     """Return the trace of CMA-ES from `start` with a budget of `trials` evaluations: trials // popsize
     generations, or trials // (popsize + REEVALUATIONS) with `noise_handling`."""
-    trials = positive_int("trials", trials)
-    popsize = default_popsize(len(FIELDS)) if popsize is None else positive_int("popsize", popsize)
-    if popsize < 2:
-        raise ValueError(f"popsize must be at least 2 (CMA-ES ranks its candidates), got {popsize}")
-    generation = popsize + (REEVALUATIONS if noise_handling else 0)  # trials per generation
-    if trials < generation:
-        raise ValueError(f"trials = {trials} is less than one generation of {generation} trials (popsize = {popsize}"
-                         f"{f' + {REEVALUATIONS} re-evaluations' if noise_handling else ''})")
-    sigma0 = number("sigma0", sigma0, 0.0, above=True, meaning="a positive number of epsilons")
-    search = SearchLoop(model, start, trials // generation, popsize, seed, epsilon, lower, upper, redraws)
-    trace = SearchTrace("cma_es", search.settings(sigma0=sigma0, seed=seed, noise_handling=noise_handling))
-    evolution = Evolution(search, popsize, seed, sigma0, noise_handling)
+    search, evolution = _begin(model, start, trials, popsize, seed, sigma0, noise_handling, epsilon, lower, upper,
+                               redraws)
+    popsize = evolution.popsize
+    trace = SearchTrace("cma_es", search.settings(sigma0=evolution.sigma0, seed=seed, noise_handling=noise_handling))
 
     def step(policy: np.ndarray, score: float) -> Step:
         candidates = evolution.ask(policy)
@@ -121,8 +118,32 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
         best = int(np.argmax(evaluation.scores[:popsize]))
         return Step(candidates.policies[best], evaluation.scores[best], evaluation.new_trials, evaluation.memo_hits)
 
-    if resume:  # replay the recorded generations: the same draws and scores rebuild pycma's state exactly
-        for held, record in pairwise(resume):
-            evolution.tell(evolution.ask(np.array(held["entry"]["policies"])).policies,
-                           record["entry"]["perturbation_scores"])
+    if resume:
+        evolution.replay(resume)
     return search.run(trace, search.score_start, step, resume, on_iteration)
+
+
+def distribution_mean(model: Model, start, trials: int, popsize: int | None = None, seed: int = 0, *,
+                      sigma0: float = SIGMA0, noise_handling: bool = False, epsilon=None, lower=None, upper=None,
+                      redraws: int = 0, resume: list[dict]) -> np.ndarray:
+    """Return the mean of CMA-ES's distribution after the recorded generations `resume` (a run's records, as
+    `cma_es` takes them) in parameter units (6,): the policy the method reports for a noisy objective."""
+    _, evolution = _begin(model, start, trials, popsize, seed, sigma0, noise_handling, epsilon, lower, upper, redraws)
+    evolution.replay(resume)
+    return np.asarray(evolution.es.mean) * evolution.search.epsilon
+
+
+def _begin(model: Model, start, trials: int, popsize: int | None, seed: int, sigma0: float, noise_handling: bool,
+           epsilon, lower, upper, redraws: int) -> tuple[SearchLoop, Evolution]:
+    """Return the search loop and the distribution a CMA-ES run starts from, its arguments checked."""
+    trials = positive_int("trials", trials)
+    popsize = default_popsize(len(FIELDS)) if popsize is None else positive_int("popsize", popsize)
+    if popsize < 2:
+        raise ValueError(f"popsize must be at least 2 (CMA-ES ranks its candidates), got {popsize}")
+    generation = popsize + (REEVALUATIONS if noise_handling else 0)  # trials per generation
+    if trials < generation:
+        raise ValueError(f"trials = {trials} is less than one generation of {generation} trials (popsize = {popsize}"
+                         f"{f' + {REEVALUATIONS} re-evaluations' if noise_handling else ''})")
+    sigma0 = number("sigma0", sigma0, 0.0, above=True, meaning="a positive number of epsilons")
+    search = SearchLoop(model, start, trials // generation, popsize, seed, epsilon, lower, upper, redraws)
+    return search, Evolution(search, popsize, seed, sigma0, noise_handling)
