@@ -68,9 +68,15 @@ CHAPTER5_MEASURES = Definition(
                 "run's held policies come to the mean of Hill Climbing 1's, both in epsilons; 'tilt' the angle "
                 "between policy gradient's step and the step without its fallen perturbations")
 FALL_CLAIMS = Definition(
-    "fall claims", "a claim that reads where perturbations fall is decided only where the fall regime's probe finds "
-                   "at least FALL_REGIME_SHARE of the perturbations around its start fall (falls only); else it is "
-                   "'not measurable here'", (("FALL_REGIME_SHARE", 0.05),))
+    "fall claims", "a claim that reads falls, or where perturbations fall, is decided only where the runs or trials "
+                   "its groups read fell at least FALL_REGIME_SHARE of the time in one group at least (falls only, "
+                   "counted as `fall` says); else it is 'not measurable here', with the falls it counted; the fall "
+                   "regime's probe walks perturbations of the regime's own start (the narrow one) on its ground",
+    (("FALL_REGIME_SHARE", 0.05),))
+RECOMMENDATION = Definition(
+    "recommendation", "per budget, the learner and start of highest mean re-scored pick on the proxy; those as good "
+                      "are the ones whose paired difference from it (same seeds, same fresh trials) has a 95% "
+                      "interval that reaches 0")
 FALL_REGIME = Definition(
     "fall regime", "a condition is a fall regime where at least FALL_REGIME_SHARE of the perturbations a search draws "
                    "around its start fall (falls only, not trials cut short)", (("FALL_REGIME_SHARE", 0.05),))

@@ -40,7 +40,7 @@ from quadlearn.learning.learners import LEARNERS
 from quadlearn.learning.models import MODEL_KINDS as MODELS
 from quadlearn.learning.models import FunctionModel, make_model
 from quadlearn.reporting import curves
-from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval, median_within
+from quadlearn.reporting.decisions import Definition, Group, Rule, claims, mean_interval, median_within
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
@@ -317,9 +317,6 @@ MODERN_RULES = tuple(
     + [Rule("Noise handling helps CMA-ES (nondeterministic)", "greater", group("CMA-NH", "nondeterministic"),
             group("CMA", "nondeterministic"), "best", thesis="past the thesis", paired=True)])
 
-# In the crawl with margin (issue 44): the same rules, each learner's reported policy its method's (definitions).
-UNDER_MARGIN = (MODERN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.LEARNER_OPTIMA))
-
 
 # Trials to a score: per run, the trials the search had simulated when the policy it held first re-scored at
 # least SHARES of Hill Climbing 1's final re-scored score on the same model (the mean over its seeds of "best");
@@ -328,6 +325,16 @@ UNDER_MARGIN = (MODERN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM
 # "reproduced" if it lies wholly at or below the limit, "not reproduced" if wholly above, else inconclusive.
 SHARES = (0.95, 1.0)
 BUDGET_SHARE = 0.10
+# In the crawl with margin (issue 44): the same rules, each learner's reported policy its method's (definitions),
+# and how trials to a score are counted.
+TRIALS_TO_REACH = Definition(
+    "trials to a score", "a run's trials to a score: the trials it had simulated when the policy it reports (as "
+                         "`reported policy` says, at each sampled iteration) first re-scored at least SHARES of Hill "
+                         "Climbing 1's final re-scored mean on the same model; never: infinitely many; decided on "
+                         "the median over seeds against BUDGET_SHARE of Hill Climbing 1's trials by its 95% "
+                         "bootstrap interval", (("SHARES", SHARES), ("BUDGET_SHARE", BUDGET_SHARE)))
+UNDER_MARGIN = (MODERN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.LEARNER_OPTIMA,
+                               TRIALS_TO_REACH))
 
 
 def measure_comparison(study: Bound, fresh_trials: int, curve_every: int, curve_trials: int, seed: int) -> Comparison:

@@ -394,15 +394,22 @@ def verdict_rules(study: Study, profile: str = "full") -> tuple[tuple[Rule, ...]
 
 def rules_judging(name: str, profile: str = "full") -> tuple[Rule | Definition, ...]:
     """Return every registered study's rules that compare runs of study `name` (a group of theirs names it, and
-    under a profile it declares rules for, every rule of its own: a sweep's group may read its grid), with those
-    studies' definitions, under a profile."""
+    under a profile it declares rules for, every rule of a study that is `name` or reads it), with those studies'
+    definitions, under a profile."""
     judging = []
     for entry in _REGISTRY.values():
         rules, definitions = verdict_rules(entry, profile)
-        own = entry.name == name and profile in entry.under  # its own rules, whatever groups they name
-        mine = [rule for rule in rules if own or name in (rule.a.study, rule.b.study)]
+        # under a profile a study declares rules for, all its rules judge its own stores and those its measurements
+        # read (a group may read another study's runs: a sweep's reference, the fall regime's blind crawl)
+        judges = profile in entry.under and (entry.name == name or name in _reads(entry))
+        mine = [rule for rule in rules if judges or name in (rule.a.study, rule.b.study)]
         judging += mine + (list(definitions) if mine or entry.name == name else [])
     return tuple(judging)
+
+
+def _reads(study: Study) -> set[str]:
+    """Return the studies a study's measurements read."""
+    return {name for measurement in study.measurements for name in measurement.reads}
 
 
 def status_table(data: str | Path = DATA, profile: str = "full"):

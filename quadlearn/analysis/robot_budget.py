@@ -255,7 +255,7 @@ BUDGET_RULES = tuple(
 
 # In the crawl with margin (issue 44): the same rules; the proxy's trials keep the crawl as the simulation's do.
 UNDER_MARGIN = (BUDGET_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.CHAPTER5_OPTIMUM,
-                               definitions.BUDGET_PICK, definitions.PROXY_TRANSFER))
+                               definitions.BUDGET_PICK, definitions.PROXY_TRANSFER, definitions.RECOMMENDATION))
 
 
 def budget_claims(data: Budgets) -> pd.DataFrame:

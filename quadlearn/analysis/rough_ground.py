@@ -38,7 +38,7 @@ from quadlearn.analysis.space import reachable_start
 from quadlearn.experiments.config import Config, override
 from quadlearn.experiments.store import CONFIG_FILE, load_grid, store_config
 from quadlearn.learning.learners import LEARNERS
-from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
+from quadlearn.reporting.decisions import Definition, Group, Rule, claims, mean_interval
 from quadlearn.simulation.gait import FIELDS, TROT, GaitDesign
 from quadlearn.simulation.kinematics import LEGS, TOE_RADIUS
 from quadlearn.simulation.reach import project_along
@@ -617,8 +617,46 @@ COARSE_FIELD_RULES = (
          thesis="issue 21: cheaper rough ground only where results do not change"),
 )
 
-# In the crawl with margin (issue 44): the same rules; "falls" counts falls only (definitions.FALL).
-UNDER_MARGIN = (TERRAIN_RULES + COARSE_FIELD_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM))
+# What decides the terrain verdicts beside the rules, in the crawl with margin (issue 44; definitions.py's kind).
+CROSSING = Definition(
+    "crossing", "an optimum crosses an obstacle where at least half its trials carry the torso's centre PAST beyond "
+                "the obstacle's far face within TIME_ALLOWANCE times the time its own flat-ground speed (its "
+                "re-scored mean) takes to get there, the trial at most LONGEST_TRIAL long, counting only while the "
+                "trial keeps the crawl and has not fallen; 'highest step' is the highest of OBSTACLE_HEIGHTS it "
+                "crosses", (("PAST", PAST), ("TIME_ALLOWANCE", TIME_ALLOWANCE), ("LONGEST_TRIAL", LONGEST_TRIAL),
+                            ("OBSTACLE_HEIGHTS", OBSTACLE_HEIGHTS)))
+HELD_OUT_GROUND = Definition(
+    "rough ground", "learned optima are walked on held-out bump fields (seeds from HELD_OUT_SEED, none a training "
+                    "field; the training fields are TRAINING_BUMPS); 'speed' is the mean over an optimum's fresh "
+                    "trials on the ground named, 'falls' the share of them that fell; 'equal budgets': the "
+                    "flat-learned crawls are read at the rough grids' iteration count; the coarse field is the same "
+                    "bumps on a COARSE_RESOLUTION grid", (("HELD_OUT_SEED", HELD_OUT_SEED),
+                                                         ("TRAINING_BUMPS", repr(TRAINING_BUMPS)),
+                                                         ("COARSE_RESOLUTION", COARSE_RESOLUTION)))
+
+
+# In the crawl with margin (issue 44): the same comparisons, their sources as the thesis gives them (ours said), the
+# trot's falls against the crawl's by an absolute margin (a percentage point: the crawl may not fall at all), and
+# "falls" counting falls only (definitions.FALL), decided where they happen (definitions.FALL_CLAIMS).
+_SOURCES = {
+    "The trot is faster": "section 4.1.1: 'a gait designed for speed can use diagonal legs synchronously'; in the "
+                          "crawl's box (its cycle rate to 1.6 Hz)",
+    "On bumps the crawl is faster": "ours: the thesis's crawl is for stability, 'as opposed to a gait designed for "
+                                    "speed' (section 4.1.1)",
+    "On bumps the trot falls more": "section 4.1.1: the single-step walk keeps its balance over uneven terrain, "
+                                    "three legs always down",
+    "Learning on bumps pays": "chapter 1: 'reinforcement learning can be used to ... optimize a robot's controller "
+                              "for a specific terrain'"}
+
+
+def _as_said(rule: Rule) -> Rule:
+    source = next((text for start, text in _SOURCES.items() if rule.claim.startswith(start)), rule.thesis)
+    falls = rule.claim.startswith("On bumps the trot falls more")
+    return dataclasses.replace(rule, thesis=source, **({"margin": 0.01} if falls else {}))
+
+
+UNDER_MARGIN = (tuple(map(_as_said, TERRAIN_RULES)) + COARSE_FIELD_RULES,
+                (*definitions.SIMULATION, definitions.HELD_OPTIMUM, HELD_OUT_GROUND, CROSSING, definitions.FALL_CLAIMS))
 
 
 def grids(config: Config) -> dict[str, tuple[Config, ...]]:

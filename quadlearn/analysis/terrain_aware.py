@@ -40,6 +40,7 @@ from quadlearn.analysis.fall_regime import FALL_REGIME, NARROW_START, fall_regim
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import finished_traces
 from quadlearn.analysis.rough_ground import (
+    CROSSING,
     FLAT_CRAWL,
     GRID_BASE,
     OBSTACLE_HEIGHTS,
@@ -401,10 +402,16 @@ FALL_REGIME_RULES = (
          thesis="the crawl's rationale: three feet down keep the balance"),
 )
 
-# In the crawl with margin (issue 44): the same rules; "falls" counts a search's perturbations that fell, not those
-# the crawl rule cut short (definitions.FALL), in a regime where they fall (definitions.FALL_REGIME).
-UNDER_MARGIN = (TERRAIN_AWARE_RULES + FALL_REGIME_RULES,
-                (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.FALL_REGIME, definitions.FALL_CLAIMS))
+# In the crawl with margin (issue 44): the same comparisons with their sources as the thesis gives them; "falls"
+# counts a search's perturbations that fell, not those the crawl rule cut short (definitions.FALL), decided where
+# they fall (definitions.FALL_CLAIMS); "highest step" as definitions.CROSSING says.
+_BALANCE = "section 4.1.1: three legs always down keep the balance over uneven terrain"
+_MARGIN_SOURCES = {FALL_REGIME_RULES[0].claim: f"{_BALANCE}; the terrain-aware crawl against the blind is issue 21's "
+                                               "target", FALL_REGIME_RULES[3].claim: _BALANCE}
+UNDER_MARGIN = (TERRAIN_AWARE_RULES + tuple(dataclasses.replace(rule, thesis=_MARGIN_SOURCES.get(rule.claim, rule.thesis))
+                                            for rule in FALL_REGIME_RULES),
+                (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.FALL_REGIME, definitions.FALL_CLAIMS,
+                 CROSSING))
 
 
 def step_claims(obstacles: Obstacles) -> pd.DataFrame:

@@ -106,6 +106,8 @@ class Profile:
 #   rise at least 70% of their planned lift (1.6 Hz; 0.68 of it at 1.7 Hz): past it a swing is too short for the
 #   servos to lift the foot its planned height, and lift_height loses its meaning;
 # - the crawl rule judged over two cycles (WINDOW_SHARE) and ended only by a foot that drags twice running;
+# - TPE fitting on a window of 100 points in every study (the learners study's own), so that TPE learned on bumps
+#   compares with TPE learned on flat ground;
 # - the start with its shoulder moved until its targets are reachable (`space.reachable_start`, as the trot's and the
 #   fall regime's are): the longer swings and the sway's lag ask the start's feet 10 mm beyond the legs' reach at
 #   the thesis's 0.63 m, and 0.64 m reaches;
@@ -120,7 +122,7 @@ MARGIN = {"simulator.robot.servo_kp": 2000.0, "simulator.gait.pressure_lean": Tr
           "simulator.gait.swing_pause": 0.055,
           "simulator.crawl_limit": 0.15, "simulator.crawl_window": 2.0, "simulator.drag_limit": 2,
           "search.epsilon": [0.02, 0.1, 0.02, 0.02, 0.02, 0.02], "search.start": [0.64, 1.0, 0.15, 0.11, 0.09, 0.3],
-          "search.upper": [0.95, 1.6, 0.4, 0.4, 0.4, 0.7]}
+          "search.upper": [0.95, 1.6, 0.4, 0.4, 0.4, 0.7], "search.tpe_window": 100}
 
 # The profiles of the command line, the notebooks and the tests: "full" is the defaults, "quick" shrinks every loop
 # (short trials, few iterations, one seed, small samples) and makes a notebook's tiny studies where it runs; "margin"
