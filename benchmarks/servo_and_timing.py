@@ -185,14 +185,15 @@ def main() -> None:
     rises = swing_rises(paused, np.repeat(batch, 2 * len(seeds), axis=0),
                         np.tile(np.arange(2 * len(seeds)) + 100, len(BOUND_RATES)))
     print(f"6. the start's cycle rate [Hz] | its swings' rise / lift, {100 - LAND_SHARE}th percentile, 10th, median")
-    bound = BOUND_RATES[0]
+    kept = []
     for k, rate in enumerate(BOUND_RATES):
         rise = np.concatenate(rises[2 * len(seeds) * k:2 * len(seeds) * (k + 1)])
         low = np.percentile(rise, 100 - LAND_SHARE)
         print(f"{rate:g} | {low:.2f}, {np.percentile(rise, 10):.2f}, {np.median(rise):.2f}")
-        if low >= LIFT_KEPT and bound == BOUND_RATES[k - 1 if k else 0]:
-            bound = rate
-    print(f"   the cycle rate's upper bound: {bound:g} Hz\n")
+        kept.append(low >= LIFT_KEPT)
+    passing = np.cumprod(kept).astype(bool)  # every rate up to it keeps the lift
+    bound = BOUND_RATES[passing][-1] if passing.any() else np.nan
+    print(f"   the cycle rate's upper bound: {bound:g} Hz (the highest up to which every rate keeps it)\n")
 
     chosen = timed | {"simulator.gait.swing_pause": chosen_pause}
     reachable = reachable_start(simulator(chosen), tuple(start))

@@ -11,13 +11,15 @@ from quadlearn.analysis.proxy import PROXY, SPEED_KEPT
 from quadlearn.experiments.config import MARGIN
 from quadlearn.reporting.decisions import Definition
 from quadlearn.simulation.robot import FALL_HEIGHT, FALL_UPRIGHT, LEG_LENGTH
-from quadlearn.simulation.trial import AIR_GAP, STEP_SHARE
+from quadlearn.simulation.trial import AIR_GAP, STEP_SHARE, SimulatorConfig
+
+FALL_REGIME_SHARE = 0.05  # the share of perturbation trials that must fall for a condition to be a fall regime
 
 SCORE = Definition(
     "score", "a trial scores the distance its torso makes along its initial heading in the scored part, over the "
              "scored duration [mm/s] (thesis section 4.3), and in leg lengths per second over LEG_LENGTH (the "
              "model's hip to toe); a trial that falls or leaves the crawl keeps the distance it made to there",
-    (("simulator.duration", 10.0), ("LEG_LENGTH", LEG_LENGTH)))
+    (("simulator.duration", SimulatorConfig().duration), ("LEG_LENGTH", LEG_LENGTH)))
 CRAWL = Definition(
     "crawl", "a trial leaves the crawl, and stops counting, once two or more toes have been AIR_GAP above the ground "
              "under them for crawl_limit of the last crawl_window gait cycles (windows after the walk's first "
@@ -72,13 +74,13 @@ FALL_CLAIMS = Definition(
                    "its groups read fell at least FALL_REGIME_SHARE of the time in one group at least (falls only, "
                    "counted as `fall` says); else it is 'not measurable here', with the falls it counted; the fall "
                    "regime's probe walks perturbations of the regime's own start (the narrow one) on its ground",
-    (("FALL_REGIME_SHARE", 0.05),))
+    (("FALL_REGIME_SHARE", FALL_REGIME_SHARE),))
 RECOMMENDATION = Definition(
     "recommendation", "per budget, the learner and start of highest mean re-scored pick on the proxy; those as good "
                       "are the ones whose paired difference from it (same seeds, same fresh trials) has a 95% "
                       "interval that reaches 0")
 FALL_REGIME = Definition(
     "fall regime", "a condition is a fall regime where at least FALL_REGIME_SHARE of the perturbations a search draws "
-                   "around its start fall (falls only, not trials cut short)", (("FALL_REGIME_SHARE", 0.05),))
+                   "around its start fall (falls only, not trials cut short)", (("FALL_REGIME_SHARE", FALL_REGIME_SHARE),))
 
 SIMULATION = (SCORE, CRAWL, FALL)  # what every study's verdicts rest on

@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.analysis import definitions
+from quadlearn.analysis.definitions import FALL_REGIME_SHARE
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import Curves, StoreTrials, finished_traces, rescore_curves, store_trials
 from quadlearn.analysis.space import reachable_start
@@ -31,7 +32,6 @@ from quadlearn.learning.search import SearchLoop
 from quadlearn.reporting.decisions import Group
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 
-FALL_REGIME_SHARE = 0.05  # the share of perturbation trials that must fall for a condition to be a fall regime
 CONDITIONS = {
     "chapter 5 (3% noise, flat)": {},
     "noise 10%": {"simulator.noise": 0.10},

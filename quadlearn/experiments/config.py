@@ -98,12 +98,12 @@ class Profile:
 #   servos' time constant, the joints' damping over kp, is then 15 ms); the Aibo's servos are stiff position servos;
 # - the derived sway leans the centre of pressure, not the body, half the way to the feet (`pressure_lean`, the
 #   cart-table model): the body's lean of today puts the centre of pressure 3.5 times as far at 1 Hz, past the feet,
-#   and the torso rolls; its roll then held the start's landing hind feet 22-54 mm up;
+#   and the torso rolls, lifting a foot 53.5 mm at the start (22.4 mm with the centre of pressure's lean);
 # - the torso's sway lag measured with no lead (`torso_lag`; `sway_lag` makes up what the lead leaves of it); the
 #   legs' command lead: the feet's median lift-off lag with no lead; the pause between swings: the shortest in which
 #   99 in 100 feet have landed before the next lifts;
 # - the cycle rate's upper bound (the box's): the highest, in 0.1 Hz steps, at which 99 in 100 of the start's swings
-#   rise at least 70% of their planned lift (1.6 Hz; 0.68 of it at 1.7 Hz): past it a swing is too short for the
+#   rise at least 70% of their planned lift (1.6 Hz; 0.62 of it at 1.8 Hz): past it a swing is too short for the
 #   servos to lift the foot its planned height, and lift_height loses its meaning;
 # - the crawl rule judged over two cycles (WINDOW_SHARE) and ended only by a foot that drags twice running;
 # - TPE fitting on a window of 100 points in every study (the learners study's own), so that TPE learned on bumps

@@ -214,7 +214,7 @@ class Outcome:
     @property
     def cut_short(self) -> np.ndarray:
         """Return per trial whether the crawl limit ended it (it left the crawl before any fall), which scores it as
-        a fall is scored: by the distance it made."""
+        a fall is scored: by the distance it made (judged over a window, it may still fall later: `fell`)."""
         return np.isfinite(self.crawl_end_time)
 
     @classmethod
@@ -607,10 +607,10 @@ class Simulator:
     def _crawl_end(self, params: np.ndarray, airborne: np.ndarray, dragged: np.ndarray, ends: np.ndarray) -> np.ndarray:
         """Return per trial the step of the scored part at which the crawl rule first fails (the step count if it
         never does): two or more feet `airborne` (P, T) for `crawl_limit` (where None CRAWL_SHARE, or WINDOW_SHARE
-        over a window) of the trial's
-        scored duration, or of the last `crawl_window` cycles (windows after the walk's first cycle, which starts
-        from standing, as the swings counted are; shorter where the trial holds less), or the end of the `drag_limit`-th successive
-        `dragged` swing (P, 4, S) of one foot, each swing ending at its step `ends` (P, 4, S)."""
+        over a window) of the trial's scored duration, or of the last `crawl_window` cycles (windows after the walk's
+        first cycle, which starts from standing, as the swings counted are; shorter where the trial holds less), or
+        the end of the `drag_limit`-th successive `dragged` swing (P, 4, S) of one foot, each swing ending at its
+        step `ends` (P, 4, S)."""
         config = self.config
         limit = config.crawl_limit
         if limit is None:
