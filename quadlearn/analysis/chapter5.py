@@ -384,13 +384,14 @@ class Chapter5Trials(Optima):
 
 
 def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int,
-                    proxy_trials: int | None = None) -> Chapter5Trials:
+                    proxy_trials: int | None = None, by_rescored_mean: bool = False) -> Chapter5Trials:
     """Return fresh trials of the start (4 x `trials`) and of every run's optimum (`trials` each): speed, the time
     with two or more feet up, falls; what a small step from each optimum runs into (the limits active there); and
     on the hardware proxy (`proxy_trials` each, default 2 x `trials`) the start and every Hill Climbing 1 run's
     optimum, its speed cut as the thesis cut it (short of where a foot would leave the legs' reach). A run's optimum
     is its best held policy that is a crawl (`rescored_optima`; where the trials keep the crawl, its best held
-    policy)."""
+    policy). Chapter 5's optimum is the Hill Climbing 1 optimum of highest held score, or of highest re-scored mean
+    where `by_rescored_mean` (definitions.CHAPTER5_OPTIMUM)."""
     proxy_trials = 2 * trials if proxy_trials is None else proxy_trials
     rng = np.random.default_rng(seed)
     initial = GaitParams(*config.search.start)
@@ -409,7 +410,7 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int,
                                  np.tile(fresh_seeds(rng, proxy_trials), 1 + len(cut)))  # common to every policy
     on_proxy = transfer.speed_mm_s.reshape(-1, proxy_trials)
     proxy_falls = transfer.fell.reshape(-1, proxy_trials).sum(axis=1)
-    optimum, optimum_row = best_policy(hc1)
+    optimum, optimum_row = chapter5_optimum(hc1, chosen.reevaluated if by_rescored_mean else None)
     hc1_keys = [run_key(row) for row in hc1.itertuples()]
     return Chapter5Trials(
         **run_fields(chosen), not_a_crawl=chosen.not_a_crawl, start=start.tolist(), limits=limits,
@@ -417,6 +418,17 @@ def fresh_trials_of(config: Config, grid: pd.DataFrame, trials: int, seed: int,
         proxy_falls={"start": int(proxy_falls[0]), **dict(zip(hc1_keys, proxy_falls[1:].tolist()))},
         proxy_policies=dict(zip(hc1_keys, cut.tolist())), optimum=optimum.to_array().tolist(),
         optimum_run=run_key(optimum_row), fresh_trials=trials, proxy_trials=proxy_trials, seed=seed)
+
+
+def chapter5_optimum(hc1: pd.DataFrame, reevaluated: dict[str, list[float]] | None = None
+                     ) -> tuple[GaitParams, pd.Series]:
+    """Return chapter 5's optimum among Hill Climbing 1's optima (`optima`'s rows) and its row: the one of highest
+    held score, or given their fresh trials (`reevaluated`, by run key) the one of highest re-scored mean
+    (definitions.CHAPTER5_OPTIMUM)."""
+    if reevaluated is None:
+        return best_policy(hc1)
+    optimum, row = best_policy(hc1.assign(score=[np.mean(reevaluated[run_key(r)]) for r in hc1.itertuples()]))
+    return optimum, hc1.loc[row.name]
 
 
 def chapter5_tables(store: str | Path, trials: Chapter5Trials, scan: Neighbourhood, any_gait: RunTrials) -> dict[str, pd.DataFrame]:
@@ -673,7 +685,8 @@ def memo_wall_time_table(data: MemoWallTime) -> pd.DataFrame:
 
 def measure_trials(study: Bound, fresh_trials: int, proxy_trials: int, seed: int) -> Chapter5Trials:
     grid = load_grid(study.store(), study.config.search.iterations)
-    return fresh_trials_of(study.config, grid, fresh_trials, seed, proxy_trials)
+    return fresh_trials_of(study.config, grid, fresh_trials, seed, proxy_trials,
+                           by_rescored_mean=study.defines(definitions.CHAPTER5_OPTIMUM))
 
 
 def measure_any_gait(study: Bound) -> RunTrials:

@@ -170,6 +170,11 @@ class Bound:
                              f"holds that study's stores")
         return study(name).bind(self.data, self.profile, self.overrides)
 
+    def defines(self, definition: Definition) -> bool:
+        """Return whether `definition` is among those that judge the study under its profile (`verdict_rules`): a
+        measurement made under the next controller's definitions follows them, one under today's its own."""
+        return definition in verdict_rules(self.study, self.profile)[1]
+
     def configs(self) -> dict[str, tuple[Config, ...]]:
         """Return each store's configs under the base config (`Study.configs`)."""
         return self.study.configs(self.config, self.profile, self.overrides)
