@@ -14,6 +14,7 @@ from quadlearn.learning.cma import REEVALUATIONS, cma_es
 from quadlearn.learning.gp import gp_turbo
 from quadlearn.learning.learners import learner
 from quadlearn.learning.models import FunctionModel
+from quadlearn.learning.search import SearchTrace
 from quadlearn.learning.tpe import tpe
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.reach import Demands
@@ -204,15 +205,42 @@ def test_a_windowed_parzen_estimator_resumed_past_its_window_asks_only_for_the_g
     assert len(asks) == asked_by_the_whole_run
 
 
-def test_cma_es_reports_its_distributions_mean_rebuilt_from_a_runs_records():
-    """Issue 44: CMA-ES's reported policy is its distribution's mean, rebuilt from a run's records as a resumed run
-    rebuilds its state: at the start before any generation, then nearer the bowl's peak than the start, and nearer
-    after the whole run than after its first generations."""
+def test_cma_es_reports_its_distributions_mean_rebuilt_from_its_trace():
+    """Issue 44: CMA-ES's reported policy is its distribution's mean, rebuilt from a run's trace (as a store gives it
+    back) as a resumed run rebuilds its state: at the start before any generation, after k generations the mean of a
+    run of k generations alone, nearer the bowl's peak than the start after the whole run, with noise handling too."""
     from quadlearn.learning.cma import distribution_mean
 
-    records = []
-    cma(bowl(), 240, seed=3, on_iteration=lambda trace, record: records.append(json.loads(json.dumps(record))))
-    mean = lambda upto, trials=240: distribution_mean(bowl(), START, trials, seed=3, resume=records[:upto + 1])
-    np.testing.assert_allclose(mean(0), START)
     away = lambda policy: np.linalg.norm((policy - PEAK) / EPS)
-    assert away(mean(len(records) - 1)) < min(0.5 * away(START), away(mean(2)))
+    for run in (cma, cma_noise_handling):
+        trace = SearchTrace.from_json(run(bowl(), 240, seed=3).to_json())
+        mean = lambda upto=None: distribution_mean(trace, bowl(), upto)
+        np.testing.assert_allclose(mean(0), START)
+        short = run(bowl(), 60, seed=3)  # the same run's first generations, run alone
+        np.testing.assert_array_equal(distribution_mean(short, bowl()), mean(short.iterations))
+        assert 0 < short.iterations < trace.iterations and away(mean()) < min(0.5 * away(START), away(mean(2)))
+    with pytest.raises(ValueError, match="generations = 99"):
+        distribution_mean(short, bowl(), 99)
+    with pytest.raises(ValueError, match="tpe"):
+        distribution_mean(parzen(bowl(), 20), bowl())
+
+
+def test_each_learner_reports_the_policy_its_method_prescribes_for_a_noisy_objective():
+    """Issue 44 (definitions.LEARNER_OPTIMA): hill climbing and TPE their best held policy within the iterations
+    given, the Gaussian process the incumbent it held there, CMA-ES its distribution's mean after them."""
+    from quadlearn.learning.cma import distribution_mean
+
+    model = bowl()
+    for name, run in (("HC1", None), ("TPE", parzen), ("GP", gaussian), ("CMA", cma)):
+        trace = (ql.hill_climbing(model, START, 12, 4, seed=2) if run is None else run(model, 60, 5, seed=2))
+        upto = trace.iterations - 2
+        iteration, policy = learner(name).reports(trace, model, upto)
+        if name in ("HC1", "TPE"):
+            assert trace.scores[iteration] == max(trace.scores[:upto + 1]) and iteration <= upto
+            assert iteration == trace.scores.index(max(trace.scores[:upto + 1]))
+        elif name == "GP":
+            assert iteration == upto
+        else:
+            np.testing.assert_array_equal(policy, distribution_mean(trace, model, upto))
+        if name != "CMA":
+            np.testing.assert_array_equal(policy, trace.policies[iteration])

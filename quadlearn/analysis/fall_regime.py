@@ -15,6 +15,7 @@ its own, then re-scores their best policies and curves; its probe is the search 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +65,7 @@ def fall_regime(config: Config) -> dict:
     """Return the fall regime's settings for `config`: FALL_REGIME, in the config's box narrowed to NARROW_WIDTH."""
     return FALL_REGIME | {"search.upper": [*config.search.upper[:-1], NARROW_WIDTH]}
 STORE = "fall regime"  # the store's name in the re-scored trials
+REGIME_CONDITION = "the fall regime (narrow track, 30 cm bumps)"  # the probe's condition of the regime itself
 MEASURES = ("best", "tilt", "tilt by chance")
 # In the crawl with margin (issue 44): chapter 5's rules judge these runs; the regime is one where perturbations
 # fall, falls only (definitions.FALL_REGIME).
@@ -87,7 +89,7 @@ class ProbeRow:
     perturbations: int  # walked, one trial each
     fell: int  # of them
     speed_mm_s: float  # their mean speed
-    cut_short: int = 0  # of them, ended by the crawl limit before any fall (0 where it was not set)
+    cut_short: int = 0  # of them, ended by the crawl limit (before any fall, unless `FallProbe.falls_only`)
 
 
 @dataclass(frozen=True)
@@ -96,36 +98,41 @@ class FallProbe:
 
     rows: list[ProbeRow]
     threshold: float  # the share that makes a fall regime (FALL_REGIME_SHARE)
+    falls_only: bool = False  # a fall regime is judged by falls only (the trials showed later falls,
+    # `SimulatorConfig.shows_later_falls`), else by every stop
 
 
 def fall_probe(config: Config, policies: dict[str, np.ndarray], perturbations: int = 32, seed: int = 0,
                conditions: dict[str, dict] | None = None) -> FallProbe:
-    """Return, per condition and named policy, how many of `perturbations` perturbed policies (drawn as a search
-    draws them, inside the reachable space) fell in one trial each, how many the crawl limit cut short, and their
-    mean speed."""
+    """Return, per condition (overrides of `config`: its ground, physics or box) and named policy, how many of
+    `perturbations` perturbed policies (drawn as a search draws them, inside the condition's reachable space and
+    box) fell in one trial each, how many the crawl limit cut short, and their mean speed."""
     rng = np.random.default_rng(seed)
     rows = []
     for name, changes in (CONDITIONS if conditions is None else conditions).items():
-        with Simulator(override(config, changes).simulator) as sim:
+        condition = override(config, changes)
+        search = condition.search
+        with Simulator(condition.simulator) as sim:
             space = FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands)
             for label, policy in policies.items():
-                draw = SearchLoop(space, policy, 1, perturbations, int(rng.integers(2**32)), config.search.epsilon,
-                                  config.search.lower, config.search.upper, config.search.redraws)
+                draw = SearchLoop(space, policy, 1, perturbations, int(rng.integers(2**32)), search.epsilon,
+                                  search.lower, search.upper, search.redraws)
                 candidates = draw.perturb(np.asarray(policy, dtype=float)).policies
                 out = sim.run(candidates, fresh_seeds(rng, len(candidates)))
                 rows.append(ProbeRow(name, label, len(candidates), int(out.fell.sum()), float(out.speed_mm_s.mean()),
                                      int(out.cut_short.sum())))
-    return FallProbe(rows, FALL_REGIME_SHARE)
+    return FallProbe(rows, FALL_REGIME_SHARE, config.simulator.shows_later_falls)
 
 
 def fall_probe_table(data: FallProbe) -> pd.DataFrame:
     """Return, per condition and policy, the shares of perturbations that fell and that stopped (fell, or were cut
-    short by the crawl limit, which scores a trial as a fall), and whether that makes it a fall regime (stopped at
-    least FALL_REGIME_SHARE)."""
+    short by the crawl limit, which scores a trial as a fall), and whether that makes it a fall regime: fell at
+    least FALL_REGIME_SHARE where the probe counts falls only (definitions.FALL_REGIME), else stopped."""
     table = pd.DataFrame(data.rows)
     table["fell (share)"] = table.fell / table.perturbations
-    table["stopped (share)"] = (table.fell + table.cut_short) / table.perturbations
-    table["a fall regime"] = table["stopped (share)"] >= data.threshold
+    if not data.falls_only:
+        table["stopped (share)"] = (table.fell + table.cut_short) / table.perturbations
+    table["a fall regime"] = table["fell (share)" if data.falls_only else "stopped (share)"] >= data.threshold
     return table.rename(columns={"speed_mm_s": "speed, mean [mm/s]"})
 
 
@@ -155,7 +162,16 @@ def measure_curves(study: Bound, every: int, trials: int, seed: int) -> Curves:
 
 
 def measure_probe(study: Bound, perturbations: int, seed: int) -> FallProbe:
-    """The search for a fall regime, around the start and chapter 5's optimum (its best Hill Climbing 1 crawl)."""
+    """The search for a fall regime, around the start and chapter 5's optimum (its best Hill Climbing 1 crawl) in
+    each of CONDITIONS, and where the fall claims are decided by the falls there (definitions.FALL_CLAIMS) around
+    the regime's own start (`narrow_start`) on its ground and in its box."""
     optimum = np.array(study.other("chapter5").load("trials").optimum)
     policies = {"start": np.array(study.config.search.start), "chapter 5 optimum": optimum}
-    return fall_probe(study.config, policies, perturbations, seed)
+    probe = fall_probe(study.config, policies, perturbations, seed)
+    if not study.defines(definitions.FALL_CLAIMS):
+        return probe
+    start = narrow_start(study.config)
+    regime = {name: value for name, value in fall_regime(study.config).items() if not name.startswith("grid.")}
+    own = fall_probe(study.config, {"narrow start": np.array(start)}, perturbations, seed + 1,
+                     {REGIME_CONDITION: regime | {"search.start": start}})
+    return dataclasses.replace(probe, rows=probe.rows + own.rows)

@@ -31,12 +31,13 @@ from quadlearn.analysis.rescoring import (
     optima,
     rescore_curves,
     rescored_optima,
+    rescored_policies,
     run_key,
 )
 from quadlearn.experiments.config import Config, override, with_cell
 from quadlearn.experiments.grid import cell_seeds
 from quadlearn.experiments.keys import RunKey
-from quadlearn.learning.learners import LEARNERS
+from quadlearn.learning.learners import LEARNERS, learner
 from quadlearn.learning.models import MODEL_KINDS as MODELS
 from quadlearn.learning.models import FunctionModel, make_model
 from quadlearn.reporting import curves
@@ -182,14 +183,23 @@ class Comparison:
 
 
 def comparison_data(config: Config, grid: pd.DataFrame, traces: dict, fresh_trials: int, curve_every: int,
-                    curve_trials: int, seed: int = 0) -> Comparison:
-    """Return the record the tables are made of, from the finished runs of every learner (`grid`, `traces`)."""
+                    curve_trials: int, seed: int = 0, reported: bool = False) -> Comparison:
+    """Return the record the tables are made of, from the finished runs of every learner (`grid`, `traces`): each
+    run's optimum (`rescored_optima`), or where `reported` the policy its learner reports (`Learner.reports`,
+    definitions.LEARNER_OPTIMA), re-scored on fresh trials common to every run."""
     with Simulator(config.simulator) as sim:
-        chosen = rescored_optima(sim, grid, fresh_seeds(np.random.default_rng(seed), fresh_trials))
-    best = optima(grid, chosen)
-    keys = [run_key(row) for row in best.itertuples()]
+        seeds = fresh_seeds(np.random.default_rng(seed), fresh_trials)
+        if reported:
+            space = FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands)
+            policies = {str(RunKey(*cell)): learner(cell[0]).reports(trace, space, trace.iterations)
+                        for cell, trace in sorted(traces.items())}
+            chosen = rescored_policies(sim, policies, seeds)
+        else:
+            chosen = rescored_optima(sim, grid, seeds)
+            policies = {run_key(row): (row.iteration, row[list(FIELDS)].to_numpy(float))
+                        for _, row in optima(grid, chosen).iterrows()}
     spent = grid.groupby(["algorithm", "model", "seed"]).new_trials.sum()
-    return Comparison(chosen, dict(zip(keys, best[list(FIELDS)].to_numpy().tolist())),
+    return Comparison(chosen, {key: policy.tolist() for key, (_, policy) in policies.items()},
                       {str(RunKey(a, m, int(s))): int(n) for (a, m, s), n in spent.items()},
                       rescore_curves(config.simulator, traces, curve_every, curve_trials, seed + 1),
                       list(config.search.epsilon), fresh_trials, seed)
@@ -342,7 +352,8 @@ def measure_comparison(study: Bound, fresh_trials: int, curve_every: int, curve_
     seeds = study.config.grid.seeds
     grid = pd.concat([finished_runs(store, seeds) for store in stores], ignore_index=True)
     traces = {cell: trace for store in stores for cell, trace in finished_traces(store, seeds).items()}
-    return comparison_data(study.config, grid, traces, fresh_trials, curve_every, curve_trials, seed)
+    return comparison_data(study.config, grid, traces, fresh_trials, curve_every, curve_trials, seed,
+                           reported=study.defines(definitions.LEARNER_OPTIMA))
 
 
 def measure_rates(study: Bound, seeds: int, iterations: int) -> Rates:

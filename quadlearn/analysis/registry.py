@@ -264,25 +264,31 @@ class Bound:
                              else "partial")
                     row[state].append(cell)
             result["stores"][name] = row
-        grid_stores = {path.resolve() for path in paths.values()}
-        for config_file in sorted(self.folder.rglob(stores.CONFIG_FILE)):
-            path = config_file.parent  # a store a measurement made (as robot_budget's fine-tuning): all it holds
-            if path.resolve() not in grid_stores:
-                stored = stores.stored_cells(path)
-                summaries = [stores.cell_summary(path, cell) for cell in stored]
-                result["stores"][path.relative_to(self.folder).as_posix()] = {
-                    "path": path, "finished": stored, "partial": [], "missing": [],
-                    "trials": sum(s[1] for s in summaries), "minutes": max((s[2] for s in summaries), default=0) / 60}
+        for name, path in self.made_stores().items():  # all a store a measurement made holds
+            stored = stores.stored_cells(path)
+            summaries = [stores.cell_summary(path, cell) for cell in stored]
+            result["stores"][name] = {
+                "path": path, "finished": stored, "partial": [], "missing": [],
+                "trials": sum(s[1] for s in summaries), "minutes": max((s[2] for s in summaries), default=0) / 60}
         result["measurements"] = {m.name: self._state(m) for m in self.study.measurements}
         return result
 
+    def made_stores(self) -> dict[str, Path]:
+        """Return the stores in the study's folder that a measurement made (as robot_budget's fine-tuning), by their
+        path under the folder."""
+        grid_stores = {path.resolve() for path in self.store_paths().values()}
+        return {path.relative_to(self.folder).as_posix(): path
+                for path in (config_file.parent for config_file in sorted(self.folder.rglob(stores.CONFIG_FILE)))
+                if path.resolve() not in grid_stores}
+
     def rules_state(self) -> dict[str, str]:
-        """Return per existing store whether the rules that judge its runs (`rules_judging`) were fixed before they
-        began: "fixed before its runs" where its first run recorded their digest as it is now, "changed after its
-        runs began" where it recorded another, "not recorded" for a store begun before runs recorded it."""
+        """Return per existing store (a measurement's too) whether the rules that judge its runs (`rules_judging`)
+        were fixed before they began: "fixed before its runs" where its first run recorded their digest as it is now,
+        "changed after its runs began" where it recorded another, "not recorded" for a store begun before runs
+        recorded it."""
         digest = rules_digest(rules_judging(self.study.name, self.profile))
         states = {}
-        for name, path in self.stores().items():
+        for name, path in (self.stores() | self.made_stores()).items():
             recorded = stores.first_run(path).get("rules")
             states[name] = ("not recorded" if recorded is None else "fixed before its runs" if recorded == digest
                             else "changed after its runs began")

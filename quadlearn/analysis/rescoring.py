@@ -148,6 +148,20 @@ def rescored_optima(sim: Simulator, grid: pd.DataFrame, seeds: np.ndarray, crawl
     return Optima(optimum_iteration=chosen, not_a_crawl=passed_over, **per_run)
 
 
+def rescored_policies(sim: Simulator, policies: dict[str, tuple[int, np.ndarray]], seeds: np.ndarray) -> Optima:
+    """Return each run's reported policy (by run key: the iteration it is reported at and the policy, as
+    `Learner.reports` gives them) on fresh trials, one on each of `seeds` (the same for every run), as
+    `rescored_optima`'s record with nothing passed over."""
+    keys, common = list(policies), np.asarray(seeds)
+    trials = len(common)
+    seeds = np.tile(common, len(keys))
+    out = sim.run(np.repeat(np.array([policies[key][1] for key in keys], dtype=float), trials, axis=0), seeds)
+    per_run = {name: {} for name in (*RECORDED, "trial_seeds")}
+    for k, key in enumerate(keys):
+        _record(per_run, key, out, slice(k * trials, (k + 1) * trials), seeds)
+    return Optima(optimum_iteration={key: int(policies[key][0]) for key in keys}, not_a_crawl={}, **per_run)
+
+
 def best_held_rescored(sim: Simulator, grid: pd.DataFrame, seeds: dict[str, list[int]]) -> RunTrials:
     """Return every run's best held policy, crawl or not (the first that `rescored_optima` considers), re-scored on
     that run's `seeds` (by run key, as a `rescored_optima` result records them, so the two pair trial by trial)."""

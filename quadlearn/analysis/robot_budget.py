@@ -30,13 +30,14 @@ import numpy as np
 import pandas as pd
 
 from quadlearn.analysis import definitions, proxy
-from quadlearn.analysis.registry import Bound, in_profile
+from quadlearn.analysis.registry import Bound, in_profile, rules_judging
 from quadlearn.experiments.config import Config, override
 from quadlearn.experiments.grid import cells, run_grid
 from quadlearn.experiments.keys import BudgetKey
-from quadlearn.experiments.store import Journal, rebuild_command, store_config, stored_cells
-from quadlearn.learning.learners import LEARNERS
-from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval
+from quadlearn.experiments.store import Journal, rebuild_command, store_config, stored_cells, trace_of
+from quadlearn.learning.learners import LEARNERS, best_held, learner
+from quadlearn.learning.models import FunctionModel
+from quadlearn.reporting.decisions import Group, Rule, claims, mean_interval, rules_digest
 from quadlearn.simulation.gait import GaitParams
 from quadlearn.simulation.robot import LEG_LENGTH
 from quadlearn.simulation.trial import Simulator, fresh_seeds
@@ -122,26 +123,32 @@ class FineTuning:
     cells: list[tuple[str, str, int]]  # the fine-tuning runs (learner, model, seed)
 
 
-def budget_picks(store, budgets=BUDGETS) -> dict[BudgetKey, Pick]:
-    """Return every run's pick at each budget, by BudgetKey: the iteration, policy and held
-    score of the best policy it held within that many of its own trials, the trials those iterations simulated,
-    and the falls among every trial it simulated up to there (the model's count)."""
+def budget_picks(store, budgets=BUDGETS, reported: bool = False) -> dict[BudgetKey, Pick]:
+    """Return every run's pick at each budget, by BudgetKey: the iteration, policy and held score of the best policy
+    it held within that many of its own trials, or where `reported` the policy its learner reports from them
+    (`Learner.reports`, definitions.BUDGET_PICK; a policy it never held, CMA-ES's mean, has no held score: NaN), the
+    trials those iterations simulated, and the falls among every trial it simulated up to there (the model's
+    count)."""
     config = store_config(store)
     picks = {}
-    for cell in stored_cells(store):
-        learner_name, _, seed = cell
-        records = Journal(store, cell, rebuild_command(store, config, cell)).read()
-        spent = np.cumsum([record["entry"]["new_trials"] for record in records])
-        scores = np.array([record["entry"]["scores"] for record in records])
-        for budget in budgets:
-            if spent[-1] < budget:
-                continue  # the run has not spent this budget (yet)
-            within = int(np.searchsorted(spent, budget, side="right"))  # iterations 0..within-1 fit the budget
-            best = int(np.argmax(scores[:within]))
-            model = records[within - 1]["model"]
-            picks[BudgetKey(learner_name, seed, budget)] = Pick(
-                best, records[best]["entry"]["policies"], float(scores[best]), int(spent[within - 1]),
-                int(model["falls"]) if model else None)
+    with Simulator(config.simulator) as sim:
+        space = FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands)  # the space a CMA-ES run drew in
+        for cell in stored_cells(store):
+            learner_name, _, seed = cell
+            records = Journal(store, cell, rebuild_command(store, config, cell)).read()
+            trace = trace_of(records)
+            spent = np.cumsum(trace.new_trials)
+            for budget in budgets:
+                if spent[-1] < budget:
+                    continue  # the run has not spent this budget (yet)
+                within = int(np.searchsorted(spent, budget, side="right"))  # iterations 0..within-1 fit the budget
+                reports = learner(learner_name).reports if reported else best_held
+                iteration, policy = reports(trace, space, within - 1)
+                held = trace.scores[iteration] if np.array_equal(policy, trace.policies[iteration]) else np.nan
+                model = records[within - 1]["model"]
+                picks[BudgetKey(learner_name, seed, budget)] = Pick(
+                    iteration, policy.tolist(), float(held), int(spent[within - 1]),
+                    int(model["falls"]) if model else None)
     return picks
 
 
@@ -299,13 +306,15 @@ def measure_fine_tuning(study: Bound) -> FineTuning:
     store = study.folder / STORES["simulation"]
     parts = in_profile(budget_configs(study.config, start), study.config, study.profile, study.overrides,
                        f"study 'robot_budget', store {STORES['simulation']!r}")
+    record = {"rules": rules_digest(rules_judging(study.study.name, study.profile))}  # fixed before its runs
     for part in parts:
-        run_grid(part, store, progress=False)
+        run_grid(part, store, progress=False, record=record)
     return FineTuning(start.tolist(), trials.optimum_run, [tuple(cell) for part in parts for cell in cells(part)])
 
 
 def measure_budgets(study: Bound, budgets: list[int], trials: int, seed: int) -> Budgets:
     start = study.load("fine_tuning").start
     folder = study.folder
-    picks = {name: budget_picks(folder / STORES[name], budgets) for name in STARTS}
+    picks = {name: budget_picks(folder / STORES[name], budgets, study.defines(definitions.BUDGET_PICK))
+             for name in STARTS}
     return rescore(study.config, picks, np.array(start), trials, seed)

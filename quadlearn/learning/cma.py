@@ -123,13 +123,23 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
     return search.run(trace, search.score_start, step, resume, on_iteration)
 
 
-def distribution_mean(model: Model, start, trials: int, popsize: int | None = None, seed: int = 0, *,
-                      sigma0: float = SIGMA0, noise_handling: bool = False, epsilon=None, lower=None, upper=None,
-                      redraws: int = 0, resume: list[dict]) -> np.ndarray:
-    """Return the mean of CMA-ES's distribution after the recorded generations `resume` (a run's records, as
-    `cma_es` takes them) in parameter units (6,): the policy the method reports for a noisy objective."""
-    _, evolution = _begin(model, start, trials, popsize, seed, sigma0, noise_handling, epsilon, lower, upper, redraws)
-    evolution.replay(resume)
+def distribution_mean(trace: SearchTrace, model: Model, generations: int | None = None) -> np.ndarray:
+    """Return the mean of CMA-ES's distribution after a run's first `generations` generations (default: all), in
+    parameter units (6,): the policy the method reports for a noisy objective. It is rebuilt from the run's trace
+    (its settings, start, held policies and candidates' scores) as a resumed run rebuilds its state; `model` gives
+    the reachable space the run drew in (its `demands`)."""
+    if trace.algorithm != "cma_es":
+        raise ValueError(f"a distribution's mean is CMA-ES's; this trace is of {trace.algorithm!r}")
+    generations = trace.iterations if generations is None else generations
+    if not 0 <= generations <= trace.iterations:
+        raise ValueError(f"generations = {generations} is not one of the trace's 0..{trace.iterations}")
+    settings = trace.settings
+    popsize, noise_handling = settings["perturbations"], settings["noise_handling"]
+    generation = popsize + (REEVALUATIONS if noise_handling else 0)
+    _, evolution = _begin(model, trace.policies[0], generation * max(generations, 1), popsize, settings["seed"],
+                          settings["sigma0"], noise_handling, settings["epsilon"], settings["lower"],
+                          settings["upper"], settings.get("redraws", 0))
+    evolution.replay([{"entry": trace.entry(i)} for i in range(generations + 1)])
     return np.asarray(evolution.es.mean) * evolution.search.epsilon
 
 

@@ -12,19 +12,45 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from types import MappingProxyType
 
+import numpy as np
+
 from quadlearn.learning.models import Model
 from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, policy_gradient
 
 
+def best_held(trace: SearchTrace, model: Model, upto: int) -> tuple[int, np.ndarray]:
+    """Return a run's best held policy within its first `upto` iterations (the first at its highest held score, the
+    thesis's optimum) and its iteration."""
+    best = int(np.argmax(trace.scores[:upto + 1]))
+    return best, np.array(trace.policies[best], dtype=float)
+
+
+def last_held(trace: SearchTrace, model: Model, upto: int) -> tuple[int, np.ndarray]:
+    """Return the policy a run held at iteration `upto`: the Gaussian process's incumbent, the evaluated policy of
+    highest posterior mean (not the luckiest score)."""
+    return upto, np.array(trace.policies[upto], dtype=float)
+
+
 @dataclass(frozen=True)
 class Learner:
-    """A learner's title (for tables and figures), the function that runs it from a SearchConfig, and the trials one
-    of its iterations simulates under a SearchConfig (its proposals and their repeats; a proposal left out because
-    it stays outside the space costs none)."""
+    """A learner's title (for tables and figures), the function that runs it from a SearchConfig, the trials one of
+    its iterations simulates under a SearchConfig (its proposals and their repeats; a proposal left out because it
+    stays outside the space costs none) and the policy a run of it reports."""
 
     title: str
     run: Callable[[Model, SearchConfig, int, list[dict] | None, Callable | None], SearchTrace]
     trials_per_iteration: Callable[[SearchConfig], int] = lambda search: search.perturbations
+    # The policy a run reports after its first `upto` iterations, and the iteration it is reported at: the one its
+    # method prescribes for a noisy objective (`best_held`, `last_held`, CMA-ES's distribution mean), given the
+    # model whose reachable space it searched (definitions.LEARNER_OPTIMA).
+    reports: Callable[[SearchTrace, Model, int], tuple[int, np.ndarray]] = best_held
+
+
+def _distribution_mean(trace: SearchTrace, model: Model, upto: int) -> tuple[int, np.ndarray]:
+    """Return CMA-ES's distribution mean after `upto` generations (`cma.distribution_mean`) at that iteration."""
+    from quadlearn.learning.cma import distribution_mean  # pycma: the "learners" extra
+
+    return upto, distribution_mean(trace, model, upto)
 
 
 def _hill_climbing(greedy: bool) -> Callable:
@@ -104,10 +130,10 @@ register("HC1", Learner("Hill Climbing 1", _hill_climbing(greedy=False)))
 register("HC2", Learner("Hill Climbing 2", _hill_climbing(greedy=True)))
 register("PG1", Learner("Policy Gradient 1", _policy_gradient(greedy=False), _repeated))
 register("PG2", Learner("Policy Gradient 2", _policy_gradient(greedy=True), _repeated_and_stepped))
-register("CMA", Learner("CMA-ES", _cma_es(noise_handling=False)))
-register("CMA-NH", Learner("CMA-ES with noise handling", _cma_es(noise_handling=True)))
+register("CMA", Learner("CMA-ES", _cma_es(noise_handling=False), reports=_distribution_mean))
+register("CMA-NH", Learner("CMA-ES with noise handling", _cma_es(noise_handling=True), reports=_distribution_mean))
 register("TPE", Learner("Tree-structured Parzen estimator", _tpe))
-register("GP", Learner("Gaussian process (TuRBO)", _gp))
+register("GP", Learner("Gaussian process (TuRBO)", _gp, reports=last_held))
 THESIS_LEARNERS = ("HC1", "HC2", "PG1", "PG2")  # chapter 5's four
 
 

@@ -139,6 +139,13 @@ class SimulatorConfig:
             raise ValueError(f"crawl_limit {self.crawl_limit} keeps a single-step crawl, but the swing order "
                              f"{list(self.gait.swing_order)} swings legs together: set crawl_limit None for it")
 
+    @property
+    def shows_later_falls(self) -> bool:
+        """Return whether a trial the crawl rule cut short still shows a fall after it (the rule judged over a window,
+        `crawl_window`), so that a count of falls counts falls only (definitions.FALL); under the rule of the whole
+        trial its later fall is not the trial's, and a count of falls counts every stop."""
+        return self.crawl_window is not None
+
     def walking(self, gait: GaitDesign) -> SimulatorConfig:
         """Return this config walking `gait`: the crawl limit kept for a single-step crawl, none for a gait that swings
         legs together (a trot is no crawl: its trials run whole, as its grids' do)."""
@@ -579,7 +586,7 @@ class Simulator:
         left_crawl = np.zeros(len(first), dtype=bool)
         if self.config.crawl_limit is not None:
             left_crawl = ~kept_crawl
-            if self.config.crawl_window is None:
+            if not self.config.shows_later_falls:
                 fell &= ~left_crawl  # the rule of the whole trial: a fall after the crawl ended is not the trial's
             first = np.where(left_crawl, crawl_end, first)
         last_good = np.where(broken[np.arange(len(first)), first], np.maximum(first - 1, 0), first)

@@ -13,6 +13,7 @@ from quadlearn.analysis.rescoring import (
     neighbourhood,
     rescore_curves,
     rescored_optima,
+    rescored_policies,
     sampled_iterations,
 )
 from quadlearn.learning.models import FunctionModel
@@ -168,3 +169,15 @@ def test_where_the_trials_keep_the_crawl_a_runs_optimum_is_its_best_held_policy(
     kept.config = SimulatorConfig()  # its trials kept the crawl themselves (the default)
     chosen = rescored_optima(kept, pd.DataFrame(rows), fresh_seeds(np.random.default_rng(0), 3))
     assert chosen.optimum_iteration == {"HC1/deterministic/0": 0} and not chosen.not_a_crawl
+
+
+def test_reported_policies_are_walked_on_the_seeds_every_run_shares_and_keep_their_iterations(short_sim):
+    start = np.array(ql.GaitParams.initial().to_array())
+    policies = {"CMA/nondeterministic/0": (7, start + 0.01), "GP/nondeterministic/0": (9, start)}
+    seeds = np.array([11, 12])
+    data = rescored_policies(short_sim, policies, seeds)
+    alone = short_sim.run(np.repeat(start[None], 2, axis=0), seeds)
+    assert data.reevaluated["GP/nondeterministic/0"] == alone.speed_mm_s.tolist()
+    assert data.reevaluated["CMA/nondeterministic/0"] != data.reevaluated["GP/nondeterministic/0"]
+    assert data.optimum_iteration == {"CMA/nondeterministic/0": 7, "GP/nondeterministic/0": 9}
+    assert data.trial_seeds["CMA/nondeterministic/0"] == [11, 12] and data.not_a_crawl == {}

@@ -42,14 +42,13 @@ def test_each_learner_declares_the_trials_one_of_its_iterations_simulates(name):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Hill Climbing 1 and Policy Gradient 2 on the proxy from the start, 1 s trials, one seed (the control range is
-    physics: the start asks beyond it on the proxy's slower servos)."""
+    """Hill Climbing 1, Policy Gradient 2, CMA-ES and the Gaussian process on the proxy from the start, 1 s trials,
+    one seed (the control range is physics: the start asks beyond it on the proxy's slower servos)."""
     store = tmp_path_factory.mktemp("robot_budget") / "from_start"
     config = override(default_config(), {"simulator.duration": 1.0, "grid.seeds": [0], "simulator.control_limit": None})
-    parts = [override(part, {"grid.learners": [n for n in part.grid.learners if n in ("HC1", "PG2")],
-                             "search.iterations": 3})
-             for part in robot_budget.budget_configs(config, config.search.start)
-             if {"HC1", "PG2"} & set(part.grid.learners)]
+    chosen = {"HC1", "PG2", "CMA", "GP"}
+    parts = [override(part, {"grid.learners": [n for n in part.grid.learners if n in chosen], "search.iterations": 3})
+             for part in robot_budget.budget_configs(config, config.search.start) if chosen & set(part.grid.learners)]
     traces = {}
     for part in parts:
         traces |= run_grid(part, store, progress=False)
@@ -68,6 +67,25 @@ def test_a_pick_is_the_best_held_policy_within_the_budget_and_a_budget_not_spent
     assert picks[BudgetKey("PG2", 0, 99)].trials == 99 and picks[BudgetKey("PG2", 0, 20)].iteration == 0
     assert BudgetKey("HC1", 0, 99) not in picks and BudgetKey("HC1", 0, 1000) not in picks
     assert all(pick.falls_while_learning >= 0 for pick in picks.values())
+
+
+def test_a_reported_pick_is_the_policy_the_learners_method_reports_from_its_trials_within_the_budget(runs):
+    """definitions.BUDGET_PICK: hill climbing's pick stays its best held; the Gaussian process's is its incumbent at
+    the budget's last iteration; CMA-ES's is its distribution's mean after it, a policy it never held (no held
+    score)."""
+    from quadlearn.learning.cma import distribution_mean
+    from quadlearn.simulation.trial import Simulator
+
+    config, store, traces = runs
+    held, reported = robot_budget.budget_picks(store, [20]), robot_budget.budget_picks(store, [20], reported=True)
+    assert reported[BudgetKey("HC1", 0, 20)] == held[BudgetKey("HC1", 0, 20)]
+    gp, cma = traces[("GP", "nondeterministic", 0)], traces[("CMA", "nondeterministic", 0)]
+    assert reported[BudgetKey("GP", 0, 20)].iteration == 2 and reported[BudgetKey("GP", 0, 20)].held == gp.scores[2]
+    with Simulator(robot_budget.budget_configs(config, config.search.start)[0].simulator) as sim:
+        mean = distribution_mean(cma, FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands), 2)
+    pick = reported[BudgetKey("CMA", 0, 20)]
+    assert pick.iteration == 2 and pick.policy == mean.tolist() and math.isnan(pick.held)
+    assert pick.policy != held[BudgetKey("CMA", 0, 20)].policy and pick.trials == 20
 
 
 def test_every_policy_of_a_seed_is_rescored_on_the_same_fresh_trials(runs):
@@ -167,3 +185,5 @@ def test_the_study_fine_tunes_from_chapter_5s_optimum_once_chapter_5_is_measured
     assert (ten.trials, twenty.trials) == (10, 20) and twenty.held >= ten.held  # the best held so far
     assert study.bind(tmp_path, "quick", small).status()["measurements"] == {"fine_tuning": "up to date",
                                                                       "budgets": "up to date"}
+    assert study.bind(tmp_path, "quick", small).rules_state() == {"from_start": "fixed before its runs",
+                                                                  "from_simulation": "fixed before its runs"}

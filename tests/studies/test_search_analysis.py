@@ -65,3 +65,24 @@ def test_the_fall_probe_calls_a_condition_a_fall_regime_by_the_perturbations_tha
     table = fall_probe_table(FallProbe(rows, 0.05)).set_index("condition")
     assert table["a fall regime"].tolist() == [False, True, True]
     assert table.loc["flat, crawl limit", "fell (share)"] == 0 and table.loc["bumps", "stopped (share)"] == 0.05
+    # where the trials show later falls (a windowed crawl rule), a fall regime is one whose perturbations fell
+    falls_only = fall_probe_table(FallProbe(rows, 0.05, falls_only=True)).set_index("condition")
+    assert falls_only["a fall regime"].tolist() == [False, False, False] and "stopped (share)" not in falls_only
+
+
+def test_the_fall_probe_draws_each_conditions_perturbations_in_that_conditions_box(monkeypatch):
+    from quadlearn.analysis.fall_regime import NARROW_WIDTH, fall_probe
+    from quadlearn.experiments.config import MARGIN, default_config, override
+    from quadlearn.simulation.trial import Simulator
+
+    walked, run = [], Simulator.run
+    monkeypatch.setattr(Simulator, "run", lambda self, params, *a, **k: walked.append(np.array(params)) or run(
+        self, params, *a, **k))
+    config = override(default_config(), {"simulator.duration": 0.3})
+    start = np.array([*config.search.start[:-1], NARROW_WIDTH])  # on the narrow box's edge
+    narrow = {"search.upper": [*config.search.upper[:-1], NARROW_WIDTH], "search.start": start.tolist()}
+    probe = fall_probe(config, {"start": start}, perturbations=8, conditions={"wide": {}, "narrow": narrow})
+    assert [row.perturbations for row in probe.rows] == [8, 8] and not probe.falls_only
+    width = FIELDS.index("leg_width")
+    assert walked[0][:, width].max() > NARROW_WIDTH and walked[1][:, width].max() <= NARROW_WIDTH
+    assert fall_probe(override(config, MARGIN), {"start": start}, 2, conditions={"flat": {}}).falls_only
