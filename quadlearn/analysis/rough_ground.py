@@ -298,6 +298,13 @@ def crossings(recording, ground: Terrain) -> dict[str, list]:
             "hind_on_top": on_top[:, ~_FRONT_LEGS].any(axis=1).tolist()}
 
 
+def before_the_end(crossing_time, out) -> np.ndarray:
+    """Return the crossing times of trials `out` (an Outcome) that came before the trial left the crawl or fell
+    (CROSSING: a crossing counts only while the trial keeps the crawl and has not fallen), the others NaN."""
+    crossing_time = np.asarray(crossing_time, dtype=float)
+    return np.where(crossing_time > np.fmin(out.crawl_end_time, out.fall_time), np.nan, crossing_time)
+
+
 @dataclass(frozen=True)
 class ObstacleTrials:
     """A named policy's trials against one obstacle (`crossings`)."""
@@ -327,11 +334,13 @@ class ObstacleSweep:
 
 
 def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBSTACLE_HEIGHTS, trials: int = 8,
-                   seed: int = 0, longest: float = LONGEST_TRIAL, kinds=("step", "bar")) -> ObstacleSweep:
+                   seed: int = 0, longest: float = LONGEST_TRIAL, kinds=("step", "bar"), while_crawling: bool = False
+                   ) -> ObstacleSweep:
     """Return `trials` fresh trials of each named policy on flat ground (its speed there) and, `longest` seconds
     long, against an obstacle of each of `kinds` and height OBSTACLE_DISTANCE ahead (`crossings`, whether it fell
     and how far its plan asks beyond the legs' reach there), and each policy's highest reachable lift (the geometric
-    ceiling of what it can step onto)."""
+    ceiling of what it can step onto). Where `while_crawling` (CROSSING), a trial crosses only if it got past
+    before it left the crawl or fell."""
     rng = np.random.default_rng(seed)
     array = np.array(list(policies.values()), dtype=float)
     flat = np.mean(walk_on(config, Terrain(), array, trials, rng)["speed"], axis=1)
@@ -344,6 +353,8 @@ def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBST
                 out = sim.run(np.repeat(array, trials, axis=0), fresh_seeds(rng, len(array) * trials), record=True)
                 beyond = sim.demands(array).reach_excess
             crossed = crossings(out.recording, ground)
+            if while_crawling:
+                crossed["crossing_time"] = before_the_end(crossed["crossing_time"], out).tolist()
             for k, name in enumerate(policies):
                 mine = slice(k * trials, (k + 1) * trials)
                 rows.append(ObstacleTrials(name, kind, float(height), out.fell[mine].tolist(),
@@ -711,4 +722,5 @@ def measure_obstacles(study: Bound, trials: int, seed: int, longest: float) -> O
     on_step = study.load("optima").policies.get(group_name("crawl on a step", "HC1"))
     if on_step:
         climbers["step optimum (HC1)"] = farthest_on(config, on_step, TRAINING_STEP, trials, seed)
-    return obstacle_sweep(config, climbers, trials=trials, seed=seed, longest=longest)
+    return obstacle_sweep(config, climbers, trials=trials, seed=seed, longest=longest,
+                          while_crawling=study.defines(CROSSING))

@@ -59,7 +59,7 @@ from quadlearn.analysis.rough_ground import (
     obstacle_table,
     walk_on,
 )
-from quadlearn.analysis.search_analysis import perturbation_stops
+from quadlearn.analysis.search_analysis import perturbation_falls, perturbation_stops
 from quadlearn.experiments.config import Config, override
 from quadlearn.experiments.keys import GridRun
 from quadlearn.reporting.decisions import Group, Rule, claims
@@ -171,7 +171,7 @@ def measure_obstacles(study: Bound, trials: int, seed: int, longest: float) -> O
         policies |= {str(GridRun(grid, int(seed_))): policy for grid, runs in learned.items() if own[grid] == design
                      for seed_, policy in runs.items()}
         sweeps[design] = obstacle_sweep(override(config, _design(design, config)), policies, OBSTACLE_HEIGHTS,
-                                        trials, seed, longest, kinds=("step",))
+                                        trials, seed, longest, kinds=("step",), while_crawling=study.defines(CROSSING))
     return Obstacles(sweeps, sorted(learned))
 
 
@@ -184,7 +184,8 @@ class FallRun:
     grid: str
     seed: int
     perturbations: int
-    fell_share: float  # of its perturbations' trials, fallen or cut short (NaN: cut-short shares not recorded)
+    fell_share: float  # of its perturbations' trials, fallen (or, under today's definitions, cut short; NaN: not
+    # recorded)
     speed_on_bumps: list[float]  # [mm/s]
     fell_on_bumps: list[bool]
     speed_on_flat: list[float]
@@ -203,8 +204,10 @@ class FallRegimeRuns:
 def measure_fall_regime(study: Bound, trials: int, seed: int) -> FallRegimeRuns:
     """Return per fall-regime run of Hill Climbing 1 (the terrain-aware crawl's, the trot's and the blind crawl's)
     the share of its search's perturbations that fell, and its optimum's `trials` fresh trials, in the gait it was
-    learned with, on those bumps and on flat ground."""
+    learned with, on those bumps and on flat ground. A fall is one as `definitions.FALL` says where it judges the
+    study (never a trial cut short), else any stop (`perturbation_stops`)."""
     rng = np.random.default_rng(seed)
+    falls_only = study.defines(definitions.FALL)
     optima = study.load("optima")
     own = study.stores()
     stores = {grid: own[store_name(grid)] for grid in (FALL_GRID, TROT_FALLS)} | {BLIND_FALLS: study.other("fall_regime").store()}
@@ -215,7 +218,7 @@ def measure_fall_regime(study: Bound, trials: int, seed: int) -> FallRegimeRuns:
         policies = np.array([runs[k] for k in sorted(runs, key=int)])
         walked = {ground: walk_on(config, terrain, policies, trials, rng, gait)
                   for ground, terrain in (("bumps", config.simulator.terrain), ("flat", Terrain()))}
-        falls = {cell[2]: np.concatenate(perturbation_stops(trace))
+        falls = {cell[2]: perturbation_falls(trace) if falls_only else np.concatenate(perturbation_stops(trace))
                  for cell, trace in finished_traces(path).items() if cell[0] == "HC1"}
         for k, run in enumerate(sorted(runs, key=int)):
             rows.append(FallRun(grid, int(run), len(falls[int(run)]), float(falls[int(run)].mean()),

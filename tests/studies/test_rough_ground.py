@@ -3,6 +3,7 @@ learned optima read from the committed stores."""
 
 import dataclasses
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -91,6 +92,14 @@ def transfer_record(speeds: dict[tuple[str, str], float], seeds: int = 10) -> ro
 SPEEDS = {("crawl on flat, HC1", "flat"): 500, ("crawl on flat, HC1", "bumps"): 350,
           ("crawl on bumps, HC1", "flat"): 480, ("crawl on bumps, HC1", "bumps"): 450,
           ("trot on flat, HC1", "flat"): 600, ("trot on bumps, HC1", "flat"): 520, ("trot on bumps, HC1", "bumps"): 450}
+
+
+def test_a_crossing_counts_only_before_the_trial_left_the_crawl_or_fell():
+    out = SimpleNamespace(crawl_end_time=np.array([np.nan, 2.0, np.nan, 5.0]),
+                          fall_time=np.array([np.nan, np.nan, 3.0, 4.0]))
+    times = rough_ground.before_the_end([1.5, 2.5, 2.5, 4.5], out)
+    np.testing.assert_array_equal(times, [1.5, np.nan, 2.5, np.nan])
+    assert np.isnan(rough_ground.before_the_end([np.nan] * 4, out)).all()  # never across stays never
 
 
 def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
