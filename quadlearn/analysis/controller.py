@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadlearn.analysis import epsilon_probes, gait_design, space
+from quadlearn.analysis import definitions, epsilon_probes, gait_design, space
 from quadlearn.analysis.registry import Bound
 from quadlearn.experiments.config import Config
 from quadlearn.learning.models import DeterministicModel, NondeterministicModel
@@ -24,6 +24,10 @@ from quadlearn.simulation import gait
 from quadlearn.simulation.trial import Simulator
 
 OPTIMUM = "chapter 5's optimum"  # the walked policy that comes from chapter 5: its best Hill Climbing 1 crawl
+
+# In the crawl with margin (issue 44): no rules; Table 4.1's epsilons are measured as the searches score
+# (definitions.EPSILONS).
+UNDER_MARGIN = ((), (*definitions.SIMULATION, definitions.EPSILONS))
 
 
 def walked_policies(config: Config, optimum=None) -> dict[str, np.ndarray]:
@@ -45,10 +49,16 @@ def measure_epsilon_probes(study: Bound, trials: int, start_trials: int, ladder_
     ladders = epsilon_probes.LADDERS if ladder_steps is None else {
         name: steps[slice(*ladder_steps)] for name, steps in epsilon_probes.LADDERS.items()}
     whole = dataclasses.replace(study.config.simulator, crawl_limit=None)  # the gait's own response, not the crawl's
-    with Simulator(whole) as sim:
-        return epsilon_probes.measure_epsilons(sim, gait.GaitParams(*study.config.search.start),
-                                               study.config.search.epsilon, trials=trials, start_trials=start_trials,
-                                               ladders=ladders, seed=seed)
+
+    def probe(simulator):
+        with Simulator(simulator) as sim:
+            return epsilon_probes.measure_epsilons(sim, gait.GaitParams(*study.config.search.start),
+                                                   study.config.search.epsilon, trials=trials,
+                                                   start_trials=start_trials, ladders=ladders, seed=seed)
+
+    if not study.defines(definitions.EPSILONS):
+        return probe(whole)
+    return dataclasses.replace(probe(study.config.simulator), whole_trials=probe(whole))  # as the searches score
 
 
 def measure_reachable_extent(study: Bound, steps: int, seed: int) -> space.ReachableExtent:

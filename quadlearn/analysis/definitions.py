@@ -7,6 +7,7 @@ a study's rules under that profile (`Study.under`) carry them.
 
 from __future__ import annotations
 
+from quadlearn.analysis.epsilon_probes import THRESHOLD
 from quadlearn.analysis.proxy import PROXY, SPEED_KEPT
 from quadlearn.experiments.config import MARGIN
 from quadlearn.reporting.decisions import Definition
@@ -82,5 +83,11 @@ RECOMMENDATION = Definition(
 FALL_REGIME = Definition(
     "fall regime", "a condition is a fall regime where at least FALL_REGIME_SHARE of the perturbations a search draws "
                    "around its start fall (falls only, not trials cut short)", (("FALL_REGIME_SHARE", FALL_REGIME_SHARE),))
+
+EPSILONS = Definition(
+    "epsilons", "Table 4.1's measured epsilon of a parameter is the smallest step on its ladder whose mean score "
+                "change, up and down, is at least THRESHOLD single-trial sds of the start, on fresh trials "
+                "scored as the searches score them (the crawl rule kept); the same probes run whole on the same "
+                "seeds say whether the rule changes them", (("THRESHOLD", THRESHOLD),))
 
 SIMULATION = (SCORE, CRAWL, FALL)  # what every study's verdicts rest on

@@ -18,6 +18,7 @@ import pandas as pd
 from quadlearn.simulation.gait import FIELDS, UNITS, GaitParams
 from quadlearn.simulation.trial import Simulator, fresh_seeds
 
+THRESHOLD = 2.0  # single-trial sds of the start a measurable step changes the score by
 # Step sizes tried per parameter, smallest first [m, Hz].
 _LENGTHS = (0.002, 0.005, 0.01, 0.02, 0.04, 0.08)
 LADDERS = {"shoulder_height": _LENGTHS, "speed": (0.01, 0.025, 0.05, 0.1, 0.2), "lift_height": _LENGTHS,
@@ -34,10 +35,13 @@ class EpsilonProbes:
     threshold: float  # single-trial sds a measurable step changes the score by
     base: list[float]  # the start's fresh trials
     probed: list[list[float]]  # per probe, its fresh trials
+    # The same probes on the same seeds run whole (no crawl rule), where these were scored as the searches score
+    # (the crawl kept): whether the crawl rule changes the epsilons (definitions.EPSILONS).
+    whole_trials: EpsilonProbes | None = None
 
 
 def measure_epsilons(sim: Simulator, start: GaitParams, epsilon, trials: int = 8, start_trials: int = 16,
-                     ladders: dict[str, tuple[float, ...]] = LADDERS, threshold: float = 2.0,
+                     ladders: dict[str, tuple[float, ...]] = LADDERS, threshold: float = THRESHOLD,
                      seed: int = 0) -> EpsilonProbes:
     """Return the raw probe scores: fresh trials of the start, and of every step on every ladder, up and down.
 
@@ -82,6 +86,10 @@ def smallest_measurable(data: EpsilonProbes) -> pd.Series:
 
 def table_4_1(data: EpsilonProbes) -> pd.DataFrame:
     """Return our Table 4.1: per parameter its unit, initial value, the searches' epsilon and the smallest measurable
-    step (the bounds and their reasons are `quadlearn.analysis.space.bounds_table`)."""
-    return pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data.start,
-                         "epsilon": data.epsilon, "smallest measurable step": smallest_measurable(data).to_numpy()})
+    step, and that step with the trials run whole where the probes were scored as the searches score (the bounds
+    and their reasons are `quadlearn.analysis.space.bounds_table`)."""
+    table = pd.DataFrame({"parameter": FIELDS, "unit": [UNITS[f] for f in FIELDS], "initial": data.start,
+                          "epsilon": data.epsilon, "smallest measurable step": smallest_measurable(data).to_numpy()})
+    if data.whole_trials is not None:
+        table["smallest measurable step, trials run whole"] = smallest_measurable(data.whole_trials).to_numpy()
+    return table

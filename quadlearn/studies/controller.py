@@ -8,6 +8,7 @@ computes, and the tables made of them, are in quadlearn.analysis.controller.
 """
 
 from quadlearn.analysis.controller import (
+    UNDER_MARGIN,
     measure_common_noise,
     measure_epsilon_probes,
     measure_fixed_choices,
@@ -39,4 +40,4 @@ CONTROLLER_STUDY = register(Study(
      Measurement("tracking", measure_tracking, {"every": 10, "trials": 2, "seed": 0},
                  uses=("reachable_extent",)),
      Measurement("toe_paths", measure_toe_paths, {"phases": 48, "seed": 0}, reads=("chapter5",))),
-    notebooks=("03_policy_search_by_dp", "04_controller")))
+    under={"margin": UNDER_MARGIN}, notebooks=("03_policy_search_by_dp", "04_controller")))
