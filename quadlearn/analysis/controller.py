@@ -74,13 +74,21 @@ class InitialGait:
     leg_lengths_per_s: list[float]
     heading_drift: list[float]  # [deg]
     fell: list[bool]
+    # Where the crawl rule's margin is measured (definitions.CRAWL): whether each trial kept the crawl to its end,
+    # and the same trials run whole (no crawl rule), whose spread the rule's should be close to.
+    crawled: list[bool] | None = None
+    whole_speed_mm_s: list[float] | None = None
 
 
-def initial_gait_trials(sim: Simulator, start, trials: int) -> InitialGait:
-    """Return `trials` trials of the start (seeds 0, 1, ...): speed in both units, heading drift and falls."""
-    out = sim.run([start] * trials, seeds=list(range(trials)))
+def initial_gait_trials(sim: Simulator, start, trials: int, whole: Simulator | None = None) -> InitialGait:
+    """Return `trials` trials of the start (seeds 0, 1, ...): speed in both units, heading drift and falls; given a
+    simulator of the same trials run `whole`, whether each kept the crawl and its speed run whole."""
+    seeds = list(range(trials))
+    out = sim.run([start] * trials, seeds=seeds)
+    beside = {} if whole is None else {"crawled": out.crawled.tolist(),
+                                       "whole_speed_mm_s": whole.run([start] * trials, seeds=seeds).speed_mm_s.tolist()}
     return InitialGait(out.speed_mm_s.tolist(), out.leg_lengths_per_s.tolist(), out.heading_drift.tolist(),
-                       out.fell.tolist())
+                       out.fell.tolist(), **beside)
 
 
 @dataclass(frozen=True)
@@ -106,8 +114,12 @@ def noise_spread_trials(sim: Simulator, start, trials: int, scenario_counts: lis
 
 
 def measure_initial_gait(study: Bound, trials: int) -> InitialGait:
+    start = gait.GaitParams(*study.config.search.start)
     with Simulator(study.config.simulator) as sim:
-        return initial_gait_trials(sim, gait.GaitParams(*study.config.search.start), trials)
+        if not study.defines(definitions.CRAWL):
+            return initial_gait_trials(sim, start, trials)
+        with Simulator(dataclasses.replace(study.config.simulator, crawl_limit=None)) as whole:
+            return initial_gait_trials(sim, start, trials, whole)
 
 
 def measure_noise_spread(study: Bound, trials: int, scenario_counts: list[int], model_seeds: int,
