@@ -205,41 +205,57 @@ def test_a_windowed_parzen_estimator_resumed_past_its_window_asks_only_for_the_g
     assert len(asks) == asked_by_the_whole_run
 
 
-def test_cma_es_reports_its_distributions_mean_rebuilt_from_its_trace():
+def test_cma_es_reports_its_distributions_mean_rebuilt_from_its_trace(monkeypatch):
     """Issue 44: CMA-ES's reported policy is its distribution's mean, rebuilt from a run's trace (as a store gives it
-    back) as a resumed run rebuilds its state: at the start before any generation, after k generations the mean of a
-    run of k generations alone, nearer the bowl's peak than the start after the whole run, with noise handling too."""
+    back) as a resumed run rebuilds its state: after every generation the mean the live run had (in the box, as pycma
+    takes it), with noise handling too; and inside the box where the peak lies beyond it."""
+    from quadlearn.learning import cma as cma_module
     from quadlearn.learning.cma import distribution_mean
 
-    away = lambda policy: np.linalg.norm((policy - PEAK) / EPS)
+    live, tell = [], cma_module.Evolution.tell
+
+    def telling(self, candidates, scores):
+        tell(self, candidates, scores)
+        es = self.es
+        live.append(np.asarray(es.gp.pheno(es.mean, into_bounds=es.boundary_handler.repair)) * self.search.epsilon)
+
+    monkeypatch.setattr(cma_module.Evolution, "tell", telling)
     for run in (cma, cma_noise_handling):
+        live.clear()
         trace = SearchTrace.from_json(run(bowl(), 240, seed=3).to_json())
-        mean = lambda upto=None: distribution_mean(trace, bowl(), upto)
-        np.testing.assert_allclose(mean(0), START)
-        short = run(bowl(), 60, seed=3)  # the same run's first generations, run alone
-        np.testing.assert_array_equal(distribution_mean(short, bowl()), mean(short.iterations))
-        assert 0 < short.iterations < trace.iterations and away(mean()) < min(0.5 * away(START), away(mean(2)))
-    with pytest.raises(ValueError, match="generations = 99"):
-        distribution_mean(short, bowl(), 99)
+        means = list(live)
+        assert len(means) == trace.iterations > 10
+        np.testing.assert_allclose(distribution_mean(trace, bowl(), 0), START)
+        for k in (1, 7, trace.iterations):
+            np.testing.assert_array_equal(distribution_mean(trace, bowl(), k), means[k - 1])
+    far = FunctionModel(lambda x: 900 - (((x - (START + 40 * EPS)) / EPS) ** 2).sum(axis=1))  # beyond the box
+    beyond = cma(far, 240, seed=3)
+    mean = distribution_mean(beyond, far)
+    lower, upper = np.array(beyond.settings["lower"]), np.array(beyond.settings["upper"])
+    assert (mean >= lower).all() and (mean <= upper).all() and (upper - mean < 0.1 * (upper - lower)).all()
+    with pytest.raises(ValueError, match="generations = 999"):
+        distribution_mean(trace, bowl(), 999)
     with pytest.raises(ValueError, match="tpe"):
         distribution_mean(parzen(bowl(), 20), bowl())
-
-
 def test_each_learner_reports_the_policy_its_method_prescribes_for_a_noisy_objective():
     """Issue 44 (definitions.LEARNER_OPTIMA): hill climbing and TPE their best held policy within the iterations
-    given, the Gaussian process the incumbent it held there, CMA-ES its distribution's mean after them."""
+    given, the Gaussian process the incumbent it chose from the points evaluated in them (held at the next
+    iteration), CMA-ES its distribution's mean after them."""
     from quadlearn.learning.cma import distribution_mean
 
     model = bowl()
     for name, run in (("HC1", None), ("TPE", parzen), ("GP", gaussian), ("CMA", cma)):
         trace = (ql.hill_climbing(model, START, 12, 4, seed=2) if run is None else run(model, 60, 5, seed=2))
-        upto = trace.iterations - 2
+        upto = trace.iterations - 4
         iteration, policy = learner(name).reports(trace, model, upto)
         if name in ("HC1", "TPE"):
-            assert trace.scores[iteration] == max(trace.scores[:upto + 1]) and iteration <= upto
             assert iteration == trace.scores.index(max(trace.scores[:upto + 1]))
         elif name == "GP":
-            assert iteration == upto
+            evaluated = [trace.scores[0]] + [s for scores in trace.perturbation_scores[1:upto + 1] for s in scores]
+            later = [s for scores in trace.perturbation_scores[upto + 1:] for s in scores]
+            assert iteration == upto + 1 and trace.scores[iteration] in evaluated
+            assert learner(name).reports(trace, model, trace.iterations)[0] == trace.iterations
+            assert set(later) - set(evaluated)  # later points exist that the choice could not see
         else:
             np.testing.assert_array_equal(policy, distribution_mean(trace, model, upto))
         if name != "CMA":

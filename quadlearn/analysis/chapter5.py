@@ -284,11 +284,12 @@ def group(learner_name: str, model: str = "", measure: str = "best") -> Group:
 
 def claim_groups(grid: pd.DataFrame, trials: Chapter5Trials, epsilon: np.ndarray,
                  others: dict[Group, np.ndarray] | None = None, memo_time: MemoWallTime | None = None,
-                 fall_traces: dict | None = None, curves: Curves | None = None) -> dict[Group, np.ndarray]:
+                 fall_traces: dict | None = None, curves: Curves | None = None, falls_only: bool = False
+                 ) -> dict[Group, np.ndarray]:
     """Return the per-seed values each rule of CHAPTER5_RULES compares, by group: from the grid (its searches
     stepping by `epsilon`) and its fresh trials, the other studies' groups (`others`: the sweeps', the fall
-    regime's), the memo-table timing, and the fall regime's traces (for the tilt of policy gradient's step) and the
-    re-scored curves."""
+    regime's), the memo-table timing, and the fall regime's traces (for the tilt of policy gradient's step by its
+    fallen perturbations: falls alone where `falls_only`, else every stop) and the re-scored curves."""
     best = optima(grid, trials)
     eps = np.asarray(epsilon, dtype=float)
     groups = {group("start"): np.array(trials.start), group("start", measure="on the proxy"):
@@ -331,7 +332,7 @@ def claim_groups(grid: pd.DataFrame, trials: Chapter5Trials, epsilon: np.ndarray
         if len(runs):
             groups[sweeps.group(name)] = np.array([np.mean(trials.reevaluated[run_key(r)]) for r in runs.itertuples()])
     groups |= others or {}
-    tilts = [search_analysis.gradient_tilt(trace, np.array(trace.settings["epsilon"]), seed)
+    tilts = [search_analysis.gradient_tilt(trace, np.array(trace.settings["epsilon"]), seed, falls_only)
              for (algorithm, _, seed), trace in sorted((fall_traces or {}).items()) if algorithm == "PG1"]
     if tilts:
         groups[fall_regime.group("PG1", "tilt")] = np.array([tilt for tilt, _, _ in tilts])
@@ -452,9 +453,12 @@ def analysis_tables(store: str | Path, trials: Chapter5Trials, others: dict[Grou
     grid, traces = load_grid(store), load_traces(store)
     epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
     fall_traces = {} if fall_store is None else finished_traces(fall_store)
-    groups = claim_groups(grid, trials, epsilon, others, memo_time, fall_traces, curves)
+    # where the trials show later falls, a fall is a fall alone (definitions.FALL), else any stop
+    falls_only, fall_regime_falls_only = (store_config(path).simulator.shows_later_falls if path else False
+                                          for path in (store, fall_store))
+    groups = claim_groups(grid, trials, epsilon, others, memo_time, fall_traces, curves, fall_regime_falls_only)
     tables = {"falls_during_search": search_analysis.falls_during_search(traces),
-              "gradient_tilt_from_falls": search_analysis.gradient_tilt_from_falls(traces, epsilon),
+              "gradient_tilt_from_falls": search_analysis.gradient_tilt_from_falls(traces, epsilon, falls_only),
               "space_boundary": search_analysis.space_boundary(traces),
               "hill_climbing_versions": search_analysis.hill_climbing_versions(grid),
               "learning_speed": search_analysis.learning_speed(grid),
@@ -462,7 +466,8 @@ def analysis_tables(store: str | Path, trials: Chapter5Trials, others: dict[Grou
               "policy_gradient_sweeps": sweeps.sweep_table(groups), "claims": claims(groups, CHAPTER5_RULES)}
     if fall_traces:
         tables["fall_regime_falls"] = search_analysis.falls_during_search(fall_traces)
-        tables["fall_regime_tilt"] = search_analysis.gradient_tilt_from_falls(fall_traces, epsilon)
+        tables["fall_regime_tilt"] = search_analysis.gradient_tilt_from_falls(fall_traces, epsilon,
+                                                                              fall_regime_falls_only)
     return tables
 
 

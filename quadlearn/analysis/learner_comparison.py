@@ -37,7 +37,7 @@ from quadlearn.analysis.rescoring import (
 from quadlearn.experiments.config import Config, override, with_cell
 from quadlearn.experiments.grid import cell_seeds
 from quadlearn.experiments.keys import RunKey
-from quadlearn.learning.learners import LEARNERS, learner
+from quadlearn.learning.learners import LEARNERS
 from quadlearn.learning.models import MODEL_KINDS as MODELS
 from quadlearn.learning.models import FunctionModel, make_model
 from quadlearn.reporting import curves
@@ -180,6 +180,9 @@ class Comparison:
     epsilon: list[float]  # the searches' steps
     fresh_trials: int
     seed: int
+    # Where each learner reports the policy its method prescribes (definitions.LEARNER_OPTIMA): the curves of that
+    # policy at each sampled iteration, on the same trials, which the trials to a score read (TRIALS_TO_REACH).
+    reported_curves: Curves | None = None
 
 
 def comparison_data(config: Config, grid: pd.DataFrame, traces: dict, fresh_trials: int, curve_every: int,
@@ -191,7 +194,7 @@ def comparison_data(config: Config, grid: pd.DataFrame, traces: dict, fresh_tria
         seeds = fresh_seeds(np.random.default_rng(seed), fresh_trials)
         if reported:
             space = FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands)
-            policies = {str(RunKey(*cell)): learner(cell[0]).reports(trace, space, trace.iterations)
+            policies = {str(RunKey(*cell)): LEARNERS[cell[0]].reports(trace, space, trace.iterations)
                         for cell, trace in sorted(traces.items())}
             chosen = rescored_policies(sim, policies, seeds)
         else:
@@ -202,7 +205,9 @@ def comparison_data(config: Config, grid: pd.DataFrame, traces: dict, fresh_tria
     return Comparison(chosen, {key: policy.tolist() for key, (_, policy) in policies.items()},
                       {str(RunKey(a, m, int(s))): int(n) for (a, m, s), n in spent.items()},
                       rescore_curves(config.simulator, traces, curve_every, curve_trials, seed + 1),
-                      list(config.search.epsilon), fresh_trials, seed)
+                      list(config.search.epsilon), fresh_trials, seed,
+                      rescore_curves(config.simulator, traces, curve_every, curve_trials, seed + 1, reported=True)
+                      if reported else None)
 
 
 def _runs(data: Comparison) -> pd.DataFrame:
@@ -240,10 +245,12 @@ def final_scores(data: Comparison) -> pd.DataFrame:
 
 def trials_to_reach(data: Comparison) -> pd.DataFrame:
     """Return, per learner, model and share of Hill Climbing 1's final re-scored score (decisions.SHARES): the
-    median over seeds of the trials a run had simulated when its current policy first re-scored there, its 95%
-    bootstrap interval, the runs that never did, and the verdict of "at most BUDGET_SHARE of Hill Climbing 1's
-    trials" (the median of its runs' trials simulated)."""
-    runs, table = _runs(data), curves.curve_table(data.curves)
+    median over seeds of the trials a run had simulated when its current policy (or, where they were measured, the
+    policy it reports: `Comparison.reported_curves`) first re-scored there, its 95% bootstrap interval, the runs
+    that never did, and the verdict of "at most BUDGET_SHARE of Hill Climbing 1's trials" (the median of its runs'
+    trials simulated)."""
+    runs = _runs(data)
+    table = curves.curve_table(data.curves if data.reported_curves is None else data.reported_curves)
     rows = []
     for model in MODELS:
         reference = runs[(runs.learner == REFERENCE) & (runs.model == model)]

@@ -26,6 +26,8 @@ import pandas as pd
 
 from quadlearn.experiments.keys import RunKey
 from quadlearn.experiments.store import Cell, load_grid, load_traces, store_config
+from quadlearn.learning.learners import learner
+from quadlearn.learning.models import FunctionModel
 from quadlearn.learning.search import SearchTrace
 from quadlearn.simulation.gait import FIELDS, GaitParams
 from quadlearn.simulation.reach import REACH_TOLERANCE
@@ -244,18 +246,21 @@ class Curves:
 
 
 def rescore_curves(config: SimulatorConfig, traces: dict[Cell, SearchTrace], every: int, trials: int,
-                   seed: int = 0) -> Curves:
+                   seed: int = 0, reported: bool = False) -> Curves:
     """Return, per cell, the sampled iterations, the search's trials simulated by then, and `trials` fresh
-    scores [mm/s] of the policy it held there (all cells' trials in one batched run, every policy on the same
+    scores [mm/s] of the policy it held there, or where `reported` of the policy its learner reports from the
+    iterations up to there (`Learner.reports`; all cells' trials in one batched run, every policy on the same
     `trials` seeds)."""
     common = fresh_seeds(np.random.default_rng(seed), trials)
     plan, policies = [], []
-    for cell, trace in traces.items():
-        its = sampled_iterations(trace.iterations, every)
-        spent = np.cumsum(trace.new_trials)
-        plan.append((cell, its, [int(spent[i]) for i in its]))
-        policies += [trace.policies[i] for i in its for _ in range(trials)]
     with Simulator(config) as sim:
+        space = FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands)  # the space a CMA-ES run drew in
+        for cell, trace in traces.items():
+            its = sampled_iterations(trace.iterations, every)
+            spent = np.cumsum(trace.new_trials)
+            plan.append((cell, its, [int(spent[i]) for i in its]))
+            sampled = [learner(cell[0]).reports(trace, space, i)[1] if reported else trace.policies[i] for i in its]
+            policies += [policy for policy in sampled for _ in range(trials)]
         scores = sim.run(np.array(policies), np.tile(common, len(policies) // trials)).speed_mm_s
     scores = scores.reshape(-1, trials)
     curves, row = {}, 0

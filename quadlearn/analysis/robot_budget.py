@@ -77,11 +77,12 @@ def simulation_optimum(config: Config, chapter5_trials) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Pick:
-    """A run's pick at a budget: the best policy it held within that many of its own trials."""
+    """A run's pick at a budget: the best policy it held within that many of its own trials, or the policy its
+    learner reports from them (`budget_picks`)."""
 
     iteration: int
     policy: list[float]  # FIELDS' order
-    held: float  # its held score [mm/s]
+    held: float  # its held score [mm/s] (NaN: a policy the run never held, as CMA-ES's mean)
     trials: int  # simulated by the iterations within the budget
     falls_while_learning: int | None  # among those trials (the model's count; None where it kept none)
 

@@ -286,23 +286,26 @@ def obstacle(kind: str, height: float) -> Terrain:
     return Terrain(kind, height=height, distance=OBSTACLE_DISTANCE, depth=BAR_DEPTH)
 
 
-def crossings(recording, ground: Terrain) -> dict[str, list]:
+def crossings(recording, ground: Terrain, until: np.ndarray | None = None) -> dict[str, list]:
     """Return per recorded trial on an obstacle: when the torso got PAST its far face [s] (NaN: never), and whether
-    a front toe and a hind toe ever stood on its top (past its near face, higher than half its height)."""
-    past = recording.torso_position[..., 0] >= ground.far_edge + PAST
+    a front toe and a hind toe ever stood on its top (past its near face, higher than half its height); given each
+    trial's end (`until` [s], NaN: none), only what happened up to it counts (CROSSING: while the trial keeps the
+    crawl and has not fallen, `trial_ends`)."""
+    counted = np.ones((len(recording.torso_position), len(recording.time)), dtype=bool) if until is None else \
+        ~(recording.time[None, :] > np.asarray(until, dtype=float)[:, None])  # NaN: no end, all of it
+    past = (recording.torso_position[..., 0] >= ground.far_edge + PAST) & counted
     when = np.where(past.any(axis=1), recording.time[past.argmax(axis=1)], np.nan)
     toes = recording.toe_position
     on_top = ((toes[..., 0] >= ground.distance) & (toes[..., 0] <= ground.far_edge + (0 if ground.kind == "bar"
-              else np.inf)) & (toes[..., 2] >= ground.height / 2 + TOE_RADIUS)).any(axis=1)  # (P, 4)
+              else np.inf)) & (toes[..., 2] >= ground.height / 2 + TOE_RADIUS) & counted[..., None]).any(axis=1)
     return {"crossing_time": when.tolist(), "front_on_top": on_top[:, _FRONT_LEGS].any(axis=1).tolist(),
             "hind_on_top": on_top[:, ~_FRONT_LEGS].any(axis=1).tolist()}
 
 
-def before_the_end(crossing_time, out) -> np.ndarray:
-    """Return the crossing times of trials `out` (an Outcome) that came before the trial left the crawl or fell
-    (CROSSING: a crossing counts only while the trial keeps the crawl and has not fallen), the others NaN."""
-    crossing_time = np.asarray(crossing_time, dtype=float)
-    return np.where(crossing_time > np.fmin(out.crawl_end_time, out.fall_time), np.nan, crossing_time)
+def trial_ends(out) -> np.ndarray:
+    """Return when each trial of `out` (an Outcome) left the crawl or fell, whichever came first [s] (NaN: it did
+    neither)."""
+    return np.fmin(out.crawl_end_time, out.fall_time)
 
 
 @dataclass(frozen=True)
@@ -352,9 +355,7 @@ def obstacle_sweep(config: Config, policies: dict[str, np.ndarray], heights=OBST
             with Simulator(simulator) as sim:
                 out = sim.run(np.repeat(array, trials, axis=0), fresh_seeds(rng, len(array) * trials), record=True)
                 beyond = sim.demands(array).reach_excess
-            crossed = crossings(out.recording, ground)
-            if while_crawling:
-                crossed["crossing_time"] = before_the_end(crossed["crossing_time"], out).tolist()
+            crossed = crossings(out.recording, ground, trial_ends(out) if while_crawling else None)
             for k, name in enumerate(policies):
                 mine = slice(k * trials, (k + 1) * trials)
                 rows.append(ObstacleTrials(name, kind, float(height), out.fell[mine].tolist(),

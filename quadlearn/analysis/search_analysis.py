@@ -65,15 +65,16 @@ def _angle(u: np.ndarray, v: np.ndarray) -> float:
     return float(np.degrees(np.arccos(np.clip(u @ v / norms, -1, 1)))) if norms > 0 else np.nan
 
 
-def gradient_tilt(trace: SearchTrace, epsilon: np.ndarray, seed: int = 0) -> tuple[float, float, int]:
+def gradient_tilt(trace: SearchTrace, epsilon: np.ndarray, seed: int = 0, falls_only: bool = False
+                  ) -> tuple[float, float, int]:
     """Return, over a policy-gradient run's iterations where some perturbations fell (not all; a fall here is any
-    stop before the trial's end, `perturbation_stops`), the mean angle [deg] between the step from all
-    perturbations and the step without the fallen ones; the same with as many perturbations left out at random
-    from those that did not fall (the tilt by chance); and the iterations. NaN, NaN, 0 where the stops were not
-    recorded."""
+    stop before the trial's end, `perturbation_stops`, or where `falls_only` a fall alone, definitions.FALL), the
+    mean angle [deg] between the step from all perturbations and the step without the fallen ones; the same with as
+    many perturbations left out at random from those that did not fall (the tilt by chance); and the iterations.
+    NaN, NaN, 0 where the stops were not recorded."""
     rng = np.random.default_rng(seed)
     tilts, chance = [], []
-    stops = perturbation_stops(trace)
+    stops = _per_iteration(trace, "falls") if falls_only else perturbation_stops(trace)
     if any(np.isnan(stopped).any() for stopped in stops):
         return np.nan, np.nan, 0
     for signs, scores, fell in zip(trace.perturbation_signs[1:], trace.perturbation_scores[1:], stops):
@@ -88,14 +89,15 @@ def gradient_tilt(trace: SearchTrace, epsilon: np.ndarray, seed: int = 0) -> tup
     return float(np.nanmean(tilts)) if tilts else np.nan, float(np.nanmean(chance)) if chance else np.nan, len(tilts)
 
 
-def gradient_tilt_from_falls(traces: dict[Cell, SearchTrace], epsilon: np.ndarray) -> pd.DataFrame:
-    """Return, per policy-gradient algorithm and model, the runs and iterations with a fallen perturbation (or one
-    the crawl limit cut short) and the mean tilt of the step by those against the tilt by as many others
-    (`gradient_tilt`)."""
+def gradient_tilt_from_falls(traces: dict[Cell, SearchTrace], epsilon: np.ndarray, falls_only: bool = False
+                             ) -> pd.DataFrame:
+    """Return, per policy-gradient algorithm and model, the runs and iterations with a fallen perturbation (or,
+    unless `falls_only`, one the crawl limit cut short) and the mean tilt of the step by those against the tilt by
+    as many others (`gradient_tilt`)."""
     rows = []
     for (algorithm, model, seed), trace in traces.items():
         if algorithm.startswith("PG"):
-            tilt, chance, iterations = gradient_tilt(trace, epsilon, seed)
+            tilt, chance, iterations = gradient_tilt(trace, epsilon, seed, falls_only)
             rows.append({"algorithm": algorithm, "model": model, "seed": seed, "iterations": iterations,
                          "tilt [deg]": tilt, "tilt by chance [deg]": chance})
     frame = pd.DataFrame(rows)

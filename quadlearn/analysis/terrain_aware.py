@@ -57,6 +57,7 @@ from quadlearn.analysis.rough_ground import (
     learned_optima,
     obstacle_sweep,
     obstacle_table,
+    trial_ends,
     walk_on,
 )
 from quadlearn.analysis.search_analysis import perturbation_falls, perturbation_stops
@@ -279,7 +280,8 @@ def measure_climb(study: Bound, seconds: float, frame_rate: float, trials: int, 
         k = int(np.argsort(out.distance)[(trials - 1) // 2])  # the median trial (the lower of two middles)
         recording = out.recording
         every = max(1, round(1.0 / (frame_rate * (recording.time[1] - recording.time[0]))))
-        crossed = crossings(recording, config.simulator.terrain)["crossing_time"][k]
+        ends = trial_ends(out) if study.defines(CROSSING) else None
+        crossed = crossings(recording, config.simulator.terrain, ends)["crossing_time"][k]
         shown.append(ClimbGait(grid, int(chosen), runs[chosen], typical[grid], float(out.speed_mm_s[k]),
                                bool(np.isfinite(crossed)),
                                **{name: np.round(getattr(recording, name)[k, ::every], POSE_DECIMALS).tolist()

@@ -126,7 +126,9 @@ def cma_es(model: Model, start, trials: int, popsize: int | None = None, seed: i
 def distribution_mean(trace: SearchTrace, model: Model, generations: int | None = None) -> np.ndarray:
     """Return the mean of CMA-ES's distribution after a run's first `generations` generations (default: all), in
     parameter units (6,): the policy the method reports for a noisy objective. It is rebuilt from the run's trace
-    (its settings, start, held policies and candidates' scores) as a resumed run rebuilds its state; `model` gives
+    (its settings, start, held policies and candidates' scores) as a resumed run rebuilds its state, taken into the
+    box as pycma takes it (its `result.xfavorite`) and then, as every proposal is kept inside the space, moved back
+    toward the policy held then as far as it asks beyond the legs' reach (`SearchLoop.keep_inside`); `model` gives
     the reachable space the run drew in (its `demands`)."""
     if trace.algorithm != "cma_es":
         raise ValueError(f"a distribution's mean is CMA-ES's; this trace is of {trace.algorithm!r}")
@@ -136,11 +138,13 @@ def distribution_mean(trace: SearchTrace, model: Model, generations: int | None 
     settings = trace.settings
     popsize, noise_handling = settings["perturbations"], settings["noise_handling"]
     generation = popsize + (REEVALUATIONS if noise_handling else 0)
-    _, evolution = _begin(model, trace.policies[0], generation * max(generations, 1), popsize, settings["seed"],
-                          settings["sigma0"], noise_handling, settings["epsilon"], settings["lower"],
-                          settings["upper"], settings.get("redraws", 0))
+    search, evolution = _begin(model, trace.policies[0], generation * max(generations, 1), popsize, settings["seed"],
+                               settings["sigma0"], noise_handling, settings["epsilon"], settings["lower"],
+                               settings["upper"], settings.get("redraws", 0))
     evolution.replay([{"entry": trace.entry(i)} for i in range(generations + 1)])
-    return np.asarray(evolution.es.mean) * evolution.search.epsilon
+    es = evolution.es
+    mean = np.asarray(es.gp.pheno(es.mean, into_bounds=es.boundary_handler.repair)) * search.epsilon
+    return search.keep_inside(np.asarray(trace.policies[generations], dtype=float), mean).policies[0]
 
 
 def _begin(model: Model, start, trials: int, popsize: int | None, seed: int, sigma0: float, noise_handling: bool,

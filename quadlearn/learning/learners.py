@@ -21,14 +21,16 @@ from quadlearn.learning.search import SearchConfig, SearchTrace, hill_climbing, 
 def best_held(trace: SearchTrace, model: Model, upto: int) -> tuple[int, np.ndarray]:
     """Return a run's best held policy within its first `upto` iterations (the first at its highest held score, the
     thesis's optimum) and its iteration."""
-    best = int(np.argmax(trace.scores[:upto + 1]))
+    best = int(np.nanargmax(trace.scores[:upto + 1]))
     return best, np.array(trace.policies[best], dtype=float)
 
 
-def last_held(trace: SearchTrace, model: Model, upto: int) -> tuple[int, np.ndarray]:
-    """Return the policy a run held at iteration `upto`: the Gaussian process's incumbent, the evaluated policy of
-    highest posterior mean (not the luckiest score)."""
-    return upto, np.array(trace.policies[upto], dtype=float)
+def incumbent(trace: SearchTrace, model: Model, upto: int) -> tuple[int, np.ndarray]:
+    """Return the Gaussian process's incumbent after iteration `upto`, the evaluated policy of highest posterior mean
+    (not the luckiest score): the one it chose from the points of iterations 0..upto when it began the next (the
+    policy held there), or after its last the one it held there (chosen before that iteration's points)."""
+    chosen = min(upto + 1, trace.iterations)
+    return chosen, np.array(trace.policies[chosen], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -41,7 +43,7 @@ class Learner:
     run: Callable[[Model, SearchConfig, int, list[dict] | None, Callable | None], SearchTrace]
     trials_per_iteration: Callable[[SearchConfig], int] = lambda search: search.perturbations
     # The policy a run reports after its first `upto` iterations, and the iteration it is reported at: the one its
-    # method prescribes for a noisy objective (`best_held`, `last_held`, CMA-ES's distribution mean), given the
+    # method prescribes for a noisy objective (`best_held`, the GP's `incumbent`, CMA-ES's distribution mean), given the
     # model whose reachable space it searched (definitions.LEARNER_OPTIMA).
     reports: Callable[[SearchTrace, Model, int], tuple[int, np.ndarray]] = best_held
 
@@ -133,7 +135,7 @@ register("PG2", Learner("Policy Gradient 2", _policy_gradient(greedy=True), _rep
 register("CMA", Learner("CMA-ES", _cma_es(noise_handling=False), reports=_distribution_mean))
 register("CMA-NH", Learner("CMA-ES with noise handling", _cma_es(noise_handling=True), reports=_distribution_mean))
 register("TPE", Learner("Tree-structured Parzen estimator", _tpe))
-register("GP", Learner("Gaussian process (TuRBO)", _gp, reports=last_held))
+register("GP", Learner("Gaussian process (TuRBO)", _gp, reports=incumbent))
 THESIS_LEARNERS = ("HC1", "HC2", "PG1", "PG2")  # chapter 5's four
 
 

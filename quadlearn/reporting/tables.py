@@ -115,14 +115,16 @@ def ik_check(data: dict) -> pd.DataFrame:
 def initial_gait_score(data) -> pd.DataFrame:
     """Notebook 04: the initial gait's speed, in both units, and heading drift over its trials (an `InitialGait`
     record, quadlearn.analysis.controller); the falls; where it was measured, the same trials run whole and the
-    trials that kept the crawl to their end."""
+    trials that kept the crawl (to their end or their fall)."""
     columns = {"speed [mm/s]": data.speed_mm_s, "speed [leg lengths/s]": data.leg_lengths_per_s,
                "heading drift [deg]": data.heading_drift}
     if data.whole_speed_mm_s is not None:
         columns["speed, the trials run whole [mm/s]"] = data.whole_speed_mm_s
     rows = [{"quantity": name, "mean": np.mean(values), "sd": np.std(values, ddof=1), "min": np.min(values),
              "max": np.max(values)} for name, values in columns.items()]
-    counts = {"falls": data.fell} | ({} if data.crawled is None else {"kept the crawl to the end": data.crawled})
+    counts = {"falls": data.fell}
+    if data.crawled is not None:
+        counts["kept the crawl (to its end or its fall)"] = data.crawled
     rows += [{"quantity": name, "mean": int(np.sum(values)), "sd": np.nan, "min": np.nan, "max": np.nan}
              for name, values in counts.items()]
     return pd.DataFrame(rows)

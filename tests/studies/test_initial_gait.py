@@ -24,5 +24,5 @@ def test_the_start_is_scored_under_the_crawl_rule_and_beside_it_on_the_same_tria
     # a trial that kept the crawl scores what it scores run whole
     assert np.allclose(np.array(both.speed_mm_s)[kept], run_whole.speed_mm_s[kept])
     table = initial_gait_score(both).set_index("quantity")
-    assert table.loc["kept the crawl to the end", "mean"] == kept.sum()
+    assert table.loc["kept the crawl (to its end or its fall)", "mean"] == kept.sum()
     assert table.loc["speed, the trials run whole [mm/s]", "mean"] == np.mean(both.whole_speed_mm_s)

@@ -40,6 +40,23 @@ def test_a_curve_rescores_the_policy_held_at_each_sampled_iteration_against_the_
     assert table["re-scored [mm/s]"].tolist() == [float(np.mean(s)) for s in curve.scores]
 
 
+def test_a_reported_curve_rescores_the_policy_the_learner_reports_from_the_iterations_up_to_each_sample(short_sim):
+    """definitions.LEARNER_OPTIMA at each sampled iteration (TRIALS_TO_REACH): hill climbing 1's best held policy so
+    far, not the policy it holds (it moves to its best perturbation whether or not that is better)."""
+    model = FunctionModel(lambda x: -np.abs(x - 0.1).sum(axis=1) + np.random.default_rng(len(x)).normal(0, 0.2))
+    trace = ql.hill_climbing(model, ql.GaitParams.initial(), 6, 4, seed=1)
+    held = rescore_curves(short_sim.config, {("HC1", "nondeterministic", 0): trace}, every=2, trials=2, seed=5)
+    data = rescore_curves(short_sim.config, {("HC1", "nondeterministic", 0): trace}, every=2, trials=2, seed=5,
+                          reported=True)
+    curve = data.curves["HC1/nondeterministic/0"]
+    best = [int(np.argmax(trace.scores[:i + 1])) for i in curve.iterations]
+    seeds = np.tile(fresh_seeds(np.random.default_rng(5), 2), len(best))
+    np.testing.assert_array_equal(np.array(curve.scores).ravel(), short_sim.run(
+        np.repeat([trace.policies[i] for i in best], 2, axis=0), seeds).speed_mm_s)
+    assert best != curve.iterations and curve.scores != held.curves["HC1/nondeterministic/0"].scores
+    assert curve.trials_simulated == held.curves["HC1/nondeterministic/0"].trials_simulated
+
+
 def test_on_a_common_trial_axis_a_run_holds_its_last_policy_until_its_next_point():
     table = pd.DataFrame({"seed": [0, 0, 0, 1, 1, 1], "trials simulated": [0, 10, 20, 0, 15, 30],
                           "re-scored [mm/s]": [1.0, 2.0, 3.0, 5.0, 6.0, 7.0]})

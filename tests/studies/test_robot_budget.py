@@ -70,9 +70,9 @@ def test_a_pick_is_the_best_held_policy_within_the_budget_and_a_budget_not_spent
 
 
 def test_a_reported_pick_is_the_policy_the_learners_method_reports_from_its_trials_within_the_budget(runs):
-    """definitions.BUDGET_PICK: hill climbing's pick stays its best held; the Gaussian process's is its incumbent at
-    the budget's last iteration; CMA-ES's is its distribution's mean after it, a policy it never held (no held
-    score)."""
+    """definitions.BUDGET_PICK: hill climbing's pick stays its best held; the Gaussian process's is the incumbent it
+    chose from the points within the budget; CMA-ES's is its distribution's mean after them, a policy it never
+    held (no held score)."""
     from quadlearn.learning.cma import distribution_mean
     from quadlearn.simulation.trial import Simulator
 
@@ -80,7 +80,8 @@ def test_a_reported_pick_is_the_policy_the_learners_method_reports_from_its_tria
     held, reported = robot_budget.budget_picks(store, [20]), robot_budget.budget_picks(store, [20], reported=True)
     assert reported[BudgetKey("HC1", 0, 20)] == held[BudgetKey("HC1", 0, 20)]
     gp, cma = traces[("GP", "nondeterministic", 0)], traces[("CMA", "nondeterministic", 0)]
-    assert reported[BudgetKey("GP", 0, 20)].iteration == 2 and reported[BudgetKey("GP", 0, 20)].held == gp.scores[2]
+    gp_pick = reported[BudgetKey("GP", 0, 20)]  # chosen from the points within the budget, when the next began
+    assert gp_pick.iteration == 3 and gp_pick.held == gp.scores[3] and gp_pick.policy == list(gp.policies[3])
     with Simulator(robot_budget.budget_configs(config, config.search.start)[0].simulator) as sim:
         mean = distribution_mean(cma, FunctionModel(lambda x: np.zeros(len(x)), demands=sim.demands), 2)
     pick = reported[BudgetKey("CMA", 0, 20)]

@@ -77,6 +77,16 @@ def test_crossings_read_the_torso_and_the_toes_of_a_recording():
     crossed = rough_ground.crossings(recording, step)
     assert crossed["crossing_time"][0] == 4.0 and np.isnan(crossed["crossing_time"][1])
     assert crossed["front_on_top"] == [True, False] and crossed["hind_on_top"] == [True, False]
+    # CROSSING: only what happened before the trial left the crawl or fell counts
+    out = SimpleNamespace(crawl_end_time=np.array([2.5, np.nan]), fall_time=np.array([np.nan, np.nan]))
+    np.testing.assert_array_equal(rough_ground.trial_ends(out), [2.5, np.nan])
+    ended = rough_ground.crossings(recording, step, rough_ground.trial_ends(out))
+    assert np.isnan(ended["crossing_time"][0]) and ended["front_on_top"] == [True, False]
+    assert ended["hind_on_top"] == [False, False]  # the hind toe got up at 3 s, after the crawl's end
+    late = rough_ground.crossings(recording, step, np.array([4.0, np.nan]))
+    np.testing.assert_array_equal(late.pop("crossing_time"), crossed["crossing_time"])  # at the end's moment it
+    assert late == {name: crossed[name] for name in late}  # still counts; with no end, the whole trial does
+    assert rough_ground.trial_ends(SimpleNamespace(crawl_end_time=np.array([5.0]), fall_time=np.array([4.0]))) == 4.0
 
 
 def transfer_record(speeds: dict[tuple[str, str], float], seeds: int = 10) -> rough_ground.Transfer:
@@ -92,14 +102,6 @@ def transfer_record(speeds: dict[tuple[str, str], float], seeds: int = 10) -> ro
 SPEEDS = {("crawl on flat, HC1", "flat"): 500, ("crawl on flat, HC1", "bumps"): 350,
           ("crawl on bumps, HC1", "flat"): 480, ("crawl on bumps, HC1", "bumps"): 450,
           ("trot on flat, HC1", "flat"): 600, ("trot on bumps, HC1", "flat"): 520, ("trot on bumps, HC1", "bumps"): 450}
-
-
-def test_a_crossing_counts_only_before_the_trial_left_the_crawl_or_fell():
-    out = SimpleNamespace(crawl_end_time=np.array([np.nan, 2.0, np.nan, 5.0]),
-                          fall_time=np.array([np.nan, np.nan, 3.0, 4.0]))
-    times = rough_ground.before_the_end([1.5, 2.5, 2.5, 4.5], out)
-    np.testing.assert_array_equal(times, [1.5, np.nan, 2.5, np.nan])
-    assert np.isnan(rough_ground.before_the_end([np.nan] * 4, out)).all()  # never across stays never
 
 
 def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():

@@ -47,6 +47,9 @@ def test_a_perturbation_the_crawl_limit_cut_short_counts_as_a_fall_and_an_unreco
     assert iterations == 2 and tilt > 0  # leaving out the stopped one turns the step
     falls_only = gradient_tilt(_trace([[0.0] * 4, [0.5, 0, 0, 0]], [[0.0] * 4, [0.0] * 4]), epsilon)
     assert falls_only[2] == 1
+    # definitions.FALL: where the trials show later falls, a perturbation cut short is no fall
+    assert gradient_tilt(trace, epsilon, falls_only=True)[2] == 1
+    assert gradient_tilt(trace, epsilon, falls_only=True)[0] == falls_only[0]
     table = falls_during_search({("PG1", "deterministic", 0): trace}).iloc[0]
     assert table["fell (share)"] == 0.5 / 8 and table["cut short (share)"] == 1.5 / 8
     assert table["runs recording cuts"] == 1
