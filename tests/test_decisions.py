@@ -221,3 +221,17 @@ def test_the_design_says_whether_an_effect_of_the_thesiss_size_was_in_reach():
     assert decisions.design_for_the_thesis(result("reproduced", 3.0, 9.0), 5.0) == "decided"
     assert decisions.design_for_the_thesis(result("inconclusive", -2.0, 4.0), 5.0) == "within reach: ours is smaller"
     assert decisions.design_for_the_thesis(result("inconclusive", -2.0, 4.0), -2.0) == "needs more seeds"
+
+
+def test_a_claim_that_reads_falls_is_decided_only_where_one_of_its_groups_fell_often_enough():
+    """definitions.FALL_CLAIMS: below the share in every group it reads, a fall claim is not measurable here."""
+    a, b = chapter5.group("HC1", "deterministic"), chapter5.group("PG1", "deterministic")
+    rule = Rule("A falls more than B", "greater", a, b, "best", margin=0.01)
+    groups = {a: 0.04 + 0.002 * RNG.standard_normal(10), b: 0.01 + 0.002 * RNG.standard_normal(10)}
+    decided = claims(groups, [rule]).iloc[0]
+    assert decided.verdict == "reproduced"
+    rare = claims(groups, [rule], {a: (4, 100), b: (1, 100)}, fall_share=0.05).iloc[0]
+    assert rare.verdict == "not measurable here" and "HC1/deterministic: 4 of 100" in rare.why and "5%" in rare.why
+    enough = claims(groups, [rule], {a: (5, 100), b: (1, 100)}, fall_share=0.05).iloc[0]
+    assert enough.verdict == decided.verdict and enough["difference (A - B)"] == decided["difference (A - B)"]
+    assert claims(groups, [rule], {}, fall_share=0.05).iloc[0].verdict == "reproduced"  # no falls read: no gate

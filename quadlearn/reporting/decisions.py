@@ -203,10 +203,13 @@ def rules_digest(rules) -> str:
     return hashlib.sha256("\n".join(map(repr, rules)).encode()).hexdigest()[:16]
 
 
-def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
+def claims(groups: dict[Group, np.ndarray], rules, falls: dict[Group, tuple[int, int]] | None = None,
+           fall_share: float = 0.0) -> pd.DataFrame:
     """Return every claim of `rules` decided by its rule (fixed before the run), with the effect, its 95% interval,
     Hedges' g and the thesis's magnitude; a rule whose groups were not measured, or hold undefined values (NaN: a run
-    with nothing to measure), says so."""
+    with nothing to measure), says so. A claim that reads falls (a group of it in `falls`: the falls among the
+    trials or perturbations that group reads, and their count) is decided only where one of its groups fell at least
+    `fall_share` of the time, else it is "not measurable here" with the falls counted (definitions.FALL_CLAIMS)."""
     rows = []
     for rule in rules:
         row = {"claim": rule.claim, "A": rule.a.label, "B": rule.b.label, "measure": rule.measure, "kind": rule.kind}
@@ -214,6 +217,13 @@ def claims(groups: dict[Group, np.ndarray], rules) -> pd.DataFrame:
         if missing:
             rows.append(row | {"verdict": "not measured", "why": f"no runs of {' and '.join(map(str, missing))}",
                                "paired": rule.paired, "thesis": rule.thesis})
+            continue
+        counted = {group: (falls or {})[group] for group in (rule.a, rule.b) if group in (falls or {})}
+        if counted and max(fell / max(count, 1) for fell, count in counted.values()) < fall_share:
+            said = "; ".join(f"{group.label}: {fell} of {count}" for group, (fell, count) in counted.items())
+            rows.append(row | {"verdict": "not measurable here", "why": f"fell {said}, under the {fall_share:.0%} a "
+                               "fall claim needs in one group at least", "paired": rule.paired,
+                               "thesis": rule.thesis})
             continue
         a, b = groups[rule.a], groups[rule.b]
         undefined = [f"{name}: {int((~np.isfinite(values)).sum())} of {len(values)}"
