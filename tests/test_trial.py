@@ -483,3 +483,23 @@ def test_a_trial_cut_short_is_no_fall_and_under_the_windowed_rule_a_later_fall_i
         np.testing.assert_allclose(out.fall_time[1], falls_at * sim.timestep if later_fall_counts else np.nan)
         if later_fall_counts:  # the same rule as `cut`'s: the score ends where the crawl did, fall or not
             np.testing.assert_array_equal(out.distance, cut.distance)
+
+
+def test_the_joints_follow_the_positions_the_controller_commands_a_little_later(short_sim):
+    """Appendix A's commanded positions: every joint of every leg follows them (the measured angles, shifted by the
+    best lag up to 0.1 s, within a quarter of the commanded range in RMS), behind them in time, and each leg's own
+    command fits it better than another leg's."""
+    start = ql.GaitParams.initial()
+    rec = short_sim.run([start], seeds=[0], record=True).recording
+    commanded, measured = short_sim.commanded_joints([start], rec.time)[0], rec.joint_angles[0, ..., :3]
+    assert commanded.shape == measured.shape == (len(rec.time), 4, 3)
+    late, n = rec.time > 0.5, len(rec.time)
+
+    def error(lag: int, command: np.ndarray) -> np.ndarray:  # (4, 3) RMS of the measured angle lag steps later
+        return np.sqrt(((measured[lag:] - command[:n - lag])[late[lag:]] ** 2).mean(axis=0))
+
+    errors = np.array([error(lag, commanded) for lag in range(int(0.1 / short_sim.timestep) + 1)])
+    best = int(errors.sum(axis=(1, 2)).argmin())
+    span = np.ptp(commanded[late], axis=0)
+    assert best > 0 and (errors[best] < 0.25 * span).all()
+    assert (error(best, commanded[:, [1, 0, 3, 2]]) > errors[best]).sum() >= 10  # another leg's command fits worse

@@ -670,6 +670,15 @@ class Simulator:
         rms = np.sqrt(np.where(within, error**2, 0.0).sum(axis=(1, 2)) / counted)
         return 1000.0 * rms, 1000.0 * np.where(within, error, 0.0).max(axis=(1, 2))
 
+    def commanded_joints(self, policies, times) -> np.ndarray:
+        """Return the joint angles (P, T, 4, 3: yaw, pitch, knee; the ankle is -pitch - knee) the controller commands
+        at `times` [s from the scored trial's start, as `Recording.time`] for policies (P, 6) of a blind gait: the
+        plan's toe targets `command_lead` ahead, through the inverse kinematics (before the load's offsets and the
+        actuators' lead filter turn them into controls)."""
+        params = as_array(policies)
+        cycles = gait_cycles(params, np.asarray(times, dtype=float) + self.config.gait.command_lead)
+        return inverse_kinematics(self.targets(params, cycles, None)).joints
+
     def achieved_toe_paths(self, policies, seeds, phases: int = 48) -> np.ndarray:
         """Return where the toes went over a cycle (P, phases, 4, 3), in the torso frame as `foot_targets` plans
         them: one recorded trial per (policy, seed) pair, its toes' mean position in each of `phases` equal parts of
