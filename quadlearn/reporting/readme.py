@@ -61,6 +61,11 @@ def _clipped(text: str, width: int) -> str:
     return text if len(text) <= width else text[:width - 2].rsplit(" ", 1)[0] + " …"
 
 
+def _percent(improvement: float) -> str:
+    """Return an improvement over the start (score / start - 1) as a signed percentage: +297% is 67 -> 267 mm/s."""
+    return f"{100 * improvement:+.0f}%"
+
+
 def reproduction_table(root: Path = ROOT) -> str:
     """Return the reproduction at a glance as Markdown: Table 5.1's best scores beside the thesis's, then each of the
     thesis's claims (figures/claims.csv, both models in one row) with the thesis's statement, our difference A - B
@@ -72,10 +77,10 @@ def reproduction_table(root: Path = ROOT) -> str:
         rows.append({
             "thesis's result or claim": f"Table 5.1: {_initials(algorithm)}'s best score, det. / nondet.",
             "thesis": " / ".join(f"{s:g}" for s in runs["thesis [mm/s]"]) + " mm/s ("
-                      + " / ".join(f"x{short(x)}" for x in runs["thesis improvement"]) + ")",
+                      + " / ".join(_percent(x) for x in runs["thesis improvement"]) + ")",
             "ours, 95% interval": " / ".join(f"{short(m)} [{short(lo)}, {short(hi)}]" for m, lo, hi in zip(
                 runs["re-scored, mean [mm/s]"], runs["95% interval, low"], runs["95% interval, high"])) + " mm/s ("
-                + " / ".join(f"x{short(x)}" for x in runs["improvement over start (re-scored)"]) + ")",
+                + " / ".join(_percent(x) for x in runs["improvement over start (re-scored)"]) + ")",
             "verdict": "a magnitude"})
     claims = pd.read_csv(root / "figures" / "claims.csv")
     families: dict[tuple[str, str], dict] = {}
