@@ -485,6 +485,23 @@ def test_a_trial_cut_short_is_no_fall_and_under_the_windowed_rule_a_later_fall_i
             np.testing.assert_array_equal(out.distance, cut.distance)
 
 
+def test_the_commanded_joints_are_the_servos_setpoints_that_the_plans_controls_drive(short_sim):
+    """Appendix A's commanded positions: in actuator lengths, what the activation filter reaches under the plan's
+    controls (their feed-forward undone by running the filter), at every physics step; they invert to joints."""
+    start = ql.GaitParams.initial()
+    controls = short_sim.plan(start.to_array()[None]).controls[0]  # (nstep, 12)
+    tau = robot.activation_time_constant(short_sim.model)
+    activation, reached = controls[0].copy(), []
+    for control in controls:  # MuJoCo's Euler step of act' = (ctrl - act) / tau; the start's error decays away
+        reached.append(activation.copy())
+        activation += short_sim.timestep / tau * (control - activation)
+    commanded = short_sim.commanded_joints([start], short_sim.times)[0]
+    late = short_sim.times > 1.0
+    np.testing.assert_allclose(kinematics.actuator_lengths(commanded)[late], np.array(reached)[late], atol=1e-9)
+    joints = np.random.default_rng(0).uniform(-0.5, 0.5, (7, 4, 3))
+    np.testing.assert_allclose(kinematics.joints_of_lengths(kinematics.actuator_lengths(joints)), joints, atol=1e-12)
+
+
 def test_the_joints_follow_the_positions_the_controller_commands_a_little_later(short_sim):
     """Appendix A's commanded positions: every joint of every leg follows them (the measured angles, shifted by the
     best lag up to 0.1 s, within a quarter of the commanded range in RMS), behind them in time, and each leg's own

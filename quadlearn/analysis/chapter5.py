@@ -60,11 +60,11 @@ THESIS_TABLE_5_1 = {("HC1", "nondeterministic"): 267, ("HC1", "deterministic"): 
                     ("HC2", "nondeterministic"): 126, ("HC2", "deterministic"): 200,
                     ("PG2", "nondeterministic"): 226, ("PG2", "deterministic"): 155}
 # Table 5.2 in the thesis's units (Aibo controller units) and the direction our parameter moved if we read it the
-# same way: lower body, faster cycle, lower lift, longer fore step, wider stance; the aft step stays short, as the
+# same way: lower body, faster cycle, lower lift, longer fore step, wider stance; the aft step "short", as the
 # thesis says ("a short aft step distance, and a much longer forward step distance", section 5.2).
 THESIS_TABLE_5_2 = {"shoulder_height": (130, 112, "lower"), "speed": (2000, 11000, "higher"),
                     "lift_height": (57, 33, "lower"), "fore_step": (-20, -34, "longer"),
-                    "aft_step": (4, 5, "short, barely longer"), "leg_width": (6, 40, "wider")}
+                    "aft_step": (4, 5, "short"), "leg_width": (6, 40, "wider")}
 THESIS_TABLE_5_3 = {"initial": (41.0, 1.622, 0.26), "optimized": (105.0, 4.138, 0.75)}  # mm/s, inches/s, LL/s
 _DIRECTION_WORDS = {"shoulder_height": ("higher", "lower"), "speed": ("higher", "lower"),
                     "lift_height": ("higher", "lower"), "fore_step": ("longer", "shorter"),

@@ -62,7 +62,7 @@ def _clipped(text: str, width: int) -> str:
 
 
 def _percent(improvement: float) -> str:
-    """Return an improvement over the start (score / start - 1) as a signed percentage: +297% is 67 -> 267 mm/s."""
+    """Return an improvement over the start (score / start - 1) as a signed percentage: +297% is 67 -> 266 mm/s."""
     return f"{100 * improvement:+.0f}%"
 
 

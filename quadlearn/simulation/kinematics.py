@@ -130,6 +130,15 @@ def actuator_lengths(joints: np.ndarray) -> np.ndarray:
     return per_leg.reshape(*per_leg.shape[:-2], 12)
 
 
+def joints_of_lengths(lengths: np.ndarray) -> np.ndarray:
+    """Return the joints (..., 4, 3: yaw, pitch, knee) that actuator lengths (..., 12) hold, the inverse of
+    `actuator_lengths` (with the ankle coupled, lift = pitch + 0.5 knee and extend = -0.75 knee)."""
+    per_leg = np.asarray(lengths, dtype=float).reshape(*np.shape(lengths)[:-1], 4, 3)
+    yaw, lift, extend = per_leg[..., 0], per_leg[..., 1], per_leg[..., 2]
+    knee = extend / -0.75
+    return np.stack([yaw, lift - 0.5 * knee, knee], axis=-1)
+
+
 def feedforward_controls(targets: np.ndarray, timestep: float, time_constant: float) -> np.ndarray:
     """Return controls (..., T, n) that make a first-order activation filter follow `targets` exactly.
 

@@ -42,6 +42,7 @@ from quadlearn.simulation.kinematics import (
     actuator_lengths,
     feedforward_controls,
     inverse_kinematics,
+    joints_of_lengths,
 )
 from quadlearn.simulation.load import GRAVITY, foot_loading, load_offsets
 from quadlearn.simulation.reach import REACH_TOLERANCE, Demands
@@ -426,23 +427,29 @@ class Simulator:
             clipped = np.array([p.ik_clipped for p in paths])
             demands = Demands(np.array([p.reach_excess for p in paths]), np.array([p.control_excess for p in paths]),
                               self.config.control_limit)
+        path = self._between_samples(lengths, gait_cycles(params, self._command_times))
+        controls = feedforward_controls(path, self.timestep, self._tau)
+        starts = robot.initial_states(self.model, first_joints, params[:, 0])
+        return Plan(params, controls, starts, clipped, demands)
+
+    def _between_samples(self, lengths: np.ndarray, cycles: np.ndarray) -> np.ndarray:
+        """Return actuator lengths (P, T, 12) at gait-cycle positions `cycles` (P, T), moving linearly between a
+        plan's samples `lengths` (P, N, 12): lift-off and touch-down fall on samples; a blind gait's repeat."""
         samples = lengths.shape[1]
-        position = gait_cycles(params, self._command_times) * self._samples_per_cycle  # (P, nstep), in samples
+        position = cycles * self._samples_per_cycle  # in samples
         below = np.floor(position)
         weight = (position - below)[..., None]
         below = below.astype(np.int64)
         below, above = ((below % samples, (below + 1) % samples) if not self.config.gait.terrain_aware
                         else (np.minimum(below, samples - 1), np.minimum(below + 1, samples - 1)))
         flat = lengths.reshape(-1, lengths.shape[-1])  # (P * N, 12): row p * N + k is policy p's sample k
-        first = (np.arange(len(params)) * samples)[:, None]
+        first = (np.arange(len(lengths)) * samples)[:, None]
         path = flat.take(below + first, axis=0)
         path *= 1.0 - weight
         following = flat.take(above + first, axis=0)
         following *= weight
         path += following  # = below's lengths * (1 - weight) + above's * weight, without temporaries
-        controls = feedforward_controls(path, self.timestep, self._tau)
-        starts = robot.initial_states(self.model, first_joints, params[:, 0])
-        return Plan(params, controls, starts, clipped, demands)
+        return path
 
     def noise_draws(self, seeds: np.ndarray) -> np.ndarray:
         """Return the joint noise of each trial seed per noise period (P, periods, 12): Gaussian, sigma = noise x
@@ -671,13 +678,16 @@ class Simulator:
         return 1000.0 * rms, 1000.0 * np.where(within, error, 0.0).max(axis=(1, 2))
 
     def commanded_joints(self, policies, times) -> np.ndarray:
-        """Return the joint angles (P, T, 4, 3: yaw, pitch, knee; the ankle is -pitch - knee) the controller commands
-        at `times` [s from the scored trial's start, as `Recording.time`] for policies (P, 6) of a blind gait: the
-        plan's toe targets `command_lead` ahead, through the inverse kinematics (before the load's offsets and the
-        actuators' lead filter turn them into controls)."""
+        """Return the joint angles (P, T, 4, 3: yaw, pitch, knee; the ankle is -pitch - knee) the servos are commanded
+        at `times` [s, the clock of `times` and `Recording.time`] for policies (P, 6) of a blind gait: the plan's
+        actuator lengths (the IK of its toe targets, with the stance load's offsets where they are fed forward)
+        `command_lead` ahead, which the activation filter follows exactly (`plan`), in joint angles."""
         params = as_array(policies)
+        if self.config.gait.terrain_aware:
+            raise ValueError("commanded_joints follows a blind gait's plan; this simulator's gait is terrain-aware")
+        lengths = np.stack([path.lengths for path in self._blind_paths(params)])
         cycles = gait_cycles(params, np.asarray(times, dtype=float) + self.config.gait.command_lead)
-        return inverse_kinematics(self.targets(params, cycles, None)).joints
+        return joints_of_lengths(self._between_samples(lengths, cycles))
 
     def achieved_toe_paths(self, policies, seeds, phases: int = 48) -> np.ndarray:
         """Return where the toes went over a cycle (P, phases, 4, 3), in the torso frame as `foot_targets` plans
