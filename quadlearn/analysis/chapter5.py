@@ -446,11 +446,12 @@ def chapter5_tables(store: str | Path, trials: Chapter5Trials, scan: Neighbourho
 
 def analysis_tables(store: str | Path, trials: Chapter5Trials, others: dict[Group, np.ndarray] | None = None,
                     memo_time: MemoWallTime | None = None, fall_store: str | Path | None = None,
-                    curves: Curves | None = None) -> dict[str, pd.DataFrame]:
+                    curves: Curves | None = None, fall_share: float = 0.0) -> dict[str, pd.DataFrame]:
     """Return section 5.2's tables (notebook 06) by file name, from the grid store, its fresh trials, the other
     studies' claim groups (the sweeps', the fall regime's), the memo-table timing (whose own table is
     `memo_wall_time_table`), the fall regime's store and the re-scored curves; the claims are decided by
-    CHAPTER5_RULES."""
+    CHAPTER5_RULES, a claim on the fall regime's runs only where its perturbations fell at least `fall_share` of
+    the time (definitions.FALL_CLAIMS)."""
     grid, traces = load_grid(store), load_traces(store)
     epsilon = np.array(traces[next(iter(traces))].settings["epsilon"])
     fall_traces = {} if fall_store is None else finished_traces(fall_store)
@@ -464,7 +465,9 @@ def analysis_tables(store: str | Path, trials: Chapter5Trials, others: dict[Grou
               "hill_climbing_versions": search_analysis.hill_climbing_versions(grid),
               "learning_speed": search_analysis.learning_speed(grid),
               "memo_table_savings": search_analysis.memo_table_savings(grid),
-              "policy_gradient_sweeps": sweeps.sweep_table(groups), "claims": claims(groups, CHAPTER5_RULES)}
+              "policy_gradient_sweeps": sweeps.sweep_table(groups),
+              "claims": claims(groups, CHAPTER5_RULES, fall_regime.fall_counts(fall_traces, fall_regime_falls_only),
+                               fall_share)}
     if fall_traces:
         tables["fall_regime_falls"] = search_analysis.falls_during_search(fall_traces)
         tables["fall_regime_tilt"] = search_analysis.gradient_tilt_from_falls(fall_traces, epsilon,

@@ -25,6 +25,7 @@ from quadlearn.analysis import definitions
 from quadlearn.analysis.definitions import FALL_REGIME_SHARE
 from quadlearn.analysis.registry import Bound
 from quadlearn.analysis.rescoring import Curves, StoreTrials, finished_traces, rescore_curves, store_trials
+from quadlearn.analysis.search_analysis import perturbation_falls, perturbation_stops
 from quadlearn.analysis.space import reachable_start
 from quadlearn.experiments.config import Config, override
 from quadlearn.experiments.store import store_config
@@ -144,6 +145,22 @@ def group(learner: str, measure: str = "best") -> Group:
                          f"{FALL_REGIME['grid.learners']} and its measures {list(MEASURES)}")
     label = f"{learner}/fall regime" + ("" if measure == "best" else f" {measure}")
     return Group("fall_regime", learner, "deterministic", measure=measure, label=label)
+
+
+def fall_counts(traces: dict, falls_only: bool) -> dict[Group, tuple[int, int]]:
+    """Return, per group of the fall regime's runs (each learner's best, and policy gradient's tilts), the
+    perturbation trials its runs' searches scored that fell, and those scored: falls alone where `falls_only`
+    (definitions.FALL), else every stop (what a fall claim reads, definitions.FALL_CLAIMS)."""
+    counted = {}
+    for learner in FALL_REGIME["grid.learners"]:
+        fallen = [perturbation_falls(trace) if falls_only else np.concatenate(perturbation_stops(trace))
+                  for cell, trace in traces.items() if cell[0] == learner]
+        if fallen:
+            share = np.concatenate(fallen)
+            count = (int(np.round(np.nansum(share))), len(share))
+            counted |= {group(learner, measure): count for measure in MEASURES
+                        if measure == "best" or learner.startswith("PG")}
+    return counted
 
 
 def claim_groups(trials: StoreTrials) -> dict[Group, np.ndarray]:

@@ -540,9 +540,19 @@ def transfer_groups(data: Transfer) -> dict[Group, np.ndarray]:
     return groups
 
 
-def terrain_claims(data: Transfer) -> pd.DataFrame:
-    """Return the claims of TERRAIN_RULES (fixed before the runs) decided on `transfer`'s runs."""
-    return claims(transfer_groups(data), TERRAIN_RULES)
+def transfer_falls(data: Transfer) -> dict[Group, tuple[int, int]]:
+    """Return, per "falls" group of `transfer`'s runs, the trials that fell and the trials walked (what a fall claim
+    reads, definitions.FALL_CLAIMS)."""
+    frame = pd.DataFrame(data.rows)
+    names = {group_name(grid, learner): (grid, learner) for grid in (FLAT_CRAWL, *ROUGH_GRIDS) for learner in LEARNERS}
+    return {group(*names[name], ground, "falls"): (int(runs.fell.map(sum).sum()), int(runs.fell.map(len).sum()))
+            for (name, ground), runs in frame.groupby(["group", "ground"], sort=False)}
+
+
+def terrain_claims(data: Transfer, fall_share: float = 0.0) -> pd.DataFrame:
+    """Return the claims of TERRAIN_RULES (fixed before the runs) decided on `transfer`'s runs; a fall claim only
+    where one of its groups fell at least `fall_share` of its trials (definitions.FALL_CLAIMS)."""
+    return claims(transfer_groups(data), TERRAIN_RULES, transfer_falls(data), fall_share)
 
 
 def search_falls(stores: dict[str, Path]) -> dict:

@@ -426,18 +426,23 @@ def step_claims(obstacles: Obstacles) -> pd.DataFrame:
                   TERRAIN_AWARE_RULES)
 
 
-def fall_regime_claims(falls: FallRegimeRuns) -> pd.DataFrame:
-    """Return the claims of FALL_REGIME_RULES (fixed before the runs) decided on `fall_regime`."""
-    groups = {}
+def fall_regime_claims(falls: FallRegimeRuns, fall_share: float = 0.0) -> pd.DataFrame:
+    """Return the claims of FALL_REGIME_RULES (fixed before the runs) decided on `fall_regime`; a claim on falls only
+    where one of the grids it reads fell at least `fall_share` of its perturbations (definitions.FALL_CLAIMS)."""
+    groups, counted = {}, {}
     frame = pd.DataFrame(falls.rows).sort_values(["grid", "seed"])
     for grid, runs in frame.groupby("grid"):
         groups[_group(grid, "falls")] = runs.fell_share.to_numpy()
         groups[_group(grid, "speed")] = runs.speed_on_bumps.map(np.mean).to_numpy()
+        # the perturbations that fell, of those scored (the half of the blind crawl's reads the blind crawl's)
+        counted[_group(grid, "falls")] = (int(np.round(np.nansum(runs.fell_share * runs.perturbations))),
+                                          int(runs.perturbations.sum()))
         if grid == BLIND_FALLS:
             groups[_HALF_BLIND] = 0.5 * runs.fell_share.to_numpy()
+            counted[_HALF_BLIND] = counted[_group(grid, "falls")]
         if grid == FALL_GRID:
             groups[_KEPT] = KEPT_SPEED * runs.speed_on_flat.map(np.mean).to_numpy()
-    return claims(groups, FALL_REGIME_RULES)
+    return claims(groups, FALL_REGIME_RULES, counted, fall_share)
 
 
 def designs_table(data: Obstacles) -> pd.DataFrame:

@@ -115,6 +115,21 @@ def test_the_transfer_table_and_the_terrain_claims_on_known_speeds():
     assert verdicts["On bumps the crawl is faster than the trot (each learned there)"] == "not reproduced"
 
 
+def test_the_trots_falls_claim_is_decided_only_where_one_of_its_groups_fell_often_enough():
+    """definitions.FALL_CLAIMS on the held-out bumps: the trials each group walked that fell."""
+    data = transfer_record(SPEEDS)
+    trot, crawl = (rough_ground.group(grid, "HC1", "bumps", "falls") for grid in ("trot on bumps", "crawl on bumps"))
+    assert rough_ground.transfer_falls(data)[trot] == rough_ground.transfer_falls(data)[crawl] == (0, 40)  # none fell
+    claim = "On bumps the trot falls more than the crawl (each learned there)"
+    rare = rough_ground.terrain_claims(data, fall_share=0.05).set_index("claim").loc[claim]
+    assert rare.verdict == "not measurable here" and "0 of 40" in rare.why
+    rows = [dataclasses.replace(row, fell=[True, False, False, False]) if row.group == "trot on bumps, HC1"
+            and row.ground == "bumps" else row for row in data.rows]
+    fell = dataclasses.replace(data, rows=rows)
+    assert rough_ground.transfer_falls(fell)[trot] == (10, 40)
+    assert rough_ground.terrain_claims(fell, fall_share=0.05).set_index("claim").loc[claim, "verdict"] == "reproduced"
+
+
 def test_the_claims_of_the_learners_on_bumps_on_known_speeds():
     speeds = SPEEDS | {("crawl on bumps, PG1", "bumps"): 400, ("crawl on flat, PG1", "bumps"): 400,
                        ("crawl on bumps, TPE", "bumps"): 440, ("crawl on flat, TPE", "bumps"): 300}

@@ -89,3 +89,17 @@ def test_the_fall_probe_draws_each_conditions_perturbations_in_that_conditions_b
     width = FIELDS.index("leg_width")
     assert walked[0][:, width].max() > NARROW_WIDTH and walked[1][:, width].max() <= NARROW_WIDTH
     assert fall_probe(override(config, MARGIN), {"start": start}, 2, conditions={"flat": {}}).falls_only
+
+
+def test_the_fall_regimes_fall_counts_are_its_searches_fallen_perturbations_per_learner():
+    """definitions.FALL_CLAIMS reads, for each fall-regime group, the perturbations its runs' searches scored that
+    fell (falls alone where the trials show later falls, else every stop)."""
+    from quadlearn.analysis import fall_regime
+
+    pg = _trace([[0.0] * 4, [1.0, 0, 0, 0]], [[0, 0, 0, 1.0], [0.0] * 4])
+    hc = _trace([[0.0] * 4, [0.0] * 4], [[0.0] * 4, [0.0] * 4])
+    traces = {("PG1", "deterministic", 0): pg, ("PG1", "deterministic", 1): pg, ("HC1", "deterministic", 0): hc}
+    falls = fall_regime.fall_counts(traces, falls_only=True)
+    assert falls[fall_regime.group("PG1")] == falls[fall_regime.group("PG1", "tilt")] == (2, 16)
+    assert falls[fall_regime.group("HC1")] == (0, 8) and fall_regime.group("HC1", "tilt") not in falls
+    assert fall_regime.fall_counts(traces, falls_only=False)[fall_regime.group("PG1", "tilt by chance")] == (4, 16)

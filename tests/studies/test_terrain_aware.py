@@ -138,3 +138,16 @@ def test_the_fall_regimes_targets_are_decided_by_their_rules():
     table = terrain_aware.fall_regime_table(falls(0.02, 0.1)).set_index("Hill Climbing 1, deterministic")
     assert table.loc[terrain_aware.FALL_GRID, "perturbations fell or cut short (share)"] == pytest.approx(0.02 + 0.001 * 0.9)
     assert table.loc[terrain_aware.FALL_GRID, "kept on the bumps (share of flat)"] == pytest.approx(500.5 / 550)
+
+
+def test_the_fall_regimes_fall_claims_are_decided_only_where_a_grid_they_read_fell_often_enough():
+    """definitions.FALL_CLAIMS: the falls claims read the perturbations their grids' searches scored (the half of the
+    blind crawl's reads the blind crawl's); the speed claims are not gated."""
+    half, kept, faster, trot = (rule.claim for rule in terrain_aware.FALL_REGIME_RULES)
+    rare = terrain_aware.fall_regime_claims(falls(0.01, 0.02, trot=0.04), fall_share=0.05).set_index("claim")
+    assert rare.loc[half, "verdict"] == rare.loc[trot, "verdict"] == "not measurable here"
+    assert "blind" in rare.loc[half, "why"] and "5%" in rare.loc[trot, "why"]
+    assert rare.loc[kept, "verdict"] == rare.loc[faster, "verdict"] == "reproduced"
+    often = terrain_aware.fall_regime_claims(falls(0.02, 0.1), fall_share=0.05).set_index("claim")
+    decided = terrain_aware.fall_regime_claims(falls(0.02, 0.1)).set_index("claim")
+    assert (often.verdict == decided.verdict).all()  # the blind crawl's 10% (and the trot's 20%) decide both
