@@ -237,6 +237,8 @@ def test_cma_es_reports_its_distributions_mean_rebuilt_from_its_trace(monkeypatc
         distribution_mean(trace, bowl(), 999)
     with pytest.raises(ValueError, match="tpe"):
         distribution_mean(parzen(bowl(), 20), bowl())
+
+
 def test_each_learner_reports_the_policy_its_method_prescribes_for_a_noisy_objective():
     """Issue 44 (definitions.LEARNER_OPTIMA): hill climbing and TPE their best held policy within the iterations
     given, the Gaussian process the incumbent it chose from the points evaluated in them (held at the next

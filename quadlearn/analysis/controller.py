@@ -75,7 +75,8 @@ class InitialGait:
     heading_drift: list[float]  # [deg]
     fell: list[bool]
     # Where the crawl rule's margin is measured (definitions.CRAWL): whether each trial kept the crawl (to its end
-    # or its fall: `Outcome.crawled`), and the same trials run whole (no crawl rule), whose spread the rule's should be close to.
+    # or its fall: `Outcome.crawled`), and the same trials run whole (no crawl rule), whose spread the rule's
+    # should be close to.
     crawled: list[bool] | None = None
     whole_speed_mm_s: list[float] | None = None
 

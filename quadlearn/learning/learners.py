@@ -28,7 +28,9 @@ def best_held(trace: SearchTrace, model: Model, upto: int) -> tuple[int, np.ndar
 def incumbent(trace: SearchTrace, model: Model, upto: int) -> tuple[int, np.ndarray]:
     """Return the Gaussian process's incumbent after iteration `upto`, the evaluated policy of highest posterior mean
     (not the luckiest score): the one it chose from the points of iterations 0..upto when it began the next (the
-    policy held there), or after its last the one it held there (chosen before that iteration's points)."""
+    policy held there), or after its last the one it held there (chosen before that iteration's points). With a
+    batch of gp.STARTUP proposals or more (every study's 10) its first fit follows the start's batch; a smaller
+    batch's incumbent during the startup is the best score of the batch it holds."""
     chosen = min(upto + 1, trace.iterations)
     return chosen, np.array(trace.policies[chosen], dtype=float)
 
