@@ -17,6 +17,7 @@ measurements excluded).
 
 from __future__ import annotations
 
+import dataclasses
 import zlib
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -70,6 +71,8 @@ class RunTrials:
     tracking_max_mm: dict[str, list[float]]  # and its largest [mm]
     least_foot_rise: dict[str, list[float]]  # the lowest rise of any foot in its own swing [m]
     trial_seeds: dict[str, list[int]]  # the trials' seeds, so a reader can simulate any of them again
+    # whether each trial kept the crawl to its end or its fall (Outcome.crawled; None: a record made before it)
+    crawled: dict[str, list[bool]] | None = dataclasses.field(default=None, kw_only=True)
 
 
 @dataclass(frozen=True)
@@ -91,7 +94,7 @@ class Optima(RunTrials):
 # What a re-scoring keeps of each trial: its RunTrials field -> the Outcome field.
 RECORDED = {"reevaluated": "speed_mm_s", "two_feet_up": "airborne_fraction", "fell": "fell", "saturated": "saturated",
             "tracking_rms_mm": "tracking_rms_mm", "tracking_max_mm": "tracking_max_mm",
-            "least_foot_rise": "least_foot_rise"}
+            "least_foot_rise": "least_foot_rise", "crawled": "crawled"}
 
 
 def run_fields(trials: RunTrials) -> dict:
@@ -101,8 +104,8 @@ def run_fields(trials: RunTrials) -> dict:
 
 def _record(per_run: dict, key: str, out, part: slice, seeds: np.ndarray) -> None:
     """Keep trials `part` of `out` (and their seeds) as run `key`'s, in every RECORDED field of `per_run`."""
-    for name, field in RECORDED.items():
-        per_run.setdefault(name, {})[key] = getattr(out, field)[part].tolist()
+    for name, source in RECORDED.items():
+        per_run.setdefault(name, {})[key] = getattr(out, source)[part].tolist()
     per_run.setdefault("trial_seeds", {})[key] = seeds[part].tolist()
 
 

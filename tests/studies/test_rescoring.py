@@ -110,7 +110,8 @@ class _LiftSim:
         up = np.where(policies[:, 2] >= 0.2, 0.5, 0.0)
         zeros = np.zeros(len(policies))
         return SimpleNamespace(speed_mm_s=1000 * policies[:, 2] + seeds % 7, airborne_fraction=up, fell=zeros,
-                               saturated=zeros, tracking_rms_mm=zeros, tracking_max_mm=zeros, least_foot_rise=zeros)
+                               saturated=zeros, tracking_rms_mm=zeros, tracking_max_mm=zeros, least_foot_rise=zeros,
+                               crawled=up < 0.15)
 
 
 def test_a_policy_held_again_with_a_higher_score_is_the_runs_best_held_policy_at_that_score():
@@ -195,6 +196,7 @@ def test_reported_policies_are_walked_on_the_seeds_every_run_shares_and_keep_the
     data = rescored_policies(short_sim, policies, seeds)
     alone = short_sim.run(np.repeat(start[None], 2, axis=0), seeds)
     assert data.reevaluated["GP/nondeterministic/0"] == alone.speed_mm_s.tolist()
+    assert data.crawled["GP/nondeterministic/0"] == alone.crawled.tolist()  # whether each kept the crawl
     assert data.reevaluated["CMA/nondeterministic/0"] != data.reevaluated["GP/nondeterministic/0"]
     assert data.optimum_iteration == {"CMA/nondeterministic/0": 7, "GP/nondeterministic/0": 9}
     assert data.trial_seeds["CMA/nondeterministic/0"] == [11, 12] and data.not_a_crawl == {}
