@@ -200,3 +200,19 @@ def test_a_step_cut_to_the_box_never_rounds_outside_it():
     search = SearchLoop(Flat(), origin, 1, 1, 0, None, None, None)
     moved = search.keep_inside(origin, origin - 0.1 * np.eye(6)[2]).policies[0]
     assert moved[2] == GaitParams.LOWER.lift_height and GaitParams.from_array(moved)
+
+
+def test_a_move_a_rounding_error_past_a_bound_lies_on_it_so_hill_climbing_reaches_the_box():
+    """Issue 44's rerun: from 1.0 Hz in steps of 0.1, five steps give 1.5000000000000004 and the sixth
+    1.6000000000000005; the box's 1.6 Hz must still be reachable (it was not, and every optimum stopped at 1.5)."""
+    start = GaitParams.initial().to_array()
+    start[1] = 1.0
+    upper = np.array(SearchConfig().upper, dtype=float)
+    upper[1] = 1.6
+    others = [0, 2, 3, 4, 5]
+    model = FunctionModel(lambda x: 1000 * x[:, 1] - np.abs(x[:, others] - start[others]).sum(axis=1))
+    trace = hill_climbing(model, start, 12, 8, seed=0, epsilon=np.array([0.02, 0.1, 0.02, 0.02, 0.02, 0.02]),
+                          upper=upper, redraws=20)
+    assert 1.0 + 0.1 + 0.1 + 0.1 + 0.1 + 0.1 + 0.1 > 1.6  # the rounding the rule absorbs
+    assert max(policy[1] for policy in trace.policies) == 1.6  # on the bound, exactly
+    assert all(policy[1] <= 1.6 for policy in trace.policies)

@@ -221,6 +221,9 @@ PER_ITERATION = ("policies", "scores", "best_scores", "new_trials", "memo_hits",
 _ADDED_LATER = {"perturbation_cut_short": None, "perturbation_redraws": [], "perturbations_left_out": 0}
 
 
+BOX_ROUNDING = 1e-9  # [epsilons] how far past a bound a move's rounding error may put it and still lie on it
+
+
 class SearchLoop:
     """Shared machinery: the random perturbations, bounds, bookkeeping and checkpoints."""
 
@@ -278,14 +281,22 @@ class SearchLoop:
             if attempt:
                 signs[pending] = self._moves(len(pending), len(policy))
                 redrawn[pending] += 1
-            boxed = self.inside(policy + signs[pending] * self.epsilon)
+            boxed = self.inside(self._on_the_box(policy + signs[pending] * self.epsilon))
             inside[pending[boxed]] = True
             pending = pending[~boxed]
             if not len(pending):
                 break
-        policies = policy + signs[inside] * self.epsilon
+        policies = self._on_the_box(policy + signs[inside] * self.epsilon)
         return Candidates(policies, np.ones(len(policies)), self.model.demands(policies), signs[inside],
                           redraws=redrawn[inside], left_out=int((~inside).sum()))
+
+    def _on_the_box(self, policies: np.ndarray) -> np.ndarray:
+        """Return moves (P, N) with a value a rounding error past a bound (BOX_ROUNDING epsilons) set on the bound:
+        the thesis's moves add whole epsilons, and 1.0 Hz and five steps of 0.1 is 1.5000000000000004, whose next
+        step, 1.6000000000000005, is the box's 1.6 Hz, not outside it."""
+        near = BOX_ROUNDING * self.epsilon
+        policies = np.where((policies > self.upper) & (policies <= self.upper + near), self.upper, policies)
+        return np.where((policies < self.lower) & (policies >= self.lower - near), self.lower, policies)
 
     def inside(self, policies: np.ndarray) -> np.ndarray:
         """Return which policies (P, N) lie in the box and the reachable space."""
