@@ -125,6 +125,18 @@ that made them, within the trial tolerance on another."""
                         curves.curves[first].scores[0])
 
 
+def test_table_5_3_shows_the_cycle_rate_the_proxy_walked_between_the_thesis_cut_and_the_optimum(chapter5_tables):
+    """Each Hill Climbing 1 optimum walks the proxy at a cycle rate cut by the thesis's third of its gain or, where
+    that asks beyond the legs' reach, by less: the table's share of the gain kept lies between a third and all."""
+    table = chapter5_tables["table5-3_transfer_to_proxy"].set_index("policy (simulated hardware proxy)")
+    start = store_config(DATA / "grid").search.start[FIELDS.index("speed")]
+    assert table.loc["initial", "cycle rate [Hz]"] == start
+    optimized = table.iloc[1:]
+    assert (optimized["speed gain kept"] >= 1 / 3 - 1e-12).all() and (optimized["speed gain kept"] <= 1).all()
+    assert (optimized["cycle rate [Hz]"] > start).all()
+    assert (optimized["thesis speed gain kept"] == 1 / 3).all()
+
+
 def test_no_chapter_5_optimum_sits_at_a_bound_that_is_not_physical(trials):
     for run, limits in trials.limits.items():
         for field, sides in limits.items():

@@ -158,21 +158,29 @@ def table_5_2(grid: pd.DataFrame, trials: Optima, initial: GaitParams, epsilon: 
     return pd.DataFrame(rows)
 
 
-def table_5_3(trials: Chapter5Trials) -> pd.DataFrame:
-    """Return Table 5.3 on the simulated hardware proxy: the start against Hill Climbing 1's optima (their speed
-    cut), as the mean over runs of each run's trials and, labelled as such, the best run alone, in three units."""
+def table_5_3(trials: Chapter5Trials, hc1: pd.DataFrame, start_speed: float) -> pd.DataFrame:
+    """Return Table 5.3 on the simulated hardware proxy: the start against Hill Climbing 1's optima (`hc1`,
+    `optima`'s rows) with their speed cut, as the mean over runs of each run's trials and, labelled as such, the best
+    run alone, in three units; beside them the cycle rate walked and the share of each optimum's speed gain over the
+    start (`start_speed`) that its cut kept, the thesis's (5000 - 2000) / (11000 - 2000) beside it: the cut stops
+    short where a foot would leave the legs' reach (`proxy.proxy_speed`)."""
     runs = trials.proxy_runs
+    walked = {key: trials.proxy_policies[key][FIELDS.index("speed")] for key in runs}
+    optimum_speed = dict(zip(map(run_key, hc1.itertuples()), hc1["speed"]))
+    kept = {key: (walked[key] - start_speed) / (optimum_speed[key] - start_speed) for key in runs}
     rows = []
-    for policy, scores, thesis in (
-            ("initial", np.array(trials.proxy_start), THESIS_TABLE_5_3["initial"]),
+    for policy, scores, thesis, rates, shares in (
+            ("initial", np.array(trials.proxy_start), THESIS_TABLE_5_3["initial"], [start_speed], [np.nan]),
             (f"optimized, mean over {len(runs)} Hill Climbing 1 runs", np.array([np.mean(v) for v in runs.values()]),
-             THESIS_TABLE_5_3["optimized"]),
+             THESIS_TABLE_5_3["optimized"], list(walked.values()), list(kept.values())),
             (f"optimized, the best run alone ({trials.optimum_run})", np.array(runs[trials.optimum_run]),
-             THESIS_TABLE_5_3["optimized"])):
+             THESIS_TABLE_5_3["optimized"], [walked[trials.optimum_run]], [kept[trials.optimum_run]])):
         rows.append({"policy (simulated hardware proxy)": policy, "values": len(scores),
                      "mm/s": scores.mean(), "sd [mm/s]": scores.std(ddof=1), "inches/s": scores.mean() / MM_PER_INCH,
-                     "leg lengths/s": scores.mean() / 1000 / LEG_LENGTH, "thesis mm/s (Aibo)": thesis[0],
-                     "thesis inches/s": thesis[1], "thesis leg lengths/s": thesis[2]})
+                     "leg lengths/s": scores.mean() / 1000 / LEG_LENGTH, "cycle rate [Hz]": np.mean(rates),
+                     "speed gain kept": np.mean(shares), "thesis mm/s (Aibo)": thesis[0],
+                     "thesis inches/s": thesis[1], "thesis leg lengths/s": thesis[2],
+                     "thesis speed gain kept": np.nan if np.isnan(shares[0]) else proxy.SPEED_KEPT})
     table = pd.DataFrame(rows)
     table["improvement"] = improvement(table["mm/s"], table["mm/s"].iloc[0])
     table["thesis improvement"] = improvement(table["thesis mm/s (Aibo)"], table["thesis mm/s (Aibo)"].iloc[0])
@@ -436,11 +444,12 @@ def chapter5_optimum(hc1: pd.DataFrame, reevaluated: dict[str, list[float]] | No
 def chapter5_tables(store: str | Path, trials: Chapter5Trials, scan: Neighbourhood, any_gait: RunTrials) -> dict[str, pd.DataFrame]:
     """Return section 5.1's tables (notebook 05) by file name, from the grid store, its fresh trials, the scan
     of its optima's neighbourhoods and its best held policies of any gait."""
-    grid = load_grid(store)
+    grid, start = load_grid(store), GaitParams(*store_config(store).search.start)
     return {"table5-1_best_scores": table_5_1(grid, trials, any_gait),
-            "table5-2_parameters": table_5_2(grid, trials, GaitParams(*store_config(store).search.start),
-                                             np.array(store_config(store).search.epsilon)),
-            "table5-3_transfer_to_proxy": table_5_3(trials), "optima_limits": optima_limits(grid, trials),
+            "table5-2_parameters": table_5_2(grid, trials, start, np.array(store_config(store).search.epsilon)),
+            "table5-3_transfer_to_proxy": table_5_3(trials, optima(grid, trials).query("algorithm == 'HC1'"),
+                                                      start.speed),
+            "optima_limits": optima_limits(grid, trials),
             "optima_neighbourhood": neighbourhood_summary(scan)}
 
 
