@@ -3,13 +3,14 @@ measured) in the uncompensated controller (`quadlearn.experiments.config.UNCOMPE
 default, its trials run whole), the error split into stance and swing and into the torso frame's axes (x forward,
 y left, z up).
 
-    python benchmarks/tracking_parts.py [--seeds 4]
+    python benchmarks/tracking_parts.py [--seeds 4] [--profile margin --data figures/stores]
 
 Prints per policy, controller and part of the cycle (after the first SETTLED seconds): its share of the samples,
 the RMS distance of the toes from their targets [mm] (`Outcome.tracking_rms_mm` pools both parts), the mean and RMS
 of each axis's error [mm], and the torso's roll and pitch RMS [deg]: a stance foot on the ground moves in the torso
 frame as the torso rolls and pitches, which the legs' servos cannot take out. Each policy's trials share their
-seeds across the controllers (paired).
+seeds across the controllers (paired). `--profile` sets the controller both are made from (a profile's, the
+studies' `--profile`), `--data` the folder whose chapter-5 study names the optimum.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ import argparse
 
 import numpy as np
 
-from quadlearn.experiments.config import UNCOMPENSATED, default_config, override
+from quadlearn.analysis.registry import DATA
+from quadlearn.experiments.config import PROFILES, UNCOMPENSATED, base_config, override
 from quadlearn.simulation.gait import gait_cycles, in_swing
 from quadlearn.simulation.robot import torso_roll
 from quadlearn.simulation.trial import Simulator, _in_torso_frame
@@ -28,10 +30,10 @@ SETTLED = 2.0  # [s]: the walk's first cycles, from standing, are left out
 CONTROLLERS = {"before": UNCOMPENSATED, "walked": {"simulator.crawl_limit": None}}
 
 
-def policies() -> dict[str, np.ndarray]:
-    """Return the start and, where chapter 5's trials measurement is up to date, its optimum."""
-    named = {"start": np.array(default_config().search.start, dtype=float)}
-    chapter5 = STUDIES["chapter5"].bind()
+def policies(profile: str, data: str) -> dict[str, np.ndarray]:
+    """Return the profile's start and, where chapter 5's trials measurement is up to date under it, its optimum."""
+    named = {"start": np.array(base_config(profile).search.start, dtype=float)}
+    chapter5 = STUDIES["chapter5"].bind(data, profile)
     if "up to date" == chapter5.status()["measurements"]["trials"]:
         trials = chapter5.load("trials")
         named[f"chapter 5's optimum ({trials.optimum_run})"] = np.array(trials.optimum)
@@ -49,12 +51,15 @@ def roll_pitch(quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=4)
-    seeds = np.arange(parser.parse_args().seeds) + 100
-    named = policies()
+    parser.add_argument("--profile", default="full", choices=list(PROFILES), help="the controller (default: %(default)s)")
+    parser.add_argument("--data", default=str(DATA), help="the studies' folder (default: figures/studies)")
+    args = parser.parse_args()
+    seeds = np.arange(args.seeds) + 100
+    named = policies(args.profile, args.data)
     batch = np.repeat(np.array(list(named.values())), len(seeds), axis=0)
     print("policy | controller | part | share | RMS [mm] | mean x, y, z [mm] | RMS x, y, z [mm] | roll, pitch RMS [deg]")
     for controller, changes in CONTROLLERS.items():
-        config = override(default_config(), changes)
+        config = override(base_config(args.profile), changes)
         with Simulator(config.simulator) as sim:
             rec = sim.run(batch, np.tile(seeds, len(named)), record=True).recording
             kept = rec.time > SETTLED
