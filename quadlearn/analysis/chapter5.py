@@ -162,12 +162,13 @@ def table_5_3(trials: Chapter5Trials, hc1: pd.DataFrame, start_speed: float) -> 
     """Return Table 5.3 on the simulated hardware proxy: the start against Hill Climbing 1's optima (`hc1`,
     `optima`'s rows) with their speed cut, as the mean over runs of each run's trials and, labelled as such, the best
     run alone, in three units; beside them the cycle rate walked and the share of each optimum's speed gain over the
-    start (`start_speed`) that its cut kept, the thesis's (5000 - 2000) / (11000 - 2000) beside it: the cut stops
-    short where a foot would leave the legs' reach (`proxy.proxy_speed`)."""
+    start (`start_speed`) that its cut kept (undefined where it gained none), the thesis's (5000 - 2000) /
+    (11000 - 2000) beside it: the cut stops short where a foot would leave the legs' reach (`proxy.proxy_speed`)."""
     runs = trials.proxy_runs
     walked = {key: trials.proxy_policies[key][FIELDS.index("speed")] for key in runs}
     optimum_speed = dict(zip(map(run_key, hc1.itertuples()), hc1["speed"]))
-    kept = {key: (walked[key] - start_speed) / (optimum_speed[key] - start_speed) for key in runs}
+    kept = {key: (walked[key] - start_speed) / gain if (gain := optimum_speed[key] - start_speed) else np.nan
+            for key in runs}  # an optimum at the start's speed has no gain to keep
     rows = []
     for policy, scores, thesis, rates, shares in (
             ("initial", np.array(trials.proxy_start), THESIS_TABLE_5_3["initial"], [start_speed], [np.nan]),
