@@ -91,6 +91,19 @@ def test_every_store_belongs_to_a_registered_study_and_every_published_study_is_
             assert study.finished(), f"{name}: {study.status()['measurements']} (run {study.command()})"
 
 
+def test_the_reruns_stores_resume_under_the_configs_and_rules_their_studies_make_now():
+    """Issue 44's rerun (registry.NEXT_DATA, `--profile margin`): every store belongs to a study, was made by the
+    config its study makes now (so it resumes) and recorded the digest of the rules that judge it now (so its
+    verdicts were fixed before its runs). Making the next controller the defaults must keep all three."""
+    assert registry.unowned_stores(registry.NEXT_DATA) == []
+    for name, declared in STUDIES.items():
+        study = declared.bind(registry.NEXT_DATA, "margin")
+        assert set(study.rules_state().values()) <= {"fixed before its runs"}, (name, study.rules_state())
+        for store_name, path in study.stores().items():
+            made = store.store_key(store_config(path))
+            assert all(store.store_key(part) == made for part in study.configs()[store_name]), (name, store_name)
+
+
 def test_every_committed_measurement_reads_back_as_its_record():
     read = 0
     for declared in STUDIES.values():
