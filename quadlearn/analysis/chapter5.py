@@ -113,8 +113,17 @@ def table_5_1(grid: pd.DataFrame, trials: Chapter5Trials, any_gait: RunTrials) -
                 "its two or more feet up, mean": np.mean([np.mean(any_gait.two_feet_up[key]) for key in keys]),
                 "the crawl's cost, mean [mm/s]": (any_fresh - fresh).mean(), "thesis [mm/s]": thesis,
                 "thesis improvement": improvement(thesis, THESIS_INITIAL_MM_S)}
-                | _tracking(trials, keys, runs.lift_height.to_numpy()))
+                | _tracking(trials, keys, runs.lift_height.to_numpy()) | _kept(trials, keys))
     return pd.DataFrame(rows)
+
+
+def _kept(trials: RunTrials, keys: list[str]) -> dict:
+    """Return the share of the optima's fresh trials that kept the crawl to their end or their fall, on average over
+    the runs and in the lowest run (nothing for a record made before trials recorded it)."""
+    if trials.crawled is None:
+        return {}
+    kept = np.array([np.mean(trials.crawled[key]) for key in keys])
+    return {"trials kept as crawls, mean share": kept.mean(), "trials kept as crawls, lowest run": kept.min()}
 
 
 def _tracking(trials: RunTrials, keys: list[str], lifts: np.ndarray) -> dict:

@@ -1,6 +1,8 @@
 """Chapter 5's memo-table timing on a tiny config (every learner on both models, the table per learner) and the
 choice of chapter 5's optimum."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pandas as pd
 
@@ -37,3 +39,10 @@ def test_chapter5s_optimum_is_the_highest_held_score_or_under_the_margins_defini
 def test_a_bound_study_follows_the_definitions_of_its_profile():
     bound, margin = STUDIES["chapter5"].bind(), STUDIES["chapter5"].bind(profile="margin")
     assert margin.defines(definitions.CHAPTER5_OPTIMUM) and not bound.defines(definitions.CHAPTER5_OPTIMUM)
+
+
+def test_table_5_1_shows_the_share_of_trials_kept_as_crawls_where_the_record_has_it():
+    kept = SimpleNamespace(crawled={"HC1/deterministic/0": [True, True, False, True], "HC1/deterministic/1": [True] * 4})
+    assert chapter5._kept(kept, ["HC1/deterministic/0", "HC1/deterministic/1"]) == {
+        "trials kept as crawls, mean share": 0.875, "trials kept as crawls, lowest run": 0.75}
+    assert chapter5._kept(SimpleNamespace(crawled=None), ["HC1/deterministic/0"]) == {}  # a record made before it
