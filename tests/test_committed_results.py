@@ -29,10 +29,11 @@ DERIVED = {name: entry for name, entry in MANIFEST.items() if "computed_by" in e
 REPLAYS_BIT_FOR_BIT = store.simd_paths(DATA / "grid") == {simd_path()}  # this machine's numpy path made the store
 
 
-def replayed(again: list[float], saved: list[float]) -> bool:
-    """Return whether re-simulated trials are the saved ones: equal on the SIMD path that saved them, else within
-    the trial tolerance."""
-    return again == saved if REPLAYS_BIT_FOR_BIT else close_trials(again, saved)
+def replayed(again: list[float], saved: list[float], measurement: str) -> bool:
+    """Return whether re-simulated trials are a chapter-5 measurement's saved ones: equal on the SIMD path of the
+    machine that made the measurement (not always the store's), else within the trial tolerance."""
+    made_on = store.measurement_keys(DATA / "grid")[measurement]["simd"]
+    return again == saved if made_on == simd_path() else close_trials(again, saved)
 
 
 @pytest.fixture(scope="module")
@@ -128,14 +129,14 @@ that made them, within the trial tolerance on another."""
     with ql.Simulator(config.simulator) as sim:
         again = sim.run(policies, seeds).speed_mm_s.reshape(-1, 2)
     for run, scores in zip(runs, again):
-        assert replayed(scores.tolist(), trials.reevaluated[run][:2]), run
+        assert replayed(scores.tolist(), trials.reevaluated[run][:2], "trials"), run
     curves = STUDIES["chapter5"].bind(DATA).load("curves")
     first = next(iter(curves.curves))  # the first cell's first point: the first seeds its stream drew
     seeds = fresh_seeds(np.random.default_rng(curves.seed), curves.trials)
     start = load_traces(DATA / "grid")[tuple(first.split("/")[:2]) + (int(first.split("/")[2]),)].policies[0]
     with ql.Simulator(config.simulator) as sim:
         assert replayed(sim.run(np.repeat([start], curves.trials, axis=0), seeds).speed_mm_s.tolist(),
-                        curves.curves[first].scores[0])
+                        curves.curves[first].scores[0], "curves")
 
 
 def test_table_5_3_shows_the_cycle_rate_the_proxy_walked_between_the_thesis_cut_and_the_optimum(chapter5_tables):
