@@ -587,96 +587,69 @@ CHAPTER5_RULES = tuple(
             thesis="argued, not measured", paired=True)])
 
 
-# Chapter 5's rules in the crawl with margin (issue 44; the study's rules under that profile, `Study.under`), fixed
-# before its rerun, each checked against the thesis's text: its claims as it makes them (section 5.1.1 unless said),
-# ours labelled as ours. Against CHAPTER5_RULES: hill climbing 2 ahead of policy gradient 2 over the iterations is
-# gone (the thesis's "consistently outperforms" is said of Figs. 5-1 and 5-2, the first versions, and its own Table
-# 5.1 has HC2 126 < PG2 226 mm/s nondeterministic); "stuck after 120 iterations" is decided on the greedy version
-# alone, its re-scored curve at the last iteration against at LATE_ITERATION (paired, the usual margin), not against
-# the other version; "a short aft step" is the thesis's, beside its much longer fore step, not our "stays the
-# start's" (its own 4 -> 5 is +25%); the thesis magnitudes our box cannot reach say so.
-_OUT_OF_REACH = "our box ends at {}, so the thesis's magnitude is out of its reach"
-MARGIN_RULES = tuple(
-    [Rule(f"Hill Climbing 1 beats Policy Gradient 1 ({m})", "greater", group("HC1", m), group("PG1", m), "best",
-          thesis=f"{THESIS_TABLE_5_1['HC1', m]} vs {THESIS_TABLE_5_1['PG1', m]} mm/s", paired=True,
-          thesis_a=THESIS_TABLE_5_1["HC1", m], thesis_b=THESIS_TABLE_5_1["PG1", m]) for m in MODELS]
-    + [Rule(f"The greedy version gets stuck: {v}1 beats {v}2 ({m})", "greater", group(f"{v}1", m), group(f"{v}2", m),
-            "best", thesis=f"{THESIS_TABLE_5_1[f'{v}1', m]} vs {THESIS_TABLE_5_1[f'{v}2', m]} mm/s", paired=True,
-            thesis_a=THESIS_TABLE_5_1[f"{v}1", m], thesis_b=THESIS_TABLE_5_1[f"{v}2", m])
-       for v in ("HC", "PG") for m in MODELS]
-    + [Rule(f"Policy gradient never finds the optimized region ({m}): the nearest any of its held policies comes to "
-            "Hill Climbing 1's region, against Hill Climbing 1's own spread", "greater",
-            group("PG1", m, "closest approach"), group("HC1", m, "distance"), "distance [epsilons]",
-            thesis="stated: 'The Policy Gradient Algorithm was never able to find the expected optimized region'")
-       for m in MODELS]
-    + [Rule("Both models reach the same score (Hill Climbing 1)", "equivalent", group("HC1", "deterministic"),
-            group("HC1", "nondeterministic"), "best", thesis="266 vs 267 mm/s", paired=True,
-            thesis_a=THESIS_TABLE_5_1["HC1", "deterministic"], thesis_b=THESIS_TABLE_5_1["HC1", "nondeterministic"]),
-       Rule("Hill Climbing 1 improves on the start in simulation (thesis: +297%)", "greater",
-            group("HC1", "nondeterministic"), group("start"), "best", thesis="+297% (67 -> 266 or 267 mm/s)",
-            thesis_a=266, thesis_b=THESIS_INITIAL_MM_S),
-       Rule("Hill Climbing 1 improves on the start on the hardware (proxy; thesis: +155%)", "greater",
-            group("HC1", "nondeterministic", "on the proxy"), group("start", measure="on the proxy"), "best",
-            thesis="+155% on the Aibo (41 -> 105 mm/s)", thesis_a=THESIS_TABLE_5_3["optimized"][0],
-            thesis_b=THESIS_TABLE_5_3["initial"][0]),
-       Rule("On the hardware the optimum walks 0.75 leg lengths/s (the proxy, nondeterministic; within 25%)",
-            "equivalent", group("HC1", "nondeterministic", "proxy leg lengths/s"),
-            group("thesis", measure="proxy leg lengths/s"), "leg lengths/s", margin_share=0.25,
-            thesis="0.75 leg lengths/s on the Aibo (section 5.1.2); ours in the model's leg length (hip to toe, "
-                   "0.704 m), the 25% margin ours"),
-       Rule("No real-world difference: both models' optima transfer equally to the proxy", "equivalent",
-            group("HC1", "deterministic", "on the proxy"), group("HC1", "nondeterministic", "on the proxy"), "best",
-            thesis="inferred from simulation (sections 5.2, 5.2.2), not measured on the hardware", paired=True)]
-    + [Rule("Hill climbing stays ahead of policy gradient over the iterations: HC1 against PG1, the re-scored "
-            f"curve's mean ({m})", "greater", group("HC1", m, "curve mean"), group("PG1", m, "curve mean"),
-            "curve mean", thesis="'consistently outperforms' (Figs. 5-1 and 5-2, the first versions); ours: the "
-                                 "re-scored curve's mean", paired=True) for m in MODELS]
-    + [Rule(f"The greedy version is stuck after {LATE_ITERATION} iterations: {v}2's re-scored policy scores at the "
-            f"last iteration what it did at {LATE_ITERATION} ({m})", "equivalent", group(f"{v}2", m, "last score"),
-            group(f"{v}2", m, f"score at {LATE_ITERATION}"), "late score", paired=True,
-            thesis="the completely greedy versions remain stuck in local optima after 120 iterations")
-       for v in ("HC", "PG") for m in MODELS]
-    + [Rule(f"Both models learn equally per iteration ({v}1, the re-scored curve's mean)", "equivalent",
-            group(f"{v}1", "deterministic", "curve mean"), group(f"{v}1", "nondeterministic", "curve mean"),
-            "curve mean", thesis="the two models' curves lie together (Figs. 5-6, 5-7)", paired=True)
-       for v in ("HC", "PG")]
-    + [Rule(f"The memo table saves {v}'s repeated evaluations (nondeterministic over deterministic trials "
-            "simulated)", "greater", group(v, "nondeterministic", "trials"), group(v, "deterministic", "trials"),
-            "trials", thesis="PEGASUS's memo table answers repeated policies (sections 3.1.1, 5.2.2)", paired=True)
-       for v in ("PG1", "HC1")]
-    + [Rule(f"Leg speed rises: the cycle rate of Hill Climbing 1's optima over the start's ({m}; thesis: 5.5x)",
-            "greater", group("HC1", m, "speed"), group("start", measure="speed"), "speed",
-            thesis="2000 -> 11000 in simulation (controller units); "
-                   + _OUT_OF_REACH.format("1.6 Hz, 1.6x the start's 1 Hz"), thesis_a=11000, thesis_b=2000)
-       for m in MODELS]
-    + [Rule(f"The stance widens: Hill Climbing 1's leg width over the start's ({m})", "greater",
-            group("HC1", m, "leg_width"), group("start", measure="leg_width"), "leg_width",
-            thesis="6 -> 40 (Table 5.2); " + _OUT_OF_REACH.format("0.7 m, 2.3x the start's 0.3 m"), thesis_a=40,
-            thesis_b=6) for m in MODELS]
-    + [Rule(f"A much longer fore step: Hill Climbing 1's over the start's ({m})", "greater",
-            group("HC1", m, "fore_step"), group("start", measure="fore_step"), "fore_step",
-            thesis="20 -> 34 (Table 5.2, -20 -> -34)", thesis_a=34, thesis_b=20) for m in MODELS]
-    + [Rule(f"A short aft step beside a much longer fore step: Hill Climbing 1's fore step over its aft step ({m})",
-            "greater", group("HC1", m, "fore_step"), group("HC1", m, "aft_step"), "step [m]",
-            thesis="'a short aft step distance, and a much longer forward step distance' (Table 5.2: 34 against 5)",
-            thesis_a=34, thesis_b=5, paired=True) for m in MODELS]
-    + [Rule(f"A higher learning rate does not help policy gradient (eta {k} against 2)", "not greater",
-            sweeps.group(f"eta={k}"), sweeps.group("eta=2"), "best", thesis="stated, not measured",
-            seeds=sweeps.SWEEP_SEEDS)
-       for k in (4, 8)]
-    + [Rule(f"{k} evaluation(s) per policy do no better than 3 (policy gradient, equal trials)", "not greater",
-            sweeps.group(f"repeats={k}"), sweeps.group("repeats=3"), "best", thesis=thesis, seeds=sweeps.SWEEP_SEEDS)
-       for k, thesis in ((1, "ours: the thesis uses 3, after Kohl and Stone"),
-                         (5, "argued in the thesis (section 5.2.1), not measured"))]
-    + [Rule("The memo table saves wall time (nondeterministic minus deterministic seconds, Hill Climbing 1)",
-            "greater", group("HC1", "nondeterministic", "seconds"), group("HC1", "deterministic", "seconds"), "seconds",
-            thesis="stated: it 'speeds up the overall execution time' (sections 5.2.2, 6.3)", paired=True),
-       Rule("Where perturbations fall, Hill Climbing 1 beats Policy Gradient 1", "greater", fall_regime.group("HC1"),
-            fall_regime.group("PG1"), "best", thesis="the thesis's explanation of policy gradient's lag", paired=True),
-       Rule("Fallen perturbations tilt policy gradient's estimate more than as many others left out", "greater",
-            fall_regime.group("PG1", "tilt"), fall_regime.group("PG1", "tilt by chance"), "tilt",
-            thesis="argued, not measured", paired=True)])
-UNDER_MARGIN = (MARGIN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.CHAPTER5_OPTIMUM,
+# Chapter 5's rules in the crawl with margin (issue 44; the study's rules under that profile, `Study.under`), each
+# checked against the thesis's text: its claims as it makes them (section 5.1.1 unless said), ours labelled as ours.
+# Against those above: hill climbing 2 ahead of policy gradient 2 over the iterations is gone (the thesis's
+# "consistently outperforms" is said of Figs. 5-1 and 5-2, the first versions, and its own Table 5.1 has HC2 126 <
+# PG2 226 mm/s nondeterministic); "stuck after 120 iterations" is decided on the greedy version alone, its re-scored
+# curve at the last iteration against at LATE_ITERATION (paired, the usual margin), not against the other version;
+# "a short aft step" is the thesis's, beside its much longer fore step, not our "stays the start's" (its own 4 -> 5
+# is +25%); the thesis magnitudes our box cannot reach say so.
+def _as_said(rule: Rule, thesis: str, **changes) -> Rule:
+    return dataclasses.replace(rule, thesis=thesis, **changes)
+
+
+def _margin_rule(rule: Rule) -> list[Rule]:
+    """Return what a rule of CHAPTER5_RULES becomes in the crawl with margin (none, itself, or restated)."""
+    claim = rule.claim
+    if claim.startswith("Hill climbing stays ahead of policy gradient over the iterations: HC2"):
+        return []
+    if claim.startswith("Hill climbing stays ahead of policy gradient over the iterations: HC1"):
+        return [_as_said(rule, "'consistently outperforms' (Figs. 5-1 and 5-2, the first versions); ours: the "
+                               "re-scored curve's mean")]
+    model = next((m for m in MODELS if f"({m}" in claim), "")
+    if claim.startswith(f"The greedy version is stuck after {LATE_ITERATION} iterations:"):
+        v = "HC" if ": HC1 gains" in claim else "PG"
+        return [Rule(f"The greedy version is stuck after {LATE_ITERATION} iterations: {v}2's re-scored policy scores "
+                     f"at the last iteration what it did at {LATE_ITERATION} ({model})", "equivalent",
+                     group(f"{v}2", model, "last score"), group(f"{v}2", model, f"score at {LATE_ITERATION}"),
+                     "late score", paired=True,
+                     thesis="the completely greedy versions remain stuck in local optima after 120 iterations")]
+    if claim.startswith("Policy gradient never finds the optimized region"):
+        return [_as_said(rule, "stated: 'The Policy Gradient Algorithm was never able to find the expected "
+                               "optimized region'")]
+    if claim.startswith("Hill Climbing 1 improves on the start in simulation"):
+        return [_as_said(rule, "+297% (67 -> 266 or 267 mm/s)", thesis_a=266)]
+    if claim.startswith("On the hardware the optimum walks 0.75 leg lengths/s"):
+        return [_as_said(rule, "0.75 leg lengths/s on the Aibo (section 5.1.2); ours in the model's leg length "
+                               "(hip to toe, 0.704 m), the 25% margin ours")]
+    if claim.startswith("No real-world difference"):
+        return [_as_said(rule, "inferred from simulation (sections 5.2, 5.2.2), not measured on the hardware")]
+    if claim.startswith("The memo table saves") and "wall time" not in claim:
+        return [_as_said(rule, "PEGASUS's memo table answers repeated policies (sections 3.1.1, 5.2.2)")]
+    if claim.startswith("The memo table saves wall time"):
+        return [_as_said(rule, "stated: it 'speeds up the overall execution time' (sections 5.2.2, 6.3)")]
+    if claim.startswith("Leg speed rises"):
+        return [_as_said(rule, rule.thesis + "; our box ends at 1.6 Hz, 1.6x the start's 1 Hz, so the thesis's "
+                                             "magnitude is out of its reach")]
+    if claim.startswith("The stance widens"):
+        return [_as_said(rule, rule.thesis + "; our box ends at 0.7 m, 2.3x the start's 0.3 m, so the thesis's "
+                                             "magnitude is out of its reach")]
+    if claim.startswith("A short aft step"):
+        return [Rule(f"A short aft step beside a much longer fore step: Hill Climbing 1's fore step over its aft step "
+                     f"({model})", "greater", group("HC1", model, "fore_step"), group("HC1", model, "aft_step"),
+                     "step [m]",
+                     thesis="'a short aft step distance, and a much longer forward step distance' (Table 5.2: 34 "
+                            "against 5)", thesis_a=34, thesis_b=5, paired=True)]
+    if claim.startswith("1 evaluation(s) per policy"):
+        return [_as_said(rule, "ours: the thesis uses 3, after Kohl and Stone")]
+    if claim.startswith("5 evaluation(s) per policy"):
+        return [_as_said(rule, "argued in the thesis (section 5.2.1), not measured")]
+    return [rule]
+
+
+_MARGIN_RULES = tuple(restated for rule in CHAPTER5_RULES for restated in _margin_rule(rule))
+UNDER_MARGIN = (_MARGIN_RULES, (*definitions.SIMULATION, definitions.HELD_OPTIMUM, definitions.CHAPTER5_OPTIMUM,
                                 definitions.PROXY_TRANSFER, definitions.CHAPTER5_MEASURES, definitions.FALL_CLAIMS))
 
 # What the memo table saves in wall time, not only in trials: each of MEMO_LEARNERS run alone on each model, one

@@ -660,32 +660,24 @@ HELD_OUT_GROUND = Definition(
 # In the crawl with margin (issue 44): the same comparisons, their sources as the thesis gives them (ours said), the
 # trot's falls against the crawl's by an absolute margin (a percentage point: the crawl may not fall at all), and
 # "falls" counting falls only (definitions.FALL), decided where they happen (definitions.FALL_CLAIMS).
-_LEARNING_ON_BUMPS = ("chapter 1: 'reinforcement learning can be used to ... optimize a robot's controller for a "
-                      "specific terrain'")
-MARGIN_TERRAIN_RULES = (
-    Rule("The trot is faster than the crawl on flat ground (Hill Climbing 1, equal budgets)", "greater",
-         group("trot on flat", "HC1", "flat"), group(FLAT_CRAWL, "HC1", "flat"), "speed",
-         thesis="section 4.1.1: 'a gait designed for speed can use diagonal legs synchronously'; in the crawl's box "
-                "(its cycle rate to 1.6 Hz)"),
-    Rule("On bumps the crawl is faster than the trot (each learned there)", "greater",
-         group("crawl on bumps", "HC1", "bumps"), group("trot on bumps", "HC1", "bumps"), "speed",
-         thesis="ours: the thesis's crawl is for stability, 'as opposed to a gait designed for speed' (section "
-                "4.1.1)"),
-    Rule("On bumps the trot falls more than the crawl (each learned there)", "greater",
-         group("trot on bumps", "HC1", "bumps", "falls"), group("crawl on bumps", "HC1", "bumps", "falls"), "falls",
-         margin=0.01, thesis="section 4.1.1: the single-step walk keeps its balance over uneven terrain, three legs "
-                             "always down"),
-    *(Rule(f"Learning on bumps pays on bumps ({name}, against the flat-learned crawl)", "greater",
-           group("crawl on bumps", learner, "bumps"), group(FLAT_CRAWL, learner, "bumps"), "speed",
-           thesis=_LEARNING_ON_BUMPS)
-      for learner, name in (("HC1", "Hill Climbing 1"), ("PG1", "Policy Gradient 1"), ("TPE", "TPE"))),
-    Rule("On bumps Hill Climbing 1 beats Policy Gradient 1 (each learned there)", "greater",
-         group("crawl on bumps", "HC1", "bumps"), group("crawl on bumps", "PG1", "bumps"), "speed",
-         thesis="chapter 5's claim, where perturbations may fall"),
-    Rule("On bumps TPE beats Hill Climbing 1 (each learned there)", "greater", group("crawl on bumps", "TPE", "bumps"),
-         group("crawl on bumps", "HC1", "bumps"), "speed", thesis="past the thesis"),
-)
-UNDER_MARGIN = (MARGIN_TERRAIN_RULES + COARSE_FIELD_RULES,
+_SOURCES = {
+    "The trot is faster": "section 4.1.1: 'a gait designed for speed can use diagonal legs synchronously'; in the "
+                          "crawl's box (its cycle rate to 1.6 Hz)",
+    "On bumps the crawl is faster": "ours: the thesis's crawl is for stability, 'as opposed to a gait designed for "
+                                    "speed' (section 4.1.1)",
+    "On bumps the trot falls more": "section 4.1.1: the single-step walk keeps its balance over uneven terrain, "
+                                    "three legs always down",
+    "Learning on bumps pays": "chapter 1: 'reinforcement learning can be used to ... optimize a robot's controller "
+                              "for a specific terrain'"}
+
+
+def _as_said(rule: Rule) -> Rule:
+    source = next((text for start, text in _SOURCES.items() if rule.claim.startswith(start)), rule.thesis)
+    falls = rule.claim.startswith("On bumps the trot falls more")
+    return dataclasses.replace(rule, thesis=source, **({"margin": 0.01} if falls else {}))
+
+
+UNDER_MARGIN = (tuple(map(_as_said, TERRAIN_RULES)) + COARSE_FIELD_RULES,
                 (*definitions.SIMULATION, definitions.HELD_OPTIMUM, HELD_OUT_GROUND, CROSSING, definitions.FALL_CLAIMS))
 
 
