@@ -13,8 +13,8 @@ from itertools import permutations
 import numpy as np
 import pandas as pd
 
-from quadlearn.simulation.gait import FIELDS, NEUTRAL_REACH, GaitDesign, gait_cycles
-from quadlearn.simulation.kinematics import HIP_POSITIONS, LEGS, TOE_RADIUS
+from quadlearn.simulation.gait import FIELDS, LEAN_SHARE, NEUTRAL_REACH, GaitDesign, gait_cycles
+from quadlearn.simulation.kinematics import LEGS, TOE_RADIUS
 from quadlearn.simulation.trial import AIR_GAP, Simulator, SimulatorConfig, fresh_seeds
 
 
@@ -209,14 +209,16 @@ def sway_table(data: Sway) -> pd.DataFrame:
 
 def design_variants(design: GaitDesign, policy: np.ndarray) -> dict[str, GaitDesign]:
     """Return the design and, by name, each fixed choice changed alone at `policy`: the lean (a quarter and three
-    quarters of the way to the feet, and no sway), the sway's lead (each foot lifting at the same lean, or the
-    lean centred on each side's swings), the neutral point (hand-set or the middle of the reach) and the cap on the
-    sway's acceleration (3 and 8 m/s^2)."""
-    width = abs(float(HIP_POSITIONS[0, 1])) + float(policy[FIELDS.index("leg_width")])
+    quarters of the way to the feet, of what the design leans: the body, or with `pressure_lean` the centre of
+    pressure; and no sway), the sway's lead (each foot lifting at the same lean, or the lean centred on each side's
+    swings), the neutral point (hand-set or the middle of the reach) and the cap on the sway's acceleration (3 and
+    8 m/s^2)."""
+    half_way = float(dataclasses.replace(design, sway=None, sway_acceleration=None).sway_at(policy)[0])
     other_lead = 0.125 if design.sway_lead is None else None
     other_neutral = NEUTRAL_REACH if design.neutral_reach is None else None
     return {"ours": design,
-            **{f"lean {share:g} of the way": dataclasses.replace(design, sway=share * width) for share in (0.25, 0.75)},
+            **{f"lean {share:g} of the way": dataclasses.replace(design, sway=share / LEAN_SHARE * half_way)
+               for share in (0.25, 0.75)},
             "no sway": dataclasses.replace(design, sway=0.0),
             f"sway lead {'0.125' if other_lead else 'derived'}": dataclasses.replace(design, sway_lead=other_lead),
             f"neutral point {'0.3 m' if other_neutral else 'derived'}":
