@@ -189,12 +189,13 @@ class CommonNoise:
     b: list[float]
 
 
-def common_noise_trials(sim: Simulator, start, trials: int, seed: int) -> CommonNoise:
+def common_noise_trials(sim: Simulator, start, trials: int, seed: int, fore_step: float) -> CommonNoise:
     """Return chapter 3's check on the quadruped: the deterministic score (m = 1), fresh trials, and the start
-    and a neighbour one fore-step epsilon further walked on shared noise seeds (a, b) and on other seeds (a_other)."""
+    and a neighbour one fore-step epsilon (`fore_step` [m]) further walked on shared noise seeds (a, b) and on other
+    seeds (a_other)."""
     deterministic = DeterministicModel(sim, seed=seed, scenarios=1).evaluate([start])[0]
     fresh = NondeterministicModel(sim, seed=seed).evaluate([start] * trials)
-    neighbour = start.to_array() + gait.GaitParams.EPSILON.to_array() * [0, 0, 0, 1, 0, 0]
+    neighbour = start.to_array() + fore_step * np.array([0, 0, 0, 1, 0, 0])
     shared_seeds, other_seeds = np.random.default_rng(seed).integers(0, 2**63, size=(2, trials))
     out = sim.run([start] * (2 * trials) + [neighbour] * trials, np.concatenate([shared_seeds, other_seeds, shared_seeds]))
     a, a_other, b = np.split(out.speed_mm_s, 3)
@@ -203,4 +204,5 @@ def common_noise_trials(sim: Simulator, start, trials: int, seed: int) -> Common
 
 def measure_common_noise(study: Bound, trials: int, seed: int) -> CommonNoise:
     with Simulator(study.config.simulator) as sim:
-        return common_noise_trials(sim, gait.GaitParams(*study.config.search.start), trials, seed)
+        return common_noise_trials(sim, gait.GaitParams(*study.config.search.start), trials, seed,
+                                   study.config.search.epsilon[gait.FIELDS.index("fore_step")])
