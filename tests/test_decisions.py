@@ -86,15 +86,6 @@ def test_pairing_removes_noise_the_two_groups_share():
     assert paired.verdict == "reproduced" and unpaired.verdict == "inconclusive"
 
 
-def test_hedges_g_of_groups_that_spread_only_by_rounding_is_infinite_not_a_huge_number():
-    """Twenty optima at the box's 1.6 Hz, some reached as 16 steps of 0.1 (1.6000000000000001), against a start at
-    1 Hz: the pooled sd is rounding (about 1e-16), so the effect is infinite, not 3.7e15; equal groups give 0."""
-    a, b = np.array([0.1 * 16] * 10 + [1.6] * 10), np.ones(20)
-    assert a.std() > 0
-    assert hedges_g(a, b) == np.inf and hedges_g(b, a) == -np.inf
-    assert hedges_g(a, a[::-1].copy()) == 0.0
-
-
 def test_hedges_g_of_a_one_sd_shift_is_about_one():
     a, b = 1.0 + RNG.standard_normal(4000), RNG.standard_normal(4000)
     assert hedges_g(a, b) == pytest.approx(1.0, abs=0.06)

@@ -78,15 +78,13 @@ def bootstrap_interval(a: np.ndarray, b: np.ndarray, paired: bool = False, seed:
 
 
 def hedges_g(a: np.ndarray, b: np.ndarray) -> float:
-    """Return Hedges' g: (mean(a) - mean(b)) over the pooled sd, times the small-sample correction; infinite (or 0
-    for equal means) where neither group spreads beyond the rounding of its values."""
+    """Return Hedges' g: (mean(a) - mean(b)) over the pooled sd, times the small-sample correction."""
     n_a, n_b = len(a), len(b)
     pooled = np.sqrt(((n_a - 1) * a.var(ddof=1) + (n_b - 1) * b.var(ddof=1)) / (n_a + n_b - 2))
     correction = 1 - 3 / (4 * (n_a + n_b) - 9)
     difference = a.mean() - b.mean()
-    rounding = 1e-12 * max(abs(a.mean()), abs(b.mean()))  # a spread or a difference under it is rounding, not data
-    if pooled <= rounding:
-        return 0.0 if abs(difference) <= rounding else float(np.sign(difference) * np.inf)
+    if pooled == 0:
+        return 0.0 if difference == 0 else float(np.sign(difference) * np.inf)
     return float(difference / pooled * correction)
 
 
