@@ -28,9 +28,9 @@ def test_making_up_the_measured_sway_lag_puts_the_torso_where_the_gait_aims_it()
 def test_the_lean_variants_lean_what_the_design_leans_a_quarter_and_three_quarters_of_the_way(pressure_lean):
     """Below the acceleration cap a quarter of the way sways half of the design's own (half-way) lean and three
     quarters one and a half times it: of the body's lean, or with `pressure_lean` the centre of pressure's (a smaller
-    body sway); at 1.6 Hz the cap binds on the variants as on the design."""
+    body sway); at 2 Hz the cap binds on the variants as on the design."""
     design = GaitDesign(pressure_lean=pressure_lean)
-    for rate, capped in ((0.5, False), (1.6, True)):
+    for rate, capped in ((0.5, False), (2.0, True)):
         policy = ql.GaitParams.initial().to_array()
         policy[FIELDS.index("speed")] = rate
         ours, body = design.sway_at(policy)[0], leaning_sway(policy[None])[0]
