@@ -445,9 +445,13 @@ def test_a_plan_is_the_same_whether_its_paths_were_remembered_from_other_batches
 
 def test_a_policys_plan_and_trial_give_the_same_bits_alone_and_in_any_mixed_batch(short_sim):
     """Issue 44: nothing of a policy's plan (IK, load model, controls) or trial depends on the other policies in
-    its batch, nor on its place in it."""
+    its batch, nor on its place in it: a batch that mixes cycle rates (so cycle lengths), lifts, steps and stances."""
     rng = np.random.default_rng(44)
-    policies = GaitParams.initial().to_array() + rng.normal(0.0, 0.02, (6, 6))
+    start = GaitParams.initial()
+    policies = np.array([start.to_array(), *(start.to_array() + rng.normal(0.0, 0.02, (3, 6))),
+                         dataclasses.replace(start, speed=1.6, lift_height=0.1, fore_step=0.26, aft_step=0.27,
+                                             leg_width=0.32).to_array(),
+                         dataclasses.replace(start, speed=0.6, lift_height=0.12).to_array()])
     seeds = rng.integers(0, 2**31, 6)
     with ql.Simulator(short_sim.config) as fresh:
         batch_plan, batch = fresh.plan(policies), fresh.run(policies, seeds)
